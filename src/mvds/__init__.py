@@ -1,0 +1,57 @@
+"""mvds: design and verification of the mechanical stable platform of mechanical vertical
+drilling systems (after Chai et al. 2024, Front. Energy Res. 12:1426840)."""
+
+from importlib.metadata import PackageNotFoundError, version
+
+from . import analytic, presets, units
+from .analytic import (
+    THETA_STAR,
+    Analysis,
+    MotionState,
+    alpha_c,
+    alpha_c_prime,
+    alpha_crit,
+    alpha_l,
+    analyze,
+    critical_deflection_angles,
+    max_deflection,
+    motion_state,
+    n_c,
+    omega_c,
+    phase_portrait,
+    theta_c,
+    torque_budget,
+)
+from .parameters import Design, Operation, ParameterError, RangeWarning
+
+try:
+    __version__ = version("mvds")
+except PackageNotFoundError:  # pragma: no cover - running from a source tree
+    __version__ = "0+unknown"
+
+__all__ = [
+    "THETA_STAR",
+    "Analysis",
+    "Design",
+    "MotionState",
+    "Operation",
+    "ParameterError",
+    "RangeWarning",
+    "__version__",
+    "alpha_c",
+    "alpha_c_prime",
+    "alpha_crit",
+    "alpha_l",
+    "analytic",
+    "analyze",
+    "critical_deflection_angles",
+    "max_deflection",
+    "motion_state",
+    "n_c",
+    "omega_c",
+    "phase_portrait",
+    "presets",
+    "theta_c",
+    "torque_budget",
+    "units",
+]

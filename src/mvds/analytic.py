@@ -1,0 +1,728 @@
+"""Closed-form model of the mechanical stable platform: paper Section 2, Eqs. (1)-(28).
+
+Every function takes a :class:`mvds.Design` (whose fields may be numpy arrays) and SI floats or
+arrays for the operating point, and broadcasts: one call evaluates a million designs.
+
+Two dimensionless numbers carry the whole model (see docs/theory.md, "Reduction"):
+
+* ``k = pi mu_p P r_p^3 / (rho g l r_E^3)`` (the ratio of the plate-valve friction torque
+  Eq. 2 to the largest possible eccentric moment Eq. 1 at alpha = 90 deg); Eq. (6) is
+  ``sin alpha_l = k`` and Eq. (5) is ``sin theta_C = k / sin alpha``;
+* ``w = omega^2 / (2 A')`` with ``A' = T_p / J`` (Eq. 25 derived from Eqs. 1, 2, 15), the shell's
+  kinetic energy in units of the friction work per radian.
+
+Dividing Eq. (11) by ``rho g l r_E^3 sin alpha_c`` leaves ``x (pi - asin x) = 1 + sqrt(1 - x^2)``
+with ``x = sin theta_C``: the critical deflection angle *at the critical deviation* is the same
+for every design, ``theta* = 46.46 deg`` (:data:`THETA_STAR`), and ``sin alpha_c = k / sin
+theta*``. Eq. (21) likewise reduces to ``tan u - u = w / 2`` with ``u = pi/2 - theta_C``. mvds
+solves these reduced equations (once for theta*, elementwise for u) with bracketing root
+finders, and tests the results against Eqs. (11) and (21) as printed.
+
+Angles are in rad, angular velocities in rad/s, torques in N*m.
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.optimize import brentq
+from scipy.optimize.elementwise import find_root
+
+__all__ = [
+    "EQUALITY_ATOL",
+    "THETA_STAR",
+    "Analysis",
+    "DeflectionAngles",
+    "MotionState",
+    "PhasePortrait",
+    "TorqueBudget",
+    "alpha_c",
+    "alpha_c_prime",
+    "alpha_crit",
+    "alpha_l",
+    "analyze",
+    "bearing_torque",
+    "critical_deflection_angles",
+    "eccentric_moment",
+    "energy_margin",
+    "eq11_residual",
+    "eq21_residual",
+    "friction_ratio",
+    "gravity_rate",
+    "friction_rate",
+    "max_deflection",
+    "moment_of_inertia",
+    "motion_state",
+    "mud_torque",
+    "n_c",
+    "omega_c",
+    "phase_portrait",
+    "resultant_moment",
+    "theta_c",
+    "torque_budget",
+    "valve_friction_torque",
+]
+
+#: Two angles closer than this are "equal" when classifying the motion states of Fig. 3
+#: (alpha = alpha_l is state 2, alpha = alpha_crit is state 4). 1e-9 rad ~ 6e-8 deg, far below
+#: any physical resolution and well above the root finders' ~1e-15 rad error.
+EQUALITY_ATOL = 1e-9
+
+#: Large finite stand-in for "the block never stops" in the energy margin (root finders need
+#: finite values).
+_NEVER_STOPS = 1e6
+
+
+def _theta_star() -> float:
+    """Root of sin(t)(pi - t) - 1 - cos(t) on (0, pi/2): Eq. (11) divided by T_E,max."""
+    return brentq(lambda t: math.sin(t) * (math.pi - t) - 1.0 - math.cos(t),
+                  1e-6, math.pi / 2, xtol=1e-16, rtol=4 * np.finfo(float).eps)
+
+
+#: Lower critical deflection angle at the critical deviation angle, rad (46.46 deg; the paper's
+#: 46.5 deg). The same for every design: see the module docstring.
+THETA_STAR = _theta_star()
+_X_STAR = math.sin(THETA_STAR)
+#: w at the critical angular velocity: omega_c^2 = 2 A' W_STAR (Eq. 16 reduced).
+_W_STAR = THETA_STAR - (1.0 - math.cos(THETA_STAR)) / _X_STAR
+
+
+def _f(v):
+    return np.asarray(v, dtype=float)
+
+
+def _out(v):
+    """Return a float for 0-d results, an array otherwise."""
+    v = np.asarray(v)
+    return float(v) if v.ndim == 0 else v
+
+
+# --------------------------------------------------------------------------- torques (Eqs. 1-4)
+
+
+def moment_of_inertia(design):
+    """J = (1/2) m r_E^2 = (pi/4) rho l r_E^4, kg*m^2 (Eq. 15; semicircular block about the
+    tool axis)."""
+    return _out(math.pi / 4 * _f(design.block_density) * _f(design.block_length)
+                * _f(design.block_radius) ** 4)
+
+
+def _eccentric_coefficient(design):
+    """(2/3) rho g l r_E^3, N*m: the eccentric moment at sin(alpha) sin(theta) = 1 (Eq. 1)."""
+    return (2.0 / 3.0 * _f(design.block_density) * _f(design.gravity)
+            * _f(design.block_length) * _f(design.block_radius) ** 3)
+
+
+def eccentric_moment(design, deviation, theta):
+    """Eccentric moment T_E = (2/3) rho g l r_E^3 sin(alpha) sin(theta), N*m (Eq. 1).
+
+    Parameters
+    ----------
+    design : Design
+    deviation : float or array
+        Well deviation alpha, rad.
+    theta : float or array
+        Deflection angle of the block from the low side, rad (sign of sin(theta) kept, so the
+        moment restores toward the low side over the full circle).
+    """
+    return _out(_eccentric_coefficient(design) * np.sin(_f(deviation)) * np.sin(_f(theta)))
+
+
+def valve_friction_torque(design, friction: str = "dynamic"):
+    """Plate-valve friction torque T_p = (2/3) pi mu P r_p^3, N*m (Eq. 2).
+
+    Parameters
+    ----------
+    friction : {"dynamic", "static"}
+        Use mu_p (``valve_friction``, the paper's choice) or mu_s (``valve_static_friction``,
+        the largest torque static friction can hold).
+    """
+    if friction == "dynamic":
+        mu = _f(design.valve_friction)
+    elif friction == "static":
+        mu = _f(design.valve_static_friction)
+    else:
+        raise ValueError(f"friction = {friction!r} is not allowed: use 'dynamic' or 'static'")
+    return _out(2.0 / 3.0 * math.pi * mu * _f(design.valve_pressure) * _f(design.valve_radius) ** 3)
+
+
+def bearing_torque(design, deviation, theta):
+    """Bearing friction torque T_B = (pi/2) rho g l r_E^2 sin(alpha) cos(theta) mu_B r_B, N*m
+    (Eq. 3, as printed: (pi/2) rho l r_E^2 is the block mass)."""
+    return _out(math.pi / 2 * _f(design.block_density) * _f(design.gravity)
+                * _f(design.block_length) * _f(design.block_radius) ** 2
+                * np.sin(_f(deviation)) * np.cos(_f(theta))
+                * _f(design.bearing_friction) * _f(design.bearing_radius))
+
+
+def mud_torque(design, speed):
+    """Viscous mud torque T_M = (2/15) pi^2 l mu_M r_S^2 r_E^2 / (r_S^2 - r_E^2) n_S, N*m (Eq. 4).
+
+    ``speed`` is the shell angular velocity in rad/s; n_S = speed / (2 pi) in rev/s.
+    """
+    rS2 = _f(design.shell_inner_radius) ** 2
+    rE2 = _f(design.block_radius) ** 2
+    n_s = _f(speed) / (2.0 * math.pi)
+    return _out(2.0 / 15.0 * math.pi**2 * _f(design.block_length) * _f(design.mud_viscosity)
+                * rS2 * rE2 / (rS2 - rE2) * n_s)
+
+
+@dataclass(frozen=True)
+class TorqueBudget:
+    """Magnitudes of the four torques of Section 2.1 at one operating point, N*m.
+
+    ``eccentric_max`` is Eq. 1 at theta = 90 deg, ``bearing_max`` Eq. 3 at theta = 0; the
+    ratios are to the plate-valve friction torque. The paper drops T_B and T_M because they
+    are "not on the same order of magnitude": ``negligible`` is True when both ratios are below
+    ``threshold`` (default 0.1, one order of magnitude).
+    """
+
+    eccentric_max: float
+    valve_friction: float
+    bearing_max: float
+    mud: float
+    threshold: float = 0.1
+
+    @property
+    def bearing_ratio(self):
+        return np.asarray(self.bearing_max) / np.asarray(self.valve_friction)
+
+    @property
+    def mud_ratio(self):
+        return np.asarray(self.mud) / np.asarray(self.valve_friction)
+
+    @property
+    def negligible(self):
+        return _out((self.bearing_ratio < self.threshold) & (self.mud_ratio < self.threshold))
+
+
+def torque_budget(design, deviation, speed, threshold: float = 0.1) -> TorqueBudget:
+    """Compare T_E, T_p, T_B, T_M (Eqs. 1-4): the check that justifies Eq. (5)."""
+    return TorqueBudget(
+        eccentric_max=eccentric_moment(design, deviation, math.pi / 2),
+        valve_friction=valve_friction_torque(design),
+        bearing_max=np.abs(bearing_torque(design, deviation, 0.0)),
+        mud=np.abs(mud_torque(design, speed)),
+        threshold=threshold,
+    )
+
+
+def resultant_moment(design, deviation, theta):
+    """T_E - T_p, N*m: the curves of Fig. 3A (positive: the block decelerates)."""
+    return _out(_f(eccentric_moment(design, deviation, theta)) - _f(valve_friction_torque(design)))
+
+
+# ------------------------------------------------------ critical angles (Eqs. 5, 6, 11, 16, 17)
+
+
+def friction_ratio(design, friction: str = "dynamic"):
+    """k = pi mu P r_p^3 / (rho g l r_E^3) = T_p / ((2/3) rho g l r_E^3), dimensionless.
+
+    k = sin(alpha_l) (Eq. 6). ``friction="static"`` uses mu_s.
+    """
+    return _out(_f(valve_friction_torque(design, friction)) / _eccentric_coefficient(design))
+
+
+def friction_rate(design):
+    """A' = T_p / J = 8 mu_p P r_p^3 / (3 rho l r_E^4), rad/s^2.
+
+    Eq. (25) as derived from Eqs. 1, 2 and 15; the printed Eq. (25) carries an extra factor pi
+    (a misprint: with it, Eq. 28 would not agree with Eq. 16).
+    """
+    return _out(_f(valve_friction_torque(design)) / _f(moment_of_inertia(design)))
+
+
+def gravity_rate(design, deviation):
+    """B' = T_E,max sin(alpha) / J = 8 g sin(alpha) / (3 pi r_E), rad/s^2 (Eq. 26)."""
+    return _out(8.0 * _f(design.gravity) * np.sin(_f(deviation))
+                / (3.0 * math.pi * _f(design.block_radius)))
+
+
+@dataclass(frozen=True)
+class DeflectionAngles:
+    """Lower and upper critical deflection angles (rad) at a deviation (Eq. 5).
+
+    ``exists`` is False where Eq. (5) has no real solution (alpha < alpha_l: the largest
+    eccentric moment cannot balance the plate-valve friction); there both angles are NaN.
+    """
+
+    lower: float
+    upper: float
+    exists: bool
+
+
+def critical_deflection_angles(design, deviation) -> DeflectionAngles:
+    """theta_C = asin(pi mu_p P r_p^3 / (rho g l r_E^3 sin alpha)) and pi - theta_C (Eq. 5)."""
+    k = _f(friction_ratio(design))
+    s = np.sin(_f(deviation))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        x = np.where(s > 0, k / np.where(s > 0, s, 1.0), np.inf)
+    exists = x <= 1.0
+    lower = np.where(exists, np.arcsin(np.minimum(x, 1.0)), np.nan)
+    return DeflectionAngles(_out(lower), _out(math.pi - lower), _out(exists))
+
+
+def theta_c(design, deviation):
+    """Lower critical deflection angle theta_C, rad (Eq. 5); NaN if no real solution."""
+    return critical_deflection_angles(design, deviation).lower
+
+
+def alpha_l(design):
+    """Extreme deviation angle alpha_l = asin(pi mu_p P r_p^3 / (rho g l r_E^3)), rad (Eq. 6).
+
+    NaN where the friction exceeds the eccentric moment even in a horizontal well (k > 1).
+    """
+    k = _f(friction_ratio(design))
+    return _out(np.where(k <= 1.0, np.arcsin(np.minimum(k, 1.0)), np.nan))
+
+
+def eq11_residual(design, alpha):
+    """Left side of Eq. (11) as printed, divided by rho g l r_E^3 (dimensionless).
+
+    Zero at the critical deviation angle; NaN where Eq. (5) has no real solution.
+    """
+    k = _f(friction_ratio(design))
+    s = np.sin(_f(alpha))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        th = np.arcsin(k / s)
+        return _out(k * (math.pi - th) - s * (np.cos(th) + 1.0))
+
+
+def alpha_c(design):
+    """Critical deviation angle alpha_c at high shell speed, rad (Eq. 11).
+
+    The root of Eq. (11), computed from its reduced form sin(alpha_c) = k / sin(theta*)
+    (module docstring). NaN where no deviation up to 90 deg lets the block settle
+    (k > sin(theta*) = 0.7254).
+    """
+    ratio = _f(friction_ratio(design)) / _X_STAR
+    return _out(np.where(ratio <= 1.0, np.arcsin(np.minimum(ratio, 1.0)), np.nan))
+
+
+def omega_c(design):
+    """Critical angular velocity omega_c, rad/s (Eq. 16).
+
+    omega_c^2 = 16 mu_p P r_p^3 theta_C / (3 rho l r_E^4) + 16 g sin(alpha_c)(cos theta_C - 1)
+    / (3 pi r_E), evaluated at alpha_c and its theta_C = theta*. The largest speed the block
+    reaches in the acceleration zone at the critical deviation. NaN where alpha_c is.
+    """
+    a = alpha_c(design)
+    w = 16.0 * _f(design.valve_friction) * _f(design.valve_pressure) * _f(design.valve_radius) ** 3
+    w = w * THETA_STAR / (3.0 * _f(design.block_density) * _f(design.block_length)
+                          * _f(design.block_radius) ** 4)
+    g = (16.0 * _f(design.gravity) * np.sin(_f(a)) * (math.cos(THETA_STAR) - 1.0)
+         / (3.0 * math.pi * _f(design.block_radius)))
+    with np.errstate(invalid="ignore"):
+        return _out(np.sqrt(np.maximum(w + g, 0.0)) + 0.0 * _f(a))
+
+
+def n_c(design):
+    """Critical speed n_c = 30 omega_c / pi, r/min (Eq. 17). (The one non-SI return of this
+    module: it is the paper's quantity; omega_c is the SI one.)"""
+    return _out(30.0 * _f(omega_c(design)) / math.pi)
+
+
+def _w(design, speed):
+    """w = omega^2 / (2 A'): shell kinetic energy per unit friction work (dimensionless)."""
+    return _f(speed) ** 2 / (2.0 * _f(friction_rate(design)))
+
+
+def _tan_minus_u(u):
+    """tan(u) - u without cancellation for small u (series to u^13 below 0.1)."""
+    u = np.asarray(u, dtype=float)
+    u2 = u * u
+    series = u * u2 * (1 / 3 + u2 * (2 / 15 + u2 * (17 / 315 + u2 * (62 / 2835 + u2 * (
+        1382 / 155925 + u2 * (21844 / 6081075))))))
+    with np.errstate(invalid="ignore", over="ignore"):
+        direct = np.tan(u) - u
+    return np.where(u < 0.1, series, direct)
+
+
+def _u_of_w(w):
+    """Solve F(u) = tan(u) - u - w/2 = 0 for u in [0, pi/2) elementwise (Eq. 21 reduced).
+
+    Newton's method from the right of the root. F is increasing and convex on [0, pi/2)
+    (F' = tan^2 u >= 0, F'' > 0), so from any start with F >= 0 the iterates decrease
+    monotonically to the root and cannot overshoot. The start is an upper bound of the root:
+    u <= (3w/2)^(1/3) because tan u - u >= u^3/3, and u < atan(w/2 + pi/2). Converges in
+    a handful of steps (vectorised, ~0.1 s for 1e6 values); tested against brentq on Eq. (21).
+    """
+    w = np.asarray(w, dtype=float)
+    u = np.minimum(np.cbrt(1.5 * w), np.arctan(w / 2 + math.pi / 2))
+    pos = u > 0
+    for _ in range(60):
+        t = np.tan(u)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            step = np.where(pos, (_tan_minus_u(u) - w / 2) / np.where(pos, t * t, 1.0), 0.0)
+        step = np.maximum(step, 0.0)  # rounding near the root must not push u left of it
+        u = u - step
+        if not np.any(step > 1e-15 * (1.0 + u)):
+            break
+    return u
+
+
+def alpha_c_prime(design, speed):
+    """Speed-dependent critical deviation angle alpha_c'(omega) below omega_c, rad (Eq. 21).
+
+    Solves Eq. (21) for any omega >= 0; alpha_c'(0) = alpha_l. Above omega_c Eq. (21) does not
+    describe the motion (the block never catches the shell); use :func:`alpha_crit`.
+    NaN where Eq. (21) has no real solution.
+    """
+    u = _u_of_w(_w(design, speed))
+    ratio = _f(friction_ratio(design)) / np.cos(u)
+    return _out(np.where(ratio <= 1.0, np.arcsin(np.minimum(ratio, 1.0)), np.nan))
+
+
+def eq21_residual(design, alpha, speed):
+    """Left side of Eq. (21) as printed, divided by (2/3) pi mu_p P r_p^3 (dimensionless)."""
+    k = _f(friction_ratio(design))
+    s = np.sin(_f(alpha))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        th = np.arcsin(k / s)
+        return _out(_w(design, speed) + math.pi - 2 * th - 2 * np.cos(th) / (k / s))
+
+
+def energy_margin(design, deviation, speed, stiction: bool = False):
+    """Least kinetic energy of the block on its first swing, in units of T_p * 1 rad.
+
+    Starting from rest on the low side (theta = 0) with the shell at constant ``speed``, the
+    block accelerates under friction (slipping, or co-rotating with the shell once it catches
+    it), then decelerates past theta_C. The margin is its kinetic energy at pi - theta_C, the
+    end of the deceleration zone (Eqs. 7-21). Positive: the block passes and rotates;
+    negative: it stops inside the zone and swings back (it will settle).
+
+    ``stiction=False`` (the paper): after catching the shell the block co-rotates until
+    theta_C (mu_s = mu_p). ``stiction=True``: static friction mu_s holds it until the
+    eccentric moment exceeds the static torque, sin(theta_s) = (mu_s/mu_p) sin(theta_C); with
+    mu_s > mu_p the block arrives with more energy (an mvds extension for Table 2's mu_s).
+    """
+    return _out(_margin(_f(deviation), _f(friction_ratio(design)),
+                        _stiction_ratio(design, stiction), _w(design, speed)))
+
+
+def _stiction_ratio(design, stiction: bool):
+    """mu_s / mu_p if ``stiction`` else 1 (with mu_p = 0 there is no friction to hold)."""
+    if not stiction:
+        return np.float64(1.0)
+    mu = _f(design.valve_friction)
+    return np.where(mu > 0, _f(design.valve_static_friction) / np.where(mu > 0, mu, 1.0), 1.0)
+
+
+def _margin(alpha, k, r, w):
+    """Energy margin from primitive arrays: deviation, k, mu_s/mu_p and w (see energy_margin)."""
+    s = np.sin(alpha)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        x = np.where(s > 0, k / np.where(s > 0, s, 1.0), np.inf)
+        ok = x <= 1.0
+        xs = np.where(ok, x, 0.5)
+        th = np.arcsin(xs)
+        ct = np.cos(th)
+        peak = th - (1.0 - ct) / xs  # block speed^2/(2A') at theta_C when slipping throughout
+        high = math.pi - th - (1.0 + ct) / xs
+        ths = np.arcsin(np.minimum(r * xs, 1.0))
+        low = w + math.pi - th - ths - (np.cos(ths) + ct) / xs
+        low = np.where(r * xs > 1.0, _NEVER_STOPS, low)
+        m = np.where(w >= peak, high, low)
+    return np.where(ok, m, _NEVER_STOPS)
+
+
+def alpha_crit(design, speed, stiction: bool = False):
+    """Critical deviation angle at shell speed omega, rad: the deviation above which the
+    block settles.
+
+    Without stiction (the paper): alpha_c'(omega) (Eq. 21) for omega < omega_c, alpha_c
+    (Eq. 11) above. With ``stiction=True``, the root of :func:`energy_margin` with the static
+    friction limit (an mvds extension). NaN where no deviation up to 90 deg suffices.
+    """
+    if not stiction:
+        w = np.minimum(_w(design, speed), _W_STAR)
+        u = _u_of_w(w)
+        ratio = _f(friction_ratio(design)) / np.cos(u)
+        return _out(np.where(ratio <= 1.0, np.arcsin(np.minimum(ratio, 1.0)), np.nan))
+    k = _f(friction_ratio(design))
+    r = _stiction_ratio(design, True)
+    w = _w(design, speed)
+    k, r, w = np.broadcast_arrays(k, r, w)
+    lo = np.arcsin(np.minimum(k, 1.0))
+    hi = np.full(k.shape, math.pi / 2)
+    solvable = (k <= 1.0) & (_margin(hi, k, r, w) < 0)
+
+    def fun(a, k, r, w, sol):  # elements not solvable get a dummy function with a root
+        return np.where(sol, _margin(a, k, r, w), a - 0.5)
+
+    res = find_root(fun, (np.where(solvable, lo, 0.0), np.where(solvable, hi, 1.0)),
+                    args=(k, r, w, solvable), tolerances={"xatol": 1e-14, "xrtol": 0.0})
+    return _out(np.where(solvable, res.x, np.nan))
+
+
+# ------------------------------------------------------------------------- motion states
+
+
+class MotionState(enum.IntEnum):
+    """The five motion states of Fig. 3 (B-F) for a deviation and a shell speed."""
+
+    #: Fig. 3B, alpha < alpha_l: no real theta_C, no deceleration zone; rotates one way.
+    NO_EQUILIBRIUM = 1
+    #: Fig. 3C, alpha = alpha_l: the deceleration zone is one point (theta_C = 90 deg); rotates.
+    TANGENT = 2
+    #: Fig. 3D, alpha_l < alpha < alpha_crit: the zone is too short to stop the block; rotates.
+    PASSES = 3
+    #: Fig. 3E, alpha = alpha_crit: stops exactly at the (unstable) upper critical angle.
+    CRITICAL = 4
+    #: Fig. 3F, alpha > alpha_crit: swings back and settles at the lower theta_C.
+    SETTLES = 5
+
+    @property
+    def rotates(self) -> bool:
+        """True if the platform loses the low side (states 1-3)."""
+        return self <= MotionState.PASSES
+
+    @property
+    def description(self) -> str:
+        return _STATE_TEXT[self]
+
+
+_STATE_TEXT = {
+    MotionState.NO_EQUILIBRIUM: "no equilibrium (alpha < alpha_l): the block rotates",
+    MotionState.TANGENT: "tangent (alpha = alpha_l): one deceleration point, the block rotates",
+    MotionState.PASSES: "passes the deceleration zone (alpha_l < alpha < alpha_crit): rotates",
+    MotionState.CRITICAL: "critical (alpha = alpha_crit): stops at the upper critical angle",
+    MotionState.SETTLES: "settles (alpha > alpha_crit): swings and stops at theta_C",
+}
+
+
+def motion_state(design, deviation, speed, stiction: bool = False, atol: float = EQUALITY_ATOL):
+    """Classify the motion (Fig. 3B-F) of a block released on the low side.
+
+    Returns a :class:`MotionState` for scalar input, an int array of its values otherwise.
+    ``atol`` (rad) is how close counts as "equal" for states 2 and 4.
+    """
+    a = _f(deviation)
+    al = _f(alpha_l(design))
+    ac = _f(alpha_crit(design, speed, stiction=stiction))
+    with np.errstate(invalid="ignore"):
+        state = np.select(
+            [~(a >= al - atol), np.abs(a - al) <= atol, ~(a >= ac - atol),
+             np.abs(a - ac) <= atol],
+            [MotionState.NO_EQUILIBRIUM, MotionState.TANGENT, MotionState.PASSES,
+             MotionState.CRITICAL],
+            default=MotionState.SETTLES,
+        )
+    # alpha_l undefined (k > 1): no equilibrium at any deviation; alpha_crit undefined: passes
+    state = np.where(np.isnan(al), MotionState.NO_EQUILIBRIUM, state)
+    if state.ndim == 0:
+        return MotionState(int(state))
+    return state.astype(np.int8)
+
+
+# ------------------------------------------------------------------ phase portrait (Eq. 28)
+
+
+def max_deflection(design, deviation, speed=math.inf, stiction: bool = False):
+    """Maximum deflection angle of the first swing, rad (Eq. 28's non-zero root).
+
+    With the default infinite speed this is Eq. (28): (1/2) omega_E^2 = A' theta + B' cos(theta)
+    - B' = 0, theta != 0. With a finite ``speed`` the block co-rotates with the shell once it
+    catches it (Section 2.2); then the swing ends where the energy from theta_C (or theta_s with
+    stiction) runs out. NaN where the block passes pi - theta_C (it rotates).
+    """
+    k = _f(friction_ratio(design))
+    a = _f(deviation)
+    m = _f(energy_margin(design, a, speed, stiction=stiction))
+    r = _stiction_ratio(design, stiction)
+    w = _w(design, speed)
+    s = np.sin(a)
+    shape = np.broadcast_shapes(np.shape(m), np.shape(k), np.shape(w))
+    stops = np.broadcast_to(m < 0, shape)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        x = np.broadcast_to(np.where(stops, k / np.where(s > 0, s, 1.0), 0.5), shape)
+        th = np.arcsin(x)
+        peak = th - (1.0 - np.cos(th)) / x
+        caught = np.broadcast_to(w < peak, shape)
+        ths = np.where(caught, np.arcsin(np.minimum(r * x, 1.0)), 0.0)
+        e0 = np.where(caught, w, 0.0)
+
+    def energy(t, x, ths, e0):  # kinetic energy / T_p along the swing
+        return e0 + (t - ths) - (np.cos(ths) - np.cos(t)) / x
+
+    lo = np.where(stops, np.maximum(th, ths), 0.0)
+    hi = np.where(stops, math.pi - th, 1.0)
+    res = find_root(lambda t, x, ths, e0, st: np.where(st, energy(t, x, ths, e0), t - 0.5),
+                    (lo, hi), args=(x, ths, e0, stops),
+                    tolerances={"xatol": 1e-14, "xrtol": 0.0})
+    return _out(np.where(stops, res.x, np.nan))
+
+
+@dataclass(frozen=True)
+class PhasePortrait:
+    """Phase trajectory (theta, omega_E) of Eq. (28) from rest on the low side (Fig. 7).
+
+    ``omega`` is the upper branch (omega_E >= 0, rad/s); the lower branch is ``-omega``.
+    ``closed`` is True when the block oscillates (deviation above alpha_c) and then the curve
+    spans 0..``theta_max``; otherwise it is the open curve to 2 pi (NaN where Eq. 28 has no
+    real omega_E).
+    """
+
+    deviation: float
+    theta: np.ndarray
+    omega: np.ndarray
+    theta_c: float
+    theta_max: float
+    closed: bool
+    meta: dict = field(default_factory=dict)
+
+    def plot(self, ax=None, **kwargs):
+        from .plotting import plot_phase_portrait
+
+        return plot_phase_portrait(self, ax=ax, **kwargs)
+
+
+def phase_portrait(design, deviation: float, n: int = 721) -> PhasePortrait:
+    """Eq. (28): (1/2) omega_E^2 = A' theta + B' cos(theta) - B', for a scalar design."""
+    if design.shape != () or np.ndim(deviation) != 0:
+        raise ValueError("phase_portrait takes a scalar design and deviation")
+    if int(n) != n or n < 3:
+        raise ValueError(f"n = {n!r} is not allowed: must be an integer >= 3")
+    A = friction_rate(design)
+    B = gravity_rate(design, deviation)
+    tmax = max_deflection(design, deviation)
+    closed = bool(np.isfinite(tmax))
+    theta = np.linspace(0.0, tmax if closed else 2 * math.pi, int(n))
+    e = 2.0 * (A * theta + B * np.cos(theta) - B)
+    if closed:
+        e = np.maximum(e, 0.0)  # endpoints are roots; clip rounding
+    with np.errstate(invalid="ignore"):
+        omega = np.where(e >= 0, np.sqrt(np.abs(e)), np.nan)
+    return PhasePortrait(float(deviation), theta, omega, float(theta_c(design, deviation)),
+                         float(tmax), closed)
+
+
+# ------------------------------------------------------------------------------- analysis
+
+
+@dataclass(frozen=True)
+class Analysis:
+    """Every closed-form result of Section 2 for one design (and optional operating point).
+
+    Angles in rad, angular velocities in rad/s; ``n_c`` in r/min. ``None`` where not asked
+    for; NaN where the equations have no real solution, with the reason in ``notes``.
+    """
+
+    alpha_l: float
+    alpha_c: float
+    theta_c: float
+    theta_c_upper: float
+    omega_c: float
+    n_c: float
+    speed: float | None = None
+    alpha_c_prime: float | None = None
+    alpha_crit: float | None = None
+    deviation: float | None = None
+    motion_state: MotionState | None = None
+    theta_c_at_deviation: float | None = None
+    theta_c_upper_at_deviation: float | None = None
+    max_deflection: float | None = None
+    torques: TorqueBudget | None = None
+    notes: tuple[str, ...] = ()
+
+    def to_dict(self) -> dict:
+        """JSON-ready dict in the units designers read (deg, rad/s, r/min, N*m)."""
+
+        def deg(v):
+            return None if v is None or not np.isfinite(v) else math.degrees(v)
+
+        def num(v):
+            return None if v is None or not np.isfinite(v) else float(v)
+
+        out = {
+            "alpha_l_deg": deg(self.alpha_l),
+            "alpha_c_deg": deg(self.alpha_c),
+            "theta_c_deg": deg(self.theta_c),
+            "theta_c_upper_deg": deg(self.theta_c_upper),
+            "omega_c_rad_s": num(self.omega_c),
+            "n_c_rpm": num(self.n_c),
+        }
+        if self.speed is not None:
+            out["speed_rad_s"] = num(self.speed)
+            out["speed_rpm"] = num(self.speed * 30 / math.pi)
+            out["alpha_c_prime_deg"] = deg(self.alpha_c_prime)
+            out["alpha_crit_deg"] = deg(self.alpha_crit)
+        if self.deviation is not None:
+            out["deviation_deg"] = deg(self.deviation)
+            out["motion_state"] = self.motion_state.name.lower()
+            out["motion_state_number"] = int(self.motion_state)
+            out["rotates"] = self.motion_state.rotates
+            out["theta_c_at_deviation_deg"] = deg(self.theta_c_at_deviation)
+            out["theta_c_upper_at_deviation_deg"] = deg(self.theta_c_upper_at_deviation)
+            out["max_deflection_deg"] = deg(self.max_deflection)
+        if self.torques is not None:
+            t = self.torques
+            out["torques_N_m"] = {
+                "eccentric_max": num(t.eccentric_max),
+                "valve_friction": num(t.valve_friction),
+                "bearing_max": num(t.bearing_max),
+                "mud": num(t.mud),
+                "bearing_ratio": num(t.bearing_ratio),
+                "mud_ratio": num(t.mud_ratio),
+                "negligible": bool(t.negligible),
+            }
+        out["notes"] = list(self.notes)
+        return out
+
+
+def analyze(design, deviation: float | None = None, speed: float | None = None,
+            stiction: bool = False) -> Analysis:
+    """All of Section 2 for one (scalar) design; deviation (rad) and speed (rad/s) optional.
+
+    Without ``speed`` the high-speed critical angle applies (the paper's normal working
+    speed, omega > omega_c); ``motion_state`` then uses alpha_c.
+    """
+    if design.shape != ():
+        raise ValueError("analyze() takes a scalar design; call the functions directly on arrays")
+    notes = []
+    al = alpha_l(design)
+    ac = alpha_c(design)
+    oc = omega_c(design)
+    k = friction_ratio(design)
+    if not np.isfinite(al):
+        notes.append(
+            f"Eq. (5)/(6) have no real solution: the plate-valve friction torque is {k:.3g} "
+            "times the largest eccentric moment (even at 90 deg deviation), so the block can "
+            "never balance and always rotates."
+        )
+    elif not np.isfinite(ac):
+        notes.append(
+            f"Eq. (11) has no solution up to 90 deg: the friction/eccentric ratio k = {k:.3g} "
+            f"exceeds sin(theta*) = {_X_STAR:.4f}; at every deviation the block passes the "
+            "deceleration zone and rotates (alpha_l exists, so a block placed at theta_C "
+            "could rest there, but released from the low side it never stops)."
+        )
+    result = dict(alpha_l=al, alpha_c=ac, theta_c=THETA_STAR if np.isfinite(ac) else math.nan,
+                  theta_c_upper=math.pi - THETA_STAR if np.isfinite(ac) else math.nan,
+                  omega_c=oc, n_c=n_c(design))
+    spd = math.inf if speed is None else float(speed)
+    if speed is not None:
+        result.update(speed=spd, alpha_c_prime=alpha_c_prime(design, spd),
+                      alpha_crit=alpha_crit(design, spd, stiction=stiction))
+        if np.isfinite(oc) and spd >= oc:
+            notes.append("speed >= omega_c: the critical deviation angle is alpha_c (Eq. 11).")
+        elif np.isfinite(oc):
+            notes.append("speed < omega_c: the block catches the shell in the acceleration "
+                         "zone; the critical deviation angle is alpha_c' (Eq. 21).")
+    if deviation is not None:
+        angles = critical_deflection_angles(design, deviation)
+        state = motion_state(design, deviation, spd, stiction=stiction)
+        result.update(deviation=float(deviation), motion_state=state,
+                      theta_c_at_deviation=angles.lower,
+                      theta_c_upper_at_deviation=angles.upper,
+                      max_deflection=max_deflection(design, deviation, spd, stiction=stiction))
+        if not angles.exists:
+            notes.append("At this deviation Eq. (5) has no real solution (deviation < alpha_l):"
+                         " no position where the eccentric moment balances the friction.")
+        notes.append(f"Motion state {int(state)}: {state.description}.")
+        result["torques"] = torque_budget(design, deviation,
+                                          spd if math.isfinite(spd) else 0.0)
+    return Analysis(**result, notes=tuple(notes))

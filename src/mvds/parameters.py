@@ -1,0 +1,414 @@
+"""Validated, frozen parameter objects in SI.
+
+:class:`Design` is the stable platform (block, plate valves, bearing, mud, damping);
+:class:`Operation` is how it is run (well deviation, shell speed). Both take SI floats in
+Python, or numpy arrays: every field may be an array, and the analytic functions broadcast over
+them, so a study of a million designs is one call.
+
+Text with units (config files, ``--set``) goes through :meth:`Design.from_mapping`, which
+accepts the field names and the paper's symbols (``r_E``, ``mu_p`` ...) as aliases.
+
+Validation happens at construction: a non-physical value raises :class:`ParameterError` naming
+the field, the value with its unit and what is allowed; a value outside the paper's Table 1
+ranges draws a :class:`RangeWarning`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import warnings
+from dataclasses import dataclass
+from typing import Any, ClassVar
+
+import numpy as np
+
+from . import presets, units
+
+__all__ = [
+    "Design",
+    "FieldSpec",
+    "Operation",
+    "ParameterError",
+    "RangeWarning",
+]
+
+
+class ParameterError(ValueError):
+    """A parameter value is not allowed (non-physical, unknown name, wrong dimension)."""
+
+
+class RangeWarning(UserWarning):
+    """A parameter is outside the paper's Table 1 design range (allowed, but extrapolated)."""
+
+
+@dataclass(frozen=True)
+class FieldSpec:
+    """What a parameter is: symbol, SI unit, display unit and its physical bound."""
+
+    name: str
+    symbol: str
+    unit: str  # SI unit stored
+    display: str  # unit shown to people
+    lower: float  # lower bound
+    strict: bool  # True: value > lower; False: value >= lower
+    description: str
+    aliases: tuple[str, ...] = ()
+    upper: float = math.inf  # upper bound (inclusive)
+
+    @property
+    def all_names(self) -> tuple[str, ...]:
+        return (self.name, self.symbol, *self.aliases)
+
+
+def _spec(name, symbol, unit, display, lower, strict, description, aliases=(), upper=math.inf):
+    return FieldSpec(name, symbol, unit, display, lower, strict, description, aliases, upper)
+
+
+_DESIGN_SPECS = (
+    _spec("block_density", "rho", "kg/m^3", "kg/m^3", 0.0, True, "density of the eccentric block"),
+    _spec("block_length", "l", "m", "mm", 0.0, True, "length of the eccentric block"),
+    _spec("block_radius", "r_E", "m", "mm", 0.0, True, "radius of the semicircular block"),
+    _spec("shell_inner_radius", "r_S", "m", "mm", 0.0, True, "inner radius of the shell"),
+    _spec("valve_radius", "r_p", "m", "mm", 0.0, True, "outer radius of the plate valves"),
+    _spec("valve_pressure", "P", "Pa", "MPa", 0.0, False, "pressure between the plate valves"),
+    _spec("valve_friction", "mu_p", "", "", 0.0, False,
+          "dynamic friction coefficient between the plate valves", aliases=("mu_d",)),
+    _spec("valve_static_friction", "mu_s", "", "", 0.0, False,
+          "static friction coefficient between the plate valves"),
+    _spec("bearing_friction", "mu_B", "", "", 0.0, False, "friction coefficient of the bearing"),
+    _spec("bearing_radius", "r_B", "m", "mm", 0.0, True,
+          "equivalent friction radius of the bearing"),
+    _spec("mud_viscosity", "mu_M", "Pa*s", "mPa*s", 0.0, False, "viscosity of the mud"),
+    _spec("damping", "C_d", "N*m*s/rad", "N*mm*s/rad", 0.0, False,
+          "linear viscous damping coefficient, M_d = C_d * omega_E (Eq. 32)"),
+    _spec("gravity", "g", "m/s^2", "m/s^2", 0.0, True, "acceleration of gravity"),
+)
+
+_OPERATION_SPECS = (
+    _spec("deviation", "alpha", "rad", "deg", 0.0, False, "well deviation angle",
+          upper=math.pi / 2),
+    _spec("speed", "omega", "rad/s", "rpm", 0.0, False,
+          "angular velocity of the shell (system / bit speed)"),
+)
+
+
+def _as_field(value, spec: FieldSpec, owner: str):
+    """Convert to float (scalar) or a read-only float array and check finiteness and bounds."""
+    if isinstance(value, str):
+        raise ParameterError(
+            f"{spec.name}: got the string {value!r}; the Python API takes SI floats "
+            f"({spec.unit or 'dimensionless'}); use {owner}.from_mapping() for text with units"
+        )
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ParameterError(f"{spec.name}: {value!r} is not a number") from None
+    bad = ~np.isfinite(arr)
+    if bad.any():
+        v = arr[bad].flat[0] if arr.ndim else arr
+        raise ParameterError(f"{spec.name} = {v} is not allowed: must be a finite number")
+    low_bad = arr <= spec.lower if spec.strict else arr < spec.lower
+    high_bad = arr > spec.upper
+    for mask, rule in ((low_bad, f"{'>' if spec.strict else '>='} {spec.lower:g}"),
+                       (high_bad, f"<= {spec.upper:g}")):
+        if mask.any():
+            v = float(arr[mask].flat[0]) if arr.ndim else float(arr)
+            raise ParameterError(
+                f"{spec.name} = {_show(v, spec)} is not allowed: {spec.description} must be "
+                f"{rule} {spec.unit}".rstrip()
+            )
+    if arr.ndim == 0:
+        return float(arr)
+    arr = arr.copy()
+    arr.setflags(write=False)
+    return arr
+
+
+def _first_where(test, a, b):
+    """Values of ``a`` and ``b`` at the first (broadcast) index where ``test(a, b)``, or Nones."""
+    a, b = np.broadcast_arrays(np.asarray(a, dtype=float), np.asarray(b, dtype=float))
+    hit = np.flatnonzero(np.ravel(test(a, b)))
+    if hit.size == 0:
+        return None, None
+    return float(a.flat[hit[0]]), float(b.flat[hit[0]])
+
+
+def _show(value: float, spec: FieldSpec) -> str:
+    si = f"{value:g} {spec.unit}".rstrip()
+    if spec.display and spec.display != spec.unit:
+        return f"{si} ({value * units.factor(spec.unit, spec.display):g} {spec.display})"
+    return si
+
+
+class _Params:
+    """Shared machinery of Design and Operation (validation, aliases, text input)."""
+
+    SPECS: ClassVar[tuple[FieldSpec, ...]] = ()
+
+    def __post_init__(self):
+        for spec in self.SPECS:
+            object.__setattr__(
+                self, spec.name, _as_field(getattr(self, spec.name), spec, type(self).__name__)
+            )
+        shapes = [np.shape(getattr(self, s.name)) for s in self.SPECS]
+        try:
+            np.broadcast_shapes(*shapes)
+        except ValueError:
+            raise ParameterError(
+                f"{type(self).__name__}: array fields have incompatible shapes "
+                + ", ".join(f"{s.name}{np.shape(getattr(self, s.name))}" for s in self.SPECS
+                            if np.ndim(getattr(self, s.name)))
+            ) from None
+        self._check()
+
+    def _check(self):  # cross-field rules
+        pass
+
+    @classmethod
+    def spec(cls, name: str) -> FieldSpec:
+        """The :class:`FieldSpec` of a field, by name or alias (``ParameterError`` if unknown)."""
+        lookup = cls._aliases()
+        if name not in lookup:
+            raise ParameterError(
+                f"unknown {cls.__name__} parameter {name!r}; allowed: "
+                + ", ".join(f"{s.name} ({s.symbol})" for s in cls.SPECS)
+            )
+        return lookup[name]
+
+    @classmethod
+    def _aliases(cls) -> dict[str, FieldSpec]:
+        return {n: s for s in cls.SPECS for n in s.all_names}
+
+    @classmethod
+    def knows(cls, name: str) -> bool:
+        """True if ``name`` is a field name or alias of this class."""
+        return name in cls._aliases()
+
+    @classmethod
+    def parse_value(cls, name: str, value) -> tuple[str, float]:
+        """Read one value typed by a person (``"40 mm"``) -> (field name, SI float)."""
+        spec = cls.spec(name)
+        try:
+            return spec.name, units.parse(value, spec.unit, spec.name)
+        except units.UnitError as exc:
+            raise ParameterError(str(exc)) from None
+
+    @classmethod
+    def from_mapping(cls, mapping: dict[str, Any], base=None):
+        """Build from ``{name-or-symbol: "value with unit"}``, on top of ``base``.
+
+        Unknown names are errors; so is giving the same field twice under two names.
+        Dimensionless values may be numbers; dimensional values must carry a unit.
+        """
+        seen: dict[str, str] = {}
+        values = {}
+        for key, raw in mapping.items():
+            name, si = cls.parse_value(key, raw)
+            if name in seen:
+                raise ParameterError(f"{name} given twice (as {seen[name]!r} and {key!r})")
+            seen[name] = key
+            values[name] = si
+        base = cls() if base is None else base
+        return dataclasses.replace(base, **values)
+
+    def replace(self, **changes):
+        """A copy with some fields changed (SI values), validated again."""
+        for key in changes:
+            if key not in {s.name for s in self.SPECS}:
+                self.spec(key)  # raises for unknown names
+                raise ParameterError(
+                    f"{key!r} is an alias; replace() takes field names: {self.spec(key).name}"
+                )
+        return dataclasses.replace(self, **changes)
+
+    def to_dict(self) -> dict[str, Any]:
+        """Field name -> SI value (float or list for arrays)."""
+        out = {}
+        for s in self.SPECS:
+            v = getattr(self, s.name)
+            out[s.name] = v if isinstance(v, float) else np.asarray(v).tolist()
+        return out
+
+    def describe(self) -> list[tuple[str, str, str, str]]:
+        """Rows (name, symbol, value in display units, description) for tables."""
+        rows = []
+        for s in self.SPECS:
+            v = getattr(self, s.name)
+            if isinstance(v, float):
+                shown = f"{v * units.factor(s.unit, s.display):.6g} {s.display}".rstrip()
+            else:
+                shown = f"array{np.shape(v)}"
+            rows.append((s.name, s.symbol, shown, s.description))
+        return rows
+
+    @property
+    def shape(self) -> tuple[int, ...]:
+        """Broadcast shape of the array fields (``()`` for a scalar set)."""
+        return np.broadcast_shapes(*(np.shape(getattr(self, s.name)) for s in self.SPECS))
+
+
+_P = presets.paper_values()
+
+
+@dataclass(frozen=True, eq=False)
+class Design(_Params):
+    """The mechanical stable platform, in SI. Defaults: the paper's Table 2 platform.
+
+    Parameters
+    ----------
+    block_density : float
+        rho, density of the eccentric block, kg/m^3 (Table 2: 7.8e-6 kg/mm^3 = 7800 kg/m^3).
+    block_length : float
+        l, length of the eccentric block, m (1.0).
+    block_radius : float
+        r_E, radius of the semicircular eccentric block, m (0.040).
+    shell_inner_radius : float
+        r_S, inner radius of the shell, m (assumed 0.051; only in Eq. 4).
+    valve_radius : float
+        r_p, outer radius of the plate valves, m (0.012). The paper calls it "outer diameter"
+        but integrates Eq. (2) from 0 to r_p, i.e. uses it as a radius; so does mvds.
+    valve_pressure : float
+        P, contact pressure between the plate valves, Pa (1e6).
+    valve_friction : float
+        mu_p (= mu_d), dynamic friction coefficient between the plate valves (0.08).
+    valve_static_friction : float
+        mu_s, static friction coefficient, >= mu_p (Table 2: 0.1).
+    bearing_friction : float
+        mu_B, bearing friction coefficient (assumed 0.0015; only in Eq. 3).
+    bearing_radius : float
+        r_B, equivalent friction radius of the bearing, m (assumed 0.030; only in Eq. 3).
+    mud_viscosity : float
+        mu_M, mud viscosity, Pa*s (assumed 0.03; only in Eq. 4).
+    damping : float
+        C_d, linear viscous damping coefficient of Eq. (32), N*m*s/rad (1e-3, i.e. Table 2's
+        1.0 read as N*mm*s/rad; see the theory manual).
+    gravity : float
+        g, acceleration of gravity, m/s^2 (9.8).
+    """
+
+    SPECS: ClassVar[tuple[FieldSpec, ...]] = _DESIGN_SPECS
+
+    block_density: float = _P["block_density"]
+    block_length: float = _P["block_length"]
+    block_radius: float = _P["block_radius"]
+    shell_inner_radius: float = _P["shell_inner_radius"]
+    valve_radius: float = _P["valve_radius"]
+    valve_pressure: float = _P["valve_pressure"]
+    valve_friction: float = _P["valve_friction"]
+    valve_static_friction: float = _P["valve_static_friction"]
+    bearing_friction: float = _P["bearing_friction"]
+    bearing_radius: float = _P["bearing_radius"]
+    mud_viscosity: float = _P["mud_viscosity"]
+    damping: float = _P["damping"]
+    gravity: float = _P["gravity"]
+
+    def _check(self):
+        rE, rS = _first_where(lambda a, b: a >= b, self.block_radius, self.shell_inner_radius)
+        if rE is not None:
+            raise ParameterError(
+                f"block_radius = {rE * 1e3:g} mm is not allowed: the block must fit inside the "
+                f"shell, block_radius < shell_inner_radius = {rS * 1e3:g} mm"
+            )
+        ms, md = _first_where(lambda a, b: a < b - 1e-12, self.valve_static_friction,
+                              self.valve_friction)
+        if ms is not None:
+            raise ParameterError(
+                f"valve_static_friction = {ms:g} is not allowed: Coulomb friction needs "
+                f"valve_static_friction >= valve_friction = {md:g}"
+            )
+        self._warn_ranges()
+
+    def _warn_ranges(self):
+        for name, (lo, hi) in presets.TABLE1_RANGES.items():
+            v = np.asarray(getattr(self, name))
+            tol = 1e-9 * max(abs(lo), abs(hi))
+            out = (v < lo - tol) | (v > hi + tol)
+            if out.any():
+                spec = self.spec(name)
+                f = units.factor(spec.unit, spec.display)
+                what = (f"{float(v) * f:g} {spec.display}" if v.ndim == 0
+                        else f"{int(out.sum())} of {v.size} values")
+                warnings.warn(
+                    f"{name} = {what} is outside the paper's Table 1 range "
+                    f"[{lo * f:g}, {hi * f:g}] {spec.display}".rstrip(),
+                    RangeWarning,
+                    stacklevel=4,
+                )
+
+    def __eq__(self, other):
+        if type(other) is not type(self):
+            return NotImplemented
+        return all(np.array_equal(getattr(self, s.name), getattr(other, s.name))
+                   for s in self.SPECS)
+
+    __hash__ = None
+
+
+@dataclass(frozen=True, eq=False)
+class Operation(_Params):
+    """Operating point: well deviation (rad, 0..pi/2) and shell angular velocity (rad/s, >= 0).
+
+    Defaults: the paper's high-speed verification case, 7.04 deg at 12.56 rad/s (120 r/min).
+    The shell turns clockwise (the paper's positive direction), so the speed is >= 0.
+    """
+
+    SPECS: ClassVar[tuple[FieldSpec, ...]] = _OPERATION_SPECS
+
+    deviation: float = math.radians(7.04)
+    speed: float = 12.56
+
+    def __eq__(self, other):
+        if type(other) is not type(self):
+            return NotImplemented
+        return all(np.array_equal(getattr(self, s.name), getattr(other, s.name))
+                   for s in self.SPECS)
+
+    __hash__ = None
+
+
+def load_toml(path) -> tuple[dict[str, Any], dict[str, Any]]:
+    """Read a design file: returns the (design, operation) mappings of text values.
+
+    Accepted layouts: flat keys, or ``[design]`` and ``[operation]`` tables. Keys are field
+    names or paper symbols; values are strings with units (``"40 mm"``) or numbers for
+    dimensionless quantities. Unknown keys or tables are errors.
+    """
+    import tomllib
+
+    try:
+        with open(path, "rb") as fh:
+            data = tomllib.load(fh)
+    except FileNotFoundError:
+        raise ParameterError(f"config file {str(path)!r} does not exist") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ParameterError(f"config file {str(path)!r} is not valid TOML: {exc}") from None
+    design: dict[str, Any] = {}
+    operation: dict[str, Any] = {}
+
+    def route(key, value, where):
+        if Design.knows(key):
+            design[key] = value
+        elif Operation.knows(key):
+            operation[key] = value
+        else:
+            raise ParameterError(
+                f"config file {str(path)!r}: unknown parameter {key!r}{where}; allowed: "
+                + ", ".join(s.name for s in (*Design.SPECS, *Operation.SPECS))
+            )
+
+    for key, value in data.items():
+        if isinstance(value, dict):
+            if key not in ("design", "operation"):
+                raise ParameterError(
+                    f"config file {str(path)!r}: unknown table [{key}]; allowed: "
+                    "[design], [operation]"
+                )
+            cls = Design if key == "design" else Operation
+            for k, v in value.items():
+                if not cls.knows(k):
+                    cls.spec(k)  # raises a clear error
+                (design if cls is Design else operation)[k] = v
+        else:
+            route(key, value, "")
+    return design, operation
