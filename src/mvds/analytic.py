@@ -50,9 +50,9 @@ __all__ = [
     "energy_margin",
     "eq11_residual",
     "eq21_residual",
+    "friction_rate",
     "friction_ratio",
     "gravity_rate",
-    "friction_rate",
     "max_deflection",
     "moment_of_inertia",
     "motion_state",
@@ -438,10 +438,11 @@ def alpha_crit(design, speed, stiction: bool = False):
     friction limit (an mvds extension). NaN where no deviation up to 90 deg suffices.
     """
     if not stiction:
-        w = np.minimum(_w(design, speed), _W_STAR)
-        u = _u_of_w(w)
+        w = _w(design, speed)
+        u = _u_of_w(np.minimum(w, _W_STAR))
         ratio = _f(friction_ratio(design)) / np.cos(u)
-        return _out(np.where(ratio <= 1.0, np.arcsin(np.minimum(ratio, 1.0)), np.nan))
+        low = np.where(ratio <= 1.0, np.arcsin(np.minimum(ratio, 1.0)), np.nan)
+        return _out(np.where(w >= _W_STAR, _f(alpha_c(design)), low))
     k = _f(friction_ratio(design))
     r = _stiction_ratio(design, True)
     w = _w(design, speed)
@@ -449,13 +450,15 @@ def alpha_crit(design, speed, stiction: bool = False):
     lo = np.arcsin(np.minimum(k, 1.0))
     hi = np.full(k.shape, math.pi / 2)
     solvable = (k <= 1.0) & (_margin(hi, k, r, w) < 0)
+    at_lo = solvable & (_margin(lo, k, r, w) <= 0)  # stops already at alpha_l (omega = 0)
+    solvable &= ~at_lo
 
     def fun(a, k, r, w, sol):  # elements not solvable get a dummy function with a root
         return np.where(sol, _margin(a, k, r, w), a - 0.5)
 
     res = find_root(fun, (np.where(solvable, lo, 0.0), np.where(solvable, hi, 1.0)),
                     args=(k, r, w, solvable), tolerances={"xatol": 1e-14, "xrtol": 0.0})
-    return _out(np.where(solvable, res.x, np.nan))
+    return _out(np.where(solvable, res.x, np.where(at_lo, lo, np.nan)))
 
 
 # ------------------------------------------------------------------------- motion states

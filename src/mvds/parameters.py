@@ -315,7 +315,7 @@ class Design(_Params):
         if ms is not None:
             raise ParameterError(
                 f"valve_static_friction = {ms:g} is not allowed: Coulomb friction needs "
-                f"valve_static_friction >= valve_friction = {md:g}"
+                f"valve_static_friction >= valve_friction = {md:g} (set mu_s too)"
             )
         self._warn_ranges()
 

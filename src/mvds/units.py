@@ -127,7 +127,9 @@ def parse(value, unit: str, name: str = "value") -> float:
     try:
         q = ureg.Quantity(text)
     except (pint.errors.PintError, SyntaxError, TypeError, ValueError, AttributeError) as exc:
-        raise UnitError(f"{name}: cannot read {text!r} as a quantity ({exc}); e.g. {example!r}")
+        raise UnitError(
+            f"{name}: cannot read {text!r} as a quantity ({exc}); e.g. {example!r}"
+        ) from None
     try:
         out = q.to(unit) if unit else q.to("dimensionless")
     except pint.errors.DimensionalityError:
