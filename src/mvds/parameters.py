@@ -26,11 +26,16 @@ import numpy as np
 from . import presets, units
 
 __all__ = [
+    "AxialVibration",
+    "ContactModel",
     "Design",
     "FieldSpec",
+    "FrictionModel",
     "Operation",
     "ParameterError",
     "RangeWarning",
+    "SolverSettings",
+    "TorsionalVibration",
 ]
 
 
@@ -55,14 +60,28 @@ class FieldSpec:
     description: str
     aliases: tuple[str, ...] = ()
     upper: float = math.inf  # upper bound (inclusive)
+    kind: str = "float"  # float | frequency (rad/s, Hz accepted) | choice | bool | int
+    choices: tuple = ()
 
     @property
     def all_names(self) -> tuple[str, ...]:
         return (self.name, self.symbol, *self.aliases)
 
 
-def _spec(name, symbol, unit, display, lower, strict, description, aliases=(), upper=math.inf):
-    return FieldSpec(name, symbol, unit, display, lower, strict, description, aliases, upper)
+def _spec(name, symbol, unit, display, lower, strict, description, aliases=(), upper=math.inf,
+          kind="float", choices=()):
+    return FieldSpec(name, symbol, unit, display, lower, strict, description, aliases, upper,
+                     kind, choices)
+
+
+def _choice(name, description, choices):
+    return FieldSpec(name, name, "", "", 0.0, False, description, kind="choice",
+                     choices=tuple(choices))
+
+
+def _flag(name, description):
+    return FieldSpec(name, name, "", "", 0.0, False, description, kind="bool",
+                     choices=(False, True))
 
 
 _DESIGN_SPECS = (
@@ -95,6 +114,20 @@ _OPERATION_SPECS = (
 
 def _as_field(value, spec: FieldSpec, owner: str):
     """Convert to float (scalar) or a read-only float array and check finiteness and bounds."""
+    if spec.kind == "choice":
+        if value not in spec.choices:
+            raise ParameterError(
+                f"{spec.name} = {value!r} is not allowed: use one of "
+                + ", ".join(repr(c) for c in spec.choices)
+            )
+        return value
+    if spec.kind == "bool":
+        if not isinstance(value, bool | np.bool_):
+            raise ParameterError(f"{spec.name} = {value!r} is not allowed: use True or False")
+        return bool(value)
+    if spec.kind == "int":
+        if isinstance(value, bool) or not float(value).is_integer():
+            raise ParameterError(f"{spec.name} = {value!r} is not allowed: must be an integer")
     if isinstance(value, str):
         raise ParameterError(
             f"{spec.name}: got the string {value!r}; the Python API takes SI floats "
@@ -190,6 +223,19 @@ class _Params:
         """Read one value typed by a person (``"40 mm"``) -> (field name, SI float)."""
         spec = cls.spec(name)
         try:
+            if spec.kind == "choice":
+                return spec.name, value
+            if spec.kind == "bool":
+                if isinstance(value, bool):
+                    return spec.name, value
+                text = str(value).strip().lower()
+                if text in ("true", "yes", "on", "1"):
+                    return spec.name, True
+                if text in ("false", "no", "off", "0"):
+                    return spec.name, False
+                raise ParameterError(f"{spec.name} = {value!r} is not allowed: use true or false")
+            if spec.kind == "frequency":
+                return spec.name, units.parse_angular_frequency(value, spec.name)
             return spec.name, units.parse(value, spec.unit, spec.name)
         except units.UnitError as exc:
             raise ParameterError(str(exc)) from None
@@ -227,7 +273,7 @@ class _Params:
         out = {}
         for s in self.SPECS:
             v = getattr(self, s.name)
-            out[s.name] = v if isinstance(v, float) else np.asarray(v).tolist()
+            out[s.name] = v if isinstance(v, float | str | bool) else np.asarray(v).tolist()
         return out
 
     def describe(self) -> list[tuple[str, str, str, str]]:
@@ -235,7 +281,9 @@ class _Params:
         rows = []
         for s in self.SPECS:
             v = getattr(self, s.name)
-            if isinstance(v, float):
+            if isinstance(v, str | bool):
+                shown = str(v)
+            elif isinstance(v, float):
                 shown = f"{v * units.factor(s.unit, s.display):.6g} {s.display}".rstrip()
             else:
                 shown = f"array{np.shape(v)}"
@@ -365,6 +413,215 @@ class Operation(_Params):
                    for s in self.SPECS)
 
     __hash__ = None
+
+
+# ------------------------------------------------------------------ dynamics (Sections 3-4)
+
+_TORSIONAL_SPECS = (
+    _spec("amplitude", "A", "rad/s", "deg/s", 0.0, False,
+          "torsional vibration amplitude A of Eq. (33)"),
+    _spec("frequency", "B", "rad/s", "rad/s", 0.0, False,
+          "torsional vibration frequency B of Eq. (33), angular (Hz accepted, x 2 pi)",
+          kind="frequency"),
+    _spec("phase", "C", "rad", "deg", -math.inf, False, "initial phase C of Eq. (33)"),
+)
+
+_AXIAL_SPECS = (
+    _spec("amplitude", "E", "m", "mm", 0.0, False, "axial vibration amplitude E of Eq. (35)"),
+    _spec("frequency", "F", "rad/s", "rad/s", 0.0, False,
+          "axial vibration frequency F of Eq. (35), angular (Hz accepted, x 2 pi)",
+          kind="frequency"),
+    _spec("phase", "G", "rad", "deg", -math.inf, False, "initial phase G of Eq. (35)"),
+)
+
+
+@dataclass(frozen=True, eq=False)
+class TorsionalVibration(_Params):
+    """Torsional vibration of the shell, omega_T = omega - A cos(B t + C) (Eq. 33).
+
+    ``amplitude`` A in rad/s, ``frequency`` B in rad/s (the paper labels B "Hz" but its
+    numbers need B t in radians: docs/theory.md), ``phase`` C in rad (paper: 0).
+    """
+
+    SPECS: ClassVar[tuple[FieldSpec, ...]] = _TORSIONAL_SPECS
+
+    amplitude: float = 0.0
+    frequency: float = 0.0
+    phase: float = 0.0
+
+    def severity(self, speed: float) -> str:
+        """Eq. (34) class at mean speed ``speed`` (rad/s): mild, moderate or severe."""
+        from .dynamics.excitation import torsional_severity
+
+        return torsional_severity(self.amplitude, speed)
+
+
+@dataclass(frozen=True, eq=False)
+class AxialVibration(_Params):
+    """Axial vibration of the housing, D = E sin(F t + G) (Eq. 35).
+
+    ``amplitude`` E in m, ``frequency`` F in rad/s (see TorsionalVibration), ``phase`` G in
+    rad (paper: 0). Peak acceleration E F^2 (Eq. 36), class by Eq. (37).
+    """
+
+    SPECS: ClassVar[tuple[FieldSpec, ...]] = _AXIAL_SPECS
+
+    amplitude: float = 0.0
+    frequency: float = 0.0
+    phase: float = 0.0
+
+    @property
+    def peak_acceleration(self) -> float:
+        """E F^2, m/s^2 (Eq. 36)."""
+        return self.amplitude * self.frequency**2
+
+    def severity(self, gravity: float = 9.8) -> str:
+        """Eq. (37): none, mild (<= 3 g), moderate (<= 8 g) or severe."""
+        from .dynamics.contact import axial_severity
+
+        return axial_severity(self.peak_acceleration, gravity)
+
+
+_FRICTION_SPECS = (
+    _choice("law", "plate-valve friction law: exact Coulomb with stiction, or Eq. (31)",
+            ("coulomb", "regularized")),
+    _spec("stiction_velocity", "v_s", "m/s", "mm/s", 0.0, True,
+          "static friction transition velocity v_s of Eq. (31)"),
+    _spec("dynamic_velocity", "v_d", "m/s", "mm/s", 0.0, True,
+          "dynamic friction transition velocity v_d of Eq. (31)"),
+    _spec("effective_radius_factor", "r_eff/r_p", "", "", 0.0, True,
+          "radius at which Eq. (31)'s sliding velocity is taken, as a fraction of r_p",
+          upper=1.0),
+    _flag("bearing", "include the bearing friction torque of Eq. (3)"),
+    _flag("mud", "include the viscous mud torque of Eq. (4)"),
+)
+
+
+@dataclass(frozen=True, eq=False)
+class FrictionModel(_Params):
+    """How the plate-valve friction (and the optional bearing and mud torques) act.
+
+    ``law="coulomb"`` (default): exact stick-slip with mu_s, mu_d of the Design.
+    ``law="regularized"``: the paper's Eq. (31), with the sliding velocity taken at
+    ``effective_radius_factor * r_p`` (default 2/3: the torque radius of a uniformly loaded
+    disc, the radius at which Eq. (2) puts the whole friction force).
+    Table 2: v_s = 0.01 mm/s, v_d = 0.02 mm/s.
+    """
+
+    SPECS: ClassVar[tuple[FieldSpec, ...]] = _FRICTION_SPECS
+
+    law: str = "coulomb"
+    stiction_velocity: float = presets.PAPER_SIMULATION["stiction_velocity"]
+    dynamic_velocity: float = presets.PAPER_SIMULATION["dynamic_velocity"]
+    effective_radius_factor: float = 2.0 / 3.0
+    bearing: bool = False
+    mud: bool = False
+
+    def _check(self):
+        if self.dynamic_velocity <= self.stiction_velocity:
+            raise ParameterError(
+                f"dynamic_velocity = {self.dynamic_velocity * 1e3:g} mm/s is not allowed: "
+                f"Eq. (31) needs v_d > v_s = {self.stiction_velocity * 1e3:g} mm/s"
+            )
+
+
+_CONTACT_SPECS = (
+    _choice("model", "axial contact: Eq. (30) impact function, or rigid", ("compliant", "rigid")),
+    _spec("stiffness", "k", "N/m^1.5", "N/mm^1.5", 0.0, True,
+          "contact stiffness k of Eq. (30), N/m^e (the unit follows the exponent e)"),
+    _spec("exponent", "e", "", "", 1.0, False, "force exponent e of Eq. (30)"),
+    _spec("max_damping", "C_max", "N*s/m", "N*s/mm", 0.0, False,
+          "damping at full penetration C_max of Eq. (30)"),
+    _spec("max_penetration", "d_max", "m", "mm", 0.0, True,
+          "penetration d_max at which the damping is full, Eq. (30)"),
+    _spec("axial_mass", "m_a", "kg", "kg", 0.0, True,
+          "mass moving axially against the contact (default: the upper plate valve)"),
+    _flag("include_weight", "add m_a g cos(alpha) to the static contact force P pi r_p^2"),
+)
+
+
+@dataclass(frozen=True, eq=False)
+class ContactModel(_Params):
+    """Axial plate-valve contact (Eq. 30) under axial vibration (Eq. 35).
+
+    Defaults: Table 2 (k = 1e5 N/mm^1.5, e = 1.5, C_max = 100 N*s/mm, d_max = 1e-9 mm) in SI,
+    and ``axial_mass`` = 0.165 kg, the upper plate valve alone: the paper's "about 454 N"
+    contact force without vibration is P pi r_p^2 = 452.4 N plus the weight of a 0.165 kg part
+    (docs/theory.md, "Which mass moves axially"). The static contact force is P pi r_p^2 (so
+    the friction torque is Eq. 2 exactly) unless ``include_weight``.
+    """
+
+    SPECS: ClassVar[tuple[FieldSpec, ...]] = _CONTACT_SPECS
+
+    model: str = "compliant"
+    stiffness: float = presets.PAPER_SIMULATION["contact_stiffness_paper"] * 1e3**1.5
+    exponent: float = presets.PAPER_SIMULATION["contact_exponent"]
+    max_damping: float = presets.PAPER_SIMULATION["contact_max_damping_paper"] * 1e3
+    max_penetration: float = presets.PAPER_SIMULATION["contact_max_penetration"]
+    axial_mass: float = 0.165
+    include_weight: bool = False
+
+    @classmethod
+    def parse_value(cls, name, value, exponent: float = 1.5):
+        spec = cls.spec(name)
+        if spec.name == "stiffness":
+            try:
+                return "stiffness", units.parse(value, f"N/m^{exponent:g}", "stiffness")
+            except units.UnitError as exc:
+                raise ParameterError(str(exc)) from None
+        return super().parse_value(name, value)
+
+    @classmethod
+    def from_mapping(cls, mapping, base=None):
+        base = cls() if base is None else base
+        exp_key = next((k for k in mapping if cls.knows(k) and cls.spec(k).name == "exponent"),
+                       None)
+        e = base.exponent
+        if exp_key is not None:
+            _, e = super().parse_value(exp_key, mapping[exp_key])
+        values = {}
+        for key, raw in mapping.items():
+            name, si = cls.parse_value(key, raw, exponent=e)
+            if name in values:
+                raise ParameterError(f"{name} given twice")
+            values[name] = si
+        return dataclasses.replace(base, **values)
+
+
+_SOLVER_SPECS = (
+    _spec("duration", "t_end", "s", "s", 0.0, True, "simulated time horizon"),
+    _spec("rtol", "rtol", "", "", 0.0, True, "relative tolerance of the adaptive steps",
+          upper=1e-3),
+    _spec("atol", "atol", "", "", 0.0, True, "absolute tolerance (rad, rad/s)", upper=1e-3),
+    _spec("max_step", "h_max", "s", "s", 0.0, True, "largest time step"),
+    _spec("settle_tolerance", "settle_tol", "rad", "deg", 0.0, True,
+          "half peak-to-peak swing below which the block counts as settled"),
+    _flag("stop_when_decided", "stop as soon as the outcome is decided (searches)"),
+    _spec("laps", "laps", "", "", 1.0, False, "laps to simulate when the block rotates",
+          kind="int"),
+    _spec("max_points", "max_points", "", "", 2.0, False,
+          "initial capacity of the recorded trajectory (grows as needed)", kind="int"),
+)
+
+
+@dataclass(frozen=True, eq=False)
+class SolverSettings(_Params):
+    """Numerical settings of the dynamics engine (docs/theory.md, "Numerical method").
+
+    ``duration`` 300 s by default: long enough for the Table 2 platform (damping time
+    constant 2 J / C_d = 31 s) to settle to ``settle_tolerance`` = 0.01 deg.
+    """
+
+    SPECS: ClassVar[tuple[FieldSpec, ...]] = _SOLVER_SPECS
+
+    duration: float = 300.0
+    rtol: float = 1e-10
+    atol: float = 1e-12
+    max_step: float = 0.05
+    settle_tolerance: float = math.radians(0.01)
+    stop_when_decided: bool = False
+    laps: float = 1.0
+    max_points: float = 20000.0
 
 
 def load_toml(path) -> tuple[dict[str, Any], dict[str, Any]]:

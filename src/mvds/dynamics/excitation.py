@@ -1,0 +1,180 @@
+"""Shell-speed inputs: constant, torsional vibration (Eq. 33), piecewise-linear profiles
+(ramps, steps, measured time series), and sums of these.
+
+The kernel representation is one float64 array (``pack_shell``), read by the numba functions
+``shell_speed``, ``shell_accel``, ``shell_angle`` and ``next_breakpoint``. The shell angle has a
+closed form for every input, so a block sticking to the shell needs no integration.
+
+Layout: ``[omega0, m, (A, B, C) * m, n, t_1..t_n, w_1..w_n, cum_1..cum_n]`` where the torsional
+terms are ``-A cos(B t + C)`` (Eq. 33, B in rad/s) and the knots ``(t_i, w_i)`` define a
+piecewise-linear speed added to ``omega0`` (held constant before the first and after the last
+knot; a repeated knot time is a step). ``cum_i`` is the integral of the piecewise-linear part
+from 0 to ``t_i``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+__all__ = [
+    "is_constant",
+    "min_period",
+    "next_breakpoint",
+    "pack_shell",
+    "shell_accel",
+    "shell_angle",
+    "shell_speed",
+    "torsional_severity",
+]
+
+
+def pack_shell(omega0: float = 0.0, cos_terms=(), knots_t=(), knots_w=()) -> np.ndarray:
+    """Pack a shell-speed input for the kernels (SI: rad/s, s, rad)."""
+    cos_terms = np.asarray(cos_terms, dtype=float).reshape(-1, 3)
+    kt = np.asarray(knots_t, dtype=float).ravel()
+    kw = np.asarray(knots_w, dtype=float).ravel()
+    if kt.shape != kw.shape:
+        raise ValueError("knots_t and knots_w must have the same length")
+    if kt.size and np.any(np.diff(kt) < 0):
+        raise ValueError("speed profile times must be non-decreasing")
+    if kt.size and kt[0] < 0:
+        raise ValueError(f"speed profile starts at t = {kt[0]:g} s; times must be >= 0")
+    cum = np.zeros_like(kt)
+    if kt.size:
+        cum[0] = kw[0] * kt[0]
+        cum[1:] = cum[0] + np.cumsum(0.5 * (kw[1:] + kw[:-1]) * np.diff(kt))
+    return np.concatenate([[omega0, cos_terms.shape[0]], cos_terms.ravel(), [kt.size], kt, kw,
+                           cum]).astype(np.float64)
+
+
+@njit(cache=True)
+def _pwl_offset(sh):
+    m = int(sh[1])
+    return 2 + 3 * m
+
+
+@njit(cache=True)
+def _pwl_index(t, sh):
+    """(n, base, j): knots count, base offset, and j with t_{j-1} <= t < t_j."""
+    o = _pwl_offset(sh)
+    n = int(sh[o])
+    if n == 0:
+        return 0, o + 1, 0
+    base = o + 1
+    j = np.searchsorted(sh[base:base + n], t, side="right")
+    return n, base, j
+
+
+@njit(cache=True)
+def shell_speed(t, sh):
+    """Shell angular velocity omega_shell(t), rad/s (Eq. 33 plus profile)."""
+    w = sh[0]
+    m = int(sh[1])
+    for i in range(m):
+        A = sh[2 + 3 * i]
+        B = sh[3 + 3 * i]
+        C = sh[4 + 3 * i]
+        w -= A * math.cos(B * t + C)
+    n, base, j = _pwl_index(t, sh)
+    if n > 0:
+        kt = sh[base:base + n]
+        kw = sh[base + n:base + 2 * n]
+        if j == 0:
+            w += kw[0]
+        elif j == n:
+            w += kw[n - 1]
+        else:
+            w += kw[j - 1] + (kw[j] - kw[j - 1]) * (t - kt[j - 1]) / (kt[j] - kt[j - 1])
+    return w
+
+
+@njit(cache=True)
+def shell_accel(t, sh):
+    """d omega_shell / dt, rad/s^2 (right derivative at a knot)."""
+    a = 0.0
+    m = int(sh[1])
+    for i in range(m):
+        A = sh[2 + 3 * i]
+        B = sh[3 + 3 * i]
+        C = sh[4 + 3 * i]
+        a += A * B * math.sin(B * t + C)
+    n, base, j = _pwl_index(t, sh)
+    if n > 0 and 0 < j < n:
+        kt = sh[base:base + n]
+        kw = sh[base + n:base + 2 * n]
+        a += (kw[j] - kw[j - 1]) / (kt[j] - kt[j - 1])
+    return a
+
+
+@njit(cache=True)
+def shell_angle(t, sh):
+    """Shell angle phi(t) = integral_0^t omega_shell, rad (closed form)."""
+    p = sh[0] * t
+    m = int(sh[1])
+    for i in range(m):
+        A = sh[2 + 3 * i]
+        B = sh[3 + 3 * i]
+        C = sh[4 + 3 * i]
+        if B != 0.0:
+            p -= A / B * (math.sin(B * t + C) - math.sin(C))
+        else:
+            p -= A * math.cos(C) * t
+    n, base, j = _pwl_index(t, sh)
+    if n > 0:
+        kt = sh[base:base + n]
+        kw = sh[base + n:base + 2 * n]
+        cum = sh[base + 2 * n:base + 3 * n]
+        if j == 0:
+            p += kw[0] * t
+        elif j == n:
+            p += cum[n - 1] + kw[n - 1] * (t - kt[n - 1])
+        else:
+            dt = t - kt[j - 1]
+            slope = (kw[j] - kw[j - 1]) / (kt[j] - kt[j - 1])
+            p += cum[j - 1] + kw[j - 1] * dt + 0.5 * slope * dt * dt
+    return p
+
+
+@njit(cache=True)
+def next_breakpoint(t, sh):
+    """First profile knot time strictly after t (inf if none): steps must land on it."""
+    n, base, j = _pwl_index(t, sh)
+    if n == 0 or j >= n:
+        return np.inf
+    return sh[base + j]
+
+
+@njit(cache=True)
+def min_period(sh):
+    """Shortest torsional period 2 pi / B among the cosine terms (inf if none)."""
+    m = int(sh[1])
+    p = np.inf
+    for i in range(m):
+        B = abs(sh[3 + 3 * i])
+        if B > 0 and sh[2 + 3 * i] != 0.0:
+            p = min(p, 2.0 * math.pi / B)
+    return p
+
+
+def is_constant(sh: np.ndarray) -> bool:
+    """True if the packed input is a constant speed (no vibration, no profile)."""
+    m = int(sh[1])
+    amps = sh[2:2 + 3 * m:3] if m else np.zeros(0)
+    return bool(np.all(amps == 0.0) and int(sh[2 + 3 * m]) == 0)
+
+
+def torsional_severity(amplitude: float, speed: float) -> str:
+    """Eq. (34): 'mild' |A| < 30 %|omega|, 'moderate' 30-70 %, 'severe' above 70 %.
+
+    The boundaries themselves (printed as strict on both sides) are given to the milder
+    class. The paper's Omega_0 in the middle row is read as omega.
+    """
+    a, w = abs(amplitude), abs(speed)
+    if a <= 0.3 * w:
+        return "mild"
+    if a <= 0.7 * w:
+        return "moderate"
+    return "severe"

@@ -1,0 +1,135 @@
+"""Result objects: Trajectory, Outcome, SimulationResult (compute, then plot)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+__all__ = ["Outcome", "SimulationResult", "Trajectory"]
+
+_TRAJ_UNITS = {
+    "theta": ("rad", "deflection angle of the block from the low side (unbounded)"),
+    "omega": ("rad/s", "angular velocity of the block omega_E"),
+    "omega_shell": ("rad/s", "angular velocity of the shell / lower plate valve"),
+    "contact_force": ("N", "plate-valve contact normal force F_n"),
+    "friction_torque": ("N*m", "friction torque on the block (valve + bearing)"),
+    "stick": ("1", "1 while the block co-rotates with the shell (static friction)"),
+    "energy": ("J", "kinetic + gravity potential energy, 1/2 J omega^2 + T_E (1 - cos theta)"),
+}
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """Time history of one simulation, SI arrays (recorded at every step and event)."""
+
+    t: np.ndarray
+    theta: np.ndarray
+    omega: np.ndarray
+    omega_shell: np.ndarray
+    contact_force: np.ndarray
+    friction_torque: np.ndarray
+    stick: np.ndarray
+    energy: np.ndarray
+    attrs: dict = field(default_factory=dict)
+
+    def to_dataframe(self):
+        """pandas DataFrame indexed by time (s); columns in SI (see ``to_xarray`` attrs)."""
+        import pandas as pd
+
+        cols = {name: getattr(self, name) for name in _TRAJ_UNITS}
+        return pd.DataFrame(cols, index=pd.Index(self.t, name="t"))
+
+    def to_xarray(self):
+        """xarray Dataset with dimension ``t`` and units in the attrs."""
+        import xarray as xr
+
+        ds = xr.Dataset(
+            {name: ("t", np.asarray(getattr(self, name)),
+                    {"units": u, "long_name": desc})
+             for name, (u, desc) in _TRAJ_UNITS.items()},
+            coords={"t": ("t", self.t, {"units": "s", "long_name": "time"})},
+        )
+        ds.attrs.update({k: (v if isinstance(v, int | float | str) else str(v))
+                         for k, v in self.attrs.items()})
+        return ds
+
+    def __len__(self):
+        return self.t.size
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """What the block did.
+
+    ``kind``: ``"rotates"`` (completed a lap: the platform lost the low side), ``"settles"``
+    (came to rest relative to the low side: ``settled_angle``, ``stable_time``) or
+    ``"oscillates"`` (bounded but not settled within the duration: ``theta_range``).
+    Angles in rad (relative to the start for ``theta_range``), times in s.
+    ``decided_by`` names the rule that decided it (docs/theory.md, "Outcome rules").
+    """
+
+    kind: str
+    decided_at: float
+    settled_angle: float
+    stable_time: float
+    max_deflection: float
+    theta_range: tuple[float, float]
+    direction: int
+    decided_by: str
+    simulated_time: float
+    n_steps: int
+    n_events: int
+    n_stick_phases: int
+    last_amplitude: float
+
+    @property
+    def rotates(self) -> bool:
+        return self.kind == "rotates"
+
+    def to_dict(self) -> dict:
+        def deg(v):
+            return None if v is None or not math.isfinite(v) else math.degrees(v)
+
+        def num(v):
+            return None if v is None or not math.isfinite(v) else float(v)
+
+        return {
+            "outcome": self.kind,
+            "decided_by": self.decided_by,
+            "decided_at_s": num(self.decided_at),
+            "settled_angle_deg": deg(self.settled_angle) if self.kind == "settles" else None,
+            "stable_time_s": num(self.stable_time) if self.kind == "settles" else None,
+            "max_deflection_deg": deg(self.max_deflection),
+            "theta_range_deg": [deg(self.theta_range[0]), deg(self.theta_range[1])],
+            "direction": self.direction,
+            "last_half_swing_deg": deg(self.last_amplitude),
+            "simulated_time_s": num(self.simulated_time),
+            "steps": self.n_steps,
+            "events": self.n_events,
+            "stick_phases": self.n_stick_phases,
+        }
+
+
+@dataclass(frozen=True)
+class SimulationResult:
+    """Outcome, trajectory (None when not recorded) and everything that produced them."""
+
+    outcome: Outcome
+    trajectory: Trajectory | None
+    design: object
+    operation: object
+    meta: dict
+    axial_response: object = None  # dynamics.contact.AxialResponse under axial vibration
+
+    def to_dict(self) -> dict:
+        out = self.outcome.to_dict()
+        out["inputs"] = self.meta
+        return out
+
+    def plot(self, kind: str = "auto", ax=None):
+        """Delegate to :mod:`mvds.plotting` (``auto``: polar when it rotates, else time)."""
+        from . import plotting
+
+        return plotting.plot_response(self, kind=kind, ax=ax)
