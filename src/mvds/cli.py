@@ -142,6 +142,128 @@ def _cmd_analyze(args) -> int:
     return 0
 
 
+def _add_vibration_options(p: argparse.ArgumentParser) -> None:
+    g = p.add_argument_group("vibration (Eqs. 33, 35; frequencies in rad/s, Hz accepted)")
+    g.add_argument("--torsional-amplitude", metavar="A", help='Eq. (33) A, e.g. "720 deg/s"')
+    g.add_argument("--torsional-frequency", metavar="B", help='Eq. (33) B, e.g. "18 rad/s"')
+    g.add_argument("--torsional-phase", metavar="C", help='Eq. (33) C (default "0 deg")')
+    g.add_argument("--axial-amplitude", metavar="E", help='Eq. (35) E, e.g. "10 mm"')
+    g.add_argument("--axial-frequency", metavar="F", help='Eq. (35) F, e.g. "100 rad/s"')
+    g.add_argument("--axial-phase", metavar="G", help='Eq. (35) G (default "0 deg")')
+    g.add_argument("--speed-file", metavar="CSV",
+                   help="measured shell speed (header time_s,rpm), added to --speed")
+    m = p.add_argument_group("model")
+    m.add_argument("--friction", choices=["coulomb", "regularized"], default="coulomb",
+                   help="plate-valve friction law (default: exact Coulomb with stiction)")
+    m.add_argument("--contact", choices=["compliant", "rigid"], default="compliant",
+                   help="axial contact model (default: Eq. 30 impact function)")
+    m.add_argument("--axial-mass", metavar="MASS",
+                   help='mass moving axially against the contact (default "0.165 kg")')
+    m.add_argument("--duration", metavar="TIME", help='simulated time (default "300 s")')
+
+
+def _vibration(args, need_speed=True):
+    """Parse the vibration / model options into parameter objects."""
+    from .parameters import (
+        AxialVibration,
+        ContactModel,
+        FrictionModel,
+        SolverSettings,
+        TorsionalVibration,
+    )
+
+    def group(cls, prefix, names):
+        vals = {n: getattr(args, f"{prefix}_{n}") for n in names}
+        given = {k: v for k, v in vals.items() if v is not None}
+        if not given:
+            return None
+        flag = prefix.replace("_", "-")
+        for req in ("amplitude", "frequency"):
+            if req not in given:
+                raise CLIError(f"--{flag}-{req} is required with --{flag}-"
+                               f"{next(iter(given))}")
+        return cls.from_mapping(given)
+
+    tors = group(TorsionalVibration, "torsional", ("amplitude", "frequency", "phase"))
+    axial = group(AxialVibration, "axial", ("amplitude", "frequency", "phase"))
+    contact = ContactModel(model=args.contact)
+    if args.axial_mass is not None:
+        contact = ContactModel.from_mapping({"axial_mass": args.axial_mass}, base=contact)
+    friction = FrictionModel(law=args.friction)
+    solver = SolverSettings()
+    if args.duration is not None:
+        solver = SolverSettings.from_mapping({"duration": args.duration})
+    profile = None
+    if args.speed_file:
+        from .simulation import SpeedProfile
+
+        profile = SpeedProfile.from_csv(args.speed_file)
+    return tors, axial, profile, friction, contact, solver
+
+
+def _cmd_simulate(args) -> int:
+    import dataclasses
+    import pathlib
+
+    from .parameters import Operation
+    from .simulation import simulate
+
+    design, op = _build(args)
+    if args.speed_file and "speed" not in op:
+        op["speed"] = 0.0  # the file gives the whole speed unless --speed adds a constant
+    operation = Operation(**op)
+    tors, axial, profile, friction, contact, solver = _vibration(args)
+    solver = dataclasses.replace(solver, laps=3.0)  # a few laps for the polar plot
+    res = simulate(design, operation, torsional=tors, axial=axial, profile=profile,
+                   friction=friction, contact=contact, solver=solver)
+    d = res.to_dict()
+    written = []
+    if args.out:
+        from . import plotting
+
+        out = pathlib.Path(args.out)
+        out.mkdir(parents=True, exist_ok=True)
+        df = res.trajectory.to_dataframe()
+        df.to_csv(out / "trajectory.csv")
+        res.trajectory.to_xarray().to_netcdf(out / "trajectory.nc", engine="scipy")
+        written = [out / "trajectory.csv", out / "trajectory.nc"]
+        written += plotting.simulation_figures(res, out)
+        (out / "result.json").write_text(json.dumps(d, indent=2, default=str))
+        written.append(out / "result.json")
+    if args.json:
+        d["files"] = [str(w) for w in written]
+        print(json.dumps(d, indent=2, default=str))
+        return 0
+    o = res.outcome
+    print("mvds simulate: time response of the stable platform")
+    print(f"  deviation {math.degrees(operation.deviation):.4f} deg, shell speed "
+          f"{operation.speed:.4g} rad/s ({operation.speed * 30 / math.pi:.4g} r/min)"
+          + (f" + torsional A={tors.amplitude:.4g} rad/s B={tors.frequency:.4g} rad/s"
+             if tors else "")
+          + (f" + axial E={axial.amplitude * 1e3:.4g} mm F={axial.frequency:.4g} rad/s "
+             f"({axial.severity(design.gravity)}, {axial.peak_acceleration / 9.8:.2g} g)"
+             if axial else ""))
+    print(f"  friction {friction.law}, contact {contact.model}")
+    print(f"  outcome: {o.kind} ({o.decided_by})")
+    if o.kind == "settles":
+        print(f"  settled angle {math.degrees(o.settled_angle):.4f} deg after "
+              f"{o.stable_time:.2f} s (Eq. 5 theta_C: "
+              f"{math.degrees(_theta_c(design, operation)):.4f} deg)")
+    if math.isfinite(o.max_deflection):
+        print(f"  maximum deflection of the first swing {math.degrees(o.max_deflection):.3f} deg")
+    print(f"  simulated {o.simulated_time:.3g} s in {o.n_steps} steps, {o.n_events} events, "
+          f"{o.n_stick_phases} stick phases")
+    for w in written:
+        print(f"  wrote {w}")
+    return 0
+
+
+def _theta_c(design, operation):
+    from . import analytic
+
+    return analytic.theta_c(design, operation.deviation)
+
+
 def _cmd_plot(args) -> int:
     import pathlib
 
@@ -176,6 +298,18 @@ def _parser() -> argparse.ArgumentParser:
                         "(mvds extension; the paper uses mu_p throughout)")
     a.add_argument("--json", action="store_true", help="print one JSON object")
     a.set_defaults(func=_cmd_analyze)
+
+    sm = sub.add_parser("simulate", help="time-domain simulation (Secs. 3-4)",
+                        description="Simulate the block released on the low side: outcome "
+                                    "(rotates / settles / oscillates), settled angle, stable "
+                                    "time; with --out the trajectory (CSV, NetCDF) and figures.")
+    _add_design_options(sm)
+    sm.add_argument("--deviation", metavar="ANGLE", help='well deviation (default "7.04 deg")')
+    sm.add_argument("--speed", metavar="SPEED", help='shell speed (default "12.56 rad/s")')
+    _add_vibration_options(sm)
+    sm.add_argument("--out", metavar="DIR", help="write trajectory and figures here")
+    sm.add_argument("--json", action="store_true", help="print one JSON object")
+    sm.set_defaults(func=_cmd_simulate)
 
     pl = sub.add_parser("plot", help="figures of the paper (theory: Figs. 2, 3A, 4, 5, 7)",
                         description="Write the theory figures as PNG with the CSV of the "

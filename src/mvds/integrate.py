@@ -136,16 +136,60 @@ def _capacity(t, th, p, fn):
 
 
 @njit(cache=True)
-def _events(t, th, om, sgn, osign, th0, th_top, p, sh, early):
-    """Event functions (positive before the event): rel. velocity, turn, lap+, lap-, top."""
+def _events(t, th, om, a, sgn, osign, th0, th_top, p, sh, early):
+    """Event functions, positive before the event: (0) relative velocity, (1) turn,
+    (2) lap forward, (3) lap backward, (4) top, (5) minimum of the relative velocity.
+
+    (5) is -s (omega_shell' - omega_E'): it turns non-positive where s (omega_shell -
+    omega_E) has a local minimum. Between two zero crossings of the relative velocity lies
+    such a minimum (Rolle), so a double crossing inside one step is caught there even when
+    the step's end points show no sign change (the failure of plain end-point tests,
+    scipy #9228). ``a`` is omega_E' at (t, th, om).
+    """
     g_rel = 1.0
+    g_min = 1.0
     if p[P_LAW] == LAW_COULOMB:
         g_rel = sgn * (shell_speed(t, sh) - om)
+        g_min = -sgn * (shell_accel(t, sh) - a)
     g_turn = osign * om if osign != 0.0 else 1.0
     g_up = th0 + 2.0 * math.pi - th
     g_dn = th - (th0 - 2.0 * math.pi)
     g_top = th_top - th if early else 1.0
-    return g_rel, g_turn, g_up, g_dn, g_top
+    return g_rel, g_turn, g_up, g_dn, g_top, g_min
+
+
+@njit(cache=True)
+def _locate(ev, t, th, om, k1, h, fb, sgn, osign, th0, th_top, p, sh, fn, early):
+    """Step length in (0, h] to the first zero of event function ``ev`` (Illinois on the
+    step length; every evaluation is one Dormand-Prince step from t, so the event state has
+    the method's full accuracy). Returns the end of the final bracket (g <= 0 there)."""
+    fa = _events(t, th, om, k1, sgn, osign, th0, th_top, p, sh, early)[ev]
+    if fa <= 0.0:
+        fa = 1e-300  # starts on the event surface
+    a = 0.0
+    b = h
+    side = 0
+    for _ in range(100):
+        c = (a * fb - b * fa) / (fb - fa) if fb != fa else 0.5 * (a + b)
+        if not (a < c < b):
+            c = 0.5 * (a + b)
+        thc, omc, _e1, _e2, kc = _dp_step(t, th, om, c, k1, sgn, p, sh, fn)
+        fc = _events(t + c, thc, omc, kc, sgn, osign, th0, th_top, p, sh, early)[ev]
+        if fc <= 0.0:
+            b = c
+            fb = fc
+            if side == -1:
+                fa *= 0.5
+            side = -1
+        else:
+            a = c
+            fa = fc
+            if side == 1:
+                fb *= 0.5
+            side = 1
+        if b - a <= 1e-13 * (1.0 + t) or fb == 0.0:
+            break
+    return b
 
 
 @njit(cache=True)
@@ -233,6 +277,7 @@ def run_kernel(p, s, sh, fn, buf):
 
     h = s[S_H0]
     k1 = _accel(t, th, om, sgn, p, sh, fn)
+    at_min = False
     while t < t_end and n_steps < max_steps:
         if stick:
             # ---------------- stick: closed form, scan the exit function ----------------
@@ -372,49 +417,38 @@ def run_kernel(p, s, sh, fn, buf):
             h = h * max(0.2, 0.9 * err ** -0.2)
             continue
         # accepted: check events at the step end
-        g = _events(t + h, th1, om1, sgn, osign, th0, th_top, p, sh, early)
+        g = _events(t + h, th1, om1, k7, sgn, osign, th0, th_top, p, sh, early)
+        g0_min = _events(t, th, om, k1, sgn, osign, th0, th_top, p, sh, early)[5]
         triggered = False
-        for gi in g:
-            if gi <= 0.0:
+        for ev in range(5):
+            if g[ev] <= 0.0:
                 triggered = True
-        if triggered:
-            # locate the earliest event: Illinois on the step length for each event function
+        relmin = g0_min > 0.0 and g[5] <= 0.0 and not at_min
+        at_min = False
+        if triggered or relmin:
+            # locate the earliest event
             h_ev = h
             which = -1
-            for ev in range(5):
-                if g[ev] > 0.0:
+            for ev in range(6):
+                if ev < 5 and g[ev] > 0.0:
                     continue
-                g_a = _events(t, th, om, sgn, osign, th0, th_top, p, sh, early)[ev]
-                if g_a <= 0.0:
-                    g_a = 1e-300  # starts on the event surface: the event is at the start
-                a = 0.0
-                b = h
-                fa = g_a
-                fb = g[ev]
-                side = 0
-                for _ in range(100):
-                    c = (a * fb - b * fa) / (fb - fa) if fb != fa else 0.5 * (a + b)
-                    if not (a < c < b):
-                        c = 0.5 * (a + b)
-                    thc, omc, _e1, _e2, _k = _dp_step(t, th, om, c, k1, sgn, p, sh, fn)
-                    fc = _events(t + c, thc, omc, sgn, osign, th0, th_top, p, sh, early)[ev]
-                    if fc <= 0.0:
-                        b = c
-                        fb = fc
-                        if side == -1:
-                            fa *= 0.5
-                        side = -1
-                    else:
-                        a = c
-                        fa = fc
-                        if side == 1:
-                            fb *= 0.5
-                        side = 1
-                    if b - a <= 1e-13 * (1.0 + t) or fb == 0.0:
-                        break
+                if ev == 5 and not relmin:
+                    continue
+                b = _locate(ev, t, th, om, k1, h, g[ev], sgn, osign, th0, th_top, p, sh, fn,
+                            early)
                 if which < 0 or b < h_ev:
                     h_ev = b
                     which = ev
+            if which == 5:
+                # at the minimum of the relative velocity: crossed zero and back inside the
+                # step? Then the first crossing lies before it.
+                thm, omm, _e1, _e2, km = _dp_step(t, th, om, h_ev, k1, sgn, p, sh, fn)
+                g_rel_m = _events(t + h_ev, thm, omm, km, sgn, osign, th0, th_top, p, sh,
+                                  early)[0]
+                if g_rel_m <= 0.0:
+                    h_ev = _locate(0, t, th, om, k1, h_ev, g_rel_m, sgn, osign, th0, th_top,
+                                   p, sh, fn, early)
+                    which = 0
             th1, om1, eth, eom, k7 = _dp_step(t, th, om, h_ev, k1, sgn, p, sh, fn)
             t = t + h_ev
             th = th1
@@ -422,7 +456,10 @@ def run_kernel(p, s, sh, fn, buf):
             n_events += 1
             th_min = min(th_min, th)
             th_max = max(th_max, th)
-            if which == 0:
+            if which == 5:
+                n_events -= 1  # not a switch: the step just ended at the minimum
+                at_min = True  # do not find the same minimum again from here
+            elif which == 0:
                 # relative velocity reached zero: stick test
                 ws = shell_speed(t, sh)
                 om = ws

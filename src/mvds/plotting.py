@@ -261,3 +261,160 @@ def theory_figures(design, out) -> list[pathlib.Path]:
         plt.close(ax.figure)
         written += [png, csv]
     return written
+
+
+# ------------------------------------------------------------------ dynamics (Figs. 9-14)
+
+
+def _fig(nrows=1, ncols=1, figsize=(9.0, 4.0), subplot_kw=None):
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+
+    return plt.subplots(nrows, ncols, figsize=figsize, layout="constrained",
+                        subplot_kw=subplot_kw)
+
+
+def plot_polar(result, ax=None):
+    """Fig. 9A/10A: deflection angle as polar angle, time as radius (clockwise positive)."""
+    if ax is None:
+        _f, ax = _fig(figsize=(5.2, 5.2), subplot_kw={"projection": "polar"})
+    tr = result.trajectory
+    ax.set_theta_zero_location("S")  # low side at the bottom
+    ax.set_theta_direction(-1)  # clockwise
+    ax.plot(tr.theta, tr.t, "b-", lw=1)
+    ax.set_title(f"block angle (polar) vs time (radius, s): {result.outcome.kind}")
+    return ax
+
+
+def plot_time_phase(result, axes=None, t_max=None):
+    """Fig. 9C/10C: deflection angle vs time, and the phase plane (theta, omega_E)."""
+    if axes is None:
+        _f, axes = _fig(1, 2, figsize=(10.0, 4.0))
+    tr = result.trajectory
+    sel = slice(None) if t_max is None else tr.t <= t_max
+    ax0, ax1 = axes
+    ax0.plot(tr.t[sel], np.degrees(tr.theta[sel]), "k-", lw=1)
+    th_c = analytic.theta_c(result.design, result.operation.deviation)
+    if math.isfinite(th_c):
+        ax0.axhline(math.degrees(th_c), color="r", ls="--", lw=0.8, label=r"$\theta_C$ (Eq. 5)")
+        ax0.legend()
+    ax0.set_xlabel("time t (s)")
+    ax0.set_ylabel(r"deflection angle $\theta$ (deg)")
+    ax0.set_title(f"time response: {result.outcome.kind}")
+    ax0.grid(alpha=0.3)
+    ax1.plot(np.degrees(tr.theta[sel]), tr.omega[sel], "b-", lw=0.8)
+    ax1.set_xlabel(r"deflection angle $\theta$ (deg)")
+    ax1.set_ylabel(r"angular velocity $\omega_E$ (rad/s)")
+    ax1.set_title("phase plane")
+    ax1.grid(alpha=0.3)
+    return axes
+
+
+def plot_first_swing(result, ax=None):
+    """Fig. 9B/9D/10B/10D: angle and angular velocity over the first lap or swing."""
+    if ax is None:
+        _f, ax = _fig(figsize=(7.0, 4.0))
+    tr = result.trajectory
+    o = result.outcome
+    if o.rotates:
+        end = np.searchsorted(tr.theta, tr.theta[0] + 2 * math.pi) + 1
+    else:  # first full swing: up to the second turning point
+        turns = np.flatnonzero(np.diff(np.sign(tr.omega)) != 0)
+        end = turns[2] + 2 if turns.size > 2 else tr.t.size
+    end = min(max(int(end), 2), tr.t.size)
+    ax.plot(tr.t[:end], np.degrees(tr.theta[:end]), "k-", label=r"$\theta$ (deg)")
+    ax.set_xlabel("time t (s)")
+    ax.set_ylabel(r"deflection angle $\theta$ (deg)")
+    ax2 = ax.twinx()
+    ax2.plot(tr.t[:end], np.degrees(tr.omega[:end]), "r-", label=r"$\omega_E$ (deg/s)")
+    ax2.plot(tr.t[:end], np.degrees(tr.omega_shell[:end]), "b--", label=r"shell (deg/s)")
+    ax2.set_ylabel("angular velocity (deg/s)")
+    ax.set_title("first lap" if o.rotates else "first oscillation period")
+    lines = ax.get_lines() + ax2.get_lines()
+    ax.legend(lines, [ln.get_label() for ln in lines], fontsize=8, loc="upper left")
+    ax.grid(alpha=0.3)
+    return ax
+
+
+def plot_speeds(result, ax=None, t_max=None):
+    """Fig. 12B/D: block angle, block and shell angular velocities over time."""
+    if ax is None:
+        _f, ax = _fig(figsize=(8.0, 4.0))
+    tr = result.trajectory
+    sel = slice(None) if t_max is None else tr.t <= t_max
+    ax.plot(tr.t[sel], np.degrees(tr.theta[sel]), "k-", label=r"deflection angle $\theta$ (deg)")
+    ax.plot(tr.t[sel], np.degrees(tr.omega[sel]), "r-", label=r"block $\omega_E$ (deg/s)")
+    ax.plot(tr.t[sel], np.degrees(tr.omega_shell[sel]), "b--", label=r"shell $\omega_T$ (deg/s)")
+    ax.set_xlabel("time t (s)")
+    ax.set_ylabel("deg, deg/s")
+    ax.set_title("Fig. 12: block vs shell speed")
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    return ax
+
+
+def plot_axial(response, axes=None, periods: float = 3.0):
+    """Fig. 14: axial acceleration of the plate valve and contact force over time."""
+    if axes is None:
+        _f, axes = _fig(1, 2, figsize=(10.0, 4.0))
+    t = response.t
+    sel = t <= response.periodic_from + periods * response.period
+    ax0, ax1 = axes
+    ax0.plot(t[sel], response.valve_acceleration[sel] / 9.8, "r-", label="upper valve")
+    ax0.plot(t[sel], response.housing_acceleration[sel] / 9.8, "k--", lw=0.8,
+             label="housing (Eq. 35)")
+    ax0.set_xlabel("time t (s)")
+    ax0.set_ylabel("axial acceleration (g)")
+    ax0.legend(fontsize=8)
+    ax0.grid(alpha=0.3)
+    ax1.plot(t[sel], response.contact_force[sel], "b-")
+    ax1.axhline(response.static_force, color="grey", ls="--", lw=0.8,
+                label=f"static {response.static_force:.1f} N")
+    ax1.set_xlabel("time t (s)")
+    ax1.set_ylabel(r"contact force $F_n$ (N)")
+    ax1.legend(fontsize=8)
+    ax1.grid(alpha=0.3)
+    return axes
+
+
+def plot_response(result, kind: str = "auto", ax=None):
+    """Dispatch for ``SimulationResult.plot``: 'polar', 'time', 'first', 'speeds'."""
+    if kind == "auto":
+        kind = "polar" if result.outcome.rotates else "time"
+    fns = {"polar": plot_polar, "time": plot_time_phase, "first": plot_first_swing,
+           "speeds": plot_speeds}
+    if kind not in fns:
+        raise ValueError(f"kind = {kind!r} is not allowed: use one of {sorted(fns)} or 'auto'")
+    return fns[kind](result, ax)
+
+
+def simulation_figures(result, out) -> list[pathlib.Path]:
+    """Write the figures of the paper's kind for one simulation into ``out``."""
+    import matplotlib.pyplot as plt
+
+    out = pathlib.Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    written = []
+
+    def save(fig, name):
+        path = out / name
+        fig.savefig(path, dpi=130)
+        plt.close(fig)
+        written.append(path)
+
+    if result.outcome.rotates:
+        ax = plot_polar(result)
+        save(ax.figure, "response_polar.png")
+    else:
+        axes = plot_time_phase(result)
+        save(axes[0].figure, "response_time_phase.png")
+    ax = plot_first_swing(result)
+    save(ax.figure, "response_first_swing.png")
+    ax = plot_speeds(result, t_max=min(result.trajectory.t[-1], 5.0))
+    save(ax.figure, "speeds.png")
+    if result.axial_response is not None:
+        axes = plot_axial(result.axial_response)
+        save(axes[0].figure, "axial.png")
+    return written

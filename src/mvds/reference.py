@@ -18,7 +18,7 @@ from scipy.optimize import brentq
 
 from . import integrate as K
 from .dynamics.contact import fn_value
-from .dynamics.excitation import next_breakpoint, shell_angle, shell_speed
+from .dynamics.excitation import next_breakpoint, shell_accel, shell_angle, shell_speed
 
 __all__ = ["run_scipy"]
 
@@ -65,6 +65,7 @@ def run_scipy(p, s, sh, fn):
     if osign == 0.0 and not stick:
         osign = math.copysign(1.0, accel(0.0, th, om, sgn, p, sh, fn) or 1.0)
     have_ext, ext_prev, n_turns = False, 0.0, 0
+    skip_min = False
 
     def rec(t, th, om, stk, sgn):
         ws = shell_speed(t, sh)
@@ -173,6 +174,8 @@ def run_scipy(p, s, sh, fn):
         # --------------------------- slip: solve_ivp with terminal events ---------------------
         bp = next_breakpoint(t, sh)
         t_stop = min(t_end, bp)
+        if skip_min:  # just restarted at a minimum: a short leg without that event
+            t_stop = min(t_stop, t + min(hmax / 4, 1e-4))
         sg = sgn
 
         def rhs(tt, y, sg=sg):
@@ -186,6 +189,14 @@ def run_scipy(p, s, sh, fn):
             ev_rel.terminal, ev_rel.direction = True, -1
             events.append(ev_rel)
             names.append("rel")
+
+        if coulomb and not skip_min:
+            def ev_min(tt, y, sg=sg):  # minimum of the relative velocity (double crossings)
+                return -sg * (shell_accel(tt, sh) - accel(tt, y[0], y[1], sg, p, sh, fn))
+            ev_min.terminal, ev_min.direction = True, -1
+            events.append(ev_min)
+            names.append("min")
+        skip_min = False
         if osign != 0.0:
             def ev_turn(tt, y, os=osign):
                 return os * y[1]
@@ -212,7 +223,18 @@ def run_scipy(p, s, sh, fn):
         # omega_E = 0, exactly zero at t) is not re-detected by rounding at t
         first = min(hmax / 4, 1e-5, max(t_stop - t, 1e-12))
         sol = solve_ivp(rhs, (t, t_stop), [th, om], method="DOP853", rtol=rtol, atol=atol,
-                        max_step=hmax, events=events, first_step=first)
+                        max_step=hmax, events=events, first_step=first, dense_output=coulomb)
+        which = next((names[i] for i, te in enumerate(sol.t_events) if te.size), None)
+        if which == "min":
+            te = float(sol.t[-1])
+            if ev_rel(te, sol.y[:, -1]) <= 0:  # crossed zero and back inside a step
+                tr = brentq(lambda tt, sol=sol: ev_rel(tt, sol.sol(tt)), float(sol.t[-2]) if
+                            ev_rel(float(sol.t[-2]), sol.y[:, -2]) > 0 else t, te, xtol=1e-14)
+                keep = sol.t < tr
+                y_r = sol.sol(tr)
+                sol.t = np.r_[sol.t[keep], tr]
+                sol.y = np.c_[sol.y[:, keep], y_r]
+                which = "rel"
         st["n_steps"] += int(sol.t.size - 1)
         for k in range(1, sol.t.size):
             rec(sol.t[k], sol.y[0, k], sol.y[1, k], False, sgn)
@@ -232,7 +254,9 @@ def run_scipy(p, s, sh, fn):
                     if abs(t_need(t, th, p, sh, fn)) <= capacity(t, th, p, fn):
                         stick = True
             continue
-        which = next(names[i] for i, te in enumerate(sol.t_events) if te.size)
+        if which == "min":  # a minimum without a crossing: just restart from there
+            skip_min = True
+            continue
         st["n_events"] += 1
         if which == "rel":
             om = shell_speed(t, sh)

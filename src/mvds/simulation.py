@@ -152,7 +152,10 @@ def kernel_inputs(design: Design, operation: Operation, torsional=None, axial=No
                                      axial.phase)
         except ValueError as exc:
             raise ParameterError(str(exc)) from None
-        axial_resp = None
+        axial_resp = _contact.axial_response(
+            f0, contact.axial_mass, contact.stiffness, contact.exponent, contact.max_damping,
+            contact.max_penetration, axial.amplitude, axial.frequency, axial.phase,
+            model="rigid")
     else:
         axial_resp = _contact.axial_response(
             f0, contact.axial_mass, contact.stiffness, contact.exponent, contact.max_damping,
