@@ -58,6 +58,11 @@ OUT_OSCILLATES, OUT_ROTATES, OUT_SETTLES = 0, 1, 2
  R_DIRECTION, R_TEND, R_LASTAMP, R_NREC, R_OVERFLOW, R_NSTICK, R_EARLY) = range(16)
 N_R = 16
 LAW_COULOMB, LAW_REGULARIZED = 0, 1
+#: First step after an event, s. The state then sits on the event surface (g = 0); a short
+#: step moves it clearly off (g grows like its derivative times 1e-7 s, far above rounding)
+#: before a full step is tried, so a second crossing within that step is located from a
+#: proper bracket instead of collapsing onto the starting point.
+H_LEAVE = 1e-7
 
 # Dormand-Prince 5(4) tableau
 A21 = 1 / 5
@@ -278,6 +283,7 @@ def run_kernel(p, s, sh, fn, buf):
     h = s[S_H0]
     k1 = _accel(t, th, om, sgn, p, sh, fn)
     at_min = False
+    h_resume = 0.0
     while t < t_end and n_steps < max_steps:
         if stick:
             # ---------------- stick: closed form, scan the exit function ----------------
@@ -398,6 +404,8 @@ def run_kernel(p, s, sh, fn, buf):
             if not exited:
                 break
             k1 = _accel(t, th, om, sgn, p, sh, fn)
+            h_resume = max(h, 1e-6)
+            h = H_LEAVE  # leave the event surface with a short step (see H_LEAVE)
             continue
 
         # ---------------------- slip (or regularized): one adaptive step ----------------------
@@ -524,6 +532,9 @@ def run_kernel(p, s, sh, fn, buf):
             k1 = _accel(t, th, om, sgn, p, sh, fn)
             if osign == 0.0 and om != 0.0:
                 osign = 1.0 if om > 0 else -1.0
+            if which != 5:
+                h_resume = max(h, 1e-6)
+                h = H_LEAVE  # leave the event surface with a short step (see H_LEAVE)
             continue
         # no event
         t = bp if to_bp else t + h
@@ -548,6 +559,9 @@ def run_kernel(p, s, sh, fn, buf):
                 if abs(tn) <= _capacity(t, th, p, fn):
                     stick = True
         h = h * min(5.0, max(0.2, 0.9 * err ** -0.2)) if err > 0 else 5.0 * h
+        if h_resume > 0.0:  # back to the step length used before the event
+            h = max(h, h_resume)
+            h_resume = 0.0
 
     r[R_OUTCOME] = outcome
     r[R_TDECIDED] = t_decided
