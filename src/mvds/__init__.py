@@ -22,7 +22,18 @@ from .analytic import (
     theta_c,
     torque_budget,
 )
-from .parameters import Design, Operation, ParameterError, RangeWarning
+from .parameters import (
+    AxialVibration,
+    ContactModel,
+    Design,
+    FrictionModel,
+    Operation,
+    ParameterError,
+    RangeWarning,
+    SolverSettings,
+    TorsionalVibration,
+)
+from .simulation import SpeedProfile, simulate, simulate_many
 
 try:
     __version__ = version("mvds")
@@ -32,11 +43,17 @@ except PackageNotFoundError:  # pragma: no cover - running from a source tree
 __all__ = [
     "THETA_STAR",
     "Analysis",
+    "AxialVibration",
+    "ContactModel",
     "Design",
+    "FrictionModel",
     "MotionState",
     "Operation",
     "ParameterError",
     "RangeWarning",
+    "SolverSettings",
+    "SpeedProfile",
+    "TorsionalVibration",
     "__version__",
     "alpha_c",
     "alpha_c_prime",
@@ -51,6 +68,8 @@ __all__ = [
     "omega_c",
     "phase_portrait",
     "presets",
+    "simulate",
+    "simulate_many",
     "theta_c",
     "torque_budget",
     "units",

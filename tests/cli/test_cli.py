@@ -46,7 +46,7 @@ def test_readme_quick_start_has_two_commands_and_ci_runs_the_test_one():
 @pytest.mark.parametrize("cmd", _readme_mvds_commands())
 def test_readme_commands_run(cmd, tmp_path):
     args = shlex.split(cmd)[1:]
-    args = [str(tmp_path / "out") if a == "theory/" else a for a in args]
+    args = [str(tmp_path / a) if a.endswith("/") else a for a in args]
     res = run(*args)
     assert res.returncode == 0, res.stderr
     assert "Traceback" not in res.stderr
@@ -57,7 +57,7 @@ def test_readme_python_example_runs():
     res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          timeout=60)
     assert res.returncode == 0, res.stderr
-    assert len(res.stdout.splitlines()) == 3
+    assert len(res.stdout.splitlines()) == 4
 
 
 def test_analyze_default_prints_the_paper_values():

@@ -33,7 +33,8 @@ def op(deg, speed=12.56):
 
 
 def test_energy_is_conserved_without_friction_and_damping():
-    d = Design(valve_friction=0.0, valve_static_friction=0.0, damping=0.0)
+    with pytest.warns(mvds.RangeWarning):  # mu_p = 0 is outside Table 1
+        d = Design(valve_friction=0.0, valve_static_friction=0.0, damping=0.0)
     res = simulate(d, op(8.0), initial_angle=math.radians(60),
                    solver=SolverSettings(duration=150.0, **TIGHT))
     tr = res.trajectory
