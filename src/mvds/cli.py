@@ -258,6 +258,44 @@ def _cmd_simulate(args) -> int:
     return 0
 
 
+def _cmd_critical(args) -> int:
+    from .search import DEFAULT_TOLERANCE, critical_deviation
+    from .units import parse
+
+    design, op = _build(args)
+    speed = op.get("speed", 12.56)
+    tors, axial, profile, friction, contact, _solver = _vibration(args)
+    horizon = None if args.duration is None else parse(args.duration, "s", "duration")
+    tol = DEFAULT_TOLERANCE if args.tolerance is None else parse(args.tolerance, "rad",
+                                                                   "tolerance")
+    res = critical_deviation(design, speed, torsional=tors, axial=axial, profile=profile,
+                             friction=friction, contact=contact, horizon=horizon,
+                             tolerance=tol, settle=args.settle)
+    d = res.to_dict()
+    d["friction"] = friction.law
+    if args.json:
+        print(json.dumps(d, indent=2))
+        return 0
+    print("mvds critical: critical deviation angle by simulation (bidirectional approximation)")
+    print(f"  shell speed {speed:.4g} rad/s ({speed * 30 / math.pi:.4g} r/min), friction "
+          f"{friction.law}, horizon {res.horizon:g} s, tolerance "
+          f"{math.degrees(res.tolerance):g} deg")
+    print(f"  critical deviation angle {d['critical_deviation_deg']:.4f} deg "
+          f"(rotates at {d['lower_deg']:.4f}, does not at {d['upper_deg']:.4f}; "
+          f"{res.simulations} simulations)")
+    if not res.monotonic:
+        print("  NOT MONOTONIC in the deviation: transitions at "
+              + ", ".join(f"{a:.4f}-{b:.4f} deg" for a, b in d["transitions_deg"]))
+    if args.settle and d["settled_angle_deg"] is not None:
+        print(f"  settled angle at the upper bound {d['settled_angle_deg']:.4f} deg")
+    from . import analytic
+
+    a0 = math.degrees(analytic.alpha_crit(design, speed))
+    a1 = math.degrees(analytic.alpha_crit(design, speed, stiction=True))
+    print(f"  analytic (no damping): alpha_crit {a0:.4f} deg, with stiction {a1:.4f} deg")
+    return 0
+
+
 def _theta_c(design, operation):
     from . import analytic
 
@@ -311,6 +349,19 @@ def _parser() -> argparse.ArgumentParser:
     sm.add_argument("--json", action="store_true", help="print one JSON object")
     sm.set_defaults(func=_cmd_simulate)
 
+    cr = sub.add_parser("critical", help="critical deviation angle by simulation (Sec. 3.2)",
+                        description="Bisection on the deviation between a bound that rotates "
+                                    "and one that does not (the paper's bidirectional "
+                                    "approximation), bracketed from the analytic bounds.")
+    _add_design_options(cr)
+    cr.add_argument("--speed", metavar="SPEED", help='shell speed (default "12.56 rad/s")')
+    _add_vibration_options(cr)
+    cr.add_argument("--tolerance", metavar="ANGLE", help='bracket width (default "0.005 deg")')
+    cr.add_argument("--settle", action="store_true",
+                    help="also simulate the upper bound until it settles")
+    cr.add_argument("--json", action="store_true", help="print one JSON object")
+    cr.set_defaults(func=_cmd_critical)
+
     pl = sub.add_parser("plot", help="figures of the paper (theory: Figs. 2, 3A, 4, 5, 7)",
                         description="Write the theory figures as PNG with the CSV of the "
                                     "plotted data.")
@@ -344,6 +395,11 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         print("mvds: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # output piped into e.g. `head`: stop quietly
+        import os
+
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
 
 
 def app() -> None:

@@ -74,3 +74,13 @@ def test_simulate_bad_input(args, fragment, capsys):
     assert main(["simulate", *args]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and fragment in err[0]
+
+
+def test_critical_json_contract(capsys):
+    assert main(["critical", "--speed", "120 rpm", "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    for key in ("critical_deviation_deg", "lower_deg", "upper_deg", "settled_angle_deg",
+                "simulations", "horizon_s"):
+        assert key in d
+    assert d["lower_deg"] < d["critical_deviation_deg"] < d["upper_deg"]
+    assert d["upper_deg"] - d["lower_deg"] <= 0.005

@@ -1,0 +1,185 @@
+"""Critical deviation angle by simulation: the paper's bidirectional approximation (Sec. 3.2).
+
+A bisection on the deviation between a bound at which the block rotates and one at which it
+does not, bracketed from the analytic bounds (alpha_l below; alpha_crit of Eqs. 11/21 with the
+stiction extension, widened until the block no longer rotates, above). A coarse scan first
+checks that the outcome changes once; under vibration it need not, and then every transition
+is bisected and reported (``monotonic=False``) instead of a silent single number.
+
+"Does not rotate" is ``settles`` or ``oscillates`` within the horizon (the simulated
+duration): under vibration the answer depends on it, so it is an explicit option recorded in
+the result.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import analytic, integrate
+from .parameters import Design, Operation, ParameterError, SolverSettings
+from .simulation import kernel_inputs, simulate
+
+__all__ = ["DEFAULT_HORIZON", "DEFAULT_TOLERANCE", "CriticalAngle", "critical_deviation"]
+
+#: Default simulated horizon under vibration, s (the paper does not say). About 13 swing
+#: periods of the Table 2 platform; see docs/theory.md, "Search horizon".
+DEFAULT_HORIZON = 20.0
+#: Default bisection tolerance on the deviation: the paper brackets 7.02/7.04 deg, so mvds
+#: resolves a quarter of that.
+DEFAULT_TOLERANCE = math.radians(0.005)
+
+
+@dataclass(frozen=True)
+class CriticalAngle:
+    """Result of a critical-deviation search (angles in rad).
+
+    ``lower`` rotates, ``upper`` does not, ``upper - lower <= tolerance``;
+    ``critical_deviation`` is their midpoint. ``transitions`` lists every (lower, upper)
+    bracket found by the coarse scan and bisected (more than one: not monotonic).
+    ``settled_angle`` is the settled angle at ``upper`` when ``settle=True`` was asked and the
+    block settled within the horizon.
+    """
+
+    critical_deviation: float
+    lower: float
+    upper: float
+    settled_angle: float
+    simulations: int
+    monotonic: bool
+    transitions: tuple
+    speed: float
+    horizon: float
+    tolerance: float
+    vibration: dict = field(default_factory=dict)
+
+    def to_dict(self) -> dict:
+        def deg(v):
+            return None if v is None or not math.isfinite(v) else math.degrees(v)
+
+        return {
+            "critical_deviation_deg": deg(self.critical_deviation),
+            "lower_deg": deg(self.lower),
+            "upper_deg": deg(self.upper),
+            "settled_angle_deg": deg(self.settled_angle),
+            "simulations": self.simulations,
+            "monotonic": self.monotonic,
+            "transitions_deg": [[deg(a), deg(b)] for a, b in self.transitions],
+            "speed_rad_s": self.speed,
+            "horizon_s": self.horizon,
+            "tolerance_deg": deg(self.tolerance),
+            **self.vibration,
+        }
+
+
+def critical_deviation(design: Design | None = None, speed: float = 12.56, *, torsional=None,
+                       axial=None, profile=None, friction=None, contact=None,
+                       horizon: float | None = None, tolerance: float = DEFAULT_TOLERANCE,
+                       scan: int = 9, bracket: tuple[float, float] | None = None,
+                       settle: bool = False) -> CriticalAngle:
+    """Find the critical deviation angle (rad) by simulation at shell ``speed`` (rad/s).
+
+    Parameters
+    ----------
+    horizon : float, s
+        Simulated duration of each run. Default: :data:`DEFAULT_HORIZON` under vibration,
+        300 s (the engine decides constant-input runs early) otherwise.
+    tolerance : float, rad
+        Width of the final bracket.
+    scan : int
+        Points of the coarse monotonicity scan (>= 3).
+    bracket : (low, high), rad
+        Search interval; default from the analytic bounds (see module docstring).
+    settle : bool
+        Also simulate the upper bound until it settles and report the settled angle.
+    """
+    design = Design() if design is None else design
+    if design.shape != ():
+        raise ParameterError("critical_deviation takes a scalar design")
+    if not (tolerance > 0 and math.isfinite(tolerance)):
+        raise ParameterError(f"tolerance = {tolerance!r} is not allowed: must be > 0 rad")
+    if int(scan) != scan or scan < 3:
+        raise ParameterError(f"scan = {scan!r} is not allowed: must be an integer >= 3")
+    if not (speed >= 0 and math.isfinite(speed)):
+        raise ParameterError(f"speed = {speed!r} is not allowed: must be >= 0 rad/s")
+    vibrating = bool(torsional) or axial is not None or profile is not None
+    if horizon is None:
+        horizon = DEFAULT_HORIZON if vibrating else 300.0
+    solver = SolverSettings(duration=float(horizon), stop_when_decided=True)
+    count = [0]
+
+    def rotates_many(devs):
+        devs = np.atleast_1d(devs)
+        rows_p, rows_s = [], []
+        sh = fn = None
+        for a in devs:
+            p, s, sh, fn, _ = kernel_inputs(design, Operation(deviation=float(a), speed=speed),
+                                            torsional, axial, profile, friction, contact,
+                                            solver, record=False)
+            rows_p.append(p)
+            rows_s.append(s)
+        out = integrate.run_batch(np.array(rows_p), np.array(rows_s), sh, fn)
+        count[0] += devs.size
+        return out[:, integrate.R_OUTCOME] == integrate.OUT_ROTATES
+
+    if bracket is None:
+        al = analytic.alpha_l(design)
+        lo = 0.5 * al if math.isfinite(al) else math.radians(1.0)
+        guess = max(analytic.alpha_crit(design, speed), analytic.alpha_crit(design, speed,
+                                                                             stiction=True))
+        hi = min(1.2 * guess, math.pi / 2) if math.isfinite(guess) else math.pi / 2
+        while rotates_many([hi])[0] and hi < math.pi / 2:
+            hi = min(math.pi / 2, hi + 0.5 * (hi - lo))
+        if rotates_many([hi])[0]:
+            raise ParameterError("the block rotates at every deviation up to 90 deg: no "
+                                 "critical deviation angle for this design and input")
+        if not rotates_many([lo])[0]:
+            lo = 1e-6
+            if not rotates_many([lo])[0]:
+                raise ParameterError("the block does not rotate even in a vertical well "
+                                     "(is the shell turning?): no critical deviation angle")
+    else:
+        lo, hi = (float(b) for b in bracket)
+        if not 0 <= lo < hi <= math.pi / 2:
+            raise ParameterError(f"bracket = {bracket!r} is not allowed: need "
+                                 "0 <= low < high <= pi/2 rad")
+    grid = np.linspace(lo, hi, int(scan))
+    rot = rotates_many(grid)
+    if not rot[0] or rot[-1]:
+        raise ParameterError(
+            f"the bracket [{math.degrees(lo):.4f}, {math.degrees(hi):.4f}] deg does not hold a "
+            "transition (the low end must rotate, the high end must not)")
+    brackets = [(grid[i], grid[i + 1]) for i in range(grid.size - 1) if rot[i] != rot[i + 1]]
+    results = []
+    for a, b in brackets:
+        a_rot = bool(rot[np.searchsorted(grid, a)])
+        while b - a > tolerance:
+            m = 0.5 * (a + b)
+            if bool(rotates_many([m])[0]) == a_rot:
+                a = m
+            else:
+                b = m
+        results.append((a, b) if a_rot else (b, a))
+    # the critical angle: the highest transition from rotating to not rotating
+    down = [(a, b) for a, b in results if a < b]
+    lower, upper = down[-1] if down else results[-1]
+    settled = math.nan
+    if settle:
+        res = simulate(design, Operation(deviation=upper, speed=speed), torsional=torsional,
+                       axial=axial, profile=profile, friction=friction, contact=contact,
+                       solver=SolverSettings(duration=max(float(horizon), 300.0)),
+                       record=False)
+        count[0] += 1
+        settled = res.outcome.settled_angle
+    vib = {}
+    if torsional:
+        tv = torsional if not isinstance(torsional, list | tuple) else torsional[0]
+        vib["torsional"] = tv.to_dict()
+    if axial is not None:
+        vib["axial"] = axial.to_dict()
+    transitions = tuple(sorted((min(a, b), max(a, b)) for a, b in results))
+    return CriticalAngle(0.5 * (lower + upper), lower, upper, settled, count[0],
+                         len(results) == 1, transitions, float(speed), float(horizon),
+                         float(tolerance), vib)
