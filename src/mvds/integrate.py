@@ -77,27 +77,24 @@ C2, C3, C4, C5 = 1 / 5, 3 / 10, 4 / 5, 8 / 9
 
 
 @njit(cache=True)
-def _accel(t, th, om, sgn, p, sh, fn):
-    """omega_E' in slip (coulomb, direction sgn) or for the regularized law."""
-    ws = shell_speed(t, sh)
-    fnv = fn_value(t, fn)
-    if p[P_LAW] == LAW_REGULARIZED:
-        mu = regularized_mu(om - ws, p[P_MUD], p[P_MUS], p[P_WS], p[P_WD])
-        tf = mu * p[P_RF] * fnv + p[P_TB] * abs(math.cos(th)) * smooth_sign(ws - om, p[P_WD])
-    else:
-        tf = sgn * (p[P_MUD] * p[P_RF] * fnv + p[P_TB] * abs(math.cos(th)))
-    tq = tf - p[P_TE] * math.sin(th) - p[P_CD] * om + p[P_CM] * (ws - om)
-    return tq / p[P_J]
-
-
-@njit(cache=True)
 def _friction_torque(t, th, om, sgn, p, sh, fn):
+    """Friction torque on the block: valve (+ bearing), Coulomb slip in direction sgn or the
+    regularized law of Eq. (31)."""
     ws = shell_speed(t, sh)
     fnv = fn_value(t, fn)
     if p[P_LAW] == LAW_REGULARIZED:
         mu = regularized_mu(om - ws, p[P_MUD], p[P_MUS], p[P_WS], p[P_WD])
         return mu * p[P_RF] * fnv + p[P_TB] * abs(math.cos(th)) * smooth_sign(ws - om, p[P_WD])
     return sgn * (p[P_MUD] * p[P_RF] * fnv + p[P_TB] * abs(math.cos(th)))
+
+
+@njit(cache=True)
+def _accel(t, th, om, sgn, p, sh, fn):
+    """omega_E' in slip (coulomb, direction sgn) or for the regularized law."""
+    tf = _friction_torque(t, th, om, sgn, p, sh, fn)
+    ws = shell_speed(t, sh)
+    tq = tf - p[P_TE] * math.sin(th) - p[P_CD] * om + p[P_CM] * (ws - om)
+    return tq / p[P_J]
 
 
 @njit(cache=True)
