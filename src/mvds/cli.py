@@ -15,6 +15,8 @@ import math
 import sys
 import warnings
 
+import numpy as np
+
 __all__ = ["app", "main"]
 
 
@@ -296,6 +298,68 @@ def _cmd_critical(args) -> int:
     return 0
 
 
+def _cmd_map(args) -> int:
+    import pathlib
+
+    from . import plotting, sweep
+    from .search import DEFAULT_TOLERANCE
+    from .units import parse
+
+    design, op = _build(args)
+    speed = op.get("speed", 4 * math.pi)
+    tol = DEFAULT_TOLERANCE if args.tolerance is None else parse(args.tolerance, "rad",
+                                                                   "tolerance")
+    horizon = None if args.duration is None else parse(args.duration, "s", "duration")
+    from .parameters import FrictionModel
+
+    friction = FrictionModel(law=args.friction)
+    t0 = __import__("time").perf_counter()
+    if args.kind == "torsional":
+        step_a = math.radians(20.0 if not args.quick else 80.0)
+        step_b = 1.0 if not args.quick else 4.0
+        A = np.arange(0.0, math.radians(720.0) + 1e-9, step_a)
+        B = np.arange(2.0, 18.0 + 1e-9, step_b)
+        ds = sweep.torsional_map(design, speed, A, B, friction=friction, horizon=horizon,
+                                 tolerance=tol)
+        stem, title, sev = "fig11_torsional", "Fig. 11: torsional vibration", "torsional"
+    else:
+        E = np.arange(0.0, 10.0 + 1e-9, 1.0 if not args.quick else 2.5) * 1e-3
+        F = np.arange(10.0, 100.0 + 1e-9, 10.0 if not args.quick else 30.0)
+        ds = sweep.axial_map(design, speed, E, F, friction=friction, horizon=horizon,
+                             tolerance=tol)
+        stem, title, sev = "fig13_axial", "Fig. 13: axial vibration", "axial"
+    elapsed = __import__("time").perf_counter() - t0
+    ds.attrs["elapsed_s"] = elapsed
+    written = []
+    if args.out:
+        out = pathlib.Path(args.out)
+        out.mkdir(parents=True, exist_ok=True)
+        ds.to_netcdf(out / f"{stem}.nc", engine="scipy")
+        df = ds.to_dataframe()
+        df["critical_deviation_deg"] = np.degrees(df["critical_deviation"])
+        df.to_csv(out / f"{stem}.csv")
+        written = [out / f"{stem}.nc", out / f"{stem}.csv"]
+        written += plotting.map_figures(ds, out, stem, title, severity=sev, speed=speed)
+    crit = np.degrees(ds.critical_deviation.values)
+    summary = {"map": args.kind, "points": int(crit.size),
+               "simulations": int(ds.simulations.sum()), "elapsed_s": elapsed,
+               "critical_deviation_deg_min": float(np.nanmin(crit)),
+               "critical_deviation_deg_max": float(np.nanmax(crit)),
+               "non_monotonic_points": int((ds.transitions.values > 1).sum()),
+               "horizon_s": ds.attrs["horizon_s"], "files": [str(w) for w in written]}
+    if args.json:
+        print(json.dumps(summary, indent=2))
+        return 0
+    print(f"mvds map {args.kind}: {summary['points']} points, {summary['simulations']} "
+          f"simulations in {elapsed:.2f} s (horizon {summary['horizon_s']:g} s)")
+    print(f"  critical deviation angle {summary['critical_deviation_deg_min']:.4f} .. "
+          f"{summary['critical_deviation_deg_max']:.4f} deg; "
+          f"{summary['non_monotonic_points']} points not monotonic in the deviation")
+    for w in written:
+        print(f"  wrote {w}")
+    return 0
+
+
 def _theta_c(design, operation):
     from . import analytic
 
@@ -361,6 +425,21 @@ def _parser() -> argparse.ArgumentParser:
                     help="also simulate the upper bound until it settles")
     cr.add_argument("--json", action="store_true", help="print one JSON object")
     cr.set_defaults(func=_cmd_critical)
+
+    mp = sub.add_parser("map", help="maps of the critical angle (Figs. 11, 13)",
+                        description="Critical deviation angle over a vibration grid at the "
+                                    "paper's ranges: torsional A 0-720 deg/s x B 2-18 rad/s, "
+                                    "axial E 0-10 mm x F 10-100 rad/s.")
+    mp.add_argument("kind", choices=["torsional", "axial"], help="which map")
+    _add_design_options(mp)
+    mp.add_argument("--speed", metavar="SPEED", help='mean shell speed (default "120 rpm")')
+    mp.add_argument("--friction", choices=["coulomb", "regularized"], default="coulomb")
+    mp.add_argument("--duration", metavar="TIME", help='horizon per simulation (default 20 s)')
+    mp.add_argument("--tolerance", metavar="ANGLE", help='bracket width (default "0.005 deg")')
+    mp.add_argument("--quick", action="store_true", help="coarse grid (same figures)")
+    mp.add_argument("--out", metavar="DIR", help="write NetCDF, CSV and figures here")
+    mp.add_argument("--json", action="store_true", help="print one JSON summary")
+    mp.set_defaults(func=_cmd_map)
 
     pl = sub.add_parser("plot", help="figures of the paper (theory: Figs. 2, 3A, 4, 5, 7)",
                         description="Write the theory figures as PNG with the CSV of the "

@@ -589,3 +589,15 @@ def run_batch(P, S, sh, fn):
     for i in prange(n):
         out[i] = run_kernel(P[i], S[i], sh, fn, dummy)
     return out
+
+
+@njit(cache=True, parallel=True)
+def run_rows(P, S, SH, FN):
+    """Like ``run_batch`` but every row has its own shell input and contact force (rows of
+    SH and FN, zero-padded: the packed arrays carry their own lengths)."""
+    n = P.shape[0]
+    out = np.empty((n, N_R))
+    dummy = np.empty((0, 7))
+    for i in prange(n):
+        out[i] = run_kernel(P[i], S[i], SH[i], FN[i], dummy)
+    return out

@@ -418,3 +418,87 @@ def simulation_figures(result, out) -> list[pathlib.Path]:
         axes = plot_axial(result.axial_response)
         save(axes[0].figure, "axial.png")
     return written
+
+
+# ------------------------------------------------------------------------- maps (Figs. 11-15)
+
+
+def plot_map_surface(ds, var: str = "critical_deviation", ax=None, title: str = ""):
+    """The paper's map style: 3-D surface of the critical angle (deg) with a heat map below."""
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+
+    x_name, y_name = ds[var].dims
+    X, Y = np.meshgrid(ds[x_name].values, ds[y_name].values, indexing="ij")
+    xs, ys = _map_scale(ds, x_name), _map_scale(ds, y_name)
+    Z = np.degrees(ds[var].values)
+    if ax is None:
+        fig = plt.figure(figsize=(7.5, 5.5), layout="constrained")
+        ax = fig.add_subplot(projection="3d")
+    zmin = np.nanmin(Z) - 0.3 * (np.nanmax(Z) - np.nanmin(Z) + 1e-9)
+    ax.plot_surface(X * xs[0], Y * ys[0], Z, cmap="RdBu", edgecolor="none", alpha=0.95)
+    ax.contourf(X * xs[0], Y * ys[0], Z, zdir="z", offset=zmin, cmap="RdBu", levels=20)
+    ax.set_zlim(zmin, np.nanmax(Z) + 0.05)
+    ax.set_xlabel(f"{ds[x_name].attrs.get('long_name', x_name)} ({xs[1]})")
+    ax.set_ylabel(f"{ds[y_name].attrs.get('long_name', y_name)} ({ys[1]})")
+    ax.set_zlabel("critical deviation angle (deg)")
+    ax.set_title(title)
+    return ax
+
+
+def _map_scale(ds, name):
+    u = ds[name].attrs.get("units", "")
+    if u == "rad/s" and "amplitude" in name:
+        return 180 / math.pi, "deg/s"
+    if u == "m":
+        return 1e3, "mm"
+    return 1.0, u
+
+
+def plot_map_heat(ds, var: str = "critical_deviation", ax=None, title: str = "",
+                  severity: str | None = None, speed: float | None = None):
+    """Plain heat map (deg) with the severity class boundaries of Eq. (34) or Eq. (37)."""
+    ax = _axes(ax)
+    x_name, y_name = ds[var].dims
+    xs, ys = _map_scale(ds, x_name), _map_scale(ds, y_name)
+    x = ds[x_name].values * xs[0]
+    y = ds[y_name].values * ys[0]
+    Z = np.degrees(ds[var].values)
+    m = ax.pcolormesh(x, y, Z.T, shading="nearest", cmap="RdBu")
+    ax.figure.colorbar(m, ax=ax, label="critical deviation angle (deg)")
+    if severity == "torsional" and speed:
+        for frac, lab in ((0.3, "30 % (mild | moderate)"), (0.7, "70 % (moderate | severe)")):
+            ax.axvline(frac * speed * xs[0], color="k", ls="--", lw=0.8)
+            ax.text(frac * speed * xs[0], y.max(), lab, rotation=90, va="top", fontsize=7)
+    if severity == "axial":
+        yy = np.linspace(y.min(), y.max(), 200)
+        for lvl, lab in ((3, "3 g"), (8, "8 g")):
+            e = lvl * 9.8 / yy**2 * xs[0]  # E = level / F^2
+            ax.plot(e, yy, "k--", lw=0.8)
+            ax.text(e[-1], yy[-1], lab, fontsize=7)
+        ax.set_xlim(x.min(), x.max())
+    ax.set_xlabel(f"{ds[x_name].attrs.get('long_name', x_name)} ({xs[1]})")
+    ax.set_ylabel(f"{ds[y_name].attrs.get('long_name', y_name)} ({ys[1]})")
+    ax.set_title(title)
+    return ax
+
+
+def map_figures(ds, out, stem: str, title: str, severity: str | None = None,
+                speed: float | None = None) -> list[pathlib.Path]:
+    """Write the surface and heat-map figures of a map dataset."""
+    import matplotlib.pyplot as plt
+
+    out = pathlib.Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    paths = []
+    ax = plot_map_surface(ds, title=title)
+    paths.append(out / f"{stem}_surface.png")
+    ax.figure.savefig(paths[-1], dpi=130)
+    plt.close(ax.figure)
+    ax = plot_map_heat(ds, title=title, severity=severity, speed=speed)
+    paths.append(out / f"{stem}_heatmap.png")
+    ax.figure.savefig(paths[-1], dpi=130)
+    plt.close(ax.figure)
+    return paths

@@ -84,3 +84,13 @@ def test_critical_json_contract(capsys):
         assert key in d
     assert d["lower_deg"] < d["critical_deviation_deg"] < d["upper_deg"]
     assert d["upper_deg"] - d["lower_deg"] <= 0.005
+
+
+def test_map_quick_writes_dataset_and_figures(tmp_path, capsys):
+    assert main(["map", "torsional", "--quick", "--out", str(tmp_path), "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["points"] == 10 * 5
+    ds = xr.open_dataset(tmp_path / "fig11_torsional.nc", engine="scipy")
+    assert ds.critical_deviation.attrs["units"] == "rad"
+    assert (tmp_path / "fig11_torsional_surface.png").exists()
+    assert (tmp_path / "fig11_torsional_heatmap.png").exists()
