@@ -313,23 +313,30 @@ def _cmd_map(args) -> int:
     from .parameters import FrictionModel
 
     friction = FrictionModel(law=args.friction)
-    t0 = __import__("time").perf_counter()
     if args.kind == "torsional":
         step_a = math.radians(20.0 if not args.quick else 80.0)
         step_b = 1.0 if not args.quick else 4.0
         A = np.arange(0.0, math.radians(720.0) + 1e-9, step_a)
         B = np.arange(2.0, 18.0 + 1e-9, step_b)
-        ds = sweep.torsional_map(design, speed, A, B, friction=friction, horizon=horizon,
-                                 tolerance=tol)
+        run = sweep.torsional_run(design, speed, A, B, friction=friction, horizon=horizon,
+                                  tolerance=tol)
         stem, title, sev = "fig11_torsional", "Fig. 11: torsional vibration", "torsional"
     else:
         E = np.arange(0.0, 10.0 + 1e-9, 1.0 if not args.quick else 2.5) * 1e-3
         F = np.arange(10.0, 100.0 + 1e-9, 10.0 if not args.quick else 30.0)
-        ds = sweep.axial_map(design, speed, E, F, friction=friction, horizon=horizon,
-                             tolerance=tol)
+        run = sweep.axial_run(design, speed, E, F, friction=friction, horizon=horizon,
+                              tolerance=tol)
         stem, title, sev = "fig13_axial", "Fig. 13: axial vibration", "axial"
-    elapsed = __import__("time").perf_counter() - t0
-    ds.attrs["elapsed_s"] = elapsed
+    store = None
+    if args.out:
+        store = pathlib.Path(args.out) / f"{stem}.zarr"
+        store.parent.mkdir(parents=True, exist_ok=True)
+    if args.workers is not None and args.workers < 0:
+        raise CLIError(f"--workers {args.workers}: must be >= 0 (0: in this process)")
+    progress = sys.stderr.isatty() and not args.json
+    ds = run.run(store=store, resume=args.resume, workers=args.workers,
+                 scheduler=args.scheduler, chunk=args.chunk, progress=progress)
+    elapsed = ds.attrs["elapsed_s"]
     written = []
     if args.out:
         out = pathlib.Path(args.out)
@@ -437,6 +444,14 @@ def _parser() -> argparse.ArgumentParser:
     mp.add_argument("--duration", metavar="TIME", help='horizon per simulation (default 20 s)')
     mp.add_argument("--tolerance", metavar="ANGLE", help='bracket width (default "0.005 deg")')
     mp.add_argument("--quick", action="store_true", help="coarse grid (same figures)")
+    mp.add_argument("--workers", type=int, metavar="N",
+                    help="local worker processes (default: all cores; 0: in this process)")
+    mp.add_argument("--scheduler", metavar="ADDRESS",
+                    help="run on an existing Dask distributed scheduler, e.g. tcp://host:8786")
+    mp.add_argument("--chunk", type=int, default=32, metavar="N",
+                    help="grid points per task (default 32)")
+    mp.add_argument("--resume", action="store_true",
+                    help="continue an interrupted run in --out (finished chunks are kept)")
     mp.add_argument("--out", metavar="DIR", help="write NetCDF, CSV and figures here")
     mp.add_argument("--json", action="store_true", help="print one JSON summary")
     mp.set_defaults(func=_cmd_map)

@@ -187,3 +187,267 @@ def axial_map(design: Design | None = None, speed: float = 4 * math.pi, amplitud
     return _dataset(res, ("amplitude", "frequency"),
                     [("amplitude", E, "m", "axial amplitude E (Eq. 35)"),
                      ("frequency", F, "rad/s", "axial frequency F (Eq. 35)")], attrs)
+
+
+# ------------------------------------------------------ resumable, parallel map execution
+
+
+def _vib_payload(pt) -> dict:
+    out = {}
+    for key in ("torsional", "axial"):
+        v = pt.get(key)
+        out[key] = None if v is None else [v.amplitude, v.frequency, v.phase]
+    return out
+
+
+def _task(payload: dict, start: int, stop: int) -> dict:
+    """Worker: search the points [start, stop) of a map payload (plain, picklable data)."""
+    import numba
+
+    from .parameters import ContactModel, FrictionModel
+
+    if payload.get("threads"):
+        numba.set_num_threads(int(payload["threads"]))
+    design = Design(**payload["design"])
+    friction = FrictionModel(**payload["friction"])
+    contact = ContactModel(**payload["contact"])
+    pts = []
+    for pt in payload["points"][start:stop]:
+        pts.append({"torsional": None if pt["torsional"] is None
+                    else TorsionalVibration(*pt["torsional"]),
+                    "axial": None if pt["axial"] is None else AxialVibration(*pt["axial"])})
+    res = search_many(design, payload["speed"], pts, friction=friction, contact=contact,
+                      horizon=payload["horizon"], tolerance=payload["tolerance"],
+                      scan=payload["scan"])
+    return {"start": start, "stop": stop,
+            **{k: np.asarray(res[k]) for k in ("lower", "upper", "critical", "transitions",
+                                                 "simulations")}}
+
+
+_MAP_VARS = ("critical_deviation", "lower", "upper", "transitions", "simulations")
+
+
+class MapRun:
+    """A map as a list of points plus its settings: executes in chunks, optionally into a
+    resumable Zarr store, on a local process pool or a Dask cluster."""
+
+    def __init__(self, kind, dims, coords, points, design=None, speed=4 * math.pi,
+                 friction=None, contact=None, horizon=None, tolerance=DEFAULT_TOLERANCE,
+                 scan: int = 5, attrs=None):
+        from .parameters import ContactModel, FrictionModel
+
+        self.kind = kind
+        self.dims = dims
+        self.coords = coords
+        self.points = points
+        self.design = Design() if design is None else design
+        self.speed = float(speed)
+        self.friction = FrictionModel() if friction is None else friction
+        self.contact = ContactModel() if contact is None else contact
+        vibrating = any(p.get("torsional") is not None or p.get("axial") is not None
+                        for p in points)
+        self.horizon = (DEFAULT_HORIZON if vibrating else 300.0) if horizon is None \
+            else float(horizon)
+        self.tolerance = float(tolerance)
+        self.scan = int(scan)
+        self.attrs = dict(attrs or {})
+
+    def payload(self, threads: int | None = None) -> dict:
+        return {"design": self.design.to_dict(), "friction": self.friction.to_dict(),
+                "contact": self.contact.to_dict(), "speed": self.speed,
+                "horizon": self.horizon, "tolerance": self.tolerance, "scan": self.scan,
+                "points": [_vib_payload(p) for p in self.points], "threads": threads}
+
+    def fingerprint(self) -> str:
+        """Hash of everything that determines the results (refuses mixing on resume)."""
+        import hashlib
+        import json
+
+        from . import __version__
+
+        blob = self.payload()
+        blob.pop("threads")
+        blob["kind"] = self.kind
+        blob["mvds"] = __version__
+        return hashlib.sha256(json.dumps(blob, sort_keys=True).encode()).hexdigest()
+
+    # ---- storage
+    def _open_store(self, path, chunk, resume):
+        import zarr
+
+        n = len(self.points)
+        fp = self.fingerprint()
+        exists = path is not None and (__import__("pathlib").Path(path) / "zarr.json").exists()
+        if exists and not resume:
+            raise ParameterError(f"store {str(path)!r} exists: use --resume to continue it, "
+                                 "or choose another folder")
+        if exists:
+            g = zarr.open_group(str(path), mode="a")
+            if g.attrs.get("fingerprint") != fp:
+                raise ParameterError(
+                    f"store {str(path)!r} was written with other parameters (kind "
+                    f"{g.attrs.get('kind')!r}, {g.attrs.get('points')} points); refusing "
+                    "to resume into it")
+            return g
+        g = zarr.open_group(str(path), mode="w") if path is not None else zarr.group()
+        for name in _MAP_VARS:
+            dtype = "i8" if name in ("transitions", "simulations") else "f8"
+            fill = -1 if dtype == "i8" else np.nan
+            g.create_array(name, shape=(n,), chunks=(chunk,), dtype=dtype, fill_value=fill)
+        g.create_array("done", shape=(math.ceil(n / chunk),), chunks=(1,), dtype="bool",
+                       fill_value=False)
+        g.attrs.update({"fingerprint": fp, "kind": self.kind, "points": n, "chunk": chunk})
+        return g
+
+    def run(self, store=None, resume: bool = False, workers: int | None = None,
+            scheduler: str | None = None, chunk: int = 32, progress: bool = False,
+            retries: int = 2):
+        """Compute every unfinished chunk and return the map as an xarray.Dataset.
+
+        ``workers=0`` runs in this process (numba threads); ``workers=N`` a local process
+        pool of N workers (default: all cores), one numba thread each; ``scheduler`` an
+        existing Dask distributed scheduler address (or a ``distributed.Client``).
+        Chunks are written to the Zarr ``store`` as they finish; ``resume`` skips finished
+        ones. A failing chunk is retried ``retries`` times, then reported (RuntimeError).
+        """
+        import os
+        import time
+
+        if int(chunk) != chunk or chunk < 1:
+            raise ParameterError(f"chunk = {chunk!r} is not allowed: must be a positive integer")
+        g = self._open_store(store, int(chunk), resume)
+        chunk = int(g.attrs["chunk"])
+        n = len(self.points)
+        todo = [i for i in range(math.ceil(n / chunk)) if not bool(g["done"][i])]
+        t0 = time.perf_counter()
+        bar = None
+        if progress:
+            from tqdm import tqdm
+
+            bar = tqdm(total=math.ceil(n / chunk), initial=math.ceil(n / chunk) - len(todo),
+                       unit="chunk", desc=f"map {self.kind}")
+        failures = {}
+
+        def write(res):
+            sl = slice(res["start"], res["stop"])
+            g["critical_deviation"][sl] = res["critical"]
+            for name in ("lower", "upper", "transitions", "simulations"):
+                g[name][sl] = res[name]
+            g["done"][res["start"] // chunk] = True
+            if bar is not None:
+                bar.update(1)
+
+        bounds = {i: (i * chunk, min(n, (i + 1) * chunk)) for i in todo}
+        if workers is None:
+            workers = os.cpu_count() or 1
+        if scheduler is not None:
+            self._run_dask(scheduler, bounds, write, failures, retries)
+        elif workers == 0 or len(todo) <= 1:
+            payload = self.payload()
+            for i in todo:
+                self._attempt(lambda i=i: _task(payload, *bounds[i]), i, write, failures,
+                              retries)
+        else:
+            self._run_pool(int(workers), bounds, write, failures, retries)
+        if bar is not None:
+            bar.close()
+        if failures:
+            raise RuntimeError(f"map {self.kind}: {len(failures)} chunk(s) failed after "
+                               f"{retries} retries: " + "; ".join(
+                                   f"points {bounds[i][0]}-{bounds[i][1] - 1}: {e}"
+                                   for i, e in sorted(failures.items())))
+        ds = self._to_dataset(g)
+        ds.attrs["elapsed_s"] = time.perf_counter() - t0
+        return ds
+
+    @staticmethod
+    def _attempt(fn, i, write, failures, retries):
+        for k in range(retries + 1):
+            try:
+                write(fn())
+                failures.pop(i, None)
+                return
+            except Exception as exc:  # reported below, never dropped
+                failures[i] = f"{type(exc).__name__}: {exc}"
+                if k == retries:
+                    return
+
+    def _run_pool(self, workers, bounds, write, failures, retries):
+        """Local process pool (spawned workers, one numba thread each). Failed chunks are
+        retried in a fresh pool (a crashed worker breaks the whole pool)."""
+        import multiprocessing as mp
+        from concurrent.futures import ProcessPoolExecutor, as_completed
+
+        payload = self.payload(threads=1)
+        ctx = mp.get_context("spawn")
+        pending = list(bounds)
+        for _attempt in range(retries + 1):
+            if not pending:
+                break
+            with ProcessPoolExecutor(max_workers=min(workers, len(pending)),
+                                     mp_context=ctx) as ex:
+                futs = {ex.submit(_task, payload, *bounds[i]): i for i in pending}
+                pending = []
+                for fut in as_completed(futs):
+                    i = futs[fut]
+                    try:
+                        write(fut.result())
+                        failures.pop(i, None)
+                    except Exception as exc:
+                        failures[i] = f"{type(exc).__name__}: {exc}"
+                        pending.append(i)
+
+    def _run_dask(self, scheduler, bounds, write, failures, retries):
+        from distributed import Client, as_completed
+
+        client = scheduler if isinstance(scheduler, Client) else Client(scheduler)
+        try:
+            payload = self.payload(threads=1)
+            fut_of = {client.submit(_task, payload, *bounds[i], pure=False,
+                                    retries=retries): i for i in bounds}
+            for fut in as_completed(list(fut_of)):
+                i = fut_of[fut]
+                try:
+                    write(fut.result())
+                except Exception as exc:
+                    failures[i] = f"{type(exc).__name__}: {exc}"
+        finally:
+            if not isinstance(scheduler, Client):
+                client.close()
+
+    def _to_dataset(self, g):
+        res = {"critical": g["critical_deviation"][:], "lower": g["lower"][:],
+               "upper": g["upper"][:], "transitions": g["transitions"][:],
+               "simulations": g["simulations"][:], "horizon": self.horizon,
+               "tolerance": self.tolerance}
+        attrs = _design_attrs(self.design, self.speed, self.friction, self.contact)
+        attrs.update(self.attrs)
+        attrs["map"] = self.kind
+        attrs["fingerprint"] = g.attrs["fingerprint"]
+        return _dataset(res, self.dims, self.coords, attrs)
+
+
+def torsional_run(design=None, speed=4 * math.pi, amplitudes=None, frequencies=None,
+                  phase=0.0, axial=None, **kw) -> MapRun:
+    """The Fig. 11 (or, with ``axial``, Fig. 15) map as a :class:`MapRun`."""
+    A = PAPER_TORSIONAL_GRID["amplitude"] if amplitudes is None else np.asarray(amplitudes)
+    B = PAPER_TORSIONAL_GRID["frequency"] if frequencies is None else np.asarray(frequencies)
+    pts = [{"torsional": TorsionalVibration(float(a), float(b), phase), "axial": axial}
+           for a in A for b in B]
+    return MapRun("torsional" if axial is None else "coupled", ("amplitude", "frequency"),
+                  [("amplitude", A, "rad/s", "torsional amplitude A (Eq. 33)"),
+                   ("frequency", B, "rad/s", "torsional frequency B (Eq. 33)")], pts, design,
+                  speed, attrs={"axial": "none" if axial is None else str(axial.to_dict()),
+                                "torsional_phase_rad": phase}, **kw)
+
+
+def axial_run(design=None, speed=4 * math.pi, amplitudes=None, frequencies=None, phase=0.0,
+              **kw) -> MapRun:
+    """The Fig. 13 map as a :class:`MapRun`."""
+    E = PAPER_AXIAL_GRID["amplitude"] if amplitudes is None else np.asarray(amplitudes)
+    F = PAPER_AXIAL_GRID["frequency"] if frequencies is None else np.asarray(frequencies)
+    pts = [{"axial": AxialVibration(float(e), float(f), phase)} for e in E for f in F]
+    return MapRun("axial", ("amplitude", "frequency"),
+                  [("amplitude", E, "m", "axial amplitude E (Eq. 35)"),
+                   ("frequency", F, "rad/s", "axial frequency F (Eq. 35)")], pts, design,
+                  speed, attrs={"axial_phase_rad": phase}, **kw)
