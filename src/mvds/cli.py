@@ -301,7 +301,8 @@ def _cmd_critical(args) -> int:
 def _cmd_map(args) -> int:
     import pathlib
 
-    from . import plotting, sweep
+    from . import analytic, plotting, sweep
+    from .parameters import AxialVibration, FrictionModel
     from .search import DEFAULT_TOLERANCE
     from .units import parse
 
@@ -310,50 +311,83 @@ def _cmd_map(args) -> int:
     tol = DEFAULT_TOLERANCE if args.tolerance is None else parse(args.tolerance, "rad",
                                                                    "tolerance")
     horizon = None if args.duration is None else parse(args.duration, "s", "duration")
-    from .parameters import FrictionModel
-
-    friction = FrictionModel(law=args.friction)
-    if args.kind == "torsional":
-        step_a = math.radians(20.0 if not args.quick else 80.0)
-        step_b = 1.0 if not args.quick else 4.0
-        A = np.arange(0.0, math.radians(720.0) + 1e-9, step_a)
-        B = np.arange(2.0, 18.0 + 1e-9, step_b)
-        run = sweep.torsional_run(design, speed, A, B, friction=friction, horizon=horizon,
-                                  tolerance=tol)
-        stem, title, sev = "fig11_torsional", "Fig. 11: torsional vibration", "torsional"
-    else:
-        E = np.arange(0.0, 10.0 + 1e-9, 1.0 if not args.quick else 2.5) * 1e-3
-        F = np.arange(10.0, 100.0 + 1e-9, 10.0 if not args.quick else 30.0)
-        run = sweep.axial_run(design, speed, E, F, friction=friction, horizon=horizon,
-                              tolerance=tol)
-        stem, title, sev = "fig13_axial", "Fig. 13: axial vibration", "axial"
-    store = None
-    if args.out:
-        store = pathlib.Path(args.out) / f"{stem}.zarr"
-        store.parent.mkdir(parents=True, exist_ok=True)
     if args.workers is not None and args.workers < 0:
         raise CLIError(f"--workers {args.workers}: must be >= 0 (0: in this process)")
+    kw = dict(friction=FrictionModel(law=args.friction), horizon=horizon, tolerance=tol)
+    q = args.quick
+    A = np.arange(0.0, math.radians(720.0) + 1e-9, math.radians(80.0 if q else 20.0))
+    B = np.arange(2.0, 18.0 + 1e-9, 4.0 if q else 1.0)
+    runs = []  # (stem, MapRun, title, severity)
+    if args.kind in ("torsional", "coupled"):
+        runs.append(("fig11_torsional", sweep.torsional_run(design, speed, A, B, **kw),
+                     "Fig. 11: torsional vibration", "torsional"))
+    if args.kind == "coupled":
+        for level, (E, F) in sweep.PAPER_AXIAL_LEVELS.items():
+            runs.append((f"fig15_{level}", sweep.torsional_run(
+                design, speed, A, B, axial=AxialVibration(E, F, 0.0), **kw),
+                f"Fig. 15: torsional + {level} axial (E={E * 1e3:g} mm, F={F:g} rad/s)",
+                "torsional"))
+    if args.kind == "axial":
+        E = np.arange(0.0, 10.0 + 1e-9, 2.5 if q else 1.0) * 1e-3
+        F = np.arange(10.0, 100.0 + 1e-9, 30.0 if q else 10.0)
+        runs.append(("fig13_axial", sweep.axial_run(design, speed, E, F, **kw),
+                     "Fig. 13: axial vibration", "axial"))
+    if args.kind == "speed":
+        w = np.linspace(0.25, 12.56, 12 if q else 50)
+        runs.append(("fig04_speed_simulated", sweep.speed_run(design, w, **kw),
+                     "Fig. 4 by simulation", None))
+    out = pathlib.Path(args.out) if args.out else None
     progress = sys.stderr.isatty() and not args.json
-    ds = run.run(store=store, resume=args.resume, workers=args.workers,
-                 scheduler=args.scheduler, chunk=args.chunk, progress=progress)
-    elapsed = ds.attrs["elapsed_s"]
-    written = []
-    if args.out:
-        out = pathlib.Path(args.out)
-        out.mkdir(parents=True, exist_ok=True)
-        ds.to_netcdf(out / f"{stem}.nc", engine="scipy")
-        df = ds.to_dataframe()
-        df["critical_deviation_deg"] = np.degrees(df["critical_deviation"])
-        df.to_csv(out / f"{stem}.csv")
-        written = [out / f"{stem}.nc", out / f"{stem}.csv"]
-        written += plotting.map_figures(ds, out, stem, title, severity=sev, speed=speed)
-    crit = np.degrees(ds.critical_deviation.values)
+    results, written, elapsed = {}, [], 0.0
+    for stem, run, title, sev in runs:
+        store = None
+        if out is not None:
+            out.mkdir(parents=True, exist_ok=True)
+            store = out / f"{stem}.zarr"
+        ds = run.run(store=store, resume=args.resume, workers=args.workers,
+                     scheduler=args.scheduler, chunk=args.chunk, progress=progress)
+        elapsed += ds.attrs["elapsed_s"]
+        if args.kind == "coupled" and stem != "fig11_torsional":
+            base = results["fig11_torsional"]
+            ds["difference"] = ds.critical_deviation - base.critical_deviation
+            ds["difference"].attrs.update(units="rad", long_name="coupled minus torsional only")
+        if args.kind == "speed":
+            ds["analytic"] = ("speed", analytic.alpha_crit(design, ds.speed.values),
+                              {"units": "rad", "long_name": "Eq. (21)/(11), no damping"})
+            ds["analytic_stiction"] = ("speed", analytic.alpha_crit(design, ds.speed.values,
+                                                                    stiction=True),
+                                       {"units": "rad", "long_name": "with static friction"})
+        results[stem] = ds
+        if out is not None:
+            ds.to_netcdf(out / f"{stem}.nc", engine="scipy")
+            df = ds.to_dataframe()
+            df["critical_deviation_deg"] = np.degrees(df["critical_deviation"])
+            df.to_csv(out / f"{stem}.csv")
+            written += [out / f"{stem}.nc", out / f"{stem}.csv"]
+            if args.kind == "speed":
+                written += plotting.speed_map_figure(ds, out / f"{stem}.png")
+            else:
+                written += plotting.map_figures(ds, out, stem, title, severity=sev,
+                                                speed=speed)
+                if "difference" in ds:
+                    ax = plotting.plot_map_heat(ds, var="difference", title=title +
+                                                ": difference to torsional only")
+                    written.append(out / f"{stem}_difference.png")
+                    ax.figure.savefig(written[-1], dpi=130)
+    crit = np.concatenate([np.degrees(ds.critical_deviation.values).ravel()
+                           for ds in results.values()])
     summary = {"map": args.kind, "points": int(crit.size),
-               "simulations": int(ds.simulations.sum()), "elapsed_s": elapsed,
+               "simulations": int(sum(int(ds.simulations.sum()) for ds in results.values())),
+               "elapsed_s": elapsed,
                "critical_deviation_deg_min": float(np.nanmin(crit)),
                "critical_deviation_deg_max": float(np.nanmax(crit)),
-               "non_monotonic_points": int((ds.transitions.values > 1).sum()),
-               "horizon_s": ds.attrs["horizon_s"], "files": [str(w) for w in written]}
+               "non_monotonic_points": int(sum(int((ds.transitions.values > 1).sum())
+                                               for ds in results.values())),
+               "horizon_s": runs[0][1].horizon, "files": [str(w) for w in written]}
+    for stem, ds in results.items():
+        if "difference" in ds:
+            summary[f"{stem}_max_abs_difference_deg"] = float(
+                np.nanmax(np.abs(np.degrees(ds.difference.values))))
     if args.json:
         print(json.dumps(summary, indent=2))
         return 0
@@ -362,6 +396,10 @@ def _cmd_map(args) -> int:
     print(f"  critical deviation angle {summary['critical_deviation_deg_min']:.4f} .. "
           f"{summary['critical_deviation_deg_max']:.4f} deg; "
           f"{summary['non_monotonic_points']} points not monotonic in the deviation")
+    for k, v in summary.items():
+        if k.endswith("_max_abs_difference_deg"):
+            print(f"  {k.removesuffix('_max_abs_difference_deg')}: coupled vs torsional only "
+                  f"differs by at most {v:.4f} deg")
     for w in written:
         print(f"  wrote {w}")
     return 0
@@ -437,7 +475,8 @@ def _parser() -> argparse.ArgumentParser:
                         description="Critical deviation angle over a vibration grid at the "
                                     "paper's ranges: torsional A 0-720 deg/s x B 2-18 rad/s, "
                                     "axial E 0-10 mm x F 10-100 rad/s.")
-    mp.add_argument("kind", choices=["torsional", "axial"], help="which map")
+    mp.add_argument("kind", choices=["torsional", "axial", "coupled", "speed"],
+                    help="which map: Fig. 11, 13, 15 or Fig. 4 by simulation")
     _add_design_options(mp)
     mp.add_argument("--speed", metavar="SPEED", help='mean shell speed (default "120 rpm")')
     mp.add_argument("--friction", choices=["coulomb", "regularized"], default="coulomb")

@@ -502,3 +502,25 @@ def map_figures(ds, out, stem: str, title: str, severity: str | None = None,
     ax.figure.savefig(paths[-1], dpi=130)
     plt.close(ax.figure)
     return paths
+
+
+def speed_map_figure(ds, path) -> list[pathlib.Path]:
+    """Fig. 4 by simulation: the simulated critical angle against Eqs. (21)/(11)."""
+    import matplotlib.pyplot as plt
+
+    ax = _axes(None)
+    w = ds.speed.values
+    ax.plot(w, np.degrees(ds.critical_deviation.values), "ko", ms=4,
+            label="simulated (bisection, with damping)")
+    ax.plot(w, np.degrees(ds.analytic.values), "b-", label="Eq. (21)/(11), no damping")
+    ax.plot(w, np.degrees(ds.analytic_stiction.values), "m-.",
+            label="with static friction (mvds extension)")
+    ax.set_xlabel(r"shell angular velocity $\omega$ (rad/s)")
+    ax.set_ylabel("critical deviation angle (deg)")
+    ax.set_title("Fig. 4 by simulation")
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    path = pathlib.Path(path)
+    ax.figure.savefig(path, dpi=130)
+    plt.close(ax.figure)
+    return [path]

@@ -52,7 +52,8 @@ def search_many(design: Design, speed: float, points: list[dict], *, friction=No
     """Critical deviation angle at many excitation points at once.
 
     ``points`` is a list of dicts with optional ``torsional`` / ``axial`` entries
-    (TorsionalVibration / AxialVibration). Returns arrays (rad): ``lower`` (rotates), ``upper``
+    (TorsionalVibration / AxialVibration) and an optional ``speed`` (rad/s, default
+    ``speed``). Returns arrays (rad): ``lower`` (rotates), ``upper``
     (does not), ``critical`` (midpoint), ``transitions`` (sign changes in the coarse scan; 1 is
     monotonic) and ``simulations`` per point.
     """
@@ -63,9 +64,10 @@ def search_many(design: Design, speed: float, points: list[dict], *, friction=No
                     for pt in points)
     horizon = (DEFAULT_HORIZON if vibrating else 300.0) if horizon is None else float(horizon)
     solver = SolverSettings(duration=horizon, stop_when_decided=True)
-    base = [kernel_inputs(design, Operation(deviation=0.1, speed=speed), pt.get("torsional"),
+    spd = np.array([float(pt.get("speed", speed)) for pt in points])
+    base = [kernel_inputs(design, Operation(deviation=0.1, speed=float(w)), pt.get("torsional"),
                           pt.get("axial"), None, friction, contact, solver, record=False)
-            for pt in points]
+            for pt, w in zip(points, spd, strict=True)]
     P0 = np.array([b[0] for b in base])
     S = np.array([b[1] for b in base])
     SH = _pad([b[2] for b in base])
@@ -81,12 +83,11 @@ def search_many(design: Design, speed: float, points: list[dict], *, friction=No
         return out[:, integrate.R_OUTCOME] == integrate.OUT_ROTATES
 
     al = analytic.alpha_l(design)
-    guess = max(analytic.alpha_crit(design, speed),
-                analytic.alpha_crit(design, speed, stiction=True))
+    guess = np.maximum(analytic.alpha_crit(design, spd),
+                       analytic.alpha_crit(design, spd, stiction=True))
     lo0 = 0.5 * al if math.isfinite(al) else math.radians(1.0)
-    hi0 = min(1.2 * guess, math.pi / 2) if math.isfinite(guess) else math.pi / 2
     lo = np.full(n, lo0)
-    hi = np.full(n, hi0)
+    hi = np.where(np.isfinite(guess), np.minimum(1.2 * guess, math.pi / 2), math.pi / 2)
     all_rows = np.arange(n)
     for _ in range(8):  # widen the top until nothing rotates there
         r = rotates(hi, all_rows)
@@ -193,7 +194,7 @@ def axial_map(design: Design | None = None, speed: float = 4 * math.pi, amplitud
 
 
 def _vib_payload(pt) -> dict:
-    out = {}
+    out = {"speed": pt.get("speed")}
     for key in ("torsional", "axial"):
         v = pt.get(key)
         out[key] = None if v is None else [v.amplitude, v.frequency, v.phase]
@@ -213,9 +214,12 @@ def _task(payload: dict, start: int, stop: int) -> dict:
     contact = ContactModel(**payload["contact"])
     pts = []
     for pt in payload["points"][start:stop]:
-        pts.append({"torsional": None if pt["torsional"] is None
-                    else TorsionalVibration(*pt["torsional"]),
-                    "axial": None if pt["axial"] is None else AxialVibration(*pt["axial"])})
+        q = {"torsional": None if pt["torsional"] is None
+             else TorsionalVibration(*pt["torsional"]),
+             "axial": None if pt["axial"] is None else AxialVibration(*pt["axial"])}
+        if pt.get("speed") is not None:
+            q["speed"] = pt["speed"]
+        pts.append(q)
     res = search_many(design, payload["speed"], pts, friction=friction, contact=contact,
                       horizon=payload["horizon"], tolerance=payload["tolerance"],
                       scan=payload["scan"])
@@ -451,3 +455,16 @@ def axial_run(design=None, speed=4 * math.pi, amplitudes=None, frequencies=None,
                   [("amplitude", E, "m", "axial amplitude E (Eq. 35)"),
                    ("frequency", F, "rad/s", "axial frequency F (Eq. 35)")], pts, design,
                   speed, attrs={"axial_phase_rad": phase}, **kw)
+
+
+#: The three axial levels of Sec. 4.3 (E in m, F in rad/s): mild ~1 g, moderate ~5 g,
+#: severe ~10 g.
+PAPER_AXIAL_LEVELS = {"mild": (0.004, 50.0), "moderate": (0.008, 80.0), "severe": (0.010, 100.0)}
+
+
+def speed_run(design=None, speeds=None, **kw) -> MapRun:
+    """Fig. 4 by simulation: the critical deviation angle over the shell speed (rad/s)."""
+    w = np.linspace(0.25, 12.56, 50) if speeds is None else np.asarray(speeds, dtype=float)
+    pts = [{"speed": float(x)} for x in w]
+    return MapRun("speed", ("speed",), [("speed", w, "rad/s", "shell angular velocity")], pts,
+                  design, attrs={}, **kw)

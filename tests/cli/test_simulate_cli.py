@@ -94,3 +94,22 @@ def test_map_quick_writes_dataset_and_figures(tmp_path, capsys):
     assert ds.critical_deviation.attrs["units"] == "rad"
     assert (tmp_path / "fig11_torsional_surface.png").exists()
     assert (tmp_path / "fig11_torsional_heatmap.png").exists()
+
+
+def test_map_coupled_and_speed_quick(tmp_path, capsys):
+    assert main(["map", "coupled", "--quick", "--workers", "0", "--out", str(tmp_path),
+                 "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["points"] == 4 * 10 * 5
+    for level in ("mild", "moderate", "severe"):
+        assert f"fig15_{level}_max_abs_difference_deg" in d
+        assert (tmp_path / f"fig15_{level}_difference.png").exists()
+    assert main(["map", "speed", "--quick", "--workers", "0", "--out", str(tmp_path),
+                 "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    ds = xr.open_dataset(tmp_path / "fig04_speed_simulated.nc", engine="scipy")
+    # the damped simulation never needs a larger deviation than the undamped theory
+    # (with stiction); at high speed it sits just below alpha_c
+    assert (ds.upper <= ds.analytic_stiction + 1e-9).all()
+    assert float(ds.critical_deviation[-1]) == pytest.approx(float(ds.analytic[-1]),
+                                                             abs=math.radians(0.1))
