@@ -332,6 +332,13 @@ def _cmd_map(args) -> int:
         F = np.arange(10.0, 100.0 + 1e-9, 30.0 if q else 10.0)
         runs.append(("fig13_axial", sweep.axial_run(design, speed, E, F, **kw),
                      "Fig. 13: axial vibration", "axial"))
+    if args.kind == "study":
+        if not args.study:
+            raise CLIError("map study needs --study FILE (a TOML study file)")
+        runs.append((f"study_{pathlib.Path(args.study).stem}",
+                     sweep.study_run(args.study, design, **kw), "study", None))
+    elif args.study:
+        raise CLIError("--study is only for 'mvds map study'")
     if args.kind == "speed":
         w = np.linspace(0.25, 12.56, 12 if q else 50)
         runs.append(("fig04_speed_simulated", sweep.speed_run(design, w, **kw),
@@ -366,6 +373,8 @@ def _cmd_map(args) -> int:
             written += [out / f"{stem}.nc", out / f"{stem}.csv"]
             if args.kind == "speed":
                 written += plotting.speed_map_figure(ds, out / f"{stem}.png")
+            elif args.kind == "study":
+                written += plotting.study_figure(ds, out / f"{stem}.png")
             else:
                 written += plotting.map_figures(ds, out, stem, title, severity=sev,
                                                 speed=speed)
@@ -475,8 +484,10 @@ def _parser() -> argparse.ArgumentParser:
                         description="Critical deviation angle over a vibration grid at the "
                                     "paper's ranges: torsional A 0-720 deg/s x B 2-18 rad/s, "
                                     "axial E 0-10 mm x F 10-100 rad/s.")
-    mp.add_argument("kind", choices=["torsional", "axial", "coupled", "speed"],
-                    help="which map: Fig. 11, 13, 15 or Fig. 4 by simulation")
+    mp.add_argument("kind", choices=["torsional", "axial", "coupled", "speed", "study"],
+                    help="which map: Fig. 11, 13, 15, Fig. 4 by simulation, or a TOML study")
+    mp.add_argument("--study", metavar="FILE",
+                    help="TOML study file (grid of design / speed values) for 'map study'")
     _add_design_options(mp)
     mp.add_argument("--speed", metavar="SPEED", help='mean shell speed (default "120 rpm")')
     mp.add_argument("--friction", choices=["coulomb", "regularized"], default="coulomb")

@@ -524,3 +524,32 @@ def speed_map_figure(ds, path) -> list[pathlib.Path]:
     ax.figure.savefig(path, dpi=130)
     plt.close(ax.figure)
     return [path]
+
+
+def study_figure(ds, path) -> list[pathlib.Path]:
+    """A study grid: line plot over one swept parameter, heat map over two (first two dims
+    otherwise, the rest at their first value)."""
+    import matplotlib.pyplot as plt
+
+    da = np.degrees(ds.critical_deviation)
+    extra = {d: 0 for d in da.dims[2:]}
+    da = da.isel(extra) if extra else da
+    ax = _axes(None)
+    if da.ndim == 1:
+        x = da.dims[0]
+        ax.plot(ds[x].values, da.values, "ko-")
+        ax.set_xlabel(f"{x} ({ds[x].attrs.get('units', '')})")
+        ax.set_ylabel("critical deviation angle (deg)")
+    else:
+        x, y = da.dims[:2]
+        m = ax.pcolormesh(ds[x].values, ds[y].values, da.values.T, shading="nearest",
+                          cmap="RdBu")
+        ax.figure.colorbar(m, ax=ax, label="critical deviation angle (deg)")
+        ax.set_xlabel(f"{x} ({ds[x].attrs.get('units', '')})")
+        ax.set_ylabel(f"{y} ({ds[y].attrs.get('units', '')})")
+    ax.set_title(f"study: {ds.attrs.get('study_file', '')}")
+    ax.grid(alpha=0.3)
+    path = pathlib.Path(path)
+    ax.figure.savefig(path, dpi=130)
+    plt.close(ax.figure)
+    return [path]

@@ -27,8 +27,19 @@ from .parameters import (
 from .search import DEFAULT_HORIZON, DEFAULT_TOLERANCE
 from .simulation import kernel_inputs
 
-__all__ = ["PAPER_AXIAL_GRID", "PAPER_TORSIONAL_GRID", "axial_map", "search_many",
-           "torsional_map"]
+__all__ = [
+    "PAPER_AXIAL_GRID",
+    "PAPER_AXIAL_LEVELS",
+    "PAPER_TORSIONAL_GRID",
+    "MapRun",
+    "axial_map",
+    "axial_run",
+    "search_many",
+    "speed_run",
+    "study_run",
+    "torsional_map",
+    "torsional_run",
+]
 
 #: Fig. 11: A 0-720 deg/s, B 2-18 rad/s (the paper's ranges; 37 x 17 points).
 PAPER_TORSIONAL_GRID = {"amplitude": np.radians(np.arange(0.0, 721.0, 20.0)),
@@ -52,10 +63,11 @@ def search_many(design: Design, speed: float, points: list[dict], *, friction=No
     """Critical deviation angle at many excitation points at once.
 
     ``points`` is a list of dicts with optional ``torsional`` / ``axial`` entries
-    (TorsionalVibration / AxialVibration) and an optional ``speed`` (rad/s, default
-    ``speed``). Returns arrays (rad): ``lower`` (rotates), ``upper``
-    (does not), ``critical`` (midpoint), ``transitions`` (sign changes in the coarse scan; 1 is
-    monotonic) and ``simulations`` per point.
+    (TorsionalVibration / AxialVibration), an optional ``speed`` (rad/s, default
+    ``speed``) and an optional ``design`` (dict of Design field overrides, SI). Returns
+    arrays (rad): ``lower`` (rotates), ``upper`` (does not), ``critical`` (midpoint),
+    ``transitions`` (sign changes in the coarse scan; 1 is monotonic) and ``simulations``
+    per point.
     """
     n = len(points)
     if n == 0:
@@ -65,28 +77,30 @@ def search_many(design: Design, speed: float, points: list[dict], *, friction=No
     horizon = (DEFAULT_HORIZON if vibrating else 300.0) if horizon is None else float(horizon)
     solver = SolverSettings(duration=horizon, stop_when_decided=True)
     spd = np.array([float(pt.get("speed", speed)) for pt in points])
-    base = [kernel_inputs(design, Operation(deviation=0.1, speed=float(w)), pt.get("torsional"),
+    designs = [design.replace(**pt["design"]) if pt.get("design") else design
+               for pt in points]
+    base = [kernel_inputs(dz, Operation(deviation=0.1, speed=float(w)), pt.get("torsional"),
                           pt.get("axial"), None, friction, contact, solver, record=False)
-            for pt, w in zip(points, spd, strict=True)]
+            for pt, w, dz in zip(points, spd, designs, strict=True)]
     P0 = np.array([b[0] for b in base])
     S = np.array([b[1] for b in base])
     SH = _pad([b[2] for b in base])
     FN = _pad([b[3] for b in base])
-    te_unit = analytic.eccentric_moment(design, math.pi / 2, math.pi / 2)
+    te_unit = np.array([analytic.eccentric_moment(dz, math.pi / 2, math.pi / 2)
+                        for dz in designs])
     sims = np.zeros(n, dtype=int)
 
     def rotates(devs, rows):
         P = P0[rows].copy()
-        P[:, integrate.P_TE] = te_unit * np.sin(devs)
+        P[:, integrate.P_TE] = te_unit[rows] * np.sin(devs)
         out = integrate.run_rows(P, S[rows], SH[rows], FN[rows])
         np.add.at(sims, rows, 1)
         return out[:, integrate.R_OUTCOME] == integrate.OUT_ROTATES
 
-    al = analytic.alpha_l(design)
-    guess = np.maximum(analytic.alpha_crit(design, spd),
-                       analytic.alpha_crit(design, spd, stiction=True))
-    lo0 = 0.5 * al if math.isfinite(al) else math.radians(1.0)
-    lo = np.full(n, lo0)
+    al = np.array([analytic.alpha_l(dz) for dz in designs])
+    guess = np.array([max(analytic.alpha_crit(dz, w), analytic.alpha_crit(dz, w, stiction=True))
+                      for dz, w in zip(designs, spd, strict=True)])
+    lo = np.where(np.isfinite(al), 0.5 * al, math.radians(1.0))
     hi = np.where(np.isfinite(guess), np.minimum(1.2 * guess, math.pi / 2), math.pi / 2)
     all_rows = np.arange(n)
     for _ in range(8):  # widen the top until nothing rotates there
@@ -194,7 +208,7 @@ def axial_map(design: Design | None = None, speed: float = 4 * math.pi, amplitud
 
 
 def _vib_payload(pt) -> dict:
-    out = {"speed": pt.get("speed")}
+    out = {"speed": pt.get("speed"), "design": pt.get("design")}
     for key in ("torsional", "axial"):
         v = pt.get(key)
         out[key] = None if v is None else [v.amplitude, v.frequency, v.phase]
@@ -219,6 +233,8 @@ def _task(payload: dict, start: int, stop: int) -> dict:
              "axial": None if pt["axial"] is None else AxialVibration(*pt["axial"])}
         if pt.get("speed") is not None:
             q["speed"] = pt["speed"]
+        if pt.get("design"):
+            q["design"] = pt["design"]
         pts.append(q)
     res = search_many(design, payload["speed"], pts, friction=friction, contact=contact,
                       horizon=payload["horizon"], tolerance=payload["tolerance"],
@@ -468,3 +484,95 @@ def speed_run(design=None, speeds=None, **kw) -> MapRun:
     pts = [{"speed": float(x)} for x in w]
     return MapRun("speed", ("speed",), [("speed", w, "rad/s", "shell angular velocity")], pts,
                   design, attrs={}, **kw)
+
+
+def study_run(path, design=None, **kw) -> MapRun:
+    """A grid of design / operation parameters from a TOML study file.
+
+    Layout::
+
+        [grid]                       # one or more swept parameters (names or symbols)
+        block_radius = ["35 mm", "40 mm", "45 mm"]
+        valve_pressure = { start = "0.5 MPa", stop = "1.5 MPa", num = 5 }
+        speed = ["30 rpm", "120 rpm"]    # the operation's speed may be swept too
+        [torsional]                  # optional fixed vibration (Eq. 33)
+        amplitude = "720 deg/s"
+        frequency = "18 rad/s"
+        [axial]                      # optional (Eq. 35)
+        [design]                     # optional fixed design changes
+        [operation]                  # optional: speed = "120 rpm"
+    """
+    import itertools
+    import pathlib
+    import tomllib
+
+    path = pathlib.Path(path)
+    if not path.exists():
+        raise ParameterError(f"study file {str(path)!r} does not exist")
+    try:
+        data = tomllib.loads(path.read_text())
+    except tomllib.TOMLDecodeError as exc:
+        raise ParameterError(f"study file {str(path)!r} is not valid TOML: {exc}") from None
+    unknown = set(data) - {"grid", "torsional", "axial", "design", "operation"}
+    if unknown:
+        raise ParameterError(f"study file {str(path)!r}: unknown table(s) "
+                             f"{sorted(unknown)}; allowed: grid, torsional, axial, design, "
+                             "operation")
+    if not data.get("grid"):
+        raise ParameterError(f"study file {str(path)!r}: needs a [grid] table with at least "
+                             "one swept parameter")
+    base = Design() if design is None else design
+    base = Design.from_mapping(data.get("design", {}), base=base)
+    op = {Operation.parse_value(k, v)[0]: Operation.parse_value(k, v)[1]
+          for k, v in data.get("operation", {}).items()}
+    speed = op.get("speed", 4 * math.pi)
+    tors = TorsionalVibration.from_mapping(data["torsional"]) if "torsional" in data else None
+    axial = AxialVibration.from_mapping(data["axial"]) if "axial" in data else None
+    dims, coords, axes = [], [], []
+    for key, spec in data["grid"].items():
+        cls = Design if Design.knows(key) else Operation if Operation.knows(key) else None
+        if cls is None:
+            raise ParameterError(f"study file {str(path)!r}: unknown grid parameter {key!r}")
+        fs = cls.spec(key)
+        if cls is Operation and fs.name != "speed":
+            raise ParameterError(f"study file {str(path)!r}: grid parameter {key!r}: of the "
+                                 "operation only the speed can be swept (the deviation is "
+                                 "what the search finds)")
+        if isinstance(spec, dict):
+            if set(spec) != {"start", "stop", "num"}:
+                raise ParameterError(f"study file {str(path)!r}: grid {key!r} needs start, "
+                                     "stop and num")
+            lo = cls.parse_value(key, spec["start"])[1]
+            hi = cls.parse_value(key, spec["stop"])[1]
+            vals = np.linspace(lo, hi, int(spec["num"]))
+        elif isinstance(spec, list) and spec:
+            vals = np.array([cls.parse_value(key, v)[1] for v in spec])
+        else:
+            raise ParameterError(f"study file {str(path)!r}: grid {key!r} must be a list of "
+                                 "values or {start, stop, num}")
+        dims.append(fs.name)
+        coords.append((fs.name, vals, fs.unit or "1", fs.description))
+        axes.append((cls, fs.name, vals))
+    points = []
+    for combo in itertools.product(*[a[2] for a in axes]):
+        pt = {"torsional": tors, "axial": axial, "design": {}}
+        for (cls, name, _vals), v in zip(axes, combo, strict=True):
+            if cls is Design:
+                pt["design"][name] = float(v)
+            else:
+                pt["speed"] = float(v)
+        points.append(pt)
+    # validate every combination now (clear message, one Table 1 warning per field)
+    names = [a[1] for a in axes if a[0] is Design]
+    if names:
+        base.replace(**{n: np.array([pt["design"][n] for pt in points]) for n in names})
+    import warnings
+
+    from .parameters import RangeWarning
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RangeWarning)
+        for pt in points:
+            base.replace(**pt["design"])
+    return MapRun(f"study:{path.stem}", tuple(dims), coords, points, base, speed,
+                  attrs={"study_file": str(path)}, **kw)

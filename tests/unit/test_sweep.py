@@ -54,3 +54,32 @@ def test_axial_map_stays_at_alpha_c():
 def test_search_many_needs_points():
     with pytest.raises(mvds.ParameterError):
         sweep.search_many(mvds.Design(), W, [])
+
+
+def test_study_file_grid_matches_single_searches(tmp_path):
+    f = tmp_path / "s.toml"
+    f.write_text('[grid]\nr_E = ["38 mm", "42 mm"]\nspeed = ["30 rpm", "120 rpm"]\n'
+                 '[design]\nC_d = "0 N*m*s/rad"\nmu_s = 0.08\n')
+    ds = sweep.study_run(f).run(workers=0)
+    assert ds.critical_deviation.dims == ("block_radius", "speed")
+    for i, r in enumerate([0.038, 0.042]):
+        for j, w in enumerate([math.pi, 4 * math.pi]):
+            d = mvds.Design(block_radius=r, damping=0.0, valve_static_friction=0.08)
+            ref = mvds.alpha_crit(d, w)  # ideal platform: the closed form
+            assert float(ds.lower[i, j]) < ref < float(ds.upper[i, j])
+
+
+@pytest.mark.parametrize(
+    ("text", "fragment"),
+    [('[grid]\nradius = ["1 mm"]\n', "unknown grid parameter"),
+     ('[grid]\ndeviation = ["7 deg"]\n', "only the speed"),
+     ('[grid]\nr_E = { start = "30 mm" }\n', "start, stop and num"),
+     ('[grid]\nr_E = ["60 mm"]\n', "fit inside the shell"),
+     ('[other]\nx = 1\n', "unknown table"),
+     ('x = \n', "not valid TOML")],
+)
+def test_study_file_errors(tmp_path, text, fragment):
+    f = tmp_path / "s.toml"
+    f.write_text(text)
+    with pytest.raises(mvds.ParameterError, match=fragment):
+        sweep.study_run(f)
