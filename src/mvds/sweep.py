@@ -442,7 +442,10 @@ class MapRun:
                "tolerance": self.tolerance}
         attrs = _design_attrs(self.design, self.speed, self.friction, self.contact)
         attrs.update(self.attrs)
-        attrs["map"] = self.kind
+        solver = SolverSettings()
+        attrs.update({"map": self.kind, "scan_points": self.scan, "solver_rtol": solver.rtol,
+                      "solver_atol": solver.atol, "solver_max_step_s": solver.max_step,
+                      "chunk": int(g.attrs["chunk"])})
         attrs["fingerprint"] = g.attrs["fingerprint"]
         return _dataset(res, self.dims, self.coords, attrs)
 
