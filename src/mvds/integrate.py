@@ -195,6 +195,26 @@ def _locate(ev, t, th, om, k1, h, fb, sgn, osign, th0, th_top, p, sh, fn, early)
 
 
 @njit(cache=True)
+def _on_lap(t, th, th0, laps, decided, t_decided):
+    """A lap completed (either direction): count it, move the reference, decide 'rotates'.
+    Returns laps, direction, th0, decided, t_decided."""
+    direction = 1.0 if th > th0 else -1.0
+    if not decided:
+        decided = True
+        t_decided = t
+    return laps + 1, direction, th0 + 2.0 * math.pi * direction, decided, t_decided
+
+
+@njit(cache=True)
+def _on_top(t, th_top, decided, t_decided, outcome, early_flag, direction):
+    """theta passed the next top (constant input): decides 'rotates' early.
+    Returns th_top, decided, t_decided, outcome, early_flag, direction."""
+    if not decided:
+        return th_top + 2.0 * math.pi, True, t, OUT_ROTATES, 1.0, 1.0
+    return th_top + 2.0 * math.pi, decided, t_decided, outcome, early_flag, direction
+
+
+@njit(cache=True)
 def _record(buf, i, t, th, om, ws, fnv, tf, stick):
     if i < buf.shape[0]:
         buf[i, 0] = t
@@ -335,25 +355,16 @@ def run_kernel(p, s, sh, fn, buf):
                         nrec = _record(buf, nrec, t, th, om, om, fn_value(t, fn),
                                        _t_need(t, th, p, sh, fn), 1.0)
                     if th0 + 2.0 * math.pi - th <= 0.0 or th - (th0 - 2.0 * math.pi) <= 0.0:
-                        laps += 1
-                        direction = 1.0 if th > th0 else -1.0
-                        th0 = th0 + 2.0 * math.pi * direction
-                        if not decided:
-                            decided = True
-                            t_decided = t
+                        laps, direction, th0, decided, t_decided = _on_lap(
+                            t, th, th0, laps, decided, t_decided)
                         outcome = OUT_ROTATES
                         if laps >= laps_target:
                             exited = True
                             break
                         continue
                     if early and th_top - th <= 0.0:
-                        th_top += 2.0 * math.pi
-                        if not decided:
-                            decided = True
-                            t_decided = t
-                            outcome = OUT_ROTATES
-                            early_flag = 1.0
-                            direction = 1.0
+                        th_top, decided, t_decided, outcome, early_flag, direction = _on_top(
+                            t, th_top, decided, t_decided, outcome, early_flag, direction)
                         if stop_decided:
                             exited = True
                             break
@@ -502,21 +513,12 @@ def run_kernel(p, s, sh, fn, buf):
                 have_ext = True
                 osign = -osign
             elif which == 2 or which == 3:
-                laps += 1
-                direction = 1.0 if which == 2 else -1.0
-                th0 = th0 + 2.0 * math.pi * direction
-                if not decided:
-                    decided = True
-                    t_decided = t
+                laps, direction, th0, decided, t_decided = _on_lap(
+                    t, th, th0, laps, decided, t_decided)
                 outcome = OUT_ROTATES
             elif which == 4:
-                th_top += 2.0 * math.pi
-                if not decided:
-                    decided = True
-                    t_decided = t
-                    outcome = OUT_ROTATES
-                    early_flag = 1.0
-                    direction = 1.0
+                th_top, decided, t_decided, outcome, early_flag, direction = _on_top(
+                    t, th_top, decided, t_decided, outcome, early_flag, direction)
             if record:
                 nrec = _record(buf, nrec, t, th, om, shell_speed(t, sh), fn_value(t, fn),
                                _t_need(t, th, p, sh, fn) if stick else

@@ -104,3 +104,18 @@ def test_failures_are_retried_and_reported(monkeypatch):
     with pytest.raises(RuntimeError, match=r"failed after 2 retries.*boom"):
         _run(workers=0, chunk=100)
     assert len(calls) == 3
+
+
+def test_pool_failures_are_retried_in_a_fresh_pool_and_reported(monkeypatch):
+    """A payload every worker rejects: three pool attempts, then one clear report."""
+    run = sweep.torsional_run(amplitudes=A[:2], frequencies=B[:2])
+    good = run.payload
+
+    def bad_payload(threads=None):
+        out = good(threads)
+        out["design"] = {**out["design"], "block_radius": -1.0}
+        return out
+
+    monkeypatch.setattr(run, "payload", bad_payload)
+    with pytest.raises(RuntimeError, match=r"failed after 2 retries.*block_radius"):
+        run.run(workers=2, chunk=2)
