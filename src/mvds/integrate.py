@@ -77,11 +77,9 @@ C2, C3, C4, C5 = 1 / 5, 3 / 10, 4 / 5, 8 / 9
 
 
 @njit(cache=True)
-def _friction_torque(t, th, om, sgn, p, sh, fn):
-    """Friction torque on the block: valve (+ bearing), Coulomb slip in direction sgn or the
-    regularized law of Eq. (31)."""
-    ws = shell_speed(t, sh)
-    fnv = fn_value(t, fn)
+def _friction_core(th, om, ws, fnv, sgn, p):
+    """Friction torque on the block from its state, the shell speed ws and the contact force
+    fnv: valve (+ bearing), Coulomb slip in direction sgn or the regularized law (Eq. 31)."""
     if p[P_LAW] == LAW_REGULARIZED:
         mu = regularized_mu(om - ws, p[P_MUD], p[P_MUS], p[P_WS], p[P_WD])
         return mu * p[P_RF] * fnv + p[P_TB] * abs(math.cos(th)) * smooth_sign(ws - om, p[P_WD])
@@ -89,10 +87,15 @@ def _friction_torque(t, th, om, sgn, p, sh, fn):
 
 
 @njit(cache=True)
+def _friction_torque(t, th, om, sgn, p, sh, fn):
+    return _friction_core(th, om, shell_speed(t, sh), fn_value(t, fn), sgn, p)
+
+
+@njit(cache=True)
 def _accel(t, th, om, sgn, p, sh, fn):
     """omega_E' in slip (coulomb, direction sgn) or for the regularized law."""
-    tf = _friction_torque(t, th, om, sgn, p, sh, fn)
     ws = shell_speed(t, sh)
+    tf = _friction_core(th, om, ws, fn_value(t, fn), sgn, p)
     tq = tf - p[P_TE] * math.sin(th) - p[P_CD] * om + p[P_CM] * (ws - om)
     return tq / p[P_J]
 
