@@ -414,6 +414,27 @@ def _cmd_map(args) -> int:
     return 0
 
 
+def _cmd_reproduce(args) -> int:
+    from .report import reproduce
+
+    design, _op = _build(args)
+    say = (lambda msg: None) if args.json else (lambda msg: print(f"  ... {msg}", flush=True))
+    s = reproduce(args.out, design, quick=args.quick, progress=say)
+    if args.json:
+        print(json.dumps({"elapsed_s": s["elapsed_s"], "reproduced": s["reproduced"],
+                          "statements": s["statements"], "figures": s["figures"],
+                          "rows": [r.__dict__ for r in s["rows"]]}, indent=2))
+        return 0
+    print(f"mvds reproduce: {s['reproduced']} of {s['statements']} statements reproduced at "
+          f"the paper's printed precision; {len(s['figures'])} figures; "
+          f"{s['elapsed_s']:.1f} s")
+    for r in s["rows"]:
+        print(f"  {r.verdict:<10} {r.section:<8} {r.quantity:<50} paper {r.paper:<18} "
+              f"mvds {r.mvds}")
+    print(f"  wrote {args.out}/report.md and {args.out}/report.html")
+    return 0
+
+
 def _theta_c(design, operation):
     from . import analytic
 
@@ -505,6 +526,16 @@ def _parser() -> argparse.ArgumentParser:
     mp.add_argument("--out", metavar="DIR", help="write NetCDF, CSV and figures here")
     mp.add_argument("--json", action="store_true", help="print one JSON summary")
     mp.set_defaults(func=_cmd_map)
+
+    rp = sub.add_parser("reproduce", help="every figure and number of the paper (report)",
+                        description="Regenerate the paper's figures and numbers, with computed "
+                                    "verdicts, into report.md and a self-contained "
+                                    "report.html.")
+    _add_design_options(rp)
+    rp.add_argument("--out", metavar="DIR", default="paper", help="output folder")
+    rp.add_argument("--quick", action="store_true", help="coarse map grids, same figures")
+    rp.add_argument("--json", action="store_true", help="print one JSON summary")
+    rp.set_defaults(func=_cmd_reproduce)
 
     pl = sub.add_parser("plot", help="figures of the paper (theory: Figs. 2, 3A, 4, 5, 7)",
                         description="Write the theory figures as PNG with the CSV of the "

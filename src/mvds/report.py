@@ -1,0 +1,279 @@
+"""The paper reproduced by one command: figures, a numbers table with computed verdicts, and
+a self-contained HTML report (``mvds reproduce``).
+
+Every value in the table is computed here; the paper's values are its printed numbers. The
+verdict is computed: *reproduced* when mvds agrees with the paper at the paper's printed
+precision (half a unit of its last digit, or the qualitative statement holds), *diverges*
+otherwise, with a link to the theory manual section that explains why.
+"""
+
+from __future__ import annotations
+
+import base64
+import math
+import pathlib
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import analytic, plotting, sweep
+from .parameters import AxialVibration, Design, Operation, SolverSettings, TorsionalVibration
+from .search import critical_deviation
+from .simulation import simulate
+
+__all__ = ["Row", "numbers_table", "reproduce", "verdict"]
+
+W = 4 * math.pi  # 120 r/min as in Section 4
+THEORY = "docs/theory.md"
+
+
+@dataclass(frozen=True)
+class Row:
+    """One quantitative statement of the paper next to mvds's value."""
+
+    section: str
+    quantity: str
+    paper: str
+    mvds: str
+    difference: str
+    verdict: str
+    explanation: str = ""
+
+
+def verdict(paper: float, value: float, decimals: int) -> str:
+    """'reproduced' if |value - paper| <= half a unit of the paper's last printed digit."""
+    if not math.isfinite(value):
+        return "diverges"
+    return "reproduced" if abs(value - paper) <= 0.5 * 10.0**-decimals + 1e-12 else "diverges"
+
+
+def _num(sec, qty, paper, value, decimals, unit, why=""):
+    v = verdict(paper, value, decimals)
+    return Row(sec, qty, f"{paper:.{decimals}f} {unit}", f"{value:.{decimals + 2}f} {unit}",
+               f"{value - paper:+.{decimals + 2}f}", v, why if v == "diverges" else "")
+
+
+def _claim(sec, qty, paper, ok: bool, shown: str, why=""):
+    return Row(sec, qty, paper, shown, "", "reproduced" if ok else "diverges",
+               "" if ok else why)
+
+
+def numbers_table(design: Design | None = None, quick: bool = False, maps=None) -> list[Row]:
+    """Every quantitative statement of the paper, computed (see module docstring)."""
+    d = Design() if design is None else design
+    deg = math.degrees
+    rows = []
+    why_round = f"{THEORY}#how-the-papers-numbers-arise"
+    al, ac = analytic.alpha_l(d), analytic.alpha_c(d)
+    rows.append(_num("2.2", "extreme deviation angle alpha_l", 5.1, deg(al), 1, "deg"))
+    rows.append(_num("2.2/3.2", "critical deviation angle alpha_c (Eq. 11)", 7.03, deg(ac), 2,
+                     "deg", why_round))
+    th = analytic.theta_c(d, ac)
+    rows.append(_num("3.2", "theta_C at alpha_c", 46.5, deg(th), 1, "deg", why_round))
+    rows.append(_num("3.2", "upper theta_C at alpha_c", 133.5, 180 - deg(th), 1, "deg",
+                     why_round))
+    rows.append(_num("2.2/3.2", "critical angular velocity omega_c (Eq. 16)", 3.76,
+                     analytic.omega_c(d), 2, "rad/s", why_round))
+    rows.append(_num("2.2", "critical speed n_c (Eq. 17)", 36, analytic.n_c(d), 0, "r/min"))
+    acp = analytic.alpha_c_prime(d, 3.14)
+    rows.append(_num("3.2", "alpha_c' at 3.14 rad/s (Eq. 21)", 6.59, deg(acp), 2, "deg",
+                     why_round))
+    thp = analytic.theta_c(d, acp)
+    rows.append(_num("3.2", "theta_C at alpha_c'", 50.7, deg(thp), 1, "deg", why_round))
+    rows.append(_num("3.2", "upper theta_C at alpha_c'", 129.3, 180 - deg(thp), 1, "deg",
+                     why_round))
+    # Section 3.2: the simulated bounds
+    fast = SolverSettings(stop_when_decided=True)
+    why_damp = f"{THEORY}#10-damping-coefficient-unit-eq-32"
+    why_stick = f"{THEORY}#15-findings-the-paper-does-not-state"
+    for speed, lo, hi in ((12.56, 7.02, 7.04), (3.14, 6.58, 6.60)):
+        o_lo = simulate(d, Operation(deviation=math.radians(lo), speed=speed), solver=fast,
+                        record=False).outcome
+        o_hi = simulate(d, Operation(deviation=math.radians(hi), speed=speed), solver=fast,
+                        record=False).outcome
+        rows.append(_claim("3.2", f"{lo} deg at {speed} rad/s rotates", "rotates",
+                           o_lo.rotates, o_lo.kind, why_damp))
+        rows.append(_claim("3.2", f"{hi} deg at {speed} rad/s does not rotate", "settles",
+                           not o_hi.rotates, o_hi.kind,
+                           why_stick if speed < 5 else why_damp))
+    for speed, a, paper in ((12.56, 7.04, 46.5), (3.14, 6.60, 50.7)):
+        res = simulate(d, Operation(deviation=math.radians(a), speed=speed),
+                       solver=SolverSettings(duration=400.0), record=False).outcome
+        val = deg(res.settled_angle) if res.kind == "settles" else math.nan
+        row = _num("3.2", f"settled angle at {a} deg, {speed} rad/s", paper, val, 1, "deg",
+                   why_round if speed > 5 else why_stick)
+        if not math.isfinite(val):
+            row = Row(row.section, row.quantity, row.paper, f"does not settle ({res.kind})",
+                      "", "diverges", why_stick)
+        rows.append(row)
+    # Section 4.1: torsional
+    base = critical_deviation(d, W)
+    tol = base.tolerance
+    ds = maps["torsional"] if maps else sweep.torsional_run(d, W, *_tors_grid(quick)).run()
+    c = ds.critical_deviation
+    calm = c.where((c.amplitude < math.radians(500)) & (c.frequency < 8), drop=True)
+    change = np.abs(calm.values - base.critical_deviation)
+    rows.append(_claim("4.1", "no effect for A < 500 deg/s and B < 8", "= alpha_c",
+                       bool(np.all(change <= tol)),
+                       f"max change {deg(float(np.nanmax(change))):.4f} deg"))
+    rows.append(_claim("4.1", "range between alpha_l and alpha_c", "5.1 .. 7.03 deg",
+                       bool(np.all(c.values >= al) and np.all(c.values <= base.upper + tol)),
+                       f"{deg(float(c.min())):.3f} .. {deg(float(c.max())):.3f} deg"))
+    for name, (A, B), test, paper in (
+        ("720 - 320 cos 10t", (320, 10.0), lambda x: abs(x - base.critical_deviation) <= tol,
+         "no effect"),
+        ("720 - 720 cos 18t", (720, 18.0), lambda x: x - al < math.radians(0.1),
+         "approaches alpha_l"),
+        ("720 - 670 cos 2t", (670, 2.0), lambda x: al < x < base.lower, "slightly reduced"),
+    ):
+        r = critical_deviation(d, W, torsional=TorsionalVibration(W * A / 720, B, 0.0))
+        rows.append(_claim("4.1", f"case {name}", paper, bool(test(r.critical_deviation)),
+                           f"{deg(r.critical_deviation):.4f} deg"))
+    # Section 4.2: axial
+    dsa = maps["axial"] if maps else sweep.axial_run(d, W, *_axial_grid(quick)).run()
+    ca = dsa.critical_deviation.values
+    rows.append(_claim("4.2", "axial: always >= alpha_c", ">= alpha_c",
+                       bool(np.all(ca >= base.lower)), f"min {deg(float(np.min(ca))):.4f} deg "
+                       f"(no vibration {deg(base.critical_deviation):.4f})"))
+    rows.append(_num("4.2", "axial: size of the effect", 0.03,
+                     deg(float(np.max(ca) - np.min(ca))), 2, "deg",
+                     f"{THEORY}#11-axial-vibration-and-the-plate-valve-contact-eqs-30-35-37"))
+    f0 = d.valve_pressure * math.pi * d.valve_radius**2
+    rows.append(_num("4.2", "contact force without vibration", 454, f0, 0, "N",
+                     f"{THEORY}#11-axial-vibration-and-the-plate-valve-contact-eqs-30-35-37"))
+    # Section 4.3: coupled
+    if maps and "coupled" in maps:
+        diff = maps["coupled"]
+        rows.append(_claim("4.3", "coupled: additional axial effect at most 0.2 deg",
+                           "<= 0.2 deg", bool(diff <= math.radians(0.2) + tol),
+                           f"{deg(diff):.4f} deg"))
+    return rows
+
+
+def _tors_grid(quick):
+    step_a, step_b = (80.0, 4.0) if quick else (20.0, 1.0)
+    return (np.arange(0.0, math.radians(720.0) + 1e-9, math.radians(step_a)),
+            np.arange(2.0, 18.0 + 1e-9, step_b))
+
+
+def _axial_grid(quick):
+    return (np.arange(0.0, 10.0 + 1e-9, 2.5 if quick else 1.0) * 1e-3,
+            np.arange(10.0, 100.0 + 1e-9, 30.0 if quick else 10.0))
+
+
+def _table_md(rows) -> str:
+    head = ("| § | quantity | paper | mvds | difference | verdict | why |\n"
+            "|---|---|---|---|---|---|---|\n")
+    body = "".join(
+        f"| {r.section} | {r.quantity} | {r.paper} | {r.mvds} | {r.difference} | "
+        f"{r.verdict} | {f'[explanation]({r.explanation})' if r.explanation else ''} |\n"
+        for r in rows)
+    return head + body
+
+
+def _html(md_sections, figures) -> str:
+    """Self-contained HTML: tables as HTML, figures embedded as base64 PNG."""
+    import html
+
+    parts = ["<!DOCTYPE html><html><head><meta charset='utf-8'><title>mvds reproduction"
+             "</title><style>body{font-family:sans-serif;max-width:1100px;margin:auto}"
+             "table{border-collapse:collapse}td,th{border:1px solid #999;padding:3px 6px}"
+             ".diverges{color:#b00}.reproduced{color:#070}</style></head><body>"]
+    for title, rows, text in md_sections:
+        parts.append(f"<h2>{html.escape(title)}</h2>")
+        if text:
+            parts.append(f"<p>{html.escape(text)}</p>")
+        if rows:
+            parts.append("<table><tr><th>§</th><th>quantity</th><th>paper</th><th>mvds</th>"
+                         "<th>difference</th><th>verdict</th><th>why</th></tr>")
+            for r in rows:
+                parts.append(
+                    f"<tr><td>{r.section}</td><td>{html.escape(r.quantity)}</td>"
+                    f"<td>{html.escape(r.paper)}</td><td>{html.escape(r.mvds)}</td>"
+                    f"<td>{r.difference}</td><td class='{r.verdict}'>{r.verdict}</td>"
+                    f"<td>{html.escape(r.explanation)}</td></tr>")
+            parts.append("</table>")
+    parts.append("<h2>Figures</h2>")
+    for png in figures:
+        data = base64.b64encode(pathlib.Path(png).read_bytes()).decode()
+        parts.append(f"<h3>{html.escape(pathlib.Path(png).stem)}</h3>"
+                     f"<img alt='{html.escape(pathlib.Path(png).stem)}' "
+                     f"src='data:image/png;base64,{data}' style='max-width:100%'>")
+    parts.append("</body></html>")
+    return "\n".join(parts)
+
+
+def reproduce(out, design: Design | None = None, quick: bool = False, progress=print) -> dict:
+    """Regenerate the paper's figures and numbers into ``out``; returns a summary dict."""
+    from .dynamics import contact as C
+    from .parameters import ContactModel
+
+    t0 = time.perf_counter()
+    d = Design() if design is None else design
+    out = pathlib.Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    figs = []
+    progress("theory figures (Figs. 2, 3A, 4, 5, 7)")
+    figs += [p for p in plotting.theory_figures(d, out / "theory") if p.suffix == ".png"]
+    progress("responses at the paper's bounds (Figs. 9, 10)")
+    for fig, speed, a in (("fig09_lower", 12.56, 7.02), ("fig09_upper", 12.56, 7.04),
+                          ("fig10_lower", 3.14, 6.58), ("fig10_upper", 3.14, 6.60)):
+        res = simulate(d, Operation(deviation=math.radians(a), speed=speed),
+                       solver=SolverSettings(duration=60.0 if quick else 300.0, laps=3.0))
+        figs += plotting.simulation_figures(res, out / fig)
+        res.trajectory.to_dataframe().to_csv(out / fig / "trajectory.csv")
+    progress("torsional cases (Fig. 12)")
+    for name, (A, B) in {"fig12_720-720cos18t": (720, 18.0), "fig12_720-670cos2t": (670, 2.0),
+                         "fig12_720-320cos10t": (320, 10.0)}.items():
+        tv = TorsionalVibration(W * A / 720, B, 0.0)
+        r = critical_deviation(d, W, torsional=tv)
+        res = simulate(d, Operation(deviation=r.upper, speed=W), torsional=tv,
+                       solver=SolverSettings(duration=10.0))
+        figs += plotting.simulation_figures(res, out / name)
+    progress("axial responses (Fig. 14)")
+    cm = ContactModel()
+    f0 = d.valve_pressure * math.pi * d.valve_radius**2
+    for E, F in ((0.004, 50.0), (0.008, 80.0), (0.010, 100.0)):
+        resp = C.axial_response(f0, cm.axial_mass, cm.stiffness, cm.exponent, cm.max_damping,
+                                cm.max_penetration, E, F)
+        axes = plotting.plot_axial(resp)
+        p = out / f"fig14_E{E * 1e3:g}mm_F{F:g}.png"
+        axes[0].figure.savefig(p, dpi=110)
+        figs.append(p)
+    maps = {}
+    progress("Fig. 11 map")
+    maps["torsional"] = sweep.torsional_run(d, W, *_tors_grid(quick)).run()
+    maps["torsional"].to_netcdf(out / "fig11_torsional.nc", engine="scipy")
+    figs += plotting.map_figures(maps["torsional"], out, "fig11_torsional", "Fig. 11",
+                                 severity="torsional", speed=W)
+    progress("Fig. 13 map")
+    maps["axial"] = sweep.axial_run(d, W, *_axial_grid(quick)).run()
+    maps["axial"].to_netcdf(out / "fig13_axial.nc", engine="scipy")
+    figs += plotting.map_figures(maps["axial"], out, "fig13_axial", "Fig. 13", severity="axial")
+    progress("Fig. 15 maps")
+    worst = 0.0
+    for level, (E, F) in sweep.PAPER_AXIAL_LEVELS.items():
+        ds = sweep.torsional_run(d, W, *_tors_grid(quick), axial=AxialVibration(E, F, 0.0)).run()
+        ds["difference"] = ds.critical_deviation - maps["torsional"].critical_deviation
+        ds.to_netcdf(out / f"fig15_{level}.nc", engine="scipy")
+        figs += plotting.map_figures(ds, out, f"fig15_{level}", f"Fig. 15 ({level} axial)",
+                                     severity="torsional", speed=W)
+        worst = max(worst, float(np.nanmax(np.abs(ds.difference.values))))
+    maps["coupled"] = worst
+    progress("numbers table")
+    rows = numbers_table(d, quick=quick, maps=maps)
+    elapsed = time.perf_counter() - t0
+    n_rep = sum(r.verdict == "reproduced" for r in rows)
+    md = ["# mvds: the paper reproduced\n",
+          "Chai L, Sun Q, Liu B, Tang F (2024). Front. Energy Res. 12:1426840.\n",
+          f"Run {'--quick ' if quick else ''}in {elapsed:.1f} s; {n_rep} of {len(rows)} "
+          "statements reproduced at the paper's printed precision.\n",
+          "## Numbers\n", _table_md(rows),
+          "\n## Figures\n", *[f"![{p.stem}]({p.relative_to(out)})\n" for p in figs]]
+    (out / "report.md").write_text("\n".join(md))
+    (out / "report.html").write_text(_html(
+        [("Numbers", rows, f"Run in {elapsed:.1f} s; {n_rep} of {len(rows)} reproduced.")],
+        figs))
+    return {"elapsed_s": elapsed, "rows": rows, "figures": [str(p) for p in figs],
+            "reproduced": n_rep, "statements": len(rows)}
