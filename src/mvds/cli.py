@@ -423,7 +423,8 @@ def _cmd_reproduce(args) -> int:
     if args.json:
         print(json.dumps({"elapsed_s": s["elapsed_s"], "reproduced": s["reproduced"],
                           "statements": s["statements"], "figures": s["figures"],
-                          "rows": [r.__dict__ for r in s["rows"]]}, indent=2))
+                          "rows": [r.__dict__ for r in s["rows"]],
+                          "readings": [r.__dict__ for r in s["readings"]]}, indent=2))
         return 0
     print(f"mvds reproduce: {s['reproduced']} of {s['statements']} statements reproduced at "
           f"the paper's printed precision; {len(s['figures'])} figures; "
@@ -431,6 +432,10 @@ def _cmd_reproduce(args) -> int:
     for r in s["rows"]:
         print(f"  {r.verdict:<10} {r.section:<8} {r.quantity:<50} paper {r.paper:<18} "
               f"mvds {r.mvds}")
+    print("  readings of the paper's ambiguities:")
+    for r in s["readings"]:
+        print(f"    {r.ambiguity[:40]:<40} {r.reading:<42} {r.value:<28} "
+              f"{'consistent' if r.reproduces_paper else 'inconsistent'} with the paper")
     print(f"  wrote {args.out}/report.md and {args.out}/report.html")
     return 0
 

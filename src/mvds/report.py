@@ -151,6 +151,87 @@ def numbers_table(design: Design | None = None, quick: bool = False, maps=None) 
     return rows
 
 
+@dataclass(frozen=True)
+class Reading:
+    """One reading of an ambiguity of the paper and what it gives."""
+
+    ambiguity: str
+    reading: str
+    quantity: str
+    value: str
+    reproduces_paper: bool
+    note: str = ""
+
+    def __post_init__(self):
+        object.__setattr__(self, "reproduces_paper", bool(self.reproduces_paper))
+
+
+def readings_table(design: Design | None = None) -> list[Reading]:
+    """Both (or more) readings where the paper is ambiguous, side by side, computed."""
+    from .parameters import ContactModel
+
+    d = Design() if design is None else design
+    deg = math.degrees
+    out = []
+
+    def crit(dz, speed, **kw):
+        return critical_deviation(dz, speed, **kw)
+
+    # stiction: Table 2's mu_s = 0.1 against mu_s = mu_d
+    for label, dz in (("mu_s = 0.1 (Table 2)", d),
+                      ("mu_s = mu_d = 0.08", d.replace(valve_static_friction=d.valve_friction))):
+        c = crit(dz, 3.14)
+        res = simulate(dz, Operation(deviation=math.radians(6.60), speed=3.14),
+                       solver=SolverSettings(duration=300.0), record=False).outcome
+        ok = c.lower < math.radians(6.60) and res.kind == "settles"
+        out.append(Reading("static friction mu_s (Sec. 3.2, 30 r/min)", label,
+                           "critical angle at 3.14 rad/s; 6.60 deg after 300 s",
+                           f"{deg(c.critical_deviation):.4f} deg; {res.kind}"
+                           + (f" at {deg(res.settled_angle):.2f} deg" if res.kind == "settles"
+                              else ""), ok,
+                           "paper: 6.58 rotates, 6.60 settles at 50.7 deg"))
+    # damping unit
+    for label, cd in (("C_d = 1 N*mm*s/rad (mvds default)", 1e-3),
+                      ("C_d = 0.1 N*mm*s/rad", 1e-4),
+                      ("C_d = 1 N*mm*s/deg", 1e-3 * 180 / math.pi), ("no damping", 0.0)):
+        c = crit(d.replace(damping=cd), 12.56)
+        ok = c.lower < math.radians(7.04) and c.upper > math.radians(7.02)
+        out.append(Reading("damping coefficient unit (Eq. 32, Table 2 C_d = 1.0)", label,
+                           "critical angle at 12.56 rad/s", f"{deg(c.critical_deviation):.4f} deg",
+                           ok, "paper: between 7.02 (rotates) and 7.04 (settles)"))
+    # axial moving mass
+    base = crit(d, W)
+    for label, m in (("upper plate valve, 0.165 kg (mvds default)", 0.165),
+                     ("whole block, 19.6 kg", float(0.5 * math.pi * d.block_radius**2
+                                                    * d.block_length * d.block_density))):
+        c = crit(d, W, axial=AxialVibration(0.010, 100.0, 0.0),
+                 contact=ContactModel(axial_mass=m))
+        delta = c.critical_deviation - base.critical_deviation
+        ok = delta >= -base.tolerance and delta <= math.radians(0.2)
+        out.append(Reading("mass moving axially against the contact (Sec. 4.2)", label,
+                           "critical angle change under severe axial vibration (10 mm, 100)",
+                           f"{deg(delta):+.4f} deg", ok,
+                           "paper: always above alpha_c, by at most 0.03 deg"))
+    # horizon
+    tv = TorsionalVibration(W, 18.0, 0.0)
+    for h in (5.0, 20.0, 40.0):
+        c = crit(d, W, torsional=tv, horizon=h)
+        ok = analytic.alpha_l(d) <= c.critical_deviation
+        out.append(Reading("simulation horizon under vibration (never stated)", f"{h:g} s",
+                           "critical angle, 720 - 720 cos 18t",
+                           f"{deg(c.critical_deviation):.4f} deg", ok,
+                           "paper: between alpha_l and alpha_c, close to alpha_l"))
+    return out
+
+
+def _readings_md(rows) -> str:
+    head = ("| ambiguity | reading | quantity | mvds | consistent with the paper |\n"
+            "|---|---|---|---|---|\n")
+    return head + "".join(f"| {r.ambiguity} | {r.reading} | {r.quantity} | {r.value} | "
+                          f"{'yes' if r.reproduces_paper else 'no'} ({r.note}) |\n"
+                          for r in rows)
+
+
 def _tors_grid(quick):
     step_a, step_b = (80.0, 4.0) if quick else (20.0, 1.0)
     return (np.arange(0.0, math.radians(720.0) + 1e-9, math.radians(step_a)),
@@ -263,6 +344,8 @@ def reproduce(out, design: Design | None = None, quick: bool = False, progress=p
     maps["coupled"] = worst
     progress("numbers table")
     rows = numbers_table(d, quick=quick, maps=maps)
+    progress("readings of the paper's ambiguities")
+    readings = readings_table(d)
     elapsed = time.perf_counter() - t0
     n_rep = sum(r.verdict == "reproduced" for r in rows)
     md = ["# mvds: the paper reproduced\n",
@@ -270,10 +353,12 @@ def reproduce(out, design: Design | None = None, quick: bool = False, progress=p
           f"Run {'--quick ' if quick else ''}in {elapsed:.1f} s; {n_rep} of {len(rows)} "
           "statements reproduced at the paper's printed precision.\n",
           "## Numbers\n", _table_md(rows),
+          "\n## Both readings where the paper is ambiguous\n", _readings_md(readings),
           "\n## Figures\n", *[f"![{p.stem}]({p.relative_to(out)})\n" for p in figs]]
     (out / "report.md").write_text("\n".join(md))
     (out / "report.html").write_text(_html(
-        [("Numbers", rows, f"Run in {elapsed:.1f} s; {n_rep} of {len(rows)} reproduced.")],
+        [("Numbers", rows, f"Run in {elapsed:.1f} s; {n_rep} of {len(rows)} reproduced."),
+         ("Both readings where the paper is ambiguous", None, _readings_md(readings))],
         figs))
-    return {"elapsed_s": elapsed, "rows": rows, "figures": [str(p) for p in figs],
-            "reproduced": n_rep, "statements": len(rows)}
+    return {"elapsed_s": elapsed, "rows": rows, "readings": readings,
+            "figures": [str(p) for p in figs], "reproduced": n_rep, "statements": len(rows)}

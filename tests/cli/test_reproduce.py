@@ -33,6 +33,10 @@ def test_report_table_and_offline_html(quick_report):
     md = (quick_report / "report.md").read_text()
     assert "| alpha_l" not in md  # rows carry descriptive names
     assert "extreme deviation angle alpha_l" in md and "reproduced" in md and "diverges" in md
+    readings = md.split("## Both readings where the paper is ambiguous", 1)[1]
+    for amb in ("static friction", "damping coefficient unit", "mass moving axially",
+                "simulation horizon"):
+        assert amb in readings
     html = (quick_report / "report.html").read_text()
     assert "data:image/png;base64," in html
     assert not re.search(r"""(src|href)=["']?(https?:)?//""", html)  # nothing external
@@ -48,3 +52,13 @@ def test_verdict_is_computed_and_flips():
                                                   quick=True)}
     assert heavy["extreme deviation angle alpha_l"].verdict == "diverges"
     assert math.isfinite(float(heavy["extreme deviation angle alpha_l"].mvds.split()[0]))
+
+
+def test_readings_identify_what_reproduces_the_paper():
+    from mvds.report import readings_table
+
+    r = {(x.ambiguity.split(" (")[0], x.reading): x.reproduces_paper for x in readings_table()}
+    assert r[("static friction mu_s", "mu_s = mu_d = 0.08")] is True
+    assert r[("static friction mu_s", "mu_s = 0.1 (Table 2)")] is False
+    assert r[("damping coefficient unit", "C_d = 1 N*mm*s/deg")] is False
+    assert r[("mass moving axially against the contact", "whole block, 19.6 kg")] is False
