@@ -25,7 +25,6 @@ from .simulation import simulate
 __all__ = ["Row", "numbers_table", "reproduce", "verdict"]
 
 W = 4 * math.pi  # 120 r/min as in Section 4
-THEORY = "docs/theory.md"
 
 
 @dataclass(frozen=True)
@@ -39,6 +38,40 @@ class Row:
     difference: str
     verdict: str
     explanation: str = ""
+
+
+#: Why a statement diverges: (title, explanation, theory-manual section). Rows link here.
+EXPLANATIONS = {
+    "rounding": (
+        "The paper rounds its angles, then evaluates theta_C and omega_c at the rounded angle",
+        "mvds computes the exact roots. alpha_c = 7.0371 deg lies inside the paper's own "
+        "simulation bracket 7.02/7.04; the printed 7.03 is its two-decimal truncation, and "
+        "theta_C(7.03 deg) = 46.50 deg, Eq. (16) at (7.03 deg, 46.50 deg) = 3.755 -> 3.76 rad/s, "
+        "theta_C(6.59 deg) = 50.68 -> 50.7 deg reproduce every printed value. The exact "
+        "theta_C at alpha_c is 46.44 deg for every design.",
+        "docs/theory.md, section 3 'How the paper's numbers arise'"),
+    "damping": (
+        "Viscous damping lowers the simulated critical angle",
+        "With Table 2's C_d = 1.0 read as 1 N*mm*s/rad (mvds default) the first swing loses "
+        "energy and the block stops at 6.974 deg: 7.02 deg no longer rotates. The paper's "
+        "7.02/7.04 bracket holds for C_d <= 0.25 N*mm*s/rad (see the readings table).",
+        "docs/theory.md, section 10 'Damping coefficient unit'"),
+    "stiction": (
+        "Table 2's static friction mu_s = 0.1 > mu_d changes the low-speed behaviour",
+        "At 30 r/min static friction carries the co-rotating block past theta_C: the critical "
+        "angle rises to 6.75 deg (simulated; 6.795 deg undamped) and up to ~9 deg the block "
+        "stays in a stick-slip limit cycle instead of settling. With mu_s = mu_d the paper's "
+        "6.58/6.60 bracket and the settling near 50.7 deg are reproduced (readings table).",
+        "docs/theory.md, sections 4 and 15"),
+    "axial": (
+        "Axial vibration: the effect depends on the mass that moves axially",
+        "With the upper plate valve (0.165 kg) moving, the friction torque fluctuates by "
+        "+-3.6 % and averages out: no change at 1e-4 deg. The paper's 454 N is P pi r_p^2 = "
+        "452.4 N plus that part's weight; mvds keeps the static force at P pi r_p^2 so that "
+        "Eq. (2) holds (`include_weight` adds it). If the whole block moved, the contact "
+        "would open and the critical angle would fall by 1.2 deg (readings table).",
+        "docs/theory.md, section 11"),
+}
 
 
 def verdict(paper: float, value: float, decimals: int) -> str:
@@ -64,7 +97,7 @@ def numbers_table(design: Design | None = None, quick: bool = False, maps=None) 
     d = Design() if design is None else design
     deg = math.degrees
     rows = []
-    why_round = f"{THEORY}#how-the-papers-numbers-arise"
+    why_round = "rounding"
     al, ac = analytic.alpha_l(d), analytic.alpha_c(d)
     rows.append(_num("2.2", "extreme deviation angle alpha_l", 5.1, deg(al), 1, "deg"))
     rows.append(_num("2.2/3.2", "critical deviation angle alpha_c (Eq. 11)", 7.03, deg(ac), 2,
@@ -85,8 +118,8 @@ def numbers_table(design: Design | None = None, quick: bool = False, maps=None) 
                      why_round))
     # Section 3.2: the simulated bounds
     fast = SolverSettings(stop_when_decided=True)
-    why_damp = f"{THEORY}#10-damping-coefficient-unit-eq-32"
-    why_stick = f"{THEORY}#15-findings-the-paper-does-not-state"
+    why_damp = "damping"
+    why_stick = "stiction"
     for speed, lo, hi in ((12.56, 7.02, 7.04), (3.14, 6.58, 6.60)):
         o_lo = simulate(d, Operation(deviation=math.radians(lo), speed=speed), solver=fast,
                         record=False).outcome
@@ -138,10 +171,10 @@ def numbers_table(design: Design | None = None, quick: bool = False, maps=None) 
                        f"(no vibration {deg(base.critical_deviation):.4f})"))
     rows.append(_num("4.2", "axial: size of the effect", 0.03,
                      deg(float(np.max(ca) - np.min(ca))), 2, "deg",
-                     f"{THEORY}#11-axial-vibration-and-the-plate-valve-contact-eqs-30-35-37"))
+                     "axial"))
     f0 = d.valve_pressure * math.pi * d.valve_radius**2
     rows.append(_num("4.2", "contact force without vibration", 454, f0, 0, "N",
-                     f"{THEORY}#11-axial-vibration-and-the-plate-valve-contact-eqs-30-35-37"))
+                     "axial"))
     # Section 4.3: coupled
     if maps and "coupled" in maps:
         diff = maps["coupled"]
@@ -248,12 +281,12 @@ def _table_md(rows) -> str:
             "|---|---|---|---|---|---|---|\n")
     body = "".join(
         f"| {r.section} | {r.quantity} | {r.paper} | {r.mvds} | {r.difference} | "
-        f"{r.verdict} | {f'[explanation]({r.explanation})' if r.explanation else ''} |\n"
+        f"{r.verdict} | {f'[{r.explanation}](#why-{r.explanation})' if r.explanation else ''} |\n"
         for r in rows)
     return head + body
 
 
-def _html(md_sections, figures) -> str:
+def _html(md_sections, figures, readings=()) -> str:
     """Self-contained HTML: tables as HTML, figures embedded as base64 PNG."""
     import html
 
@@ -273,8 +306,24 @@ def _html(md_sections, figures) -> str:
                     f"<tr><td>{r.section}</td><td>{html.escape(r.quantity)}</td>"
                     f"<td>{html.escape(r.paper)}</td><td>{html.escape(r.mvds)}</td>"
                     f"<td>{r.difference}</td><td class='{r.verdict}'>{r.verdict}</td>"
-                    f"<td>{html.escape(r.explanation)}</td></tr>")
+                    + (f"<td><a href='#why-{r.explanation}'>{r.explanation}</a></td></tr>"
+                       if r.explanation else "<td></td></tr>"))
             parts.append("</table>")
+    if readings:
+        parts.append("<h2>Both readings where the paper is ambiguous</h2><table><tr>"
+                     "<th>ambiguity</th><th>reading</th><th>quantity</th><th>mvds</th>"
+                     "<th>consistent with the paper</th></tr>")
+        for r in readings:
+            ok = "reproduced" if r.reproduces_paper else "diverges"
+            parts.append(f"<tr><td>{html.escape(r.ambiguity)}</td><td>{html.escape(r.reading)}"
+                         f"</td><td>{html.escape(r.quantity)}</td><td>{html.escape(r.value)}"
+                         f"</td><td class='{ok}'>{'yes' if r.reproduces_paper else 'no'} "
+                         f"({html.escape(r.note)})</td></tr>")
+        parts.append("</table>")
+    parts.append("<h2>Why statements diverge</h2>")
+    for k, (t, txt, ref) in EXPLANATIONS.items():
+        parts.append(f"<h3 id='why-{k}'>{html.escape(t)}</h3><p>{html.escape(txt)} "
+                     f"(mvds theory manual: {html.escape(ref)})</p>")
     parts.append("<h2>Figures</h2>")
     for png in figures:
         data = base64.b64encode(pathlib.Path(png).read_bytes()).decode()
@@ -353,12 +402,14 @@ def reproduce(out, design: Design | None = None, quick: bool = False, progress=p
           f"Run {'--quick ' if quick else ''}in {elapsed:.1f} s; {n_rep} of {len(rows)} "
           "statements reproduced at the paper's printed precision.\n",
           "## Numbers\n", _table_md(rows),
+          "\n## Why statements diverge\n",
+          *[f'<a id="why-{k}"></a>\n### {t}\n\n{txt} (mvds theory manual: {ref})\n'
+            for k, (t, txt, ref) in EXPLANATIONS.items()],
           "\n## Both readings where the paper is ambiguous\n", _readings_md(readings),
           "\n## Figures\n", *[f"![{p.stem}]({p.relative_to(out)})\n" for p in figs]]
     (out / "report.md").write_text("\n".join(md))
     (out / "report.html").write_text(_html(
-        [("Numbers", rows, f"Run in {elapsed:.1f} s; {n_rep} of {len(rows)} reproduced."),
-         ("Both readings where the paper is ambiguous", None, _readings_md(readings))],
-        figs))
+        [("Numbers", rows, f"Run in {elapsed:.1f} s; {n_rep} of {len(rows)} reproduced.")],
+        figs, readings))
     return {"elapsed_s": elapsed, "rows": rows, "readings": readings,
             "figures": [str(p) for p in figs], "reproduced": n_rep, "statements": len(rows)}

@@ -40,6 +40,9 @@ def test_report_table_and_offline_html(quick_report):
     html = (quick_report / "report.html").read_text()
     assert "data:image/png;base64," in html
     assert not re.search(r"""(src|href)=["']?(https?:)?//""", html)  # nothing external
+    for key in set(re.findall(r"href='#(why-[a-z]+)'", html)):  # every link has its target
+        assert f"id='{key}'" in html
+    assert "diverges" in html and "Both readings" in html
 
 
 def test_verdict_is_computed_and_flips():
