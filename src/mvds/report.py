@@ -257,6 +257,22 @@ def readings_table(design: Design | None = None) -> list[Reading]:
     return out
 
 
+#: What each ambiguity means for a designer (shown under the readings table).
+IMPLICATIONS = {
+    "static friction": "At low rotary speed the gap between static and dynamic plate-valve "
+    "friction decides whether the platform settles at all: with mu_s > mu_d a stick-slip "
+    "limit cycle can keep it swinging. Specify and measure mu_s, not only mu_d.",
+    "damping coefficient unit": "Any viscous loss in the first swing makes the platform more "
+    "sensitive (lower critical angle) but slower to settle; the order of magnitude of C_d "
+    "matters, so measure it in the unit of the model.",
+    "mass moving axially": "If the plate-valve contact can open under axial vibration (a heavy "
+    "axially free part), friction is lost for part of every cycle and the critical angle "
+    "falls by about a degree: keep the axially free mass small against P pi r_p^2 / (E F^2).",
+    "simulation horizon": "Under vibration a short simulated horizon makes a design look more "
+    "sensitive than it is; state the horizon with every simulated critical angle.",
+}
+
+
 def _readings_md(rows) -> str:
     head = ("| ambiguity | reading | quantity | mvds | consistent with the paper |\n"
             "|---|---|---|---|---|\n")
@@ -319,7 +335,10 @@ def _html(md_sections, figures, readings=()) -> str:
                          f"</td><td>{html.escape(r.quantity)}</td><td>{html.escape(r.value)}"
                          f"</td><td class='{ok}'>{'yes' if r.reproduces_paper else 'no'} "
                          f"({html.escape(r.note)})</td></tr>")
-        parts.append("</table>")
+        parts.append("</table><h3>For a designer</h3><ul>")
+        parts += [f"<li><b>{html.escape(k)}</b>: {html.escape(v)}</li>"
+                  for k, v in IMPLICATIONS.items()]
+        parts.append("</ul>")
     parts.append("<h2>Why statements diverge</h2>")
     for k, (t, txt, ref) in EXPLANATIONS.items():
         parts.append(f"<h3 id='why-{k}'>{html.escape(t)}</h3><p>{html.escape(txt)} "
@@ -361,6 +380,7 @@ def reproduce(out, design: Design | None = None, quick: bool = False, progress=p
         res = simulate(d, Operation(deviation=r.upper, speed=W), torsional=tv,
                        solver=SolverSettings(duration=10.0))
         figs += plotting.simulation_figures(res, out / name)
+        res.trajectory.to_dataframe().to_csv(out / name / "trajectory.csv")
     progress("axial responses (Fig. 14)")
     cm = ContactModel()
     f0 = d.valve_pressure * math.pi * d.valve_radius**2
@@ -371,6 +391,12 @@ def reproduce(out, design: Design | None = None, quick: bool = False, progress=p
         p = out / f"fig14_E{E * 1e3:g}mm_F{F:g}.png"
         axes[0].figure.savefig(p, dpi=110)
         figs.append(p)
+        import pandas as pd
+
+        pd.DataFrame({"t_s": resp.t, "housing_acceleration_m_s2": resp.housing_acceleration,
+                      "valve_acceleration_m_s2": resp.valve_acceleration,
+                      "contact_force_N": resp.contact_force}).to_csv(p.with_suffix(".csv"),
+                                                                      index=False)
     maps = {}
     progress("Fig. 11 map")
     maps["torsional"] = sweep.torsional_run(d, W, *_tors_grid(quick)).run()
@@ -406,6 +432,8 @@ def reproduce(out, design: Design | None = None, quick: bool = False, progress=p
           *[f'<a id="why-{k}"></a>\n### {t}\n\n{txt} (mvds theory manual: {ref})\n'
             for k, (t, txt, ref) in EXPLANATIONS.items()],
           "\n## Both readings where the paper is ambiguous\n", _readings_md(readings),
+          "\nFor a designer:\n",
+          *[f"- **{k}**: {v}\n" for k, v in IMPLICATIONS.items()],
           "\n## Figures\n", *[f"![{p.stem}]({p.relative_to(out)})\n" for p in figs]]
     (out / "report.md").write_text("\n".join(md))
     (out / "report.html").write_text(_html(

@@ -27,6 +27,13 @@ def test_every_figure_is_written(quick_report):
                 "fig12_720-720cos18t"):
         assert any((quick_report / fig).glob("*.png"))
     assert len(list(quick_report.glob("fig14_*.png"))) == 3
+    # every figure comes with its data
+    assert len(list(quick_report.glob("fig14_*.csv"))) == 3
+    for fig in ("fig09_lower", "fig10_upper", "fig12_720-720cos18t"):
+        assert (quick_report / fig / "trajectory.csv").exists()
+    for nc in ("fig11_torsional", "fig13_axial", "fig15_mild"):
+        assert (quick_report / f"{nc}.nc").exists()
+    assert (quick_report / "theory" / "fig05_sensitivity.csv").exists()
 
 
 def test_report_table_and_offline_html(quick_report):
