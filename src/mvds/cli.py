@@ -260,16 +260,24 @@ def _cmd_simulate(args) -> int:
     return 0
 
 
-def _cmd_critical(args) -> int:
-    from .search import DEFAULT_TOLERANCE, critical_deviation
+def _search_options(args):
+    """(horizon s or None, tolerance rad) from --duration and --tolerance."""
+    from .search import DEFAULT_TOLERANCE
     from .units import parse
+
+    horizon = None if args.duration is None else parse(args.duration, "s", "duration")
+    tol = DEFAULT_TOLERANCE if args.tolerance is None else parse(args.tolerance, "rad",
+                                                                   "tolerance")
+    return horizon, tol
+
+
+def _cmd_critical(args) -> int:
+    from .search import critical_deviation
 
     design, op = _build(args)
     speed = op.get("speed", 12.56)
     tors, axial, profile, friction, contact, _solver = _vibration(args)
-    horizon = None if args.duration is None else parse(args.duration, "s", "duration")
-    tol = DEFAULT_TOLERANCE if args.tolerance is None else parse(args.tolerance, "rad",
-                                                                   "tolerance")
+    horizon, tol = _search_options(args)
     res = critical_deviation(design, speed, torsional=tors, axial=axial, profile=profile,
                              friction=friction, contact=contact, horizon=horizon,
                              tolerance=tol, settle=args.settle)
@@ -303,14 +311,10 @@ def _cmd_map(args) -> int:
 
     from . import analytic, plotting, sweep
     from .parameters import AxialVibration, FrictionModel
-    from .search import DEFAULT_TOLERANCE
-    from .units import parse
 
     design, op = _build(args)
     speed = op.get("speed", 4 * math.pi)
-    tol = DEFAULT_TOLERANCE if args.tolerance is None else parse(args.tolerance, "rad",
-                                                                   "tolerance")
-    horizon = None if args.duration is None else parse(args.duration, "s", "duration")
+    horizon, tol = _search_options(args)
     if args.workers is not None and args.workers < 0:
         raise CLIError(f"--workers {args.workers}: must be >= 0 (0: in this process)")
     kw = dict(friction=FrictionModel(law=args.friction), horizon=horizon, tolerance=tol)
