@@ -20,7 +20,7 @@ import numpy as np
 
 from . import analytic, integrate
 from .parameters import Design, Operation, ParameterError, SolverSettings
-from .simulation import kernel_inputs, simulate
+from .simulation import batch_inputs, simulate
 
 __all__ = ["DEFAULT_HORIZON", "DEFAULT_TOLERANCE", "CriticalAngle", "critical_deviation"]
 
@@ -112,15 +112,8 @@ def critical_deviation(design: Design | None = None, speed: float = 12.56, *, to
 
     def rotates_many(devs):
         devs = np.atleast_1d(devs)
-        rows_p, rows_s = [], []
-        sh = fn = None
-        for a in devs:
-            p, s, sh, fn, _ = kernel_inputs(design, Operation(deviation=float(a), speed=speed),
-                                            torsional, axial, profile, friction, contact,
-                                            solver, record=False)
-            rows_p.append(p)
-            rows_s.append(s)
-        out = integrate.run_batch(np.array(rows_p), np.array(rows_s), sh, fn)
+        out = integrate.run_rows(*batch_inputs(design, devs, speed, torsional, axial, profile,
+                                               friction, contact, solver))
         count[0] += devs.size
         return out[:, integrate.R_OUTCOME] == integrate.OUT_ROTATES
 

@@ -30,7 +30,8 @@ from .parameters import (
 )
 from .results import Outcome, SimulationResult, Trajectory
 
-__all__ = ["SpeedProfile", "kernel_inputs", "simulate", "simulate_many"]
+__all__ = ["SpeedProfile", "batch_inputs", "kernel_inputs", "pad_rows", "simulate",
+           "simulate_many"]
 
 _OUTCOME_NAMES = {integrate.OUT_OSCILLATES: "oscillates", integrate.OUT_ROTATES: "rotates",
                   integrate.OUT_SETTLES: "settles"}
@@ -213,7 +214,7 @@ def kernel_inputs(design: Design, operation: Operation, torsional=None, axial=No
     return p, s, sh, fn, info
 
 
-def _outcome(r, early_allowed) -> Outcome:
+def _outcome(r) -> Outcome:
     kind = _OUTCOME_NAMES[int(r[integrate.R_OUTCOME])]
     if kind == "rotates":
         rule = "passed the top (theta = pi) at constant input" if r[integrate.R_EARLY] else \
@@ -324,8 +325,47 @@ def simulate(design: Design | None = None, operation: Operation | None = None, *
                             "deviation_rad": operation.deviation,
                             "speed_rad_s": operation.speed,
                             "friction_law": friction.law})
-    return SimulationResult(_outcome(r, info["early_decision"]), traj, design, operation, meta,
+    return SimulationResult(_outcome(r), traj, design, operation, meta,
                             info["axial_response"])
+
+
+def pad_rows(rows) -> np.ndarray:
+    """Stack 1-D packed kernel arrays of different lengths, zero-padded (the packed arrays
+    carry their own lengths)."""
+    width = max(r.size for r in rows)
+    out = np.zeros((len(rows), width))
+    for i, r in enumerate(rows):
+        out[i, :r.size] = r
+    return out
+
+
+def batch_inputs(design: Design, deviations, speed: float, torsional=None, axial=None,
+                 profile=None, friction=None, contact=None, solver=None):
+    """Kernel rows (P, S, SH, FN) for many deviations of one design and input.
+
+    The inputs are built once (the axial contact response is the expensive part) and only the
+    deviation-dependent eccentric moment is set per row; with ``contact.include_weight`` the
+    static contact force depends on the deviation too, and every row is built in full.
+    """
+    devs = np.atleast_1d(np.asarray(deviations, dtype=float))
+    contact = ContactModel() if contact is None else contact
+    if contact.include_weight:
+        rows = [kernel_inputs(design, Operation(deviation=float(a), speed=speed), torsional,
+                              axial, profile, friction, contact, solver, record=False)
+                for a in devs]
+        return (np.array([r[0] for r in rows]), np.array([r[1] for r in rows]),
+                pad_rows([r[2] for r in rows]), pad_rows([r[3] for r in rows]))
+    for a in devs:  # validate every deviation as Operation does
+        Operation(deviation=float(a), speed=speed)
+    p, s, sh, fn, _info = kernel_inputs(design, Operation(deviation=float(devs[0]),
+                                                          speed=speed),
+                                        torsional, axial, profile, friction, contact, solver,
+                                        record=False)
+    P = np.repeat(p[None, :], devs.size, axis=0)
+    P[:, integrate.P_TE] = analytic.eccentric_moment(design, devs, math.pi / 2)
+    n = devs.size
+    return (P, np.repeat(s[None, :], n, axis=0), np.repeat(sh[None, :], n, axis=0),
+            np.repeat(fn[None, :], n, axis=0))
 
 
 def simulate_many(design: Design, deviations, speed: float, *, torsional=None, axial=None,
@@ -335,18 +375,8 @@ def simulate_many(design: Design, deviations, speed: float, *, torsional=None, a
     2 settles), ``settled_angle``, ``max_deflection``, ``decided_at``."""
     devs = np.atleast_1d(np.asarray(deviations, dtype=float))
     solver = SolverSettings(stop_when_decided=True) if solver is None else solver
-    rows_p, rows_s = [], []
-    sh = fn = None
-    for a in devs:
-        p, s, sh_i, fn_i, _info = kernel_inputs(design, Operation(deviation=float(a),
-                                                                  speed=speed),
-                                                torsional, axial, profile, friction, contact,
-                                                solver, record=False)
-        if sh is None:
-            sh, fn = sh_i, fn_i
-        rows_p.append(p)
-        rows_s.append(s)
-    res = integrate.run_batch(np.array(rows_p), np.array(rows_s), sh, fn)
+    res = integrate.run_rows(*batch_inputs(design, devs, speed, torsional, axial, profile,
+                                           friction, contact, solver))
     return {"deviation": devs, "outcome": res[:, integrate.R_OUTCOME].astype(int),
             "settled_angle": res[:, integrate.R_SETTLED],
             "max_deflection": res[:, integrate.R_MAXDEFL],

@@ -25,7 +25,7 @@ from .parameters import (
     TorsionalVibration,
 )
 from .search import DEFAULT_HORIZON, DEFAULT_TOLERANCE
-from .simulation import kernel_inputs
+from .simulation import kernel_inputs, pad_rows
 
 __all__ = [
     "PAPER_AXIAL_GRID",
@@ -47,14 +47,6 @@ PAPER_TORSIONAL_GRID = {"amplitude": np.radians(np.arange(0.0, 721.0, 20.0)),
 #: Fig. 13: E 0-10 mm, F 10-100 rad/s.
 PAPER_AXIAL_GRID = {"amplitude": np.arange(0.0, 10.01, 1.0) * 1e-3,
                     "frequency": np.arange(10.0, 100.1, 10.0)}
-
-
-def _pad(rows):
-    width = max(r.size for r in rows)
-    out = np.zeros((len(rows), width))
-    for i, r in enumerate(rows):
-        out[i, :r.size] = r
-    return out
 
 
 def search_many(design: Design, speed: float, points: list[dict], *, friction=None,
@@ -84,8 +76,8 @@ def search_many(design: Design, speed: float, points: list[dict], *, friction=No
             for pt, w, dz in zip(points, spd, designs, strict=True)]
     P0 = np.array([b[0] for b in base])
     S = np.array([b[1] for b in base])
-    SH = _pad([b[2] for b in base])
-    FN = _pad([b[3] for b in base])
+    SH = pad_rows([b[2] for b in base])
+    FN = pad_rows([b[3] for b in base])
     te_unit = np.array([analytic.eccentric_moment(dz, math.pi / 2, math.pi / 2)
                         for dz in designs])
     sims = np.zeros(n, dtype=int)
@@ -162,8 +154,8 @@ def _design_attrs(design, speed, friction, contact):
     import json
 
     return {"design": json.dumps(design.to_dict()), "speed_rad_s": float(speed),
-            "friction": json.dumps(None if friction is None else friction.to_dict()),
-            "contact": json.dumps(None if contact is None else contact.to_dict())}
+            "friction": json.dumps(friction.to_dict()),
+            "contact": json.dumps(contact.to_dict())}
 
 
 def torsional_map(design: Design | None = None, speed: float = 4 * math.pi,
@@ -171,37 +163,21 @@ def torsional_map(design: Design | None = None, speed: float = 4 * math.pi,
                   friction=None, contact=None, horizon=None,
                   tolerance: float = DEFAULT_TOLERANCE, scan: int = 5):
     """Fig. 11 (and Fig. 15 with ``axial``): critical deviation angle over torsional
-    amplitude A (rad/s) x frequency B (rad/s) at mean speed ``speed`` (rad/s)."""
-    design = Design() if design is None else design
-    A = PAPER_TORSIONAL_GRID["amplitude"] if amplitudes is None else np.asarray(amplitudes)
-    B = PAPER_TORSIONAL_GRID["frequency"] if frequencies is None else np.asarray(frequencies)
-    pts = [{"torsional": TorsionalVibration(float(a), float(b), phase), "axial": axial}
-           for a in A for b in B]
-    res = search_many(design, speed, pts, friction=friction, contact=contact, horizon=horizon,
-                      tolerance=tolerance, scan=scan)
-    attrs = _design_attrs(design, speed, friction, contact)
-    attrs["torsional_phase_rad"] = phase
-    attrs["axial"] = "none" if axial is None else str(axial.to_dict())
-    return _dataset(res, ("amplitude", "frequency"),
-                    [("amplitude", A, "rad/s", "torsional amplitude A (Eq. 33)"),
-                     ("frequency", B, "rad/s", "torsional frequency B (Eq. 33)")], attrs)
+    amplitude A (rad/s) x frequency B (rad/s) at mean speed ``speed`` (rad/s), computed in
+    this process (see :func:`torsional_run` for stores and executors)."""
+    return torsional_run(design, speed, amplitudes, frequencies, phase, axial,
+                         friction=friction, contact=contact, horizon=horizon,
+                         tolerance=tolerance, scan=scan).run(workers=0)
 
 
 def axial_map(design: Design | None = None, speed: float = 4 * math.pi, amplitudes=None,
               frequencies=None, phase: float = 0.0, friction=None, contact=None,
               horizon=None, tolerance: float = DEFAULT_TOLERANCE, scan: int = 5):
-    """Fig. 13: critical deviation angle over axial amplitude E (m) x frequency F (rad/s)."""
-    design = Design() if design is None else design
-    E = PAPER_AXIAL_GRID["amplitude"] if amplitudes is None else np.asarray(amplitudes)
-    F = PAPER_AXIAL_GRID["frequency"] if frequencies is None else np.asarray(frequencies)
-    pts = [{"axial": AxialVibration(float(e), float(f), phase)} for e in E for f in F]
-    res = search_many(design, speed, pts, friction=friction, contact=contact, horizon=horizon,
-                      tolerance=tolerance, scan=scan)
-    attrs = _design_attrs(design, speed, friction, contact)
-    attrs["axial_phase_rad"] = phase
-    return _dataset(res, ("amplitude", "frequency"),
-                    [("amplitude", E, "m", "axial amplitude E (Eq. 35)"),
-                     ("frequency", F, "rad/s", "axial frequency F (Eq. 35)")], attrs)
+    """Fig. 13: critical deviation angle over axial amplitude E (m) x frequency F (rad/s),
+    computed in this process (see :func:`axial_run`)."""
+    return axial_run(design, speed, amplitudes, frequencies, phase, friction=friction,
+                     contact=contact, horizon=horizon, tolerance=tolerance,
+                     scan=scan).run(workers=0)
 
 
 # ------------------------------------------------------ resumable, parallel map execution
