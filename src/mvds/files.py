@@ -1,0 +1,84 @@
+"""Reading the files a user names (design, study, spec and speed files), with one error path.
+
+Every failure a user can cause (a path that does not exist, is a directory, cannot be read, is
+not UTF-8, is not valid TOML) is a :class:`mvds.parameters.ParameterError` naming the file and
+what it was expected to be, so the CLI prints one line and exits with status 2.
+"""
+
+from __future__ import annotations
+
+import os
+import pathlib
+from typing import Any
+
+from .parameters import ParameterError
+
+__all__ = ["load_toml_file", "read_text"]
+
+
+def read_text(path, what: str = "file") -> str:
+    """The text of a user-named file, decoded as UTF-8.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file to read.
+    what : str
+        What the file is, for the error message (``"config file"``, ``"spec file"`` ...).
+
+    Returns
+    -------
+    str
+        The file's content.
+
+    Raises
+    ------
+    ParameterError
+        The path is empty, does not exist, is not a regular file, cannot be read or is not
+        UTF-8 text.
+    """
+    if path is None or str(path).strip() == "":
+        raise ParameterError(f"{what}: an empty path is not allowed; give a file name")
+    p = pathlib.Path(os.fspath(path))
+    if not p.exists():
+        raise ParameterError(f"{what} {str(p)!r} does not exist")
+    if not p.is_file():
+        raise ParameterError(f"{what} {str(p)!r} is not a regular file (a directory?)")
+    try:
+        data = p.read_bytes()
+    except OSError as exc:
+        raise ParameterError(f"{what} {str(p)!r} cannot be read: {exc.strerror}") from None
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise ParameterError(f"{what} {str(p)!r} is not UTF-8 text (byte {exc.start}); save it "
+                             "as UTF-8") from None
+
+
+def load_toml_file(path, what: str = "file") -> dict[str, Any]:
+    """Parse a user-named TOML file.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The TOML file.
+    what : str
+        What the file is, for error messages.
+
+    Returns
+    -------
+    dict
+        The parsed tables (``tomllib``).
+
+    Raises
+    ------
+    ParameterError
+        As :func:`read_text`, or the text is not valid TOML.
+    """
+    import tomllib
+
+    text = read_text(path, what)
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ParameterError(f"{what} {str(path)!r} is not valid TOML: {exc}") from None
