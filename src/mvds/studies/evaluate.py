@@ -1,0 +1,242 @@
+"""One output quantity over many designs, in one vectorised call.
+
+``evaluate(quantity, base, changes, conditions)`` is what every study calls: ``changes`` maps
+design fields to arrays of SI values (one entry per design), ``base`` holds the other fields.
+
+=======================  =====================================================================
+quantity                 what it is, how it is computed
+=======================  =====================================================================
+``alpha_c``              critical deviation angle at high speed, Eq. (11); numpy, closed form
+``alpha_crit``           speed-dependent critical deviation angle, Eq. (21) (Eq. 11 above
+                         omega_c; with ``stiction`` the static-friction extension); numpy
+``critical_deviation``   the critical deviation angle *by simulation* (the paper's
+                         bidirectional approximation, Sec. 3.2) at the conditions' speed and
+                         vibration, through the batched search of :mod:`mvds.sweep` on all
+                         cores (numba threads, a local process pool or a Dask cluster)
+=======================  =====================================================================
+
+A design for which no critical deviation angle exists is NaN in ``values`` and flagged in
+``no_solution``: Eq. (11) has no root when k = T_p / T_E,max > sin(theta*) = 0.7254 (the
+friction torque exceeds what any deviation up to 90 deg can overcome at the critical deflection
+angle), and a simulated search finds no transition from rotating to not rotating below 90 deg.
+They are never dropped or replaced by a number; each study says how it treats them.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+import warnings
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .. import analytic
+from ..parameters import (
+    AxialVibration,
+    ContactModel,
+    Design,
+    FrictionModel,
+    ParameterError,
+    RangeWarning,
+    TorsionalVibration,
+)
+from ..search import DEFAULT_TOLERANCE
+
+__all__ = ["QUANTITIES", "Conditions", "Evaluation", "evaluate"]
+
+#: The output quantities a study may ask for, with what they need.
+QUANTITIES = {
+    "alpha_c": "critical deviation angle at high speed (Eq. 11), analytic",
+    "alpha_crit": "critical deviation angle at the given speed (Eq. 21 / 11), analytic",
+    "critical_deviation": "critical deviation angle by simulation at the given speed and "
+                          "vibration (Sec. 3.2 bisection)",
+}
+
+
+@dataclass(frozen=True)
+class Conditions:
+    """How the platform is run when an output is evaluated (SI).
+
+    Parameters
+    ----------
+    speed : float
+        Mean shell speed omega, rad/s (default 4 pi = 120 r/min, the paper's figures). Used by
+        ``alpha_crit`` and ``critical_deviation``.
+    torsional : TorsionalVibration, optional
+        Eq. (33) shell vibration (``critical_deviation`` only).
+    axial : AxialVibration, optional
+        Eq. (35) housing vibration (``critical_deviation`` only).
+    friction : FrictionModel, optional
+        Friction law of the simulation (default: exact Coulomb stick-slip).
+    contact : ContactModel, optional
+        Axial contact model of the simulation (default: Eq. 30).
+    horizon : float, optional
+        Simulated duration of each run, s (default: the search's, 20 s under vibration).
+    tolerance : float
+        Bisection tolerance on the deviation, rad (default 0.005 deg).
+    stiction : bool
+        ``alpha_crit`` with the static-friction extension (mvds; the paper has none).
+    """
+
+    speed: float = 4.0 * math.pi
+    torsional: TorsionalVibration | None = None
+    axial: AxialVibration | None = None
+    friction: FrictionModel | None = None
+    contact: ContactModel | None = None
+    horizon: float | None = None
+    tolerance: float = DEFAULT_TOLERANCE
+    stiction: bool = False
+
+    def __post_init__(self):
+        if not (math.isfinite(self.speed) and self.speed >= 0):
+            raise ParameterError(f"speed = {self.speed!r} rad/s is not allowed: must be finite "
+                                 "and >= 0")
+        if not (math.isfinite(self.tolerance) and 0 < self.tolerance <= math.radians(1.0)):
+            raise ParameterError(f"tolerance = {self.tolerance!r} rad is not allowed: must be "
+                                 "> 0 and <= 1 deg")
+        if self.horizon is not None and not (math.isfinite(self.horizon) and self.horizon > 0):
+            raise ParameterError(f"horizon = {self.horizon!r} s is not allowed: must be finite "
+                                 "and > 0")
+        if self.torsional is not None and not isinstance(self.torsional, TorsionalVibration):
+            raise ParameterError(f"torsional: expected TorsionalVibration, got "
+                                 f"{self.torsional!r}")
+        if self.axial is not None and not isinstance(self.axial, AxialVibration):
+            raise ParameterError(f"axial: expected AxialVibration, got {self.axial!r}")
+
+    def to_dict(self) -> dict:
+        """JSON-ready description (SI)."""
+        return {"speed_rad_s": self.speed,
+                "torsional": None if self.torsional is None else self.torsional.to_dict(),
+                "axial": None if self.axial is None else self.axial.to_dict(),
+                "horizon_s": self.horizon, "tolerance_rad": self.tolerance,
+                "stiction": self.stiction}
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    """Values of one quantity over many designs.
+
+    Attributes
+    ----------
+    quantity : str
+        One of :data:`QUANTITIES`.
+    values : numpy.ndarray
+        rad, one per design; NaN where no critical deviation angle exists.
+    simulations : int
+        Simulations run (0 for the analytic quantities).
+    transitions : numpy.ndarray or None
+        Simulated only: outcome changes found by each search's coarse scan (1: monotonic).
+    elapsed_s : float
+        Wall time of the evaluation, s.
+    """
+
+    quantity: str
+    values: np.ndarray
+    simulations: int = 0
+    transitions: np.ndarray | None = None
+    elapsed_s: float = 0.0
+    extra: dict = field(default_factory=dict)
+
+    @property
+    def no_solution(self) -> np.ndarray:
+        """True where the design has no critical deviation angle (NaN value)."""
+        return ~np.isfinite(self.values)
+
+    @property
+    def nonmonotonic(self) -> np.ndarray:
+        """True where the simulated outcome changed more than once over the scan."""
+        if self.transitions is None:
+            return np.zeros(self.values.shape, dtype=bool)
+        return self.transitions > 1
+
+
+def _designs(base: Design, changes: dict) -> tuple[Design, dict, int]:
+    arrays = {}
+    for key, vals in changes.items():
+        if key not in {s.name for s in Design.SPECS}:
+            Design.spec(key)  # unknown name: raises with the allowed list
+            raise ParameterError(f"{key!r} is an alias; use the field name "
+                                 f"{Design.spec(key).name!r}")
+        arrays[key] = np.atleast_1d(np.asarray(vals, dtype=float)).ravel()
+    n = max((a.size for a in arrays.values()), default=1)
+    for key, a in arrays.items():
+        if a.size not in (1, n):
+            raise ParameterError(f"changes: {key} has {a.size} values, others have {n}")
+    arrays = {k: np.broadcast_to(a, (n,)).copy() for k, a in arrays.items()}
+    design = base.replace(**arrays) if arrays else base  # validates every value
+    return design, arrays, n
+
+
+def evaluate(quantity: str, base: Design | None = None, changes: dict | None = None,
+             conditions: Conditions | None = None, *, workers: int | None = 0,
+             scheduler=None, chunk: int | None = None, progress: bool = False) -> Evaluation:
+    """Evaluate ``quantity`` for every design ``base`` + ``changes``.
+
+    Parameters
+    ----------
+    quantity : str
+        ``"alpha_c"``, ``"alpha_crit"`` or ``"critical_deviation"`` (:data:`QUANTITIES`).
+    base : Design, optional
+        The fields not in ``changes`` (default: the paper's Table 2 platform).
+    changes : dict, optional
+        Design field name -> array of SI values, one per design (all the same length; a
+        scalar applies to all).
+    conditions : Conditions, optional
+        Speed, vibration, models and search settings (default: 120 r/min, no vibration).
+    workers : int or None
+        ``critical_deviation`` only: 0 runs in this process on all numba threads (default),
+        N a local process pool of N workers, None all cores.
+    scheduler : str or distributed.Client, optional
+        ``critical_deviation`` only: a Dask scheduler address to run the searches on.
+    chunk : int, optional
+        Designs per task (default: all at once in-process, a few tasks per worker otherwise).
+    progress : bool
+        Show a progress bar (simulated only).
+
+    Returns
+    -------
+    Evaluation
+        The values (rad, NaN where no solution), counts and timing.
+    """
+    if quantity not in QUANTITIES:
+        raise ParameterError(f"quantity = {quantity!r} is not allowed: use one of "
+                             + ", ".join(QUANTITIES))
+    base = Design() if base is None else base
+    if base.shape != ():
+        raise ParameterError("evaluate: base must be a scalar Design; put arrays in changes")
+    cond = Conditions() if conditions is None else conditions
+    design, arrays, n = _designs(base, dict(changes or {}))
+    t0 = time.perf_counter()
+    if quantity in ("alpha_c", "alpha_crit"):
+        with np.errstate(invalid="ignore"), warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)
+            v = (analytic.alpha_c(design) if quantity == "alpha_c"
+                 else analytic.alpha_crit(design, cond.speed, stiction=cond.stiction))
+        values = np.broadcast_to(np.asarray(v, dtype=float), (n,)).copy()
+        return Evaluation(quantity, values, 0, None, time.perf_counter() - t0)
+    return _simulated(base, arrays, n, cond, workers, scheduler, chunk, progress, t0)
+
+
+def _simulated(base, arrays, n, cond, workers, scheduler, chunk, progress, t0) -> Evaluation:
+    from ..sweep import MapRun
+
+    points = [{"design": {k: float(a[i]) for k, a in arrays.items()}, "speed": cond.speed,
+               "torsional": cond.torsional, "axial": cond.axial} for i in range(n)]
+    if chunk is None:
+        if scheduler is None and workers == 0:
+            chunk = n
+        else:
+            w = workers if workers else 2
+            chunk = max(1, math.ceil(n / (4 * w)))
+    run = MapRun("evaluate", ("design_index",),
+                 [("design_index", np.arange(n), "1", "design index")], points, base,
+                 cond.speed, friction=cond.friction, contact=cond.contact,
+                 horizon=cond.horizon, tolerance=cond.tolerance)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RangeWarning)  # validated (and warned) above
+        ds = run.run(workers=workers, scheduler=scheduler, chunk=int(chunk), progress=progress)
+    return Evaluation("critical_deviation", ds["critical_deviation"].values.astype(float),
+                      int(ds["simulations"].values.sum()),
+                      ds["transitions"].values.astype(int), time.perf_counter() - t0,
+                      {"horizon_s": float(ds.attrs["horizon_s"])})

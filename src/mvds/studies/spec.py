@@ -1,0 +1,263 @@
+"""The common parts of the study spec files (TOML, quantities with units), parsed once.
+
+A spec file is a TOML document whose tables each study defines (``[requirement]``,
+``[bounds]``, ``[ranges]``, ``[distributions]`` ...). The pieces they share are parsed here, so
+that every study reads a design field, a range, a speed or a vibration case the same way and
+reports a mistake the same way: one :class:`~mvds.parameters.ParameterError` whose message
+starts with the file and the table (``spec file 'x.toml' [bounds]: ...``) and names the key,
+the value and what is allowed.
+
+Design fields may be given by name (``block_radius``) or by the paper's symbol (``r_E``);
+values carry units (``"40 mm"``) unless dimensionless.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from typing import Any
+
+import numpy as np
+
+from ..files import load_toml_file
+from ..parameters import (
+    AxialVibration,
+    Design,
+    Operation,
+    ParameterError,
+    RangeWarning,
+    TorsionalVibration,
+)
+
+__all__ = [
+    "check_keys",
+    "design_range",
+    "design_value",
+    "load",
+    "speed_value",
+    "table",
+    "vibration_cases",
+]
+
+
+def load(path, tables: dict[str, str], what: str = "spec file") -> tuple[dict[str, Any], str]:
+    """Read a spec file and check its top-level tables.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The TOML file.
+    tables : dict
+        Allowed top-level keys -> a short description (used in the error message).
+    what : str
+        What the file is, for messages.
+
+    Returns
+    -------
+    data : dict
+        The parsed document.
+    where : str
+        ``"spec file 'PATH'"``, the prefix of every later message about this file.
+    """
+    data = load_toml_file(path, what)
+    where = f"{what} {str(path)!r}"
+    unknown = sorted(set(data) - set(tables))
+    if unknown:
+        raise ParameterError(f"{where}: unknown table(s) {unknown}; allowed: "
+                             + ", ".join(f"{k} ({v})" for k, v in tables.items()))
+    return data, where
+
+
+def table(data: dict, key: str, where: str, required: bool = False, kind=dict):
+    """One top-level entry of a spec, checked to be a table (or ``kind``).
+
+    Parameters
+    ----------
+    data : dict
+        The parsed document.
+    key : str
+        The table's name.
+    where : str
+        Message prefix (see :func:`load`).
+    required : bool
+        Missing is an error (else an empty value of ``kind`` is returned).
+    kind : type
+        ``dict`` for a table, ``list`` for an array of tables.
+
+    Returns
+    -------
+    dict or list
+    """
+    if key not in data:
+        if required:
+            raise ParameterError(f"{where}: needs a [{key}] table")
+        return kind()
+    value = data[key]
+    if not isinstance(value, kind):
+        shape = "a table [" + key + "]" if kind is dict else "an array of tables [[" + key + "]]"
+        raise ParameterError(f"{where}: {key} must be {shape}, got {type(value).__name__}")
+    return value
+
+
+def check_keys(mapping: dict, allowed, where: str) -> None:
+    """Refuse keys of a table that are not in ``allowed`` (never ignore them).
+
+    Parameters
+    ----------
+    mapping : dict
+        The table.
+    allowed : iterable of str
+        The keys it may hold.
+    where : str
+        Message prefix, including the table (``"spec file 'x' [output]"``).
+    """
+    allowed = tuple(allowed)
+    unknown = sorted(set(mapping) - set(allowed))
+    if unknown:
+        raise ParameterError(f"{where}: unknown key(s) {unknown}; allowed: {', '.join(allowed)}")
+
+
+def _design_field(key: str, where: str) -> str:
+    if not Design.knows(key):
+        raise ParameterError(f"{where}: unknown design parameter {key!r}; allowed: "
+                             + ", ".join(f"{s.name} ({s.symbol})" for s in Design.SPECS))
+    return Design.spec(key).name
+
+
+def design_value(key: str, raw, where: str) -> tuple[str, float]:
+    """Parse one design value typed with its unit.
+
+    Parameters
+    ----------
+    key : str
+        Field name or paper symbol (``block_radius`` or ``r_E``).
+    raw : str or float
+        The value (``"40 mm"``; a number for dimensionless fields).
+    where : str
+        Message prefix.
+
+    Returns
+    -------
+    name : str
+        The field name.
+    value : float
+        SI value, checked against the field's physical bounds.
+    """
+    name = _design_field(key, where)
+    try:
+        _, si = Design.parse_value(name, raw)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RangeWarning)
+            Design().replace(**{name: si})  # physical bounds of the field
+    except ParameterError as exc:
+        raise ParameterError(f"{where}: {exc}") from None
+    return name, float(si)
+
+
+def design_range(key: str, raw, where: str) -> tuple[str, float, float]:
+    """Parse a range ``[low, high]`` of a design field.
+
+    Parameters
+    ----------
+    key : str
+        Field name or paper symbol.
+    raw : list
+        Two values with units, low strictly below high.
+    where : str
+        Message prefix.
+
+    Returns
+    -------
+    name : str
+        The field name.
+    low, high : float
+        SI bounds.
+    """
+    if not isinstance(raw, list) or len(raw) != 2:
+        raise ParameterError(f"{where}: {key} = {raw!r} is not allowed: give a range "
+                             "[low, high], e.g. [\"30 mm\", \"46 mm\"]")
+    name, lo = design_value(key, raw[0], where)
+    _, hi = design_value(key, raw[1], where)
+    if not lo < hi:
+        raise ParameterError(f"{where}: {key} = {raw!r} is not allowed: low must be below high")
+    return name, lo, hi
+
+
+def speed_value(raw, where: str, key: str = "speed") -> float:
+    """Parse a shell speed (``"120 rpm"``, ``"12.56 rad/s"``), rad/s, >= 0 and finite.
+
+    Parameters
+    ----------
+    raw : str or float
+        The speed with its unit.
+    where : str
+        Message prefix.
+    key : str
+        The key it was given under (for the message).
+
+    Returns
+    -------
+    float
+        rad/s.
+    """
+    try:
+        _, w = Operation.parse_value("speed", raw)
+        Operation(speed=w)
+    except ParameterError as exc:
+        raise ParameterError(f"{where}: {key}: {exc}") from None
+    if not math.isfinite(w):
+        raise ParameterError(f"{where}: {key} = {raw!r} is not allowed: must be finite")
+    return float(w)
+
+
+def _vibration(cls, raw, where: str):
+    if not isinstance(raw, dict):
+        raise ParameterError(f"{where}: each vibration case must be a table with amplitude and "
+                             f"frequency, got {raw!r}")
+    names = {cls.spec(k).name if cls.knows(k) else k for k in raw}
+    missing = {"amplitude", "frequency"} - names
+    if missing:
+        raise ParameterError(f"{where}: vibration case {raw!r} needs "
+                             + " and ".join(sorted(missing)))
+    try:
+        vib = cls.from_mapping(raw)
+    except ParameterError as exc:
+        raise ParameterError(f"{where}: {exc}") from None
+    if vib.frequency == 0.0 and vib.amplitude != 0.0:
+        raise ParameterError(f"{where}: vibration case {raw!r}: a non-zero amplitude needs a "
+                             "frequency > 0")
+    return vib
+
+
+def vibration_cases(data: dict, where: str, prefix: str = "") -> tuple[list, list]:
+    """The ``[[torsional]]`` (Eq. 33) and ``[[axial]]`` (Eq. 35) cases of a table.
+
+    Parameters
+    ----------
+    data : dict
+        The table holding them (the document, or e.g. its ``[output]`` table).
+    where : str
+        Message prefix.
+    prefix : str
+        Name of the holding table for messages (``"output."``).
+
+    Returns
+    -------
+    torsional : list of TorsionalVibration
+    axial : list of AxialVibration
+    """
+    out = []
+    for key, cls in (("torsional", TorsionalVibration), ("axial", AxialVibration)):
+        raw = data.get(key, [])
+        if isinstance(raw, dict):
+            raw = [raw]
+        if not isinstance(raw, list):
+            raise ParameterError(f"{where}: {prefix}{key} must be a table or an array of "
+                                 f"tables [[{prefix}{key}]]")
+        out.append([_vibration(cls, r, f"{where} [[{prefix}{key}]]") for r in raw])
+    return out[0], out[1]
+
+
+def as_array(values) -> np.ndarray:
+    """Values of one field over many designs as a 1-D float array (internal helper)."""
+    return np.atleast_1d(np.asarray(values, dtype=float)).ravel()
