@@ -16,7 +16,9 @@ import time
 import numba
 import numpy as np
 
-from mvds import Design, integrate
+from mvds import Design
+from mvds.engine import kernel
+from mvds.engine.layout import OutcomeKind, result_column
 from mvds.parameters import AxialVibration, Operation, SolverSettings, TorsionalVibration
 from mvds.simulation import kernel_inputs, simulate
 
@@ -53,11 +55,11 @@ def main(n=20):
         P = np.array([k[0] for k in kin])
         S = np.array([k[1] for k in kin])
         sh, fn = kin[0][2], kin[0][3]
-        integrate.run_batch(P[:1], S[:1], sh, fn)  # compile / load cache
+        kernel.run_batch(P[:1], S[:1], sh, fn)  # compile / load cache
         reps = max(1, int(2000 / n)) if case["duration"] > 100 else max(1, int(200 / n))
         t0 = time.perf_counter()
         for _ in range(reps):
-            out = integrate.run_batch(P, S, sh, fn)
+            out = kernel.run_batch(P, S, sh, fn)
         t_c = (time.perf_counter() - t0) / (reps * n)
         # scipy reference, through the same public API
         solver = SolverSettings(stop_when_decided=True, duration=case["duration"])
@@ -68,9 +70,8 @@ def main(n=20):
                         solver=solver, record=False, method="scipy").outcome for a in sub]
         t_s = (time.perf_counter() - t0) / sub.size
         idx = [int(np.argmin(np.abs(devs - a))) for a in sub]
-        agree = all(int(out[i, integrate.R_OUTCOME]) == {"oscillates": 0, "rotates": 1,
-                                                          "settles": 2}[o.kind]
-                    for i, o in zip(idx, ref, strict=True))
+        codes = result_column(out, "outcome")
+        agree = all(OutcomeKind(codes[i]).label == o.kind for i, o in zip(idx, ref, strict=True))
         ratios.append(t_s / t_c)
         print(f"{name:30s} {1 / t_c:16,.0f} {1 / t_s:13,.1f} {t_s / t_c:8.0f}x {agree!s:>6s}")
     gm = math.exp(np.mean(np.log(ratios)))
@@ -79,11 +80,11 @@ def main(n=20):
     # one Table 2 constant-speed simulation to a decided outcome
     p, s, sh, fn, _ = _inputs(CASES["constant (120 r/min)"], 7.04)
     buf = np.zeros((0, 7))
-    integrate.run_kernel(p, s, sh, fn, buf)
+    kernel.run_kernel(p, s, sh, fn, buf)
     reps = 2000
     t0 = time.perf_counter()
     for _ in range(reps):
-        integrate.run_kernel(p, s, sh, fn, buf)
+        kernel.run_kernel(p, s, sh, fn, buf)
     t_k = (time.perf_counter() - t0) / reps
     op = Operation(deviation=math.radians(7.04), speed=12.56)
     fast = SolverSettings(stop_when_decided=True)
@@ -97,9 +98,9 @@ def main(n=20):
     numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
     P = np.repeat(p[None, :], 4000, axis=0)
     S = np.repeat(s[None, :], 4000, axis=0)
-    integrate.run_batch(P, S, sh, fn)
+    kernel.run_batch(P, S, sh, fn)
     t0 = time.perf_counter()
-    integrate.run_batch(P, S, sh, fn)
+    kernel.run_batch(P, S, sh, fn)
     t_b = time.perf_counter() - t0
     print(f"batch of 4000 on {numba.config.NUMBA_NUM_THREADS} threads: "
           f"{4000 / t_b:,.0f} sims/s")

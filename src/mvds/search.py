@@ -18,7 +18,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import analytic, integrate
+from . import analytic
+from .engine.kernel import run_rows
+from .engine.layout import OutcomeKind, result_column
 from .parameters import Design, Operation, ParameterError, SolverSettings
 from .simulation import batch_inputs, simulate
 
@@ -112,10 +114,10 @@ def critical_deviation(design: Design | None = None, speed: float = 12.56, *, to
 
     def rotates_many(devs):
         devs = np.atleast_1d(devs)
-        out = integrate.run_rows(*batch_inputs(design, devs, speed, torsional, axial, profile,
-                                               friction, contact, solver))
+        out = run_rows(*batch_inputs(design, devs, speed, torsional, axial, profile, friction,
+                                     contact, solver))
         count[0] += devs.size
-        return out[:, integrate.R_OUTCOME] == integrate.OUT_ROTATES
+        return result_column(out, "outcome") == OutcomeKind.ROTATES
 
     if bracket is None:
         al = analytic.alpha_l(design)

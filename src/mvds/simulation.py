@@ -1,8 +1,8 @@
 """Time-domain simulation of the stable platform (paper Sections 2.4, 3.1, 4): public API.
 
 ``simulate(design, operation, ...)`` builds the kernel inputs from validated parameter objects,
-runs the compiled engine (:mod:`mvds.integrate`) or the scipy reference
-(:mod:`mvds.reference`) and returns a :class:`mvds.results.SimulationResult`.
+runs the compiled engine (:mod:`mvds.engine.kernel`) or the scipy reference
+(:mod:`mvds.engine.reference`) and returns a :class:`mvds.results.SimulationResult`.
 ``simulate_many`` runs a batch of deviations / designs in parallel inside one compiled call.
 """
 
@@ -15,7 +15,16 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import analytic, integrate
+from .engine import kernel as _kernel
+from .engine.layout import (
+    KernelParams,
+    KernelResult,
+    KernelSettings,
+    OutcomeKind,
+    eccentric_amplitude,
+    result_column,
+    set_eccentric,
+)
 from .dynamics import contact as _contact
 from .dynamics import excitation as _exc
 from .parameters import (
@@ -32,9 +41,6 @@ from .results import Outcome, SimulationResult, Trajectory
 
 __all__ = ["SpeedProfile", "batch_inputs", "kernel_inputs", "pad_rows", "simulate",
            "simulate_many"]
-
-_OUTCOME_NAMES = {integrate.OUT_OSCILLATES: "oscillates", integrate.OUT_ROTATES: "rotates",
-                  integrate.OUT_SETTLES: "settles"}
 
 
 @dataclass(frozen=True)
@@ -167,28 +173,12 @@ def kernel_inputs(design: Design, operation: Operation, torsional=None, axial=No
         axial_info["peak_acceleration_m_s2"] = axial.peak_acceleration
         axial_info["severity"] = axial.severity(design.gravity)
 
-    p = np.zeros(integrate.N_P)
-    p[integrate.P_J] = analytic.moment_of_inertia(design)
-    p[integrate.P_TE] = analytic.eccentric_moment(design, alpha, math.pi / 2)
-    p[integrate.P_RF] = 2.0 / 3.0 * design.valve_radius
-    p[integrate.P_MUD] = design.valve_friction
-    p[integrate.P_MUS] = design.valve_static_friction
-    p[integrate.P_CD] = design.damping
-    if friction.bearing:
-        p[integrate.P_TB] = abs(analytic.bearing_torque(design, alpha, 0.0))
-    if friction.mud:
-        p[integrate.P_CM] = analytic.mud_torque(design, 1.0)  # torque per rad/s of slip
-    p[integrate.P_LAW] = (integrate.LAW_COULOMB if friction.law == "coulomb"
-                          else integrate.LAW_REGULARIZED)
-    r_eff = friction.effective_radius_factor * design.valve_radius
-    p[integrate.P_WS] = friction.stiction_velocity / r_eff
-    p[integrate.P_WD] = friction.dynamic_velocity / r_eff
-    p[integrate.P_TH0] = initial_angle
-    p[integrate.P_OM0] = initial_speed
+    kp = KernelParams.from_design(design, alpha, friction, initial_angle, initial_speed)
+    p = kp.pack()
 
     # early decision is exact only for constant inputs (docs/theory.md, "Outcome rules")
     constant = _exc.is_constant(sh) and int(fn[0]) == _contact.MODE_CONSTANT
-    tp = design.valve_friction * p[integrate.P_RF] * f0
+    tp = design.valve_friction * kp.friction_radius * f0
     early = constant and design.damping * abs(operation.speed) < tp and operation.speed >= 0
 
     hmax = solver.max_step
@@ -197,56 +187,50 @@ def kernel_inputs(design: Design, operation: Operation, torsional=None, axial=No
         period = min(period, 2 * math.pi / axial.frequency)
     if math.isfinite(period):
         hmax = min(hmax, period / 16.0)
-    s = np.zeros(integrate.N_S)
-    s[integrate.S_TEND] = solver.duration
-    s[integrate.S_RTOL] = solver.rtol
-    s[integrate.S_ATOL] = solver.atol
-    s[integrate.S_HMAX] = hmax
-    s[integrate.S_SETTLE] = solver.settle_tolerance
-    s[integrate.S_EARLY] = 1.0 if early else 0.0
-    s[integrate.S_RECORD] = 1.0 if record else 0.0
-    s[integrate.S_MAXSTEPS] = 5e7
-    s[integrate.S_STOP_DECIDED] = 1.0 if solver.stop_when_decided else 0.0
-    s[integrate.S_LAPS] = solver.laps
-    s[integrate.S_H0] = min(1e-4, hmax)
+    s = KernelSettings(t_end=solver.duration, rtol=solver.rtol, atol=solver.atol,
+                       max_step=hmax, settle_tolerance=solver.settle_tolerance,
+                       early_decision=early, record=record, max_steps=int(5e7),
+                       stop_when_decided=solver.stop_when_decided, laps=solver.laps,
+                       first_step=min(1e-4, hmax)).pack()
     info = {"early_decision": early, "max_step_s": hmax, **axial_info,
             "axial_response": axial_resp}
     return p, s, sh, fn, info
 
 
 def _outcome(r) -> Outcome:
-    kind = _OUTCOME_NAMES[int(r[integrate.R_OUTCOME])]
-    if kind == "rotates":
-        rule = "passed the top (theta = pi) at constant input" if r[integrate.R_EARLY] else \
+    res = KernelResult.from_row(r)
+    kind = res.outcome.label
+    if res.outcome == OutcomeKind.ROTATES:
+        rule = "passed the top (theta = pi) at constant input" if res.early else \
             "completed a lap"
-    elif kind == "settles":
+    elif res.outcome == OutcomeKind.SETTLES:
         rule = "swing amplitude below the settle tolerance"
-    elif r[integrate.R_EARLY]:
+    elif res.early:
         rule = "turned back before the top at constant input: bounded, cannot rotate"
     else:
         rule = "neither rotated nor settled within the duration"
     return Outcome(
         kind=kind,
-        decided_at=float(r[integrate.R_TDECIDED]),
-        settled_angle=float(r[integrate.R_SETTLED]),
-        stable_time=float(r[integrate.R_STABLE]),
-        max_deflection=float(r[integrate.R_MAXDEFL]),
-        theta_range=(float(r[integrate.R_THMIN]), float(r[integrate.R_THMAX])),
-        direction=int(r[integrate.R_DIRECTION]) if math.isfinite(r[integrate.R_DIRECTION])
-        else 0,
+        decided_at=res.decided_at,
+        settled_angle=res.settled_angle,
+        stable_time=res.stable_time,
+        max_deflection=res.max_deflection,
+        theta_range=(res.theta_min, res.theta_max),
+        direction=int(res.direction) if math.isfinite(res.direction) else 0,
         decided_by=rule,
-        simulated_time=float(r[integrate.R_TEND]),
-        n_steps=int(r[integrate.R_NSTEPS]),
-        n_events=int(r[integrate.R_NEVENTS]),
-        n_stick_phases=int(r[integrate.R_NSTICK]),
-        last_amplitude=float(r[integrate.R_LASTAMP]),
+        simulated_time=res.t_end,
+        n_steps=res.n_steps,
+        n_events=res.n_events,
+        n_stick_phases=res.n_stick,
+        last_amplitude=res.last_amplitude,
     )
 
 
 def _trajectory(buf, n, p, attrs) -> Trajectory:
     b = buf[:n]
     theta, omega = b[:, 1].copy(), b[:, 2].copy()
-    energy = 0.5 * p[integrate.P_J] * omega**2 + p[integrate.P_TE] * (1.0 - np.cos(theta))
+    kp = KernelParams.from_row(p)
+    energy = 0.5 * kp.inertia * omega**2 + kp.eccentric * (1.0 - np.cos(theta))
     return Trajectory(t=b[:, 0].copy(), theta=theta, omega=omega, omega_shell=b[:, 3].copy(),
                       contact_force=b[:, 4].copy(), friction_torque=b[:, 5].copy(),
                       stick=b[:, 6].astype(bool), energy=energy, attrs=attrs)
@@ -291,12 +275,13 @@ def simulate(design: Design | None = None, operation: Operation | None = None, *
         cap = int(solver.max_points) if record else 0
         while True:
             buf = np.zeros((cap, 7))
-            r = integrate.run_kernel(p, s, sh, fn, buf)
-            if not record or r[integrate.R_OVERFLOW] == 0.0:
+            r = _kernel.run_kernel(p, s, sh, fn, buf)
+            res = KernelResult.from_row(r)
+            if not record or not res.overflow:
                 break
-            cap = int(r[integrate.R_NREC]) + 16
+            cap = res.n_recorded + 16
     else:
-        from . import reference
+        from .engine import reference
 
         r, buf = reference.run_scipy(p, s, sh, fn)
     from . import __version__
@@ -320,7 +305,7 @@ def simulate(design: Design | None = None, operation: Operation | None = None, *
     }
     traj = None
     if record:
-        traj = _trajectory(buf, int(min(r[integrate.R_NREC], buf.shape[0])), p,
+        traj = _trajectory(buf, min(KernelResult.from_row(r).n_recorded, buf.shape[0]), p,
                            {"mvds_version": __version__, "method": method,
                             "deviation_rad": operation.deviation,
                             "speed_rad_s": operation.speed,
@@ -362,7 +347,7 @@ def batch_inputs(design: Design, deviations, speed: float, torsional=None, axial
                                         torsional, axial, profile, friction, contact, solver,
                                         record=False)
     P = np.repeat(p[None, :], devs.size, axis=0)
-    P[:, integrate.P_TE] = analytic.eccentric_moment(design, devs, math.pi / 2)
+    set_eccentric(P, eccentric_amplitude(design, devs))
     n = devs.size
     return (P, np.repeat(s[None, :], n, axis=0), np.repeat(sh[None, :], n, axis=0),
             np.repeat(fn[None, :], n, axis=0))
@@ -375,9 +360,9 @@ def simulate_many(design: Design, deviations, speed: float, *, torsional=None, a
     2 settles), ``settled_angle``, ``max_deflection``, ``decided_at``."""
     devs = np.atleast_1d(np.asarray(deviations, dtype=float))
     solver = SolverSettings(stop_when_decided=True) if solver is None else solver
-    res = integrate.run_rows(*batch_inputs(design, devs, speed, torsional, axial, profile,
-                                           friction, contact, solver))
-    return {"deviation": devs, "outcome": res[:, integrate.R_OUTCOME].astype(int),
-            "settled_angle": res[:, integrate.R_SETTLED],
-            "max_deflection": res[:, integrate.R_MAXDEFL],
-            "decided_at": res[:, integrate.R_TDECIDED]}
+    res = _kernel.run_rows(*batch_inputs(design, devs, speed, torsional, axial, profile,
+                                         friction, contact, solver))
+    return {"deviation": devs, "outcome": result_column(res, "outcome"),
+            "settled_angle": result_column(res, "settled_angle"),
+            "max_deflection": result_column(res, "max_deflection"),
+            "decided_at": result_column(res, "decided_at")}

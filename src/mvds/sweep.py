@@ -15,7 +15,9 @@ import math
 
 import numpy as np
 
-from . import analytic, integrate
+from . import analytic
+from .engine.kernel import run_rows
+from .engine.layout import OutcomeKind, eccentric_amplitude, result_column, set_eccentric
 from .parameters import (
     AxialVibration,
     Design,
@@ -78,16 +80,15 @@ def search_many(design: Design, speed: float, points: list[dict], *, friction=No
     S = np.array([b[1] for b in base])
     SH = pad_rows([b[2] for b in base])
     FN = pad_rows([b[3] for b in base])
-    te_unit = np.array([analytic.eccentric_moment(dz, math.pi / 2, math.pi / 2)
-                        for dz in designs])
+    te_unit = np.array([eccentric_amplitude(dz, math.pi / 2) for dz in designs])
     sims = np.zeros(n, dtype=int)
 
     def rotates(devs, rows):
         P = P0[rows].copy()
-        P[:, integrate.P_TE] = te_unit[rows] * np.sin(devs)
-        out = integrate.run_rows(P, S[rows], SH[rows], FN[rows])
+        set_eccentric(P, te_unit[rows] * np.sin(devs))
+        out = run_rows(P, S[rows], SH[rows], FN[rows])
         np.add.at(sims, rows, 1)
-        return out[:, integrate.R_OUTCOME] == integrate.OUT_ROTATES
+        return result_column(out, "outcome") == OutcomeKind.ROTATES
 
     al = np.array([analytic.alpha_l(dz) for dz in designs])
     guess = np.array([max(analytic.alpha_crit(dz, w), analytic.alpha_crit(dz, w, stiction=True))

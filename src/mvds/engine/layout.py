@@ -1,0 +1,502 @@
+"""The kernel's array interface: the one module that knows where each number sits.
+
+The compiled integrator takes plain float64 arrays (numba needs them, and batches of them
+are stacked into 2-D arrays and handed to ``prange``). Their layout is owned here, and only
+here:
+
+* the **parameter vector** ``p``: :class:`KernelParams` (``pack()`` / ``from_row()``), read in
+  compiled code as the named tuple :data:`Model` (:func:`unpack_params`);
+* the **settings vector** ``s``: :class:`KernelSettings`, read as :data:`Config`
+  (:func:`unpack_settings`; flags become booleans here and nowhere else);
+* the **result vector** ``r``: :class:`KernelResult` (``from_row()``), filled from the run's
+  ledger by :func:`pack_result`; :func:`result_column` reads one field of a batch;
+* the **ledger** (:data:`LEDGER`): the mutable record of a run's bookkeeping that the outcome
+  rules (:mod:`mvds.engine.rules`) update, the same for both integrators;
+* the **recording** buffer: ``n x 7`` rows ``t, theta, omega_E, omega_shell, F_n, T_f,
+  stick`` (:data:`RECORD_COLUMNS`, :func:`record`).
+
+Adding a torque term: a field in the parameter class that carries it (e.g.
+:class:`mvds.FrictionModel`), a field in :class:`KernelParams` with its line in
+:meth:`KernelParams.from_design` and in :func:`unpack_params` (the test
+``tests/unit/test_layout.py`` fails if the two disagree), and the term in
+:func:`mvds.engine.model.accel`.
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+from collections import namedtuple
+from dataclasses import astuple, dataclass, fields
+
+import numpy as np
+from numba import njit
+
+__all__ = [
+    "LEDGER",
+    "RECORD_COLUMNS",
+    "Config",
+    "KernelParams",
+    "KernelResult",
+    "KernelSettings",
+    "Law",
+    "Model",
+    "OutcomeKind",
+    "eccentric_amplitude",
+    "new_ledger",
+    "pack_result",
+    "record",
+    "result_column",
+    "set_eccentric",
+    "unpack_params",
+    "unpack_settings",
+]
+
+
+class OutcomeKind(enum.IntEnum):
+    """What the block did, as the kernel reports it (``r`` field ``outcome``)."""
+
+    OSCILLATES = 0
+    ROTATES = 1
+    SETTLES = 2
+
+    @property
+    def label(self) -> str:
+        """The name used by :class:`mvds.results.Outcome` (``"rotates"`` ...)."""
+        return self.name.lower()
+
+
+class Law(enum.IntEnum):
+    """Plate-valve friction law: exact Coulomb stick-slip, or Eq. (31) regularised."""
+
+    COULOMB = 0
+    REGULARIZED = 1
+
+
+# --- parameter vector p ----------------------------------------------------------------------
+(P_J, P_TE, P_RF, P_MUD, P_MUS, P_CD, P_TB, P_CM, P_LAW, P_WS, P_WD, P_TH0, P_OM0) = range(13)
+N_P = 13
+# --- settings vector s -----------------------------------------------------------------------
+(S_TEND, S_RTOL, S_ATOL, S_HMAX, S_SETTLE, S_EARLY, S_RECORD, S_MAXSTEPS, S_STOP_DECIDED,
+ S_LAPS, S_H0) = range(11)
+N_S = 11
+# --- result vector r -------------------------------------------------------------------------
+(R_OUTCOME, R_TDECIDED, R_SETTLED, R_STABLE, R_MAXDEFL, R_THMIN, R_THMAX, R_NSTEPS, R_NEVENTS,
+ R_DIRECTION, R_TEND, R_LASTAMP, R_NREC, R_OVERFLOW, R_NSTICK, R_EARLY) = range(16)
+N_R = 16
+
+
+@dataclass(frozen=True)
+class KernelParams:
+    """The model as the kernel sees it (SI), one row of ``P``.
+
+    Parameters
+    ----------
+    inertia : float
+        J, moment of inertia of the block about the tool axis, kg*m^2 (Eq. 15).
+    eccentric : float
+        T_E at theta = 90 deg, the eccentric moment's amplitude (2/3) rho g l r_E^3 sin(alpha),
+        N*m (Eq. 1).
+    friction_radius : float
+        r_f = (2/3) r_p, the torque radius of the uniformly loaded valve disc, m (Eq. 2).
+    mu_dynamic, mu_static : float
+        mu_d (= mu_p) and mu_s of the plate valves.
+    damping : float
+        C_d, viscous damping, N*m*s/rad (Eq. 32).
+    bearing : float
+        Bearing friction torque amplitude, N*m (Eq. 3; times |cos theta|), 0 if off.
+    mud : float
+        Mud torque per rad/s of slip, N*m*s/rad (Eq. 4), 0 if off.
+    law : Law
+        Friction law.
+    w_stiction, w_dynamic : float
+        v_s / r_eff and v_d / r_eff of Eq. (31), rad/s.
+    theta0 : float
+        Initial deflection angle, rad.
+    omega0 : float
+        Initial angular velocity of the block, rad/s.
+    """
+
+    inertia: float
+    eccentric: float
+    friction_radius: float
+    mu_dynamic: float
+    mu_static: float
+    damping: float
+    bearing: float
+    mud: float
+    law: int
+    w_stiction: float
+    w_dynamic: float
+    theta0: float
+    omega0: float
+
+    @classmethod
+    def from_design(cls, design, deviation: float, friction, initial_angle: float = 0.0,
+                    initial_speed: float = 0.0) -> KernelParams:
+        """Build from a scalar :class:`mvds.Design` and :class:`mvds.FrictionModel`.
+
+        Parameters
+        ----------
+        design : Design
+            The platform (scalar fields).
+        deviation : float
+            Well deviation alpha, rad.
+        friction : FrictionModel
+            Friction law and the optional bearing (Eq. 3) and mud (Eq. 4) torques.
+        initial_angle : float
+            Initial deflection angle, rad.
+        initial_speed : float
+            Initial angular velocity of the block, rad/s.
+
+        Returns
+        -------
+        KernelParams
+        """
+        from .. import analytic
+
+        r_eff = friction.effective_radius_factor * design.valve_radius
+        return cls(
+            inertia=analytic.moment_of_inertia(design),
+            eccentric=eccentric_amplitude(design, deviation),
+            friction_radius=2.0 / 3.0 * design.valve_radius,
+            mu_dynamic=design.valve_friction,
+            mu_static=design.valve_static_friction,
+            damping=design.damping,
+            bearing=abs(analytic.bearing_torque(design, deviation, 0.0)) if friction.bearing
+            else 0.0,
+            mud=analytic.mud_torque(design, 1.0) if friction.mud else 0.0,
+            law=Law.COULOMB if friction.law == "coulomb" else Law.REGULARIZED,
+            w_stiction=friction.stiction_velocity / r_eff,
+            w_dynamic=friction.dynamic_velocity / r_eff,
+            theta0=initial_angle,
+            omega0=initial_speed,
+        )
+
+    def pack(self) -> np.ndarray:
+        """The float64 vector ``p`` (length 13) the kernels take."""
+        return np.array([float(v) for v in astuple(self)], dtype=np.float64)
+
+    @classmethod
+    def from_row(cls, p) -> KernelParams:
+        """Read a packed vector ``p`` back (inverse of :meth:`pack`)."""
+        vals = [float(v) for v in np.asarray(p, dtype=float)[:N_P]]
+        vals[P_LAW] = Law(int(vals[P_LAW]))
+        return cls(*vals)
+
+
+#: The parameter vector as compiled code reads it (fields as in :class:`KernelParams`).
+Model = namedtuple("Model", [f.name for f in fields(KernelParams)])
+
+
+@njit(cache=True)
+def unpack_params(p):
+    """Named view of a parameter vector ``p`` for compiled code (see :class:`KernelParams`).
+
+    Parameters
+    ----------
+    p : ndarray
+        Packed parameter vector.
+
+    Returns
+    -------
+    Model
+    """
+    return Model(p[P_J], p[P_TE], p[P_RF], p[P_MUD], p[P_MUS], p[P_CD], p[P_TB], p[P_CM],
+                 int(p[P_LAW]), p[P_WS], p[P_WD], p[P_TH0], p[P_OM0])
+
+
+def eccentric_amplitude(design, deviation):
+    """The eccentric moment at theta = 90 deg, (2/3) rho g l r_E^3 sin(alpha), N*m (Eq. 1).
+
+    Parameters
+    ----------
+    design : Design
+        The platform (fields may be arrays).
+    deviation : float or ndarray
+        Well deviation alpha, rad.
+
+    Returns
+    -------
+    float or ndarray
+        The amplitude of T_E sin(theta), N*m.
+    """
+    from .. import analytic
+
+    return analytic.eccentric_moment(design, deviation, math.pi / 2)
+
+
+def set_eccentric(P: np.ndarray, eccentric) -> None:
+    """Write the eccentric-moment amplitudes (N*m, see :func:`eccentric_amplitude`) into the
+    rows of a parameter batch ``P`` (in place): a batch over deviations changes only this.
+
+    Parameters
+    ----------
+    P : ndarray, shape (n, 13)
+        Parameter rows.
+    eccentric : float or ndarray, shape (n,)
+        T_E amplitude per row, N*m.
+    """
+    P[:, P_TE] = eccentric
+
+
+@dataclass(frozen=True)
+class KernelSettings:
+    """Numerical settings of one run, the vector ``s``.
+
+    Parameters
+    ----------
+    t_end : float
+        Simulated duration, s.
+    rtol, atol : float
+        Step-size tolerances (relative; absolute in rad and rad/s).
+    max_step : float
+        Largest step, s.
+    settle_tolerance : float
+        Half swing below which the block counts as settled, rad.
+    early_decision : bool
+        Apply the constant-input early rules (turned back below the top: bounded; passed
+        the top: rotates). Exact only for constant inputs (docs/theory.md, "Outcome rules").
+    record : bool
+        Fill the recording buffer.
+    max_steps : int
+        Step budget (steps plus stick-phase scan steps).
+    stop_when_decided : bool
+        Stop as soon as the outcome is decided.
+    laps : float
+        Laps to simulate when the block rotates.
+    first_step : float
+        First step length, s.
+    """
+
+    t_end: float
+    rtol: float
+    atol: float
+    max_step: float
+    settle_tolerance: float
+    early_decision: bool
+    record: bool
+    max_steps: int
+    stop_when_decided: bool
+    laps: float
+    first_step: float
+
+    def pack(self) -> np.ndarray:
+        """The float64 vector ``s`` (length 11) the kernels take."""
+        return np.array([float(v) for v in astuple(self)], dtype=np.float64)
+
+    @classmethod
+    def from_row(cls, s) -> KernelSettings:
+        """Read a packed vector ``s`` back (inverse of :meth:`pack`)."""
+        v = [float(x) for x in np.asarray(s, dtype=float)[:N_S]]
+        return cls(v[S_TEND], v[S_RTOL], v[S_ATOL], v[S_HMAX], v[S_SETTLE], v[S_EARLY] > 0.5,
+                   v[S_RECORD] > 0.5, int(v[S_MAXSTEPS]), v[S_STOP_DECIDED] > 0.5, v[S_LAPS],
+                   v[S_H0])
+
+
+#: The settings vector as compiled code reads it (flags as booleans).
+Config = namedtuple("Config", [f.name for f in fields(KernelSettings)])
+
+
+@njit(cache=True)
+def unpack_settings(s):
+    """Named view of a settings vector ``s`` for compiled code (see :class:`KernelSettings`).
+
+    Parameters
+    ----------
+    s : ndarray
+        Packed settings vector.
+
+    Returns
+    -------
+    Config
+    """
+    return Config(s[S_TEND], s[S_RTOL], s[S_ATOL], s[S_HMAX], s[S_SETTLE], s[S_EARLY] > 0.5,
+                  s[S_RECORD] > 0.5, int(s[S_MAXSTEPS]), s[S_STOP_DECIDED] > 0.5, s[S_LAPS],
+                  s[S_H0])
+
+
+@dataclass(frozen=True)
+class KernelResult:
+    """The result vector ``r`` of one run, named.
+
+    Parameters
+    ----------
+    outcome : OutcomeKind
+        What the block did.
+    decided_at : float
+        Time the outcome was decided, s (NaN: not decided).
+    settled_angle : float
+        Settled deflection angle, rad (NaN unless settles).
+    stable_time : float
+        Time it settled, s.
+    max_deflection : float
+        Deflection at the first forward turn, rad (NaN if none).
+    theta_min, theta_max : float
+        Range of theta relative to the start, rad.
+    n_steps, n_events, n_stick : int
+        Steps, events and stick phases.
+    direction : float
+        Lap direction (+1 clockwise, -1, 0 or NaN: none).
+    t_end : float
+        Time reached, s.
+    last_amplitude : float
+        Last half swing, rad.
+    n_recorded : int
+        Rows the run wanted to record.
+    overflow : bool
+        The recording buffer was too small (rerun with ``n_recorded`` rows).
+    early : bool
+        Decided by an early (constant-input) rule.
+    """
+
+    outcome: OutcomeKind
+    decided_at: float
+    settled_angle: float
+    stable_time: float
+    max_deflection: float
+    theta_min: float
+    theta_max: float
+    n_steps: int
+    n_events: int
+    direction: float
+    t_end: float
+    last_amplitude: float
+    n_recorded: int
+    overflow: bool
+    n_stick: int
+    early: bool
+
+    @classmethod
+    def from_row(cls, r) -> KernelResult:
+        """Read a result vector ``r`` (length 16).
+
+        Parameters
+        ----------
+        r : ndarray
+            As returned by :func:`mvds.engine.kernel.run_kernel`.
+
+        Returns
+        -------
+        KernelResult
+        """
+        v = [float(x) for x in np.asarray(r, dtype=float)[:N_R]]
+        return cls(OutcomeKind(int(v[R_OUTCOME])), v[R_TDECIDED], v[R_SETTLED], v[R_STABLE],
+                   v[R_MAXDEFL], v[R_THMIN], v[R_THMAX], int(v[R_NSTEPS]), int(v[R_NEVENTS]),
+                   v[R_DIRECTION], v[R_TEND], v[R_LASTAMP], int(v[R_NREC]),
+                   v[R_OVERFLOW] != 0.0, int(v[R_NSTICK]), bool(v[R_EARLY]))
+
+
+_COLUMNS = {f.name: i for i, f in enumerate(fields(KernelResult))}
+
+
+def result_column(R: np.ndarray, name: str) -> np.ndarray:
+    """One field of a batch of result rows (``R`` of shape (n, 16)), by its
+    :class:`KernelResult` name; ``outcome`` comes back as integer codes (:class:`OutcomeKind`).
+
+    Parameters
+    ----------
+    R : ndarray, shape (n, 16)
+        Result rows of :func:`mvds.engine.kernel.run_rows` or ``run_batch``.
+    name : str
+        A :class:`KernelResult` field name.
+
+    Returns
+    -------
+    ndarray, shape (n,)
+    """
+    if name not in _COLUMNS:
+        raise KeyError(f"result field {name!r} is unknown; allowed: {sorted(_COLUMNS)}")
+    col = np.asarray(R)[:, _COLUMNS[name]]
+    return col.astype(int) if name == "outcome" else col
+
+
+# --- the ledger: a run's bookkeeping, updated by the outcome rules ----------------------------
+#: Record dtype of a run's ledger (one element; compiled code and Python share it).
+LEDGER = np.dtype([
+    ("outcome", np.int64), ("decided", np.bool_), ("t_decided", np.float64),
+    ("settled", np.float64), ("stable", np.float64), ("max_defl", np.float64),
+    ("th_start", np.float64), ("th_min", np.float64), ("th_max", np.float64),
+    ("n_steps", np.int64), ("n_events", np.int64), ("n_stick", np.int64),
+    ("direction", np.float64), ("last_amp", np.float64), ("early_flag", np.float64),
+    ("laps", np.int64), ("th0", np.float64), ("th_top", np.float64), ("osign", np.float64),
+    ("n_turns", np.int64), ("have_ext", np.bool_), ("ext_prev", np.float64),
+    ("nrec", np.int64),
+])
+
+
+@njit(cache=True)
+def new_ledger():
+    """A zeroed one-element ledger array (:data:`LEDGER`); the rules start it."""
+    return np.zeros(1, dtype=LEDGER)
+
+
+@njit(cache=True)
+def pack_result(led, t, capacity):
+    """The result vector ``r`` (see :class:`KernelResult`) from a run's ledger.
+
+    Parameters
+    ----------
+    led : LEDGER record
+        The run's ledger.
+    t : float
+        Time reached, s.
+    capacity : int
+        Rows of the recording buffer (overflow when more were wanted).
+
+    Returns
+    -------
+    ndarray, shape (16,)
+    """
+    r = np.full(N_R, np.nan)
+    r[R_OUTCOME] = led.outcome
+    r[R_TDECIDED] = led.t_decided
+    r[R_SETTLED] = led.settled
+    r[R_STABLE] = led.stable
+    r[R_MAXDEFL] = led.max_defl
+    r[R_THMIN] = led.th_min - led.th_start
+    r[R_THMAX] = led.th_max - led.th_start
+    r[R_NSTEPS] = led.n_steps
+    r[R_NEVENTS] = led.n_events
+    r[R_DIRECTION] = led.direction
+    r[R_TEND] = t
+    r[R_LASTAMP] = led.last_amp
+    r[R_NREC] = led.nrec
+    r[R_OVERFLOW] = 1.0 if led.nrec > capacity else 0.0
+    r[R_NSTICK] = led.n_stick
+    r[R_EARLY] = led.early_flag
+    return r
+
+
+#: Columns of the recording buffer (SI): time, theta, omega_E, omega_shell, F_n, friction
+#: torque, stick flag.
+RECORD_COLUMNS = ("t", "theta", "omega", "omega_shell", "contact_force", "friction_torque",
+                  "stick")
+
+
+@njit(cache=True)
+def record(buf, led, t, th, om, ws, fnv, tf, stick):
+    """Append one row to the recording buffer (counted even when the buffer is full, so the
+    caller can rerun with enough room).
+
+    Parameters
+    ----------
+    buf : ndarray, shape (n, 7)
+        Recording buffer (see :data:`RECORD_COLUMNS`).
+    led : LEDGER record
+        The run's ledger (its ``nrec`` counts the rows).
+    t, th, om, ws, fnv, tf : float
+        Time (s), theta (rad), omega_E and omega_shell (rad/s), F_n (N), friction torque (N*m).
+    stick : bool
+        The block co-rotates with the shell.
+    """
+    i = led.nrec
+    if i < buf.shape[0]:
+        buf[i, 0] = t
+        buf[i, 1] = th
+        buf[i, 2] = om
+        buf[i, 3] = ws
+        buf[i, 4] = fnv
+        buf[i, 5] = tf
+        buf[i, 6] = 1.0 if stick else 0.0
+    led.nrec = i + 1

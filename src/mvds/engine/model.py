@@ -1,0 +1,111 @@
+"""The torques on the block (compiled; callable from Python too).
+
+The block (eccentric block + upper plate valve) turns about the tool axis; state (theta,
+omega_E), theta unbounded so laps are counted. Torques on it (positive clockwise, the paper's
+direction, Section 2.2):
+
+    J omega_E' = T_f - T_E sin(alpha) sin(theta) - C_d omega_E [+ T_M]
+
+with the plate-valve friction T_f (Eq. 2; Eq. 31 when regularised) plus, optionally, the
+bearing friction (Eq. 3, dragging the block with the shell, ``mu_B``-term ``|cos theta|``),
+the eccentric moment of Eq. (1), the viscous damping of Eq. (32) and the mud torque of
+Eq. (4), ``T_M = c_M (omega_shell - omega_E)``.
+
+r_f = (2/3) r_p is the torque radius of a uniformly loaded disc (Eq. 2: T_p = mu (2/3) r_p F_n
+with F_n = P pi r_p^2). ``m`` is the :data:`mvds.engine.layout.Model` of a run, ``sh`` the
+packed shell input (:mod:`mvds.dynamics.excitation`), ``fn`` the packed contact force
+(:mod:`mvds.dynamics.contact`).
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+from ..dynamics.contact import fn_value
+from ..dynamics.excitation import shell_accel, shell_speed
+from ..dynamics.friction import regularized_mu, smooth_sign
+from .layout import Law
+
+__all__ = ["accel", "capacity", "friction_core", "friction_torque", "t_need"]
+
+
+@njit(cache=True)
+def friction_core(th, om, ws, fnv, sgn, m):
+    """Friction torque on the block, N*m: valve (Eq. 2) plus bearing (Eq. 3), in Coulomb slip
+    of direction ``sgn`` or by the regularised law (Eq. 31).
+
+    Parameters
+    ----------
+    th, om : float
+        theta (rad) and omega_E (rad/s).
+    ws : float
+        Shell speed, rad/s.
+    fnv : float
+        Contact normal force F_n, N.
+    sgn : float
+        Slip direction sign(omega_shell - omega_E) (Coulomb only).
+    m : Model
+        Kernel parameters.
+
+    Returns
+    -------
+    float
+    """
+    if m.law == Law.REGULARIZED:
+        mu = regularized_mu(om - ws, m.mu_dynamic, m.mu_static, m.w_stiction, m.w_dynamic)
+        return (mu * m.friction_radius * fnv
+                + m.bearing * abs(math.cos(th)) * smooth_sign(ws - om, m.w_dynamic))
+    return sgn * (m.mu_dynamic * m.friction_radius * fnv + m.bearing * abs(math.cos(th)))
+
+
+@njit(cache=True)
+def friction_torque(t, th, om, sgn, m, sh, fn):
+    """Friction torque at time ``t`` (s), N*m: :func:`friction_core` with the shell speed
+    and contact force of the inputs ``sh`` and ``fn``."""
+    return friction_core(th, om, shell_speed(t, sh), fn_value(t, fn), sgn, m)
+
+
+@njit(cache=True)
+def accel(t, th, om, sgn, m, sh, fn):
+    """omega_E', rad/s^2, in slip of direction ``sgn`` (or by the regularised law).
+
+    J omega_E' = T_f - T_E sin(theta) - C_d omega_E + c_M (omega_shell - omega_E)
+    (Eqs. 1-4, 32). A new torque term goes here (and into the parameter layout).
+
+    Parameters
+    ----------
+    t : float
+        Time, s.
+    th, om : float
+        theta (rad), omega_E (rad/s).
+    sgn : float
+        Slip direction (Coulomb).
+    m : Model
+        Kernel parameters.
+    sh, fn : ndarray
+        Packed shell input and contact force.
+
+    Returns
+    -------
+    float
+    """
+    ws = shell_speed(t, sh)
+    tf = friction_core(th, om, ws, fn_value(t, fn), sgn, m)
+    tq = tf - m.eccentric * math.sin(th) - m.damping * om + m.mud * (ws - om)
+    return tq / m.inertia
+
+
+@njit(cache=True)
+def t_need(t, th, m, sh, fn):
+    """Torque the friction must transmit to keep the block co-rotating with the shell, N*m:
+    J omega_shell' + T_E sin(theta) + C_d omega_shell (stick phase)."""
+    ws = shell_speed(t, sh)
+    return m.inertia * shell_accel(t, sh) + m.eccentric * math.sin(th) + m.damping * ws
+
+
+@njit(cache=True)
+def capacity(t, th, m, fn):
+    """Largest torque static friction can transmit, N*m: mu_s r_f F_n (+ bearing, Eq. 3)."""
+    return m.mu_static * m.friction_radius * fn_value(t, fn) + m.bearing * abs(math.cos(th))

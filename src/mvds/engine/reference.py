@@ -1,0 +1,181 @@
+"""scipy reference integrator: the same model and the same outcome rules, integrated by
+``solve_ivp`` (DOP853) with terminal events, for tests and benchmarks.
+
+What it shares with the compiled engine: the right-hand side (:mod:`mvds.engine.model`),
+the shell input and contact force, and every decision (:mod:`mvds.engine.rules`: initial
+mode, turn arming, the stick test at zero relative velocity, turns and settling, laps, the
+top, profile knots, when to stop, and the closed-form stick phase, which integrates nothing).
+What it does not share: the integration of slip phases, which is scipy's DOP853 with its
+dense-output event location, and the guard against double crossings of the relative velocity
+inside a step (an event at the minimum of the relative velocity, then a root search on the
+dense output). So the parity tests check the integration, not a second copy of the rules.
+It is a careful reference, not a fast one.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy.integrate import solve_ivp
+from scipy.optimize import brentq
+
+from ..dynamics.excitation import shell_accel, shell_speed
+from . import rules
+from .layout import Law, new_ledger, pack_result, unpack_params, unpack_settings
+from .model import accel
+
+__all__ = ["run_scipy"]
+
+_NAMES = {"rel": rules.EV_REL, "turn": rules.EV_TURN, "up": rules.EV_UP, "dn": rules.EV_DOWN,
+          "top": rules.EV_TOP}
+
+
+class _Recorder:
+    """A growing recording buffer for the shared (compiled) rules, which write rows at the
+    ledger's ``nrec``."""
+
+    def __init__(self, led, cap=4096):
+        self.led = led
+        self.buf = np.zeros((cap, 7))
+
+    def room(self, n):
+        need = int(self.led["nrec"]) + n
+        if need > self.buf.shape[0]:
+            grown = np.zeros((max(need, 2 * self.buf.shape[0]), 7))
+            grown[:self.buf.shape[0]] = self.buf
+            self.buf = grown
+        return self.buf
+
+    def rows(self):
+        return self.buf[:int(self.led["nrec"])].copy()
+
+
+def _stick(t, th, om, sgn, ledger, m, cfg, sh, fn, rec):
+    """The shared stick phase, rerun with a larger buffer if it wanted more rows."""
+    led = ledger[0]
+    saved = ledger.copy()
+    while True:
+        buf = rec.room(64)
+        out = rules.stick_phase(t, th, om, sgn, led, m, cfg, sh, fn, buf)
+        if led["nrec"] <= buf.shape[0]:
+            return out
+        need = int(led["nrec"]) - int(saved[0]["nrec"])
+        ledger[:] = saved
+        rec.room(need + 16)
+
+
+def _event_functions(sgn, led, m, sh, fn, skip_min, early):
+    """Terminal event functions of one slip leg (positive before the event)."""
+    twopi = 2 * math.pi
+    coulomb = m.law == Law.COULOMB
+    th0, th_top, osign = float(led["th0"]), float(led["th_top"]), float(led["osign"])
+    named = []
+    if coulomb:
+        named.append(("rel", lambda tt, y: sgn * (shell_speed(tt, sh) - y[1])))
+        if not skip_min:  # minimum of the relative velocity (double crossings)
+            named.append(("min", lambda tt, y: -sgn * (shell_accel(tt, sh)
+                                                       - accel(tt, y[0], y[1], sgn, m, sh, fn))))
+    if osign != 0.0:
+        named.append(("turn", lambda tt, y: osign * y[1]))
+    named.append(("up", lambda tt, y: th0 + twopi - y[0]))
+    named.append(("dn", lambda tt, y: y[0] - (th0 - twopi)))
+    if early:
+        named.append(("top", lambda tt, y: th_top - y[0]))
+    for _name, f in named:
+        f.terminal, f.direction = True, -1
+    return named
+
+
+def _first_crossing(sol, ev_rel, t):
+    """The relative velocity crossed zero and back inside the last step: the first crossing,
+    by a root search on the dense output. Trims ``sol`` to it."""
+    t_prev = float(sol.t[-2]) if ev_rel(float(sol.t[-2]), sol.y[:, -2]) > 0 else t
+    tr = brentq(lambda tt: ev_rel(tt, sol.sol(tt)), t_prev, float(sol.t[-1]), xtol=1e-14)
+    keep = sol.t < tr
+    sol.t = np.r_[sol.t[keep], tr]
+    sol.y = np.c_[sol.y[:, keep], sol.sol(tr)]
+
+
+def _slip_leg(t, th, om, sgn, skip_min, led, m, cfg, sh, fn, rec):
+    """Integrate one slip leg to the first event, a knot or the end; apply the rules.
+    Returns t, th, om, stick, sgn, skip_min, stop."""
+    bp = rules.next_mark(t, sh)
+    t_stop = min(cfg.t_end, bp)
+    if skip_min or led["osign"] == 0.0:
+        # a short leg: past a minimum without that event, or until the turn event is armed
+        # (as the kernel arms it after its first step)
+        t_stop = min(t_stop, t + min(cfg.max_step / 4, 1e-4))
+    named = _event_functions(sgn, led, m, sh, fn, skip_min, cfg.early_decision)
+    # a first step long enough that an event surface we restart on (relative velocity or
+    # omega_E = 0, exactly zero at t) is not re-detected by rounding at t
+    first = min(cfg.max_step / 4, 1e-5, max(t_stop - t, 1e-12))
+    sol = solve_ivp(lambda tt, y: (y[1], accel(tt, y[0], y[1], sgn, m, sh, fn)), (t, t_stop),
+                    [th, om], method="DOP853", rtol=cfg.rtol, atol=cfg.atol,
+                    max_step=cfg.max_step, events=[f for _n, f in named], first_step=first,
+                    dense_output=m.law == Law.COULOMB)
+    which = next((named[i][0] for i, te in enumerate(sol.t_events) if te.size), None)
+    if which == "min" and named[0][1](float(sol.t[-1]), sol.y[:, -1]) <= 0:
+        _first_crossing(sol, named[0][1], t)
+        which = "rel"
+    led["n_steps"] += int(sol.t.size - 1)
+    buf = rec.room(sol.t.size)
+    for k in range(1, sol.t.size):
+        rules.record_state(buf, led, sol.t[k], sol.y[0, k], sol.y[1, k], False, sgn, m, sh, fn)
+        rules.on_step(led, sol.y[0, k])
+    t, th, om = float(sol.t[-1]), float(sol.y[0, -1]), float(sol.y[1, -1])
+    rules.arm_turn(led, om)
+    if sol.status != 1:  # reached t_stop: a knot, the end, or the end of a short leg
+        if t >= cfg.t_end:
+            return t, th, om, False, sgn, False, True
+        stick = False
+        if t == bp and m.law == Law.COULOMB:
+            stick, sgn, _flipped = rules.on_knot(t, th, om, sgn, m, sh, fn)
+        return t, th, om, stick, sgn, False, False
+    if which == "min":  # a minimum without a crossing: restart from there without it
+        return t, th, om, False, sgn, True, False
+    om, stick, sgn, stop = rules.on_event(_NAMES[which], t, th, om, sgn, led, m, cfg, sh, fn,
+                                          rec.room(1))
+    return t, th, om, stick, sgn, False, stop
+
+
+def run_scipy(p, s, sh, fn):
+    """Reference run on the packed inputs of the compiled kernel.
+
+    Parameters
+    ----------
+    p, s : ndarray
+        Packed parameters and settings (:mod:`mvds.engine.layout`).
+    sh, fn : ndarray
+        Packed shell input and contact force.
+
+    Returns
+    -------
+    r : ndarray, shape (16,)
+        Result vector, as :func:`mvds.engine.kernel.run_kernel` returns it.
+    rows : ndarray, shape (n, 7)
+        The recorded trajectory (always recorded; see
+        :data:`mvds.engine.layout.RECORD_COLUMNS`).
+    """
+    m = unpack_params(p)
+    cfg = unpack_settings(s)._replace(record=True)
+    ledger = new_ledger()
+    led = ledger[0]
+    rec = _Recorder(led)
+    t, th, om = 0.0, float(m.theta0), float(m.omega0)
+    rules.start(led, th, om)
+    stick, sgn = rules.initial_mode(th, om, m, sh, fn)
+    rules.record_state(rec.room(1), led, t, th, om, stick, sgn, m, sh, fn)
+    skip_min = False
+    while t < cfg.t_end:
+        if stick:
+            t, th, om, stick, sgn, status = _stick(t, th, om, sgn, ledger, m, cfg, sh, fn, rec)
+            if status == rules.STOP:
+                break
+            continue
+        t, th, om, stick, sgn, skip_min, stop = _slip_leg(t, th, om, sgn, skip_min, led, m,
+                                                          cfg, sh, fn, rec)
+        if stop:
+            break
+    return pack_result(led, t, int(led["nrec"])), rec.rows()
+

@@ -1,0 +1,482 @@
+"""Outcome rules shared by both integrators (compiled; callable from Python too).
+
+The compiled kernel (:mod:`mvds.engine.kernel`) and the scipy reference
+(:mod:`mvds.engine.reference`) integrate slip phases differently, but every *decision* is
+made here, on the run's ledger (:data:`mvds.engine.layout.LEDGER`):
+
+* :func:`start` and :func:`initial_mode`: the lap and top references, and whether the block
+  starts stuck (relative speed zero and the torque needed within the static limit) or in slip
+  of which direction;
+* :func:`arm_turn`: the turn event (omega_E = 0) is armed with the sign of omega_E once the
+  block moves;
+* :func:`on_relative_rest`: the relative velocity reached zero: stick if the torque needed to
+  co-rotate is within the static limit (mu_s), else slip on in the direction it needs;
+* :func:`on_knot`: a profile knot during slip (a speed step may reverse the relative velocity);
+* :func:`on_turn`: a turning point of theta: the first forward one is the maximum deflection
+  (and, at constant input, decides "cannot rotate" early); two successive ones closer than the
+  settle tolerance decide "settles";
+* :func:`on_lap` and :func:`on_top`: a full lap decides "rotates"; at constant input passing
+  the top (theta = pi) already does;
+* :func:`stick_phase`: the whole stick phase. It is closed form (theta = theta_s + phi(t) -
+  phi(t_s), no integration), so both integrators run the same code: the exit (torque needed
+  beyond the static limit), laps and tops inside it, a profile step breaking it, and a shell
+  at rest for good holding the block ("settles");
+* :func:`finished`: when a run stops.
+
+A new rule (e.g. an early decision sampled once a forcing period) goes into one of these
+functions, or into a new one called from :func:`on_step` (every accepted step of both
+integrators) or at a mark (:func:`next_mark`: times both integrators' steps land on).
+See docs/theory.md, "Outcome rules".
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+from ..dynamics.contact import fn_value
+from ..dynamics.excitation import next_breakpoint, shell_accel, shell_angle, shell_speed
+from .layout import Law, OutcomeKind, record
+from .model import capacity, friction_torque, t_need
+
+__all__ = [
+    "CONTINUE",
+    "EV_DOWN",
+    "EV_MIN",
+    "EV_REL",
+    "EV_TOP",
+    "EV_TURN",
+    "EV_UP",
+    "STOP",
+    "arm_turn",
+    "finished",
+    "initial_mode",
+    "next_mark",
+    "on_knot",
+    "on_event",
+    "on_lap",
+    "on_relative_rest",
+    "on_rest",
+    "on_step",
+    "on_top",
+    "on_turn",
+    "record_state",
+    "shell_at_rest_for_good",
+    "start",
+    "stick_phase",
+]
+
+#: Status of a phase: go on integrating, or the run is over.
+CONTINUE, STOP = 0, 1
+#: Events of a slip phase: relative velocity zero, turn (omega_E = 0), lap forward, lap
+#: backward, top (theta = pi), minimum of the relative velocity (double-crossing guard).
+EV_REL, EV_TURN, EV_UP, EV_DOWN, EV_TOP, EV_MIN = range(6)
+TWO_PI = 2.0 * math.pi
+
+
+@njit(cache=True)
+def start(led, th, om):
+    """Initialise a ledger for a run released at theta = ``th`` (rad) with omega_E = ``om``
+    (rad/s): lap reference at the start, top reference at the next theta = pi (mod 2 pi)."""
+    led.outcome = OutcomeKind.OSCILLATES
+    led.decided = False
+    led.t_decided = math.nan
+    led.settled = math.nan
+    led.stable = math.nan
+    led.max_defl = math.nan
+    led.th_start = th
+    led.th_min = th
+    led.th_max = th
+    led.last_amp = math.nan
+    led.n_steps = 0
+    led.n_events = 0
+    led.n_stick = 0
+    led.laps = 0
+    led.direction = 0.0
+    led.nrec = 0
+    led.early_flag = 0.0
+    led.th0 = th
+    top = math.pi * (2.0 * math.floor((th + math.pi) / TWO_PI) + 1.0)
+    if top <= th:
+        top += TWO_PI
+    led.th_top = top
+    led.osign = 0.0 if om == 0.0 else (1.0 if om > 0 else -1.0)
+    led.n_turns = 0
+    led.have_ext = False
+    led.ext_prev = 0.0
+
+
+@njit(cache=True)
+def initial_mode(th, om, m, sh, fn):
+    """Mode at t = 0: returns (stick, sgn), sgn = sign(omega_shell - omega_E) in slip.
+
+    Parameters
+    ----------
+    th, om : float
+        Initial theta (rad) and omega_E (rad/s).
+    m : Model
+        Kernel parameters.
+    sh, fn : ndarray
+        Packed shell input and contact force.
+
+    Returns
+    -------
+    stick : bool
+    sgn : float
+    """
+    if m.law != Law.COULOMB:  # regularised: one smooth ODE, no modes
+        return False, 1.0
+    dw = shell_speed(0.0, sh) - om
+    if dw > 0:
+        return False, 1.0
+    if dw < 0:
+        return False, -1.0
+    tn = t_need(0.0, th, m, sh, fn)
+    if abs(tn) <= capacity(0.0, th, m, fn):
+        return True, 1.0
+    return False, 1.0 if tn > 0 else -1.0
+
+
+@njit(cache=True)
+def arm_turn(led, om):
+    """Arm the turn event with the sign of omega_E once the block moves (``om`` rad/s)."""
+    if led.osign == 0.0 and om != 0.0:
+        led.osign = 1.0 if om > 0 else -1.0
+
+
+@njit(cache=True)
+def on_step(led, th):
+    """Bookkeeping after every accepted step or event: the range of theta (rad)."""
+    led.th_min = min(led.th_min, th)
+    led.th_max = max(led.th_max, th)
+
+
+@njit(cache=True)
+def next_mark(t, sh):
+    """Next time after ``t`` (s) that steps must land on (profile knots; inf if none)."""
+    return next_breakpoint(t, sh)
+
+
+@njit(cache=True)
+def on_relative_rest(t, th, sgn, m, sh, fn):
+    """The relative velocity reached zero at ``t`` (s), theta ``th`` (rad): returns
+    (stick, sgn). Stick if |T_need| <= mu_s r_f F_n (+ bearing), else slip on in the
+    direction of T_need."""
+    tn = t_need(t, th, m, sh, fn)
+    if abs(tn) <= capacity(t, th, m, fn):
+        return True, sgn
+    return False, 1.0 if tn > 0.0 else -1.0
+
+
+@njit(cache=True)
+def on_knot(t, th, om, sgn, m, sh, fn):
+    """A profile knot reached in slip: returns (stick, sgn, flipped). A speed step that
+    reverses the relative velocity flips the slip direction; landing exactly on zero
+    relative velocity sticks if the static limit holds (else the direction is kept)."""
+    dw = shell_speed(t, sh) - om
+    if dw * sgn < 0.0:
+        return False, -sgn, True
+    if dw == 0.0:
+        if abs(t_need(t, th, m, sh, fn)) <= capacity(t, th, m, fn):
+            return True, sgn, False
+    return False, sgn, False
+
+
+@njit(cache=True)
+def _decide(led, t):
+    if not led.decided:
+        led.decided = True
+        led.t_decided = t
+
+
+@njit(cache=True)
+def on_turn(led, t, th, cfg):
+    """omega_E reached zero at ``t`` (s), theta ``th`` (rad): a turning point.
+
+    The first forward turn is the maximum deflection (Eq. 28's theta_max); at constant input
+    it decides early that the block cannot rotate (bounded). Two successive turning points
+    closer than ``2 settle_tolerance`` decide "settles" at their midpoint.
+
+    Parameters
+    ----------
+    led : LEDGER record
+    t, th : float
+        Time (s) and theta (rad) of the turn.
+    cfg : Config
+        Run settings.
+
+    Returns
+    -------
+    bool
+        True if the block settled (the run is over).
+    """
+    led.n_turns += 1
+    if led.n_turns == 1 and led.osign > 0.0:
+        led.max_defl = th
+        if cfg.early_decision and not led.decided:
+            _decide(led, t)
+            led.early_flag = 1.0
+    if led.have_ext:
+        led.last_amp = 0.5 * abs(th - led.ext_prev)
+        if led.last_amp < cfg.settle_tolerance:
+            led.outcome = OutcomeKind.SETTLES
+            led.settled = 0.5 * (th + led.ext_prev)
+            led.stable = t
+            _decide(led, t)
+            return True
+    led.ext_prev = th
+    led.have_ext = True
+    led.osign = -led.osign
+    return False
+
+
+@njit(cache=True)
+def on_lap(led, t, th):
+    """A lap completed at ``t`` (s), either direction: count it, move the lap reference,
+    decide "rotates"."""
+    direction = 1.0 if th > led.th0 else -1.0
+    _decide(led, t)
+    led.laps += 1
+    led.direction = direction
+    led.th0 = led.th0 + TWO_PI * direction
+    led.outcome = OutcomeKind.ROTATES
+
+
+@njit(cache=True)
+def on_top(led, t):
+    """theta passed the next top (constant input) at ``t`` (s): decides "rotates" early."""
+    led.th_top = led.th_top + TWO_PI
+    if not led.decided:
+        led.decided = True
+        led.t_decided = t
+        led.outcome = OutcomeKind.ROTATES
+        led.early_flag = 1.0
+        led.direction = 1.0
+
+
+@njit(cache=True)
+def on_rest(led, t, th):
+    """The shell is at rest for good and holds the block: "settles" at ``th`` (rad)."""
+    led.outcome = OutcomeKind.SETTLES
+    led.settled = th
+    led.stable = t
+    _decide(led, t)
+
+
+@njit(cache=True)
+def shell_at_rest_for_good(t, om, sh):
+    """True if the block (speed ``om``, rad/s, co-rotating) and the shell are at rest at
+    ``t`` (s) and the shell input stays at rest (no acceleration, no later knot)."""
+    return (om == 0.0 and shell_accel(t, sh) == 0.0 and next_breakpoint(t, sh) == math.inf
+            and shell_speed(t + 1.0, sh) == 0.0)
+
+
+@njit(cache=True)
+def finished(led, cfg):
+    """True when the run is over: the laps asked for are done, or the outcome is decided and
+    the run stops when decided."""
+    if led.outcome == OutcomeKind.ROTATES and (led.laps >= cfg.laps or cfg.stop_when_decided):
+        return True
+    return led.decided and cfg.stop_when_decided
+
+
+# ------------------------------------------------------------------- events of slip phases
+
+
+@njit(cache=True)
+def record_state(buf, led, t, th, om, stick, sgn, m, sh, fn):
+    """Record the state (t, th, om) in stick or slip of direction ``sgn`` (see
+    :func:`mvds.engine.layout.record`)."""
+    tf = t_need(t, th, m, sh, fn) if stick else friction_torque(t, th, om, sgn, m, sh, fn)
+    record(buf, led, t, th, om, shell_speed(t, sh), fn_value(t, fn), tf, stick)
+
+
+@njit(cache=True)
+def on_event(which, t, th, om, sgn, led, m, cfg, sh, fn, buf):
+    """Apply the outcome rules to an event of the slip integration located at (t, th, om).
+
+    Parameters
+    ----------
+    which : int
+        Event index: :data:`EV_REL` (relative velocity zero), :data:`EV_TURN`
+        (omega_E = 0), :data:`EV_UP` / :data:`EV_DOWN` (lap), :data:`EV_TOP`, :data:`EV_MIN`
+        (the step ended at a minimum of the relative velocity: no switch).
+    t, th, om : float
+        Event time (s), theta (rad), omega_E (rad/s).
+    sgn : float
+        Slip direction.
+    led, m, cfg
+        Ledger, parameters and settings of the run.
+    sh, fn, buf : ndarray
+        Shell input, contact force, recording buffer.
+
+    Returns
+    -------
+    om : float
+        omega_E after the event (the shell speed when the relative velocity vanished).
+    stick : bool
+    sgn : float
+    stop : bool
+        The run is over.
+    """
+    stick = False
+    settled = False
+    if which == EV_MIN:
+        pass  # not a switch: the step just ended at the minimum
+    else:
+        led.n_events += 1
+    if which == EV_REL:
+        om = shell_speed(t, sh)
+        stick, sgn = on_relative_rest(t, th, sgn, m, sh, fn)
+    elif which == EV_TURN:
+        settled = on_turn(led, t, th, cfg)
+    elif which == EV_UP or which == EV_DOWN:
+        on_lap(led, t, th)
+    elif which == EV_TOP:
+        on_top(led, t)
+    if cfg.record:
+        record_state(buf, led, t, th, om, stick, sgn, m, sh, fn)
+    return om, stick, sgn, settled or finished(led, cfg)
+
+
+# ----------------------------------------------------------------------- the stick phase
+
+
+@njit(cache=True)
+def _lap_passed(led, th):
+    return led.th0 + TWO_PI - th <= 0.0 or th - (led.th0 - TWO_PI) <= 0.0
+
+
+@njit(cache=True)
+def _stick_hit(tt, tht, led, m, sh, fn, early):
+    """Any stick-phase event at (tt, tht): exit (torque needed beyond the limit), lap, top."""
+    x = abs(t_need(tt, tht, m, sh, fn)) - capacity(tt, tht, m, fn)
+    return x > 0.0 or _lap_passed(led, tht) or (early and led.th_top - tht <= 0.0)
+
+
+@njit(cache=True)
+def _stick_locate(a, b, th_s, phi_s, led, m, sh, fn, early):
+    """First stick-phase event in (a, b] by bisection on the closed form; returns a time
+    just past it (the right end of the final bracket)."""
+    for _ in range(200):
+        mid = 0.5 * (a + b)
+        if _stick_hit(mid, th_s + shell_angle(mid, sh) - phi_s, led, m, sh, fn, early):
+            b = mid
+        else:
+            a = mid
+        if b - a <= 1e-14 * (1.0 + abs(b)):
+            break
+    return b
+
+
+@njit(cache=True)
+def _stick_scan_end(t, cfg, sh):
+    """End of the next scan interval from ``t``: 0.02 rad of shell turn, at most max_step,
+    landing on a profile knot. Returns (t1, at_knot)."""
+    bp = next_mark(t, sh)
+    ws = shell_speed(t, sh)
+    dt = cfg.max_step
+    if abs(ws) > 1e-12:
+        dt = min(dt, 0.02 / abs(ws))
+    dt = min(dt, cfg.t_end - t)
+    at_bp = bp - t <= dt
+    if at_bp:
+        dt = bp - t
+    if dt <= 0.0:
+        dt = 1e-12
+    return (bp if at_bp else t + dt), at_bp
+
+
+@njit(cache=True)
+def _stick_event(t, th_s, phi_s, sgn, led, m, cfg, sh, fn, buf):
+    """Apply the stick-phase event located at ``t``. Returns (th, om, stick, sgn, leave)."""
+    th = th_s + shell_angle(t, sh) - phi_s
+    om = shell_speed(t, sh)
+    led.n_events += 1
+    on_step(led, th)
+    if cfg.record:
+        record(buf, led, t, th, om, om, fn_value(t, fn), t_need(t, th, m, sh, fn), True)
+    if _lap_passed(led, th):
+        on_lap(led, t, th)
+        return th, om, True, sgn, led.laps >= cfg.laps
+    if cfg.early_decision and led.th_top - th <= 0.0:
+        on_top(led, t)
+        return th, om, True, sgn, cfg.stop_when_decided
+    tn = t_need(t, th, m, sh, fn)  # stick -> slip, in the direction the torque needs
+    return th, om, False, 1.0 if tn > 0.0 else -1.0, True
+
+
+@njit(cache=True)
+def stick_phase(t, th, om, sgn, led, m, cfg, sh, fn, buf):
+    """The block co-rotates with the shell from ``t``: theta = theta_s + phi(t) - phi(t_s).
+
+    The exit function |T_need| - mu_s r_f F_n is scanned on the closed form (steps of 0.02 rad
+    of shell turn) with the lap and top events; the first one is located by bisection. A
+    profile step breaks the stick (the block keeps its speed); a shell at rest for good
+    holding the block settles it.
+
+    Parameters
+    ----------
+    t, th, om : float
+        Start time (s), theta (rad), omega_E (rad/s).
+    sgn : float
+        Current slip direction (kept unless the phase ends in slip).
+    led : LEDGER record
+    m : Model
+    cfg : Config
+    sh, fn : ndarray
+        Packed shell input and contact force.
+    buf : ndarray, shape (n, 7)
+        Recording buffer (written if ``cfg.record``).
+
+    Returns
+    -------
+    t, th, om : float
+    stick : bool
+    sgn : float
+    status : int
+        :data:`CONTINUE` (slip on) or :data:`STOP`.
+    """
+    led.n_stick += 1
+    th_s = th
+    phi_s = shell_angle(t, sh)
+    stick = True
+    exited = False
+    at_rest = False
+    while t < cfg.t_end and led.n_steps < cfg.max_steps:
+        t1, at_bp = _stick_scan_end(t, cfg, sh)
+        th1 = th_s + shell_angle(t1, sh) - phi_s
+        led.n_steps += 1
+        if _stick_hit(t1, th1, led, m, sh, fn, cfg.early_decision):
+            t = _stick_locate(t, t1, th_s, phi_s, led, m, sh, fn, cfg.early_decision)
+            th, om, stick, sgn, leave = _stick_event(t, th_s, phi_s, sgn, led, m, cfg, sh, fn,
+                                                     buf)
+            if leave:
+                exited = True
+                break
+            continue
+        t = t1
+        th = th1
+        # left limit of the shell speed (a profile step at t1 comes after)
+        om = shell_speed(t - 1e-13 * (1.0 + t), sh) if at_bp else shell_speed(t, sh)
+        on_step(led, th)
+        if cfg.record:
+            record(buf, led, t, th, om, om, fn_value(t, fn), t_need(t, th, m, sh, fn), True)
+        if at_bp:
+            # profile knot: a speed step breaks the stick (the block keeps its speed)
+            ws_after = shell_speed(t, sh)
+            if abs(ws_after - om) > 1e-9 * (1.0 + abs(om)):
+                sgn = 1.0 if ws_after > om else -1.0
+                stick = False
+                exited = True
+                break
+            om = ws_after
+        if shell_at_rest_for_good(t, om, sh):
+            on_rest(led, t, th)
+            exited = True
+            at_rest = True
+            break
+    if finished(led, cfg) or at_rest or not exited:
+        return t, th, om, stick, sgn, STOP
+    return t, th, om, stick, sgn, CONTINUE
