@@ -35,7 +35,7 @@ def _scalar(d, i):
 
 def main(n=1_000_000, n_ref=2000):
     warnings.simplefilter("ignore", mvds.RangeWarning)
-    d = mvds.presets.table1_sample(n, seed=1)
+    d = mvds.table1_sample(n, seed=1)
     speed = np.random.default_rng(2).uniform(0.0, 12.56, n)
 
     t_ac, ac = _timeit(lambda: mvds.alpha_c(d))

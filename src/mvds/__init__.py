@@ -32,6 +32,7 @@ from .parameters import (
     RangeWarning,
     SolverSettings,
     TorsionalVibration,
+    table1_sample,
 )
 from .simulation import SpeedProfile, simulate, simulate_many
 
@@ -70,6 +71,7 @@ __all__ = [
     "presets",
     "simulate",
     "simulate_many",
+    "table1_sample",
     "theta_c",
     "torque_budget",
     "units",

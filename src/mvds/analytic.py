@@ -13,7 +13,7 @@ Two dimensionless numbers carry the whole model (see docs/theory.md, "Reduction"
 
 Dividing Eq. (11) by ``rho g l r_E^3 sin alpha_c`` leaves ``x (pi - asin x) = 1 + sqrt(1 - x^2)``
 with ``x = sin theta_C``: the critical deflection angle *at the critical deviation* is the same
-for every design, ``theta* = 46.46 deg`` (:data:`THETA_STAR`), and ``sin alpha_c = k / sin
+for every design, ``theta* = 46.4365 deg`` (:data:`THETA_STAR`), and ``sin alpha_c = k / sin
 theta*``. Eq. (21) likewise reduces to ``tan u - u = w / 2`` with ``u = pi/2 - theta_C``. mvds
 solves these reduced equations (once for theta*, elementwise for u) with bracketing root
 finders, and tests the results against Eqs. (11) and (21) as printed.
@@ -82,7 +82,7 @@ def _theta_star() -> float:
                   1e-6, math.pi / 2, xtol=1e-16, rtol=4 * np.finfo(float).eps)
 
 
-#: Lower critical deflection angle at the critical deviation angle, rad (46.46 deg; the paper's
+#: Lower critical deflection angle at the critical deviation angle, rad (46.4365 deg; the paper's
 #: 46.5 deg). The same for every design: see the module docstring.
 THETA_STAR = _theta_star()
 _X_STAR = math.sin(THETA_STAR)
@@ -129,6 +129,21 @@ def eccentric_moment(design, deviation, theta):
         moment restores toward the low side over the full circle).
     """
     return _out(_eccentric_coefficient(design) * np.sin(_f(deviation)) * np.sin(_f(theta)))
+
+
+def valve_contact_force(design):
+    """Static contact force between the plate valves, F_n = P pi r_p^2, N (Eq. 2).
+
+    Parameters
+    ----------
+    design : Design
+        Fields may be arrays.
+
+    Returns
+    -------
+    float or ndarray
+    """
+    return _out(_f(design.valve_pressure) * math.pi * _f(design.valve_radius) ** 2)
 
 
 def valve_friction_torque(design, friction: str = "dynamic"):
@@ -576,11 +591,6 @@ class PhasePortrait:
     theta_max: float
     closed: bool
     meta: dict = field(default_factory=dict)
-
-    def plot(self, ax=None, **kwargs):
-        from .plotting import plot_phase_portrait
-
-        return plot_phase_portrait(self, ax=ax, **kwargs)
 
 
 def phase_portrait(design, deviation: float, n: int = 721) -> PhasePortrait:

@@ -4,7 +4,8 @@ Every subcommand runs with no flags on the paper's platform (Table 2). Quantitie
 with units (``--set block_radius="45 mm"``, ``--speed "120 rpm"``). Invalid input prints one
 line naming the parameter and exits with status 2; no traceback.
 
-Heavy modules (matplotlib, the dynamics engine) are imported inside the subcommands.
+matplotlib, xarray and the map machinery are imported inside the subcommands that need
+them. The package itself is imported first, and it loads the compiled engine (numba).
 """
 
 from __future__ import annotations
@@ -272,10 +273,11 @@ def _search_options(args):
 
 
 def _cmd_critical(args) -> int:
+    from .presets import PAPER_HIGH_SPEED
     from .search import critical_deviation
 
     design, op = _build(args)
-    speed = op.get("speed", 12.56)
+    speed = op.get("speed", PAPER_HIGH_SPEED)
     tors, axial, profile, friction, contact, _solver = _vibration(args)
     horizon, tol = _search_options(args)
     res = critical_deviation(design, speed, torsional=tors, axial=axial, profile=profile,
@@ -309,102 +311,72 @@ def _cmd_critical(args) -> int:
 def _cmd_map(args) -> int:
     import pathlib
 
-    from . import analytic, plotting, sweep
-    from .parameters import AxialVibration, FrictionModel
+    from . import sweep
+    from .parameters import FrictionModel
+    from .presets import SPEED_120_RPM
 
     design, op = _build(args)
-    speed = op.get("speed", 4 * math.pi)
+    speed = op.get("speed", SPEED_120_RPM)
     horizon, tol = _search_options(args)
     if args.workers is not None and args.workers < 0:
         raise CLIError(f"--workers {args.workers}: must be >= 0 (0: in this process)")
-    kw = dict(friction=FrictionModel(law=args.friction), horizon=horizon, tolerance=tol)
-    q = args.quick
-    A = np.arange(0.0, math.radians(720.0) + 1e-9, math.radians(80.0 if q else 20.0))
-    B = np.arange(2.0, 18.0 + 1e-9, 4.0 if q else 1.0)
-    runs = []  # (stem, MapRun, title, severity)
-    if args.kind in ("torsional", "coupled"):
-        runs.append(("fig11_torsional", sweep.torsional_run(design, speed, A, B, **kw),
-                     "Fig. 11: torsional vibration", "torsional"))
-    if args.kind == "coupled":
-        for level, (E, F) in sweep.PAPER_AXIAL_LEVELS.items():
-            runs.append((f"fig15_{level}", sweep.torsional_run(
-                design, speed, A, B, axial=AxialVibration(E, F, 0.0), **kw),
-                f"Fig. 15: torsional + {level} axial (E={E * 1e3:g} mm, F={F:g} rad/s)",
-                "torsional"))
-    if args.kind == "axial":
-        E = np.arange(0.0, 10.0 + 1e-9, 2.5 if q else 1.0) * 1e-3
-        F = np.arange(10.0, 100.0 + 1e-9, 30.0 if q else 10.0)
-        runs.append(("fig13_axial", sweep.axial_run(design, speed, E, F, **kw),
-                     "Fig. 13: axial vibration", "axial"))
-    if args.kind == "study":
-        if not args.study:
-            raise CLIError("map study needs --study FILE (a TOML study file)")
-        runs.append((f"study_{pathlib.Path(args.study).stem}",
-                     sweep.study_run(args.study, design, **kw), "study", None))
-    elif args.study:
+    if args.kind == "study" and not args.study:
+        raise CLIError("map study needs --study FILE (a TOML study file)")
+    if args.kind != "study" and args.study:
         raise CLIError("--study is only for 'mvds map study'")
-    if args.kind == "speed":
-        w = np.linspace(0.25, 12.56, 12 if q else 50)
-        runs.append(("fig04_speed_simulated", sweep.speed_run(design, w, **kw),
-                     "Fig. 4 by simulation", None))
+    maps = sweep.paper_maps(args.kind, design, speed, quick=args.quick, study=args.study,
+                            friction=FrictionModel(law=args.friction), horizon=horizon,
+                            tolerance=tol)
     out = pathlib.Path(args.out) if args.out else None
     progress = sys.stderr.isatty() and not args.json
     results, written, elapsed = {}, [], 0.0
-    for stem, run, title, sev in runs:
+    for pm in maps:
         store = None
         if out is not None:
             out.mkdir(parents=True, exist_ok=True)
-            store = out / f"{stem}.zarr"
-        ds = run.run(store=store, resume=args.resume, workers=args.workers,
-                     scheduler=args.scheduler, chunk=args.chunk, progress=progress)
+            store = out / f"{pm.stem}.zarr"
+        ds = pm.run.run(store=store, resume=args.resume, workers=args.workers,
+                        scheduler=args.scheduler, chunk=args.chunk, progress=progress)
         elapsed += ds.attrs["elapsed_s"]
-        if args.kind == "coupled" and stem != "fig11_torsional":
-            base = results["fig11_torsional"]
-            ds["difference"] = ds.critical_deviation - base.critical_deviation
-            ds["difference"].attrs.update(units="rad", long_name="coupled minus torsional only")
-        if args.kind == "speed":
-            ds["analytic"] = ("speed", analytic.alpha_crit(design, ds.speed.values),
-                              {"units": "rad", "long_name": "Eq. (21)/(11), no damping"})
-            ds["analytic_stiction"] = ("speed", analytic.alpha_crit(design, ds.speed.values,
-                                                                    stiction=True),
-                                       {"units": "rad", "long_name": "with static friction"})
-        results[stem] = ds
+        results[pm.stem] = sweep.complete_map(args.kind, pm.stem, ds, results, design)
         if out is not None:
-            ds.to_netcdf(out / f"{stem}.nc", engine="scipy")
-            df = ds.to_dataframe()
-            df["critical_deviation_deg"] = np.degrees(df["critical_deviation"])
-            df.to_csv(out / f"{stem}.csv")
-            written += [out / f"{stem}.nc", out / f"{stem}.csv"]
-            if args.kind == "speed":
-                written += plotting.speed_map_figure(ds, out / f"{stem}.png")
-            elif args.kind == "study":
-                written += plotting.study_figure(ds, out / f"{stem}.png")
-            else:
-                written += plotting.map_figures(ds, out, stem, title, severity=sev,
-                                                speed=speed)
-                if "difference" in ds:
-                    ax = plotting.plot_map_heat(ds, var="difference", title=title +
-                                                ": difference to torsional only")
-                    written.append(out / f"{stem}_difference.png")
-                    ax.figure.savefig(written[-1], dpi=130)
-    crit = np.concatenate([np.degrees(ds.critical_deviation.values).ravel()
-                           for ds in results.values()])
-    summary = {"map": args.kind, "points": int(crit.size),
-               "simulations": int(sum(int(ds.simulations.sum()) for ds in results.values())),
-               "elapsed_s": elapsed,
-               "critical_deviation_deg_min": float(np.nanmin(crit)),
-               "critical_deviation_deg_max": float(np.nanmax(crit)),
-               "non_monotonic_points": int(sum(int((ds.transitions.values > 1).sum())
-                                               for ds in results.values())),
-               "horizon_s": runs[0][1].horizon, "files": [str(w) for w in written]}
-    for stem, ds in results.items():
-        if "difference" in ds:
-            summary[f"{stem}_max_abs_difference_deg"] = float(
-                np.nanmax(np.abs(np.degrees(ds.difference.values))))
+            written += _write_map(ds, out, pm, args.kind, speed)
+    summary = sweep.map_summary(args.kind, results)
+    summary["elapsed_s"] = elapsed
+    summary["files"] = [str(w) for w in written]
     if args.json:
         print(json.dumps(summary, indent=2))
         return 0
-    print(f"mvds map {args.kind}: {summary['points']} points, {summary['simulations']} "
+    _print_map_summary(args.kind, summary, elapsed, written)
+    return 0
+
+
+def _write_map(ds, out, pm, kind: str, speed: float) -> list:
+    """NetCDF, CSV and the figures of one map; returns the paths written."""
+    from . import plotting
+
+    ds.to_netcdf(out / f"{pm.stem}.nc", engine="scipy")
+    df = ds.to_dataframe()
+    df["critical_deviation_deg"] = np.degrees(df["critical_deviation"])
+    df.to_csv(out / f"{pm.stem}.csv")
+    written = [out / f"{pm.stem}.nc", out / f"{pm.stem}.csv"]
+    if kind == "speed":
+        written += plotting.speed_map_figure(ds, out / f"{pm.stem}.png")
+    elif kind == "study":
+        written += plotting.study_figure(ds, out / f"{pm.stem}.png")
+    else:
+        written += plotting.map_figures(ds, out, pm.stem, pm.title, severity=pm.severity,
+                                        speed=speed)
+        if "difference" in ds:
+            ax = plotting.plot_map_heat(ds, var="difference", title=pm.title +
+                                        ": difference to torsional only")
+            written.append(out / f"{pm.stem}_difference.png")
+            ax.figure.savefig(written[-1], dpi=130)
+    return written
+
+
+def _print_map_summary(kind: str, summary: dict, elapsed: float, written) -> None:
+    print(f"mvds map {kind}: {summary['points']} points, {summary['simulations']} "
           f"simulations in {elapsed:.2f} s (horizon {summary['horizon_s']:g} s)")
     print(f"  critical deviation angle {summary['critical_deviation_deg_min']:.4f} .. "
           f"{summary['critical_deviation_deg_max']:.4f} deg; "
@@ -415,7 +387,6 @@ def _cmd_map(args) -> int:
                   f"differs by at most {v:.4f} deg")
     for w in written:
         print(f"  wrote {w}")
-    return 0
 
 
 def _cmd_reproduce(args) -> int:

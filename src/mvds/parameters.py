@@ -36,6 +36,9 @@ __all__ = [
     "RangeWarning",
     "SolverSettings",
     "TorsionalVibration",
+    "load_toml",
+    "paper",
+    "table1_sample",
 ]
 
 
@@ -404,7 +407,7 @@ class Operation(_Params):
     SPECS: ClassVar[tuple[FieldSpec, ...]] = _OPERATION_SPECS
 
     deviation: float = math.radians(7.04)
-    speed: float = 12.56
+    speed: float = presets.PAPER_HIGH_SPEED
 
     def __eq__(self, other):
         if type(other) is not type(self):
@@ -669,3 +672,41 @@ def load_toml(path) -> tuple[dict[str, Any], dict[str, Any]]:
         else:
             route(key, value, "")
     return design, operation
+
+
+def paper() -> Design:
+    """The paper's verification platform (Table 2) as a :class:`Design`.
+
+    Returns
+    -------
+    Design
+    """
+    return Design()
+
+
+def table1_sample(n: int, seed: int | None = 0) -> Design:
+    """``n`` designs drawn uniformly from the Table 1 ranges, as one vectorised Design.
+
+    Fields not in Table 1 keep their paper values; mu_s keeps the paper's ratio to mu_d.
+
+    Parameters
+    ----------
+    n : int
+        Number of designs (>= 1).
+    seed : int or None
+        Seed of ``numpy.random.default_rng``.
+
+    Returns
+    -------
+    Design
+        Array-valued fields of shape (n,).
+    """
+    if int(n) != n or n < 1:
+        raise ParameterError(f"n = {n!r} is not allowed: must be a positive integer")
+    rng = np.random.default_rng(seed)
+    fields = {k: rng.uniform(lo, hi, int(n)) for k, (lo, hi) in presets.TABLE1_RANGES.items()}
+    # mu_s must stay >= mu_d: keep the paper's ratio mu_s / mu_d = 0.1 / 0.08.
+    fields["valve_static_friction"] = fields["valve_friction"] * (
+        presets.PAPER_TABLE2["valve_static_friction"] / presets.PAPER_TABLE2["valve_friction"]
+    )
+    return Design(**fields)

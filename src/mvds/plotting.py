@@ -1,5 +1,6 @@
-"""matplotlib figures. Compute, then plot: data functions return pandas DataFrames (also
-written as CSV), ``plot_*`` functions take the data and ``ax=None`` and return the Axes.
+"""matplotlib figures: this module only draws. The data come from :mod:`mvds.curves` (theory
+figures), from results (:class:`mvds.results.SimulationResult`) and from map datasets;
+``plot_*`` functions take the data and ``ax=None`` and return the Axes.
 
 Theory figures of the paper (Section 2): Fig. 2 (theta_C vs deviation), Fig. 3A (resultant
 moment), Fig. 4 (critical deviation angle vs angular velocity), Fig. 5 (one-at-a-time
@@ -14,20 +15,27 @@ import pathlib
 import numpy as np
 import pandas as pd
 
-from . import analytic, presets
+from . import curves
 
 __all__ = [
-    "fig2_data",
-    "fig3a_data",
-    "fig4_data",
-    "fig5_data",
-    "fig7_data",
+    "map_figures",
+    "plot_axial",
     "plot_fig2",
     "plot_fig3a",
     "plot_fig4",
     "plot_fig5",
     "plot_fig7",
+    "plot_first_swing",
+    "plot_map_heat",
+    "plot_map_surface",
     "plot_phase_portrait",
+    "plot_polar",
+    "plot_response",
+    "plot_speeds",
+    "plot_time_phase",
+    "simulation_figures",
+    "speed_map_figure",
+    "study_figure",
     "theory_figures",
 ]
 
@@ -49,10 +57,6 @@ _FIG3A_LABELS = {
     "above_alpha_c": r"$>\alpha_c$, state 5",
 }
 
-#: Deviation angles of the Fig. 7 phase portraits (deg): three above the paper's alpha_c.
-FIG7_DEVIATIONS_DEG = (7.5, 8.5, 10.0)
-
-
 def _axes(ax):
     if ax is None:
         import matplotlib
@@ -62,15 +66,6 @@ def _axes(ax):
 
         _fig, ax = plt.subplots(figsize=(6.4, 4.4), layout="constrained")
     return ax
-
-
-def fig2_data(design, max_deviation_deg: float = 10.0, n: int = 401) -> pd.DataFrame:
-    """Fig. 2: lower/upper critical deflection angle vs deviation (Eq. 5), deg."""
-    al = math.degrees(analytic.alpha_l(design))
-    alpha = np.union1d(np.linspace(0.0, max_deviation_deg, n), [al] if math.isfinite(al) else [])
-    ang = analytic.critical_deflection_angles(design, np.radians(alpha))
-    return pd.DataFrame({"deviation_deg": alpha, "theta_c_deg": np.degrees(ang.lower),
-                         "theta_c_upper_deg": np.degrees(ang.upper)})
 
 
 def plot_fig2(data: pd.DataFrame, ax=None):
@@ -83,24 +78,6 @@ def plot_fig2(data: pd.DataFrame, ax=None):
     ax.legend()
     ax.grid(alpha=0.3)
     return ax
-
-
-def _fig3a_deviations(design) -> dict[str, float]:
-    al = analytic.alpha_l(design)
-    ac = analytic.alpha_c(design)
-    out = {"below_alpha_l": 0.8 * al, "alpha_l": al, "between": 0.5 * (al + ac), "alpha_c": ac,
-           "above_alpha_c": ac + 0.5 * (ac - al)}
-    return {k: v for k, v in out.items() if math.isfinite(v)}
-
-
-def fig3a_data(design, n: int = 361) -> pd.DataFrame:
-    """Fig. 3A: resultant moment T_E - T_p (N*m) vs deflection angle for five deviations."""
-    theta = np.linspace(0.0, math.pi, n)
-    cols = {"theta_deg": np.degrees(theta)}
-    for label, a in _fig3a_deviations(design).items():
-        cols[f"M_{label}_{math.degrees(a):.3f}deg_N_m"] = (
-            analytic.resultant_moment(design, a, theta))
-    return pd.DataFrame(cols)
 
 
 def plot_fig3a(data: pd.DataFrame, ax=None):
@@ -117,20 +94,6 @@ def plot_fig3a(data: pd.DataFrame, ax=None):
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
     return ax
-
-
-def fig4_data(design, max_speed: float = 12.56, n: int = 400) -> pd.DataFrame:
-    """Fig. 4: critical deviation angle vs shell angular velocity (Eqs. 21 and 11), deg."""
-    oc = analytic.omega_c(design)
-    w = np.union1d(np.linspace(0.0, max_speed, n), [oc] if math.isfinite(oc) else [])
-    return pd.DataFrame({
-        "speed_rad_s": w,
-        "alpha_c_prime_deg": np.degrees(analytic.alpha_c_prime(design, w)),
-        "alpha_crit_deg": np.degrees(analytic.alpha_crit(design, w)),
-        "alpha_crit_stiction_deg": np.degrees(analytic.alpha_crit(design, w, stiction=True)),
-        "alpha_l_deg": math.degrees(analytic.alpha_l(design)),
-        "alpha_c_deg": math.degrees(analytic.alpha_c(design)),
-    })
 
 
 def plot_fig4(data: pd.DataFrame, ax=None):
@@ -154,23 +117,6 @@ def plot_fig4(data: pd.DataFrame, ax=None):
     return ax
 
 
-def fig5_data(design, n: int = 101) -> pd.DataFrame:
-    """Fig. 5: alpha_c (Eq. 11) as each Table 1 parameter sweeps its range, the others at the
-    design's values (one at a time). NaN where Eq. (11) has no solution."""
-    rows = []
-    for name in _FIG5_LABELS:
-        lo, hi = presets.TABLE1_RANGES[name]
-        vals = np.linspace(lo, hi, n)
-        change = {name: vals}
-        if name == "valve_friction":  # keep mu_s >= mu_p
-            change["valve_static_friction"] = np.maximum(design.valve_static_friction, vals)
-        d = design.replace(**change)
-        ac = np.degrees(analytic.alpha_c(d))
-        rows.append(pd.DataFrame({"parameter": name, "value_si": vals,
-                                  "normalized": (vals - lo) / (hi - lo), "alpha_c_deg": ac}))
-    return pd.concat(rows, ignore_index=True)
-
-
 def plot_fig5(data: pd.DataFrame, ax=None):
     ax = _axes(ax)
     for name, grp in data.groupby("parameter", sort=False):
@@ -181,18 +127,6 @@ def plot_fig5(data: pd.DataFrame, ax=None):
     ax.legend(ncol=2)
     ax.grid(alpha=0.3)
     return ax
-
-
-def fig7_data(design, deviations_deg=FIG7_DEVIATIONS_DEG, n: int = 721) -> pd.DataFrame:
-    """Fig. 7: closed phase trajectories of Eq. (28) for deviations above alpha_c."""
-    rows = []
-    for a in deviations_deg:
-        pp = analytic.phase_portrait(design, math.radians(a), n=n)
-        rows.append(pd.DataFrame({
-            "deviation_deg": a, "theta_deg": np.degrees(pp.theta), "omega_rad_s": pp.omega,
-            "theta_c_deg": math.degrees(pp.theta_c), "theta_max_deg": math.degrees(pp.theta_max),
-            "closed": pp.closed}))
-    return pd.concat(rows, ignore_index=True)
 
 
 def plot_fig7(data: pd.DataFrame, ax=None):
@@ -227,11 +161,11 @@ def plot_phase_portrait(pp, ax=None, **kwargs):
 
 
 _THEORY = {
-    "fig02_theta_c": (fig2_data, plot_fig2),
-    "fig03a_resultant_moment": (fig3a_data, plot_fig3a),
-    "fig04_alpha_crit_vs_speed": (fig4_data, plot_fig4),
-    "fig05_sensitivity": (fig5_data, plot_fig5),
-    "fig07_phase_portrait": (fig7_data, plot_fig7),
+    "fig02_theta_c": (curves.fig2_data, plot_fig2),
+    "fig03a_resultant_moment": (curves.fig3a_data, plot_fig3a),
+    "fig04_alpha_crit_vs_speed": (curves.fig4_data, plot_fig4),
+    "fig05_sensitivity": (curves.fig5_data, plot_fig5),
+    "fig07_phase_portrait": (curves.fig7_data, plot_fig7),
 }
 
 
@@ -296,7 +230,7 @@ def plot_time_phase(result, axes=None, t_max=None):
     sel = slice(None) if t_max is None else tr.t <= t_max
     ax0, ax1 = axes
     ax0.plot(tr.t[sel], np.degrees(tr.theta[sel]), "k-", lw=1)
-    th_c = analytic.theta_c(result.design, result.operation.deviation)
+    th_c = curves.theta_c_line(result.design, result.operation.deviation)
     if math.isfinite(th_c):
         ax0.axhline(math.degrees(th_c), color="r", ls="--", lw=0.8, label=r"$\theta_C$ (Eq. 5)")
         ax0.legend()

@@ -8,6 +8,9 @@ phi 114 mm tool, listed in :data:`ASSUMPTIONS` with their reasoning.
 ``TABLE1_RANGES`` are the design ranges of Table 1 (phi 114 mm platform). They are metadata: a
 value outside them draws a :class:`mvds.parameters.RangeWarning`, not an error.
 
+This module is pure data (it imports nothing of mvds); the objects built from it live in
+:mod:`mvds.parameters` (:func:`mvds.parameters.paper`, :func:`mvds.parameters.table1_sample`).
+
 Source: Chai L, Sun Q, Liu B, Tang F (2024). Front. Energy Res. 12:1426840,
 doi:10.3389/fenrg.2024.1426840, Tables 1 and 2.
 """
@@ -19,13 +22,21 @@ import math
 __all__ = [
     "ASSUMPTIONS",
     "PAPER_BOUNDS",
+    "PAPER_HIGH_SPEED",
+    "PAPER_LOW_SPEED",
     "PAPER_SIMULATION",
     "PAPER_TABLE2",
+    "SPEED_120_RPM",
     "TABLE1_RANGES",
-    "paper",
     "paper_values",
-    "table1_sample",
 ]
+
+#: The paper's Section 3 high speed, "12.56 rad/s" as printed (120 r/min rounded), rad/s.
+PAPER_HIGH_SPEED = 12.56
+#: The paper's Section 3 low speed, "3.14 rad/s" as printed (30 r/min rounded), rad/s.
+PAPER_LOW_SPEED = 3.14
+#: 120 r/min exactly (4 pi rad/s): the mean speed of the Section 4 vibration maps, rad/s.
+SPEED_120_RPM = 4 * math.pi
 
 #: Table 2, "parameters of theoretical model", converted once to SI.
 #: rho = 7.8e-6 kg/mm^3, l = 1000 mm, r_E = 40 mm, g = 9.8 m/s^2, P = 1 MPa, r_p = 12 mm,
@@ -91,8 +102,10 @@ PAPER_SIMULATION = {
 
 #: The bounds the paper simulates around its critical angles (Section 3.2), rad and rad/s.
 PAPER_BOUNDS = {
-    "high_speed": {"speed": 12.56, "lower": math.radians(7.02), "upper": math.radians(7.04)},
-    "low_speed": {"speed": 3.14, "lower": math.radians(6.58), "upper": math.radians(6.60)},
+    "high_speed": {"speed": PAPER_HIGH_SPEED, "lower": math.radians(7.02),
+                   "upper": math.radians(7.04)},
+    "low_speed": {"speed": PAPER_LOW_SPEED, "lower": math.radians(6.58),
+                  "upper": math.radians(6.60)},
 }
 
 
@@ -101,30 +114,3 @@ def paper_values() -> dict[str, float]:
     out = dict(PAPER_TABLE2)
     out.update({k: v for k, (v, _why) in ASSUMPTIONS.items()})
     return out
-
-
-def paper():
-    """The paper's verification platform (Table 2) as a :class:`mvds.Design`."""
-    from .parameters import Design
-
-    return Design()
-
-
-def table1_sample(n: int, seed: int | None = 0):
-    """``n`` designs drawn uniformly from the Table 1 ranges, as one vectorised Design.
-
-    Fields not in Table 1 keep their paper values. Used by the benchmarks and studies.
-    """
-    import numpy as np
-
-    from .parameters import Design
-
-    if int(n) != n or n < 1:
-        raise ValueError(f"n = {n!r} is not allowed: must be a positive integer")
-    rng = np.random.default_rng(seed)
-    fields = {k: rng.uniform(lo, hi, int(n)) for k, (lo, hi) in TABLE1_RANGES.items()}
-    # mu_s must stay >= mu_d: keep the paper's ratio mu_s / mu_d = 0.1 / 0.08.
-    fields["valve_static_friction"] = fields["valve_friction"] * (
-        PAPER_TABLE2["valve_static_friction"] / PAPER_TABLE2["valve_friction"]
-    )
-    return Design(**fields)

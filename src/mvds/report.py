@@ -19,12 +19,14 @@ import numpy as np
 
 from . import analytic, plotting, sweep
 from .parameters import AxialVibration, Design, Operation, SolverSettings, TorsionalVibration
+from .presets import PAPER_HIGH_SPEED, PAPER_LOW_SPEED, SPEED_120_RPM
 from .search import critical_deviation
 from .simulation import simulate
 
 __all__ = ["Row", "numbers_table", "reproduce", "verdict"]
 
-W = 4 * math.pi  # 120 r/min as in Section 4
+W = SPEED_120_RPM  # 120 r/min as in Section 4
+HIGH, LOW = PAPER_HIGH_SPEED, PAPER_LOW_SPEED  # Section 3's 12.56 and 3.14 rad/s
 
 
 @dataclass(frozen=True)
@@ -109,7 +111,7 @@ def numbers_table(design: Design | None = None, quick: bool = False, maps=None) 
     rows.append(_num("2.2/3.2", "critical angular velocity omega_c (Eq. 16)", 3.76,
                      analytic.omega_c(d), 2, "rad/s", why_round))
     rows.append(_num("2.2", "critical speed n_c (Eq. 17)", 36, analytic.n_c(d), 0, "r/min"))
-    acp = analytic.alpha_c_prime(d, 3.14)
+    acp = analytic.alpha_c_prime(d, LOW)
     rows.append(_num("3.2", "alpha_c' at 3.14 rad/s (Eq. 21)", 6.59, deg(acp), 2, "deg",
                      why_round))
     thp = analytic.theta_c(d, acp)
@@ -120,7 +122,7 @@ def numbers_table(design: Design | None = None, quick: bool = False, maps=None) 
     fast = SolverSettings(stop_when_decided=True)
     why_damp = "damping"
     why_stick = "stiction"
-    for speed, lo, hi in ((12.56, 7.02, 7.04), (3.14, 6.58, 6.60)):
+    for speed, lo, hi in ((HIGH, 7.02, 7.04), (LOW, 6.58, 6.60)):
         o_lo = simulate(d, Operation(deviation=math.radians(lo), speed=speed), solver=fast,
                         record=False).outcome
         o_hi = simulate(d, Operation(deviation=math.radians(hi), speed=speed), solver=fast,
@@ -130,7 +132,7 @@ def numbers_table(design: Design | None = None, quick: bool = False, maps=None) 
         rows.append(_claim("3.2", f"{hi} deg at {speed} rad/s does not rotate", "settles",
                            not o_hi.rotates, o_hi.kind,
                            why_stick if speed < 5 else why_damp))
-    for speed, a, paper in ((12.56, 7.04, 46.5), (3.14, 6.60, 50.7)):
+    for speed, a, paper in ((HIGH, 7.04, 46.5), (LOW, 6.60, 50.7)):
         res = simulate(d, Operation(deviation=math.radians(a), speed=speed),
                        solver=SolverSettings(duration=400.0), record=False).outcome
         val = deg(res.settled_angle) if res.kind == "settles" else math.nan
@@ -172,7 +174,7 @@ def numbers_table(design: Design | None = None, quick: bool = False, maps=None) 
     rows.append(_num("4.2", "axial: size of the effect", 0.03,
                      deg(float(np.max(ca) - np.min(ca))), 2, "deg",
                      "axial"))
-    f0 = d.valve_pressure * math.pi * d.valve_radius**2
+    f0 = analytic.valve_contact_force(d)
     rows.append(_num("4.2", "contact force without vibration", 454, f0, 0, "N",
                      "axial"))
     # Section 4.3: coupled
@@ -213,8 +215,8 @@ def readings_table(design: Design | None = None) -> list[Reading]:
     # stiction: Table 2's mu_s = 0.1 against mu_s = mu_d
     for label, dz in (("mu_s = 0.1 (Table 2)", d),
                       ("mu_s = mu_d = 0.08", d.replace(valve_static_friction=d.valve_friction))):
-        c = crit(dz, 3.14)
-        res = simulate(dz, Operation(deviation=math.radians(6.60), speed=3.14),
+        c = crit(dz, LOW)
+        res = simulate(dz, Operation(deviation=math.radians(6.60), speed=LOW),
                        solver=SolverSettings(duration=300.0), record=False).outcome
         ok = c.lower < math.radians(6.60) and res.kind == "settles"
         out.append(Reading("static friction mu_s (Sec. 3.2, 30 r/min)", label,
@@ -227,7 +229,7 @@ def readings_table(design: Design | None = None) -> list[Reading]:
     for label, cd in (("C_d = 1 N*mm*s/rad (mvds default)", 1e-3),
                       ("C_d = 0.1 N*mm*s/rad", 1e-4),
                       ("C_d = 1 N*mm*s/deg", 1e-3 * 180 / math.pi), ("no damping", 0.0)):
-        c = crit(d.replace(damping=cd), 12.56)
+        c = crit(d.replace(damping=cd), HIGH)
         ok = c.lower < math.radians(7.04) and c.upper > math.radians(7.02)
         out.append(Reading("damping coefficient unit (Eq. 32, Table 2 C_d = 1.0)", label,
                            "critical angle at 12.56 rad/s", f"{deg(c.critical_deviation):.4f} deg",
@@ -282,14 +284,13 @@ def _readings_md(rows) -> str:
 
 
 def _tors_grid(quick):
-    step_a, step_b = (80.0, 4.0) if quick else (20.0, 1.0)
-    return (np.arange(0.0, math.radians(720.0) + 1e-9, math.radians(step_a)),
-            np.arange(2.0, 18.0 + 1e-9, step_b))
+    g = sweep.paper_grid("torsional", quick)
+    return g["amplitude"], g["frequency"]
 
 
 def _axial_grid(quick):
-    return (np.arange(0.0, 10.0 + 1e-9, 2.5 if quick else 1.0) * 1e-3,
-            np.arange(10.0, 100.0 + 1e-9, 30.0 if quick else 10.0))
+    g = sweep.paper_grid("axial", quick)
+    return g["amplitude"], g["frequency"]
 
 
 def _table_md(rows) -> str:
@@ -366,8 +367,8 @@ def reproduce(out, design: Design | None = None, quick: bool = False, progress=p
     progress("theory figures (Figs. 2, 3A, 4, 5, 7)")
     figs += [p for p in plotting.theory_figures(d, out / "theory") if p.suffix == ".png"]
     progress("responses at the paper's bounds (Figs. 9, 10)")
-    for fig, speed, a in (("fig09_lower", 12.56, 7.02), ("fig09_upper", 12.56, 7.04),
-                          ("fig10_lower", 3.14, 6.58), ("fig10_upper", 3.14, 6.60)):
+    for fig, speed, a in (("fig09_lower", HIGH, 7.02), ("fig09_upper", HIGH, 7.04),
+                          ("fig10_lower", LOW, 6.58), ("fig10_upper", LOW, 6.60)):
         res = simulate(d, Operation(deviation=math.radians(a), speed=speed),
                        solver=SolverSettings(duration=60.0 if quick else 300.0, laps=3.0))
         figs += plotting.simulation_figures(res, out / fig)
@@ -383,7 +384,7 @@ def reproduce(out, design: Design | None = None, quick: bool = False, progress=p
         res.trajectory.to_dataframe().to_csv(out / name / "trajectory.csv")
     progress("axial responses (Fig. 14)")
     cm = ContactModel()
-    f0 = d.valve_pressure * math.pi * d.valve_radius**2
+    f0 = analytic.valve_contact_force(d)
     for E, F in ((0.004, 50.0), (0.008, 80.0), (0.010, 100.0)):
         resp = C.axial_response(f0, cm.axial_mass, cm.stiffness, cm.exponent, cm.max_damping,
                                 cm.max_penetration, E, F)
@@ -411,7 +412,7 @@ def reproduce(out, design: Design | None = None, quick: bool = False, progress=p
     worst = 0.0
     for level, (E, F) in sweep.PAPER_AXIAL_LEVELS.items():
         ds = sweep.torsional_run(d, W, *_tors_grid(quick), axial=AxialVibration(E, F, 0.0)).run()
-        ds["difference"] = ds.critical_deviation - maps["torsional"].critical_deviation
+        sweep.coupled_difference(ds, maps["torsional"])
         ds.to_netcdf(out / f"fig15_{level}.nc", engine="scipy")
         figs += plotting.map_figures(ds, out, f"fig15_{level}", f"Fig. 15 ({level} axial)",
                                      severity="torsional", speed=W)

@@ -22,16 +22,77 @@ from . import analytic
 from .engine.kernel import run_rows
 from .engine.layout import OutcomeKind, result_column
 from .parameters import Design, Operation, ParameterError, SolverSettings
+from .presets import PAPER_HIGH_SPEED
 from .simulation import batch_inputs, simulate
 
-__all__ = ["DEFAULT_HORIZON", "DEFAULT_TOLERANCE", "CriticalAngle", "critical_deviation"]
+__all__ = [
+    "CONSTANT_INPUT_HORIZON",
+    "DEFAULT_HORIZON",
+    "DEFAULT_TOLERANCE",
+    "CriticalAngle",
+    "critical_deviation",
+    "default_horizon",
+    "initial_bracket",
+    "widen",
+]
 
 #: Default simulated horizon under vibration, s (the paper does not say). About 13 swing
 #: periods of the Table 2 platform; see docs/theory.md, "Search horizon".
 DEFAULT_HORIZON = 20.0
+#: Default simulated horizon at constant input, s: the engine decides such runs early, and
+#: 300 s lets the Table 2 platform settle (SolverSettings' default duration).
+CONSTANT_INPUT_HORIZON = 300.0
 #: Default bisection tolerance on the deviation: the paper brackets 7.02/7.04 deg, so mvds
 #: resolves a quarter of that.
 DEFAULT_TOLERANCE = math.radians(0.005)
+
+
+def default_horizon(vibrating: bool) -> float:
+    """The default simulated horizon of a search, s.
+
+    Parameters
+    ----------
+    vibrating : bool
+        The input has torsional or axial vibration or a speed profile.
+
+    Returns
+    -------
+    float
+        :data:`DEFAULT_HORIZON` under vibration, :data:`CONSTANT_INPUT_HORIZON` otherwise.
+    """
+    return DEFAULT_HORIZON if vibrating else CONSTANT_INPUT_HORIZON
+
+
+def initial_bracket(design: Design, speed: float) -> tuple[float, float]:
+    """The analytic starting bracket of a search, rad: (low, high).
+
+    Low is half the extreme deviation angle alpha_l (Eq. 6; 1 deg if Eq. 6 has no solution),
+    high 1.2 times the larger of alpha_crit without and with stiction (Eqs. 11/21), at most
+    90 deg. The caller widens ``high`` (:func:`widen`) until the block no longer rotates.
+
+    Parameters
+    ----------
+    design : Design
+        Scalar design.
+    speed : float
+        Shell speed, rad/s.
+
+    Returns
+    -------
+    (float, float)
+    """
+    al = analytic.alpha_l(design)
+    lo = 0.5 * al if math.isfinite(al) else math.radians(1.0)
+    guess = max(analytic.alpha_crit(design, speed), analytic.alpha_crit(design, speed,
+                                                                         stiction=True))
+    hi = min(1.2 * guess, math.pi / 2) if math.isfinite(guess) else math.pi / 2
+    return lo, hi
+
+
+def widen(lo, hi):
+    """The next upper bound when the block still rotates at ``hi``: half the bracket more, at
+    most 90 deg (rad; scalars or arrays)."""
+    return np.minimum(math.pi / 2, hi + 0.5 * (hi - lo))
 
 
 @dataclass(frozen=True)
@@ -76,7 +137,8 @@ class CriticalAngle:
         }
 
 
-def critical_deviation(design: Design | None = None, speed: float = 12.56, *, torsional=None,
+def critical_deviation(design: Design | None = None, speed: float = PAPER_HIGH_SPEED, *,
+                       torsional=None,
                        axial=None, profile=None, friction=None, contact=None,
                        horizon: float | None = None, tolerance: float = DEFAULT_TOLERANCE,
                        scan: int = 9, bracket: tuple[float, float] | None = None,
@@ -108,7 +170,7 @@ def critical_deviation(design: Design | None = None, speed: float = 12.56, *, to
         raise ParameterError(f"speed = {speed!r} is not allowed: must be >= 0 rad/s")
     vibrating = bool(torsional) or axial is not None or profile is not None
     if horizon is None:
-        horizon = DEFAULT_HORIZON if vibrating else 300.0
+        horizon = default_horizon(vibrating)
     solver = SolverSettings(duration=float(horizon), stop_when_decided=True)
     count = [0]
 
@@ -120,13 +182,9 @@ def critical_deviation(design: Design | None = None, speed: float = 12.56, *, to
         return result_column(out, "outcome") == OutcomeKind.ROTATES
 
     if bracket is None:
-        al = analytic.alpha_l(design)
-        lo = 0.5 * al if math.isfinite(al) else math.radians(1.0)
-        guess = max(analytic.alpha_crit(design, speed), analytic.alpha_crit(design, speed,
-                                                                             stiction=True))
-        hi = min(1.2 * guess, math.pi / 2) if math.isfinite(guess) else math.pi / 2
+        lo, hi = initial_bracket(design, speed)
         while rotates_many([hi])[0] and hi < math.pi / 2:
-            hi = min(math.pi / 2, hi + 0.5 * (hi - lo))
+            hi = float(widen(lo, hi))
         if rotates_many([hi])[0]:
             raise ParameterError("the block rotates at every deviation up to 90 deg: no "
                                  "critical deviation angle for this design and input")
@@ -164,7 +222,8 @@ def critical_deviation(design: Design | None = None, speed: float = 12.56, *, to
     if settle:
         res = simulate(design, Operation(deviation=upper, speed=speed), torsional=torsional,
                        axial=axial, profile=profile, friction=friction, contact=contact,
-                       solver=SolverSettings(duration=max(float(horizon), 300.0)),
+                       solver=SolverSettings(duration=max(float(horizon),
+                                                           CONSTANT_INPUT_HORIZON)),
                        record=False)
         count[0] += 1
         settled = res.outcome.settled_angle

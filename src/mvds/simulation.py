@@ -15,6 +15,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import analytic
+from .dynamics import contact as _contact
+from .dynamics import excitation as _exc
 from .engine import kernel as _kernel
 from .engine.layout import (
     KernelParams,
@@ -25,8 +28,6 @@ from .engine.layout import (
     result_column,
     set_eccentric,
 )
-from .dynamics import contact as _contact
-from .dynamics import excitation as _exc
 from .parameters import (
     AxialVibration,
     ContactModel,
@@ -146,7 +147,7 @@ def kernel_inputs(design: Design, operation: Operation, torsional=None, axial=No
     sh = _exc.pack_shell(operation.speed, cos_terms, knots_t, knots_w)
 
     # contact force
-    f0 = design.valve_pressure * math.pi * design.valve_radius**2
+    f0 = analytic.valve_contact_force(design)
     if contact.include_weight:
         f0 += contact.axial_mass * design.gravity * math.cos(alpha)
     axial_info = {"static_contact_force_N": f0}

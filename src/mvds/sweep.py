@@ -12,6 +12,7 @@ with units, attrs with every parameter, the solver settings and the mvds version
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -26,7 +27,8 @@ from .parameters import (
     SolverSettings,
     TorsionalVibration,
 )
-from .search import DEFAULT_HORIZON, DEFAULT_TOLERANCE
+from .presets import PAPER_HIGH_SPEED, SPEED_120_RPM
+from .search import DEFAULT_TOLERANCE, default_horizon, initial_bracket, widen
 from .simulation import kernel_inputs, pad_rows
 
 __all__ = [
@@ -34,21 +36,64 @@ __all__ = [
     "PAPER_AXIAL_LEVELS",
     "PAPER_TORSIONAL_GRID",
     "MapRun",
+    "PaperMap",
     "axial_map",
     "axial_run",
+    "complete_map",
+    "coupled_difference",
+    "map_summary",
+    "paper_grid",
+    "paper_maps",
     "search_many",
+    "speed_overlay",
     "speed_run",
     "study_run",
     "torsional_map",
     "torsional_run",
 ]
 
+#: Steps of the paper's grids (full, --quick): Fig. 11 A (deg/s) and B (rad/s), Fig. 13 E (mm)
+#: and F (rad/s), Fig. 4 by simulation (number of speeds).
+_GRID_STEPS = {"torsional": ((20.0, 1.0), (80.0, 4.0)), "axial": ((1.0, 10.0), (2.5, 30.0)),
+               "speed": (50, 12)}
+
+
+def paper_grid(kind: str, quick: bool = False) -> dict:
+    """The paper's map grids, SI.
+
+    ``torsional`` (Fig. 11): A 0-720 deg/s (rad/s) x B 2-18 rad/s, 37 x 17 points;
+    ``axial`` (Fig. 13): E 0-10 mm (m) x F 10-100 rad/s, 11 x 10; ``speed`` (Fig. 4 by
+    simulation): 50 shell speeds 0.25-12.56 rad/s. ``quick``: coarse grids over the same ranges.
+
+    Parameters
+    ----------
+    kind : {"torsional", "axial", "speed"}
+        Which grid.
+    quick : bool
+        Coarse grid (fewer points, same ranges).
+
+    Returns
+    -------
+    dict of ndarray
+        ``amplitude`` and ``frequency`` (torsional, axial) or ``speed``.
+    """
+    if kind not in _GRID_STEPS:
+        raise ParameterError(f"grid kind {kind!r} is not allowed: use one of "
+                             f"{sorted(_GRID_STEPS)}")
+    step = _GRID_STEPS[kind][1 if quick else 0]
+    if kind == "torsional":
+        return {"amplitude": np.arange(0.0, math.radians(720.0) + 1e-9, math.radians(step[0])),
+                "frequency": np.arange(2.0, 18.0 + 1e-9, step[1])}
+    if kind == "axial":
+        return {"amplitude": np.arange(0.0, 10.0 + 1e-9, step[0]) * 1e-3,
+                "frequency": np.arange(10.0, 100.0 + 1e-9, step[1])}
+    return {"speed": np.linspace(0.25, PAPER_HIGH_SPEED, step)}
+
+
 #: Fig. 11: A 0-720 deg/s, B 2-18 rad/s (the paper's ranges; 37 x 17 points).
-PAPER_TORSIONAL_GRID = {"amplitude": np.radians(np.arange(0.0, 721.0, 20.0)),
-                        "frequency": np.arange(2.0, 18.01, 1.0)}
+PAPER_TORSIONAL_GRID = paper_grid("torsional")
 #: Fig. 13: E 0-10 mm, F 10-100 rad/s.
-PAPER_AXIAL_GRID = {"amplitude": np.arange(0.0, 10.01, 1.0) * 1e-3,
-                    "frequency": np.arange(10.0, 100.1, 10.0)}
+PAPER_AXIAL_GRID = paper_grid("axial")
 
 
 def search_many(design: Design, speed: float, points: list[dict], *, friction=None,
@@ -68,7 +113,7 @@ def search_many(design: Design, speed: float, points: list[dict], *, friction=No
         raise ParameterError("search_many needs at least one point")
     vibrating = any(pt.get("torsional") is not None or pt.get("axial") is not None
                     for pt in points)
-    horizon = (DEFAULT_HORIZON if vibrating else 300.0) if horizon is None else float(horizon)
+    horizon = default_horizon(vibrating) if horizon is None else float(horizon)
     solver = SolverSettings(duration=horizon, stop_when_decided=True)
     spd = np.array([float(pt.get("speed", speed)) for pt in points])
     designs = [design.replace(**pt["design"]) if pt.get("design") else design
@@ -90,17 +135,15 @@ def search_many(design: Design, speed: float, points: list[dict], *, friction=No
         np.add.at(sims, rows, 1)
         return result_column(out, "outcome") == OutcomeKind.ROTATES
 
-    al = np.array([analytic.alpha_l(dz) for dz in designs])
-    guess = np.array([max(analytic.alpha_crit(dz, w), analytic.alpha_crit(dz, w, stiction=True))
-                      for dz, w in zip(designs, spd, strict=True)])
-    lo = np.where(np.isfinite(al), 0.5 * al, math.radians(1.0))
-    hi = np.where(np.isfinite(guess), np.minimum(1.2 * guess, math.pi / 2), math.pi / 2)
+    lo, hi = (np.array(b) for b in zip(*[initial_bracket(dz, float(w))
+                                          for dz, w in zip(designs, spd, strict=True)],
+                                        strict=True))
     all_rows = np.arange(n)
     for _ in range(8):  # widen the top until nothing rotates there
         r = rotates(hi, all_rows)
         if not r.any():
             break
-        hi = np.where(r, np.minimum(math.pi / 2, hi + 0.5 * (hi - lo)), hi)
+        hi = np.where(r, widen(lo, hi), hi)
     r_lo = rotates(lo, all_rows)
     lo = np.where(r_lo, lo, 1e-6)
     # coarse scan: count transitions, keep the highest rotating -> not rotating bracket
@@ -159,7 +202,7 @@ def _design_attrs(design, speed, friction, contact):
             "contact": json.dumps(contact.to_dict())}
 
 
-def torsional_map(design: Design | None = None, speed: float = 4 * math.pi,
+def torsional_map(design: Design | None = None, speed: float = SPEED_120_RPM,
                   amplitudes=None, frequencies=None, phase: float = 0.0, axial=None,
                   friction=None, contact=None, horizon=None,
                   tolerance: float = DEFAULT_TOLERANCE, scan: int = 5):
@@ -171,7 +214,7 @@ def torsional_map(design: Design | None = None, speed: float = 4 * math.pi,
                          tolerance=tolerance, scan=scan).run(workers=0)
 
 
-def axial_map(design: Design | None = None, speed: float = 4 * math.pi, amplitudes=None,
+def axial_map(design: Design | None = None, speed: float = SPEED_120_RPM, amplitudes=None,
               frequencies=None, phase: float = 0.0, friction=None, contact=None,
               horizon=None, tolerance: float = DEFAULT_TOLERANCE, scan: int = 5):
     """Fig. 13: critical deviation angle over axial amplitude E (m) x frequency F (rad/s),
@@ -228,7 +271,7 @@ class MapRun:
     """A map as a list of points plus its settings: executes in chunks, optionally into a
     resumable Zarr store, on a local process pool or a Dask cluster."""
 
-    def __init__(self, kind, dims, coords, points, design=None, speed=4 * math.pi,
+    def __init__(self, kind, dims, coords, points, design=None, speed=SPEED_120_RPM,
                  friction=None, contact=None, horizon=None, tolerance=DEFAULT_TOLERANCE,
                  scan: int = 5, attrs=None):
         from .parameters import ContactModel, FrictionModel
@@ -243,8 +286,7 @@ class MapRun:
         self.contact = ContactModel() if contact is None else contact
         vibrating = any(p.get("torsional") is not None or p.get("axial") is not None
                         for p in points)
-        self.horizon = (DEFAULT_HORIZON if vibrating else 300.0) if horizon is None \
-            else float(horizon)
+        self.horizon = default_horizon(vibrating) if horizon is None else float(horizon)
         self.tolerance = float(tolerance)
         self.scan = int(scan)
         self.attrs = dict(attrs or {})
@@ -427,7 +469,7 @@ class MapRun:
         return _dataset(res, self.dims, self.coords, attrs)
 
 
-def torsional_run(design=None, speed=4 * math.pi, amplitudes=None, frequencies=None,
+def torsional_run(design=None, speed=SPEED_120_RPM, amplitudes=None, frequencies=None,
                   phase=0.0, axial=None, **kw) -> MapRun:
     """The Fig. 11 (or, with ``axial``, Fig. 15) map as a :class:`MapRun`."""
     A = PAPER_TORSIONAL_GRID["amplitude"] if amplitudes is None else np.asarray(amplitudes)
@@ -441,7 +483,7 @@ def torsional_run(design=None, speed=4 * math.pi, amplitudes=None, frequencies=N
                                 "torsional_phase_rad": phase}, **kw)
 
 
-def axial_run(design=None, speed=4 * math.pi, amplitudes=None, frequencies=None, phase=0.0,
+def axial_run(design=None, speed=SPEED_120_RPM, amplitudes=None, frequencies=None, phase=0.0,
               **kw) -> MapRun:
     """The Fig. 13 map as a :class:`MapRun`."""
     E = PAPER_AXIAL_GRID["amplitude"] if amplitudes is None else np.asarray(amplitudes)
@@ -460,10 +502,190 @@ PAPER_AXIAL_LEVELS = {"mild": (0.004, 50.0), "moderate": (0.008, 80.0), "severe"
 
 def speed_run(design=None, speeds=None, **kw) -> MapRun:
     """Fig. 4 by simulation: the critical deviation angle over the shell speed (rad/s)."""
-    w = np.linspace(0.25, 12.56, 50) if speeds is None else np.asarray(speeds, dtype=float)
+    w = paper_grid("speed")["speed"] if speeds is None else np.asarray(speeds, dtype=float)
     pts = [{"speed": float(x)} for x in w]
     return MapRun("speed", ("speed",), [("speed", w, "rad/s", "shell angular velocity")], pts,
                   design, attrs={}, **kw)
+
+
+@dataclass(frozen=True)
+class PaperMap:
+    """One map of a paper figure: where it is written (``stem``), how it is computed
+    (``run``), its title and the severity classes drawn on it (``"torsional"``, Eq. 34;
+    ``"axial"``, Eq. 37; or None)."""
+
+    stem: str
+    run: MapRun
+    title: str
+    severity: str | None
+
+
+def paper_maps(kind: str, design: Design | None = None, speed: float = SPEED_120_RPM,
+               quick: bool = False, study=None, **kw) -> list[PaperMap]:
+    """The maps of a paper figure (or a study), ready to run.
+
+    ``torsional``: Fig. 11; ``coupled``: Fig. 11 and the three Fig. 15 maps (torsional with
+    the mild, moderate and severe axial levels of Sec. 4.3); ``axial``: Fig. 13; ``speed``:
+    Fig. 4 by simulation; ``study``: the TOML study file ``study``.
+
+    Parameters
+    ----------
+    kind : {"torsional", "coupled", "axial", "speed", "study"}
+        Which figure.
+    design : Design
+        The platform (default: Table 2).
+    speed : float
+        Mean shell speed, rad/s (not used by ``speed``; a study may set its own).
+    quick : bool
+        Coarse grids over the same ranges (:func:`paper_grid`).
+    study : str or path
+        The study file, for ``kind="study"``.
+    **kw
+        Passed to :class:`MapRun` (friction, contact, horizon, tolerance, scan).
+
+    Returns
+    -------
+    list of PaperMap
+    """
+    design = Design() if design is None else design
+    maps = []
+    if kind in ("torsional", "coupled"):
+        g = paper_grid("torsional", quick)
+        A, B = g["amplitude"], g["frequency"]
+        maps.append(PaperMap("fig11_torsional", torsional_run(design, speed, A, B, **kw),
+                             "Fig. 11: torsional vibration", "torsional"))
+        if kind == "coupled":
+            for level, (E, F) in PAPER_AXIAL_LEVELS.items():
+                maps.append(PaperMap(
+                    f"fig15_{level}",
+                    torsional_run(design, speed, A, B, axial=AxialVibration(E, F, 0.0), **kw),
+                    f"Fig. 15: torsional + {level} axial (E={E * 1e3:g} mm, F={F:g} rad/s)",
+                    "torsional"))
+    elif kind == "axial":
+        g = paper_grid("axial", quick)
+        maps.append(PaperMap("fig13_axial", axial_run(design, speed, g["amplitude"],
+                                                      g["frequency"], **kw),
+                             "Fig. 13: axial vibration", "axial"))
+    elif kind == "speed":
+        maps.append(PaperMap("fig04_speed_simulated",
+                             speed_run(design, paper_grid("speed", quick)["speed"], **kw),
+                             "Fig. 4 by simulation", None))
+    elif kind == "study":
+        if study is None:
+            raise ParameterError("a study map needs a study file")
+        import pathlib
+
+        maps.append(PaperMap(f"study_{pathlib.Path(study).stem}", study_run(study, design, **kw),
+                             "study", None))
+    else:
+        raise ParameterError(f"map kind {kind!r} is not allowed: use torsional, coupled, "
+                             "axial, speed or study")
+    return maps
+
+
+def coupled_difference(ds, base):
+    """Add ``difference``: the coupled map's critical angle minus the torsional-only one
+    (Fig. 15 against Fig. 11), rad. Returns ``ds``.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A coupled (torsional + axial) map.
+    base : xarray.Dataset
+        The torsional-only map on the same grid.
+
+    Returns
+    -------
+    xarray.Dataset
+    """
+    ds["difference"] = ds.critical_deviation - base.critical_deviation
+    ds["difference"].attrs.update(units="rad", long_name="coupled minus torsional only")
+    return ds
+
+
+def speed_overlay(ds, design):
+    """Add the closed-form critical angle to a speed map: ``analytic`` (Eqs. 21/11, no
+    damping) and ``analytic_stiction`` (with static friction), rad. Returns ``ds``.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A map over ``speed`` (rad/s).
+    design : Design
+        Its platform.
+
+    Returns
+    -------
+    xarray.Dataset
+    """
+    ds["analytic"] = ("speed", analytic.alpha_crit(design, ds.speed.values),
+                      {"units": "rad", "long_name": "Eq. (21)/(11), no damping"})
+    ds["analytic_stiction"] = ("speed", analytic.alpha_crit(design, ds.speed.values,
+                                                            stiction=True),
+                               {"units": "rad", "long_name": "with static friction"})
+    return ds
+
+
+def complete_map(kind: str, stem: str, ds, done: dict, design):
+    """The derived variables of a figure's map: the coupled difference (Fig. 15 maps, against
+    ``done["fig11_torsional"]``) and the analytic overlay (Fig. 4). Returns ``ds``.
+
+    Parameters
+    ----------
+    kind : str
+        The figure kind of :func:`paper_maps`.
+    stem : str
+        This map's stem.
+    ds : xarray.Dataset
+        This map.
+    done : dict of xarray.Dataset
+        Maps of the same figure computed before, by stem.
+    design : Design
+        The platform.
+
+    Returns
+    -------
+    xarray.Dataset
+    """
+    if kind == "coupled" and stem != "fig11_torsional":
+        coupled_difference(ds, done["fig11_torsional"])
+    if kind == "speed":
+        speed_overlay(ds, design)
+    return ds
+
+
+def map_summary(kind: str, results: dict) -> dict:
+    """Numbers that summarise a figure's maps (critical angles in deg).
+
+    Parameters
+    ----------
+    kind : str
+        The figure kind.
+    results : dict of xarray.Dataset
+        The maps, by stem.
+
+    Returns
+    -------
+    dict
+        ``map``, ``points``, ``simulations``, the range of the critical angle, the points
+        not monotonic in the deviation, the horizon, and per coupled map the largest
+        difference to the torsional-only map.
+    """
+    crit = np.concatenate([np.degrees(ds.critical_deviation.values).ravel()
+                           for ds in results.values()])
+    first = next(iter(results.values()))
+    summary = {"map": kind, "points": int(crit.size),
+               "simulations": int(sum(int(ds.simulations.sum()) for ds in results.values())),
+               "critical_deviation_deg_min": float(np.nanmin(crit)),
+               "critical_deviation_deg_max": float(np.nanmax(crit)),
+               "non_monotonic_points": int(sum(int((ds.transitions.values > 1).sum())
+                                               for ds in results.values())),
+               "horizon_s": float(first.attrs["horizon_s"])}
+    for stem, ds in results.items():
+        if "difference" in ds:
+            summary[f"{stem}_max_abs_difference_deg"] = float(
+                np.nanmax(np.abs(np.degrees(ds.difference.values))))
+    return summary
 
 
 def study_run(path, design=None, **kw) -> MapRun:
@@ -505,7 +727,7 @@ def study_run(path, design=None, **kw) -> MapRun:
     base = Design.from_mapping(data.get("design", {}), base=base)
     op = {Operation.parse_value(k, v)[0]: Operation.parse_value(k, v)[1]
           for k, v in data.get("operation", {}).items()}
-    speed = op.get("speed", 4 * math.pi)
+    speed = op.get("speed", SPEED_120_RPM)
     tors = TorsionalVibration.from_mapping(data["torsional"]) if "torsional" in data else None
     axial = AxialVibration.from_mapping(data["axial"]) if "axial" in data else None
     dims, coords, axes = [], [], []

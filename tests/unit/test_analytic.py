@@ -258,7 +258,7 @@ def test_phase_portrait_is_closed_with_max_speed_at_theta_c(paper):
 
 
 def test_vectorised_equals_scalar_loop():
-    d = mvds.presets.table1_sample(30, seed=5)
+    d = mvds.table1_sample(30, seed=5)
     speeds = np.linspace(0.2, 8.0, 30)
     vec = mvds.alpha_crit(d, speeds)
     vec_st = mvds.alpha_crit(d, speeds, stiction=True)
@@ -277,6 +277,6 @@ def test_analyze_collects_everything(paper):
     assert d["motion_state"] == "settles"
     assert d["torques_N_m"]["negligible"] is True
     with pytest.raises(ValueError, match="scalar design"):
-        mvds.analyze(mvds.presets.table1_sample(3))
+        mvds.analyze(mvds.table1_sample(3))
     with pytest.raises(ValueError, match="friction"):
         analytic.valve_friction_torque(paper, "viscous")

@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 
 from mvds import Design, Operation, ParameterError, RangeWarning, presets
-from mvds.parameters import load_toml
+from mvds.parameters import load_toml, table1_sample
+from mvds.parameters import paper as paper_design
 
 
 def test_default_is_table2(paper):
@@ -19,7 +20,7 @@ def test_default_is_table2(paper):
     assert paper.valve_friction == 0.08
     assert paper.valve_static_friction == 0.1
     assert paper.gravity == 9.8
-    assert presets.paper() == paper
+    assert paper_design() == paper
 
 
 @pytest.mark.parametrize(
@@ -125,7 +126,7 @@ def test_load_toml_flat_and_sections(tmp_path):
 
 
 def test_table1_sample_is_inside_ranges():
-    d = presets.table1_sample(1000, seed=3)
+    d = table1_sample(1000, seed=3)
     for name, (lo, hi) in presets.TABLE1_RANGES.items():
         v = getattr(d, name)
         assert v.shape == (1000,) and v.min() >= lo and v.max() <= hi

@@ -32,8 +32,8 @@ from numba import njit, prange
 from ..dynamics.excitation import shell_accel, shell_speed
 from . import rules
 from .layout import N_R, Law, new_ledger, pack_result, unpack_params, unpack_settings
-from .rules import EV_MIN, EV_REL, on_event, record_state
 from .model import accel
+from .rules import EV_MIN, EV_REL, on_event, record_state
 
 __all__ = ["run_batch", "run_kernel", "run_rows", "slip_step"]
 

@@ -17,6 +17,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import njit
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
@@ -29,6 +30,22 @@ __all__ = ["run_scipy"]
 
 _NAMES = {"rel": rules.EV_REL, "turn": rules.EV_TURN, "up": rules.EV_UP, "dn": rules.EV_DOWN,
           "top": rules.EV_TOP}
+
+
+@njit(cache=True)
+def _accel_p(t, th, om, sgn, p, sh, fn):
+    """:func:`mvds.engine.model.accel` on the packed vector (fast to call from Python)."""
+    return accel(t, th, om, sgn, unpack_params(p), sh, fn)
+
+
+@njit(cache=True)
+def _record_leg(buf, ledger, ts, ths, oms, sgn, p, sh, fn):
+    """Record the points of a slip leg after its start and track the range of theta."""
+    led = ledger[0]
+    m = unpack_params(p)
+    for k in range(1, ts.size):
+        rules.record_state(buf, led, ts[k], ths[k], oms[k], False, sgn, m, sh, fn)
+        rules.on_step(led, ths[k])
 
 
 class _Recorder:
@@ -65,7 +82,7 @@ def _stick(t, th, om, sgn, ledger, m, cfg, sh, fn, rec):
         rec.room(need + 16)
 
 
-def _event_functions(sgn, led, m, sh, fn, skip_min, early):
+def _event_functions(sgn, led, m, p, sh, fn, skip_min, early):
     """Terminal event functions of one slip leg (positive before the event)."""
     twopi = 2 * math.pi
     coulomb = m.law == Law.COULOMB
@@ -75,7 +92,8 @@ def _event_functions(sgn, led, m, sh, fn, skip_min, early):
         named.append(("rel", lambda tt, y: sgn * (shell_speed(tt, sh) - y[1])))
         if not skip_min:  # minimum of the relative velocity (double crossings)
             named.append(("min", lambda tt, y: -sgn * (shell_accel(tt, sh)
-                                                       - accel(tt, y[0], y[1], sgn, m, sh, fn))))
+                                                       - _accel_p(tt, y[0], y[1], sgn, p, sh,
+                                                                  fn))))
     if osign != 0.0:
         named.append(("turn", lambda tt, y: osign * y[1]))
     named.append(("up", lambda tt, y: th0 + twopi - y[0]))
@@ -97,20 +115,21 @@ def _first_crossing(sol, ev_rel, t):
     sol.y = np.c_[sol.y[:, keep], sol.sol(tr)]
 
 
-def _slip_leg(t, th, om, sgn, skip_min, led, m, cfg, sh, fn, rec):
+def _slip_leg(t, th, om, sgn, skip_min, ledger, m, p, cfg, sh, fn, rec):
     """Integrate one slip leg to the first event, a knot or the end; apply the rules.
     Returns t, th, om, stick, sgn, skip_min, stop."""
+    led = ledger[0]
     bp = rules.next_mark(t, sh)
     t_stop = min(cfg.t_end, bp)
     if skip_min or led["osign"] == 0.0:
         # a short leg: past a minimum without that event, or until the turn event is armed
         # (as the kernel arms it after its first step)
         t_stop = min(t_stop, t + min(cfg.max_step / 4, 1e-4))
-    named = _event_functions(sgn, led, m, sh, fn, skip_min, cfg.early_decision)
+    named = _event_functions(sgn, led, m, p, sh, fn, skip_min, cfg.early_decision)
     # a first step long enough that an event surface we restart on (relative velocity or
     # omega_E = 0, exactly zero at t) is not re-detected by rounding at t
     first = min(cfg.max_step / 4, 1e-5, max(t_stop - t, 1e-12))
-    sol = solve_ivp(lambda tt, y: (y[1], accel(tt, y[0], y[1], sgn, m, sh, fn)), (t, t_stop),
+    sol = solve_ivp(lambda tt, y: (y[1], _accel_p(tt, y[0], y[1], sgn, p, sh, fn)), (t, t_stop),
                     [th, om], method="DOP853", rtol=cfg.rtol, atol=cfg.atol,
                     max_step=cfg.max_step, events=[f for _n, f in named], first_step=first,
                     dense_output=m.law == Law.COULOMB)
@@ -119,10 +138,8 @@ def _slip_leg(t, th, om, sgn, skip_min, led, m, cfg, sh, fn, rec):
         _first_crossing(sol, named[0][1], t)
         which = "rel"
     led["n_steps"] += int(sol.t.size - 1)
-    buf = rec.room(sol.t.size)
-    for k in range(1, sol.t.size):
-        rules.record_state(buf, led, sol.t[k], sol.y[0, k], sol.y[1, k], False, sgn, m, sh, fn)
-        rules.on_step(led, sol.y[0, k])
+    _record_leg(rec.room(sol.t.size), ledger, np.ascontiguousarray(sol.t),
+                np.ascontiguousarray(sol.y[0]), np.ascontiguousarray(sol.y[1]), sgn, p, sh, fn)
     t, th, om = float(sol.t[-1]), float(sol.y[0, -1]), float(sol.y[1, -1])
     rules.arm_turn(led, om)
     if sol.status != 1:  # reached t_stop: a knot, the end, or the end of a short leg
@@ -157,6 +174,7 @@ def run_scipy(p, s, sh, fn):
         The recorded trajectory (always recorded; see
         :data:`mvds.engine.layout.RECORD_COLUMNS`).
     """
+    p = np.ascontiguousarray(p, dtype=np.float64)
     m = unpack_params(p)
     cfg = unpack_settings(s)._replace(record=True)
     ledger = new_ledger()
@@ -173,8 +191,8 @@ def run_scipy(p, s, sh, fn):
             if status == rules.STOP:
                 break
             continue
-        t, th, om, stick, sgn, skip_min, stop = _slip_leg(t, th, om, sgn, skip_min, led, m,
-                                                          cfg, sh, fn, rec)
+        t, th, om, stick, sgn, skip_min, stop = _slip_leg(t, th, om, sgn, skip_min, ledger, m,
+                                                          p, cfg, sh, fn, rec)
         if stop:
             break
     return pack_result(led, t, int(led["nrec"])), rec.rows()

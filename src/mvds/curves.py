@@ -1,0 +1,123 @@
+"""The data behind the paper's theory figures (Section 2), computed from the closed-form model.
+
+Each function returns a pandas DataFrame in the figure's units (deg, rad/s, N*m), which
+:mod:`mvds.plotting` draws and :func:`mvds.plotting.theory_figures` also writes as CSV:
+Fig. 2 (theta_C vs deviation, Eq. 5), Fig. 3A (resultant moment, Eqs. 1-2), Fig. 4 (critical
+deviation angle vs angular velocity, Eqs. 11 and 21), Fig. 5 (one-at-a-time sensitivity over
+Table 1, Eq. 11), Fig. 7 (phase portraits of Eq. 28).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pandas as pd
+
+from . import analytic
+from .presets import PAPER_HIGH_SPEED, TABLE1_RANGES
+
+__all__ = [
+    "FIG5_PARAMETERS",
+    "FIG7_DEVIATIONS_DEG",
+    "fig2_data",
+    "fig3a_data",
+    "fig4_data",
+    "fig5_data",
+    "fig7_data",
+    "theta_c_line",
+]
+
+#: The Table 1 parameters of Fig. 5, in the paper's order.
+FIG5_PARAMETERS = ("valve_friction", "valve_pressure", "valve_radius", "block_density",
+                   "block_length", "block_radius")
+
+#: Deviation angles of the Fig. 7 phase portraits (deg): three above the paper's alpha_c.
+FIG7_DEVIATIONS_DEG = (7.5, 8.5, 10.0)
+
+
+def fig2_data(design, max_deviation_deg: float = 10.0, n: int = 401) -> pd.DataFrame:
+    """Fig. 2: lower/upper critical deflection angle vs deviation (Eq. 5), deg."""
+    al = math.degrees(analytic.alpha_l(design))
+    alpha = np.union1d(np.linspace(0.0, max_deviation_deg, n), [al] if math.isfinite(al) else [])
+    ang = analytic.critical_deflection_angles(design, np.radians(alpha))
+    return pd.DataFrame({"deviation_deg": alpha, "theta_c_deg": np.degrees(ang.lower),
+                         "theta_c_upper_deg": np.degrees(ang.upper)})
+
+
+def _fig3a_deviations(design) -> dict[str, float]:
+    al = analytic.alpha_l(design)
+    ac = analytic.alpha_c(design)
+    out = {"below_alpha_l": 0.8 * al, "alpha_l": al, "between": 0.5 * (al + ac), "alpha_c": ac,
+           "above_alpha_c": ac + 0.5 * (ac - al)}
+    return {k: v for k, v in out.items() if math.isfinite(v)}
+
+
+def fig3a_data(design, n: int = 361) -> pd.DataFrame:
+    """Fig. 3A: resultant moment T_E - T_p (N*m) vs deflection angle for five deviations."""
+    theta = np.linspace(0.0, math.pi, n)
+    cols = {"theta_deg": np.degrees(theta)}
+    for label, a in _fig3a_deviations(design).items():
+        cols[f"M_{label}_{math.degrees(a):.3f}deg_N_m"] = (
+            analytic.resultant_moment(design, a, theta))
+    return pd.DataFrame(cols)
+
+
+def fig4_data(design, max_speed: float = PAPER_HIGH_SPEED, n: int = 400) -> pd.DataFrame:
+    """Fig. 4: critical deviation angle vs shell angular velocity (Eqs. 21 and 11), deg."""
+    oc = analytic.omega_c(design)
+    w = np.union1d(np.linspace(0.0, max_speed, n), [oc] if math.isfinite(oc) else [])
+    return pd.DataFrame({
+        "speed_rad_s": w,
+        "alpha_c_prime_deg": np.degrees(analytic.alpha_c_prime(design, w)),
+        "alpha_crit_deg": np.degrees(analytic.alpha_crit(design, w)),
+        "alpha_crit_stiction_deg": np.degrees(analytic.alpha_crit(design, w, stiction=True)),
+        "alpha_l_deg": math.degrees(analytic.alpha_l(design)),
+        "alpha_c_deg": math.degrees(analytic.alpha_c(design)),
+    })
+
+
+def fig5_data(design, n: int = 101) -> pd.DataFrame:
+    """Fig. 5: alpha_c (Eq. 11) as each Table 1 parameter sweeps its range, the others at the
+    design's values (one at a time). NaN where Eq. (11) has no solution."""
+    rows = []
+    for name in FIG5_PARAMETERS:
+        lo, hi = TABLE1_RANGES[name]
+        vals = np.linspace(lo, hi, n)
+        change = {name: vals}
+        if name == "valve_friction":  # keep mu_s >= mu_p
+            change["valve_static_friction"] = np.maximum(design.valve_static_friction, vals)
+        d = design.replace(**change)
+        ac = np.degrees(analytic.alpha_c(d))
+        rows.append(pd.DataFrame({"parameter": name, "value_si": vals,
+                                  "normalized": (vals - lo) / (hi - lo), "alpha_c_deg": ac}))
+    return pd.concat(rows, ignore_index=True)
+
+
+def fig7_data(design, deviations_deg=FIG7_DEVIATIONS_DEG, n: int = 721) -> pd.DataFrame:
+    """Fig. 7: closed phase trajectories of Eq. (28) for deviations above alpha_c."""
+    rows = []
+    for a in deviations_deg:
+        pp = analytic.phase_portrait(design, math.radians(a), n=n)
+        rows.append(pd.DataFrame({
+            "deviation_deg": a, "theta_deg": np.degrees(pp.theta), "omega_rad_s": pp.omega,
+            "theta_c_deg": math.degrees(pp.theta_c), "theta_max_deg": math.degrees(pp.theta_max),
+            "closed": pp.closed}))
+    return pd.concat(rows, ignore_index=True)
+
+
+def theta_c_line(design, deviation) -> float:
+    """The lower critical deflection angle theta_C (Eq. 5) drawn on a time response, rad
+    (NaN when Eq. 5 has no solution).
+
+    Parameters
+    ----------
+    design : Design
+    deviation : float
+        Well deviation, rad.
+
+    Returns
+    -------
+    float
+    """
+    return analytic.theta_c(design, deviation)
