@@ -481,6 +481,12 @@ def _parser() -> argparse.ArgumentParser:
     cr.add_argument("--json", action="store_true", help="print one JSON object")
     cr.set_defaults(func=_cmd_critical)
 
+    _add_map_parser(sub)
+    _add_output_parsers(sub)
+    return p
+
+
+def _add_map_parser(sub) -> None:
     mp = sub.add_parser("map", help="maps of the critical angle (Figs. 11, 13)",
                         description="Critical deviation angle over a vibration grid at the "
                                     "paper's ranges: torsional A 0-720 deg/s x B 2-18 rad/s, "
@@ -507,6 +513,8 @@ def _parser() -> argparse.ArgumentParser:
     mp.add_argument("--json", action="store_true", help="print one JSON summary")
     mp.set_defaults(func=_cmd_map)
 
+
+def _add_output_parsers(sub) -> None:
     rp = sub.add_parser("reproduce", help="every figure and number of the paper (report)",
                         description="Regenerate the paper's figures and numbers, with computed "
                                     "verdicts, into report.md and a self-contained "
@@ -524,7 +532,6 @@ def _parser() -> argparse.ArgumentParser:
     _add_design_options(pl)
     pl.add_argument("--out", metavar="DIR", default="theory", help="output folder")
     pl.set_defaults(func=_cmd_plot)
-    return p
 
 
 def _one_line_warnings(message, category, filename, lineno, file=None, line=None):

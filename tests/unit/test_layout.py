@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from mvds import Design, FrictionModel
+from mvds import FrictionModel
 from mvds.engine import rules
 from mvds.engine.layout import (
     LEDGER,

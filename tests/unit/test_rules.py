@@ -32,7 +32,10 @@ def _ledger(th=0.0, om=0.0):
     return ledger, ledger[0]
 
 
-def _model(deviation=math.radians(7.0)):
+SEVEN_DEG = math.radians(7.0)
+
+
+def _model(deviation=SEVEN_DEG):
     return unpack_params(KernelParams.from_design(Design(), deviation, FrictionModel()).pack())
 
 
@@ -115,7 +118,7 @@ def test_stick_phase_of_a_stopped_shell_settles_the_block():
     m = _model()
     fn = C.pack_constant(452.389)
     sh = X.pack_shell(0.0)
-    ledger, led = _ledger(0.2)
+    _ledger_array, led = _ledger(0.2)
     cfg = _cfg()
     out = rules.stick_phase(0.0, 0.2, 0.0, 1.0, led, m, cfg, sh, fn, np.zeros((0, 7)))
     assert out[-1] == rules.STOP
