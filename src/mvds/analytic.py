@@ -105,7 +105,13 @@ def _out(v):
 
 def moment_of_inertia(design):
     """J = (1/2) m r_E^2 = (pi/4) rho l r_E^4, kg*m^2 (Eq. 15; semicircular block about the
-    tool axis)."""
+    tool axis).
+
+    Parameters
+    ----------
+    design : Design
+        The platform (fields may be numpy arrays; the result broadcasts).
+    """
     return _out(math.pi / 4 * _f(design.block_density) * _f(design.block_length)
                 * _f(design.block_radius) ** 4)
 
@@ -151,6 +157,8 @@ def valve_friction_torque(design, friction: str = "dynamic"):
 
     Parameters
     ----------
+    design : Design
+        The platform (fields may be numpy arrays; the result broadcasts).
     friction : {"dynamic", "static"}
         Use mu_p (``valve_friction``, the paper's choice) or mu_s (``valve_static_friction``,
         the largest torque static friction can hold).
@@ -166,7 +174,17 @@ def valve_friction_torque(design, friction: str = "dynamic"):
 
 def bearing_torque(design, deviation, theta):
     """Bearing friction torque T_B = (pi/2) rho g l r_E^2 sin(alpha) cos(theta) mu_B r_B, N*m
-    (Eq. 3, as printed: (pi/2) rho l r_E^2 is the block mass)."""
+    (Eq. 3, as printed: (pi/2) rho l r_E^2 is the block mass).
+
+    Parameters
+    ----------
+    design : Design
+        The platform (fields may be numpy arrays; the result broadcasts).
+    deviation : float or ndarray
+        Well deviation alpha, rad.
+    theta : float or ndarray
+        Deflection angle of the block from the low side, rad.
+    """
     return _out(math.pi / 2 * _f(design.block_density) * _f(design.gravity)
                 * _f(design.block_length) * _f(design.block_radius) ** 2
                 * np.sin(_f(deviation)) * np.cos(_f(theta))
@@ -177,6 +195,13 @@ def mud_torque(design, speed):
     """Viscous mud torque T_M = (2/15) pi^2 l mu_M r_S^2 r_E^2 / (r_S^2 - r_E^2) n_S, N*m (Eq. 4).
 
     ``speed`` is the shell angular velocity in rad/s; n_S = speed / (2 pi) in rev/s.
+
+    Parameters
+    ----------
+    design : Design
+        The platform (fields may be numpy arrays; the result broadcasts).
+    speed : float or ndarray
+        Shell angular velocity omega, rad/s.
     """
     rS2 = _f(design.shell_inner_radius) ** 2
     rE2 = _f(design.block_radius) ** 2
@@ -193,6 +218,19 @@ class TorqueBudget:
     ratios are to the plate-valve friction torque. The paper drops T_B and T_M because they
     are "not on the same order of magnitude": ``negligible`` is True when both ratios are below
     ``threshold`` (default 0.1, one order of magnitude).
+
+    Parameters
+    ----------
+    eccentric_max : float or ndarray
+        Eq. (1) at theta = 90 deg, N*m.
+    valve_friction : float or ndarray
+        T_p, Eq. (2), N*m.
+    bearing_max : float or ndarray
+        abs(T_B) at theta = 0, Eq. (3), N*m.
+    mud : float or ndarray
+        abs(T_M), Eq. (4), N*m.
+    threshold : float
+        Ratio below which a torque is negligible.
     """
 
     eccentric_max: float
@@ -215,7 +253,19 @@ class TorqueBudget:
 
 
 def torque_budget(design, deviation, speed, threshold: float = 0.1) -> TorqueBudget:
-    """Compare T_E, T_p, T_B, T_M (Eqs. 1-4): the check that justifies Eq. (5)."""
+    """Compare T_E, T_p, T_B, T_M (Eqs. 1-4): the check that justifies Eq. (5).
+
+    Parameters
+    ----------
+    design : Design
+        The platform (fields may be numpy arrays; the result broadcasts).
+    deviation : float or ndarray
+        Well deviation alpha, rad.
+    speed : float or ndarray
+        Shell angular velocity omega, rad/s.
+    threshold : float
+        Ratio to T_p below which T_B and T_M count as negligible (0.1: one order of magnitude).
+    """
     return TorqueBudget(
         eccentric_max=eccentric_moment(design, deviation, math.pi / 2),
         valve_friction=valve_friction_torque(design),
@@ -226,7 +276,17 @@ def torque_budget(design, deviation, speed, threshold: float = 0.1) -> TorqueBud
 
 
 def resultant_moment(design, deviation, theta):
-    """T_E - T_p, N*m: the curves of Fig. 3A (positive: the block decelerates)."""
+    """T_E - T_p, N*m: the curves of Fig. 3A (positive: the block decelerates).
+
+    Parameters
+    ----------
+    design : Design
+        The platform (fields may be numpy arrays; the result broadcasts).
+    deviation : float or ndarray
+        Well deviation alpha, rad.
+    theta : float or ndarray
+        Deflection angle of the block from the low side, rad.
+    """
     return _out(_f(eccentric_moment(design, deviation, theta)) - _f(valve_friction_torque(design)))
 
 
@@ -237,6 +297,13 @@ def friction_ratio(design, friction: str = "dynamic"):
     """k = pi mu P r_p^3 / (rho g l r_E^3) = T_p / ((2/3) rho g l r_E^3), dimensionless.
 
     k = sin(alpha_l) (Eq. 6). ``friction="static"`` uses mu_s.
+
+    Parameters
+    ----------
+    design : Design
+        The platform (fields may be numpy arrays; the result broadcasts).
+    friction : {"dynamic", "static"}
+        mu_p (the paper) or mu_s.
     """
     return _out(_f(valve_friction_torque(design, friction)) / _eccentric_coefficient(design))
 
@@ -246,12 +313,25 @@ def friction_rate(design):
 
     Eq. (25) as derived from Eqs. 1, 2 and 15; the printed Eq. (25) carries an extra factor pi
     (a misprint: with it, Eq. 28 would not agree with Eq. 16).
+
+    Parameters
+    ----------
+    design : Design
+        The platform (fields may be numpy arrays; the result broadcasts).
     """
     return _out(_f(valve_friction_torque(design)) / _f(moment_of_inertia(design)))
 
 
 def gravity_rate(design, deviation):
-    """B' = T_E,max sin(alpha) / J = 8 g sin(alpha) / (3 pi r_E), rad/s^2 (Eq. 26)."""
+    """B' = T_E,max sin(alpha) / J = 8 g sin(alpha) / (3 pi r_E), rad/s^2 (Eq. 26).
+
+    Parameters
+    ----------
+    design : Design
+        The platform (fields may be numpy arrays; the result broadcasts).
+    deviation : float or ndarray
+        Well deviation alpha, rad.
+    """
     return _out(8.0 * _f(design.gravity) * np.sin(_f(deviation))
                 / (3.0 * math.pi * _f(design.block_radius)))
 
@@ -262,6 +342,15 @@ class DeflectionAngles:
 
     ``exists`` is False where Eq. (5) has no real solution (alpha < alpha_l: the largest
     eccentric moment cannot balance the plate-valve friction); there both angles are NaN.
+
+    Parameters
+    ----------
+    lower : float or ndarray
+        theta_C, rad.
+    upper : float or ndarray
+        pi - theta_C, rad.
+    exists : bool or ndarray
+        Eq. (5) has a real solution.
     """
 
     lower: float
@@ -270,7 +359,15 @@ class DeflectionAngles:
 
 
 def critical_deflection_angles(design, deviation) -> DeflectionAngles:
-    """theta_C = asin(pi mu_p P r_p^3 / (rho g l r_E^3 sin alpha)) and pi - theta_C (Eq. 5)."""
+    """theta_C = asin(pi mu_p P r_p^3 / (rho g l r_E^3 sin alpha)) and pi - theta_C (Eq. 5).
+
+    Parameters
+    ----------
+    design : Design
+        The platform (fields may be numpy arrays; the result broadcasts).
+    deviation : float or ndarray
+        Well deviation alpha, rad.
+    """
     k = _f(friction_ratio(design))
     s = np.sin(_f(deviation))
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -281,7 +378,15 @@ def critical_deflection_angles(design, deviation) -> DeflectionAngles:
 
 
 def theta_c(design, deviation):
-    """Lower critical deflection angle theta_C, rad (Eq. 5); NaN if no real solution."""
+    """Lower critical deflection angle theta_C, rad (Eq. 5); NaN if no real solution.
+
+    Parameters
+    ----------
+    design : Design
+        The platform (fields may be numpy arrays; the result broadcasts).
+    deviation : float or ndarray
+        Well deviation alpha, rad.
+    """
     return critical_deflection_angles(design, deviation).lower
 
 
@@ -289,6 +394,11 @@ def alpha_l(design):
     """Extreme deviation angle alpha_l = asin(pi mu_p P r_p^3 / (rho g l r_E^3)), rad (Eq. 6).
 
     NaN where the friction exceeds the eccentric moment even in a horizontal well (k > 1).
+
+    Parameters
+    ----------
+    design : Design
+        The platform (fields may be numpy arrays; the result broadcasts).
     """
     k = _f(friction_ratio(design))
     return _out(np.where(k <= 1.0, np.arcsin(np.minimum(k, 1.0)), np.nan))
@@ -298,6 +408,13 @@ def eq11_residual(design, alpha):
     """Left side of Eq. (11) as printed, divided by rho g l r_E^3 (dimensionless).
 
     Zero at the critical deviation angle; NaN where Eq. (5) has no real solution.
+
+    Parameters
+    ----------
+    design : Design
+        The platform (fields may be numpy arrays; the result broadcasts).
+    alpha : float or ndarray
+        Well deviation alpha, rad.
     """
     k = _f(friction_ratio(design))
     s = np.sin(_f(alpha))
@@ -312,6 +429,11 @@ def alpha_c(design):
     The root of Eq. (11), computed from its reduced form sin(alpha_c) = k / sin(theta*)
     (module docstring). NaN where no deviation up to 90 deg lets the block settle
     (k > sin(theta*) = 0.7254).
+
+    Parameters
+    ----------
+    design : Design
+        The platform (fields may be numpy arrays; the result broadcasts).
     """
     ratio = _f(friction_ratio(design)) / _X_STAR
     return _out(np.where(ratio <= 1.0, np.arcsin(np.minimum(ratio, 1.0)), np.nan))
@@ -323,6 +445,11 @@ def omega_c(design):
     omega_c^2 = 16 mu_p P r_p^3 theta_C / (3 rho l r_E^4) + 16 g sin(alpha_c)(cos theta_C - 1)
     / (3 pi r_E), evaluated at alpha_c and its theta_C = theta*. The largest speed the block
     reaches in the acceleration zone at the critical deviation. NaN where alpha_c is.
+
+    Parameters
+    ----------
+    design : Design
+        The platform (fields may be numpy arrays; the result broadcasts).
     """
     a = alpha_c(design)
     w = 16.0 * _f(design.valve_friction) * _f(design.valve_pressure) * _f(design.valve_radius) ** 3
@@ -336,7 +463,13 @@ def omega_c(design):
 
 def n_c(design):
     """Critical speed n_c = 30 omega_c / pi, r/min (Eq. 17). (The one non-SI return of this
-    module: it is the paper's quantity; omega_c is the SI one.)"""
+    module: it is the paper's quantity; omega_c is the SI one.)
+
+    Parameters
+    ----------
+    design : Design
+        The platform (fields may be numpy arrays; the result broadcasts).
+    """
     return _out(30.0 * _f(omega_c(design)) / math.pi)
 
 
@@ -385,6 +518,13 @@ def alpha_c_prime(design, speed):
     Solves Eq. (21) for any omega >= 0; alpha_c'(0) = alpha_l. Above omega_c Eq. (21) does not
     describe the motion (the block never catches the shell); use :func:`alpha_crit`.
     NaN where Eq. (21) has no real solution.
+
+    Parameters
+    ----------
+    design : Design
+        The platform (fields may be numpy arrays; the result broadcasts).
+    speed : float or ndarray
+        Shell angular velocity omega, rad/s.
     """
     u = _u_of_w(_w(design, speed))
     ratio = _f(friction_ratio(design)) / np.cos(u)
@@ -392,7 +532,17 @@ def alpha_c_prime(design, speed):
 
 
 def eq21_residual(design, alpha, speed):
-    """Left side of Eq. (21) as printed, divided by (2/3) pi mu_p P r_p^3 (dimensionless)."""
+    """Left side of Eq. (21) as printed, divided by (2/3) pi mu_p P r_p^3 (dimensionless).
+
+    Parameters
+    ----------
+    design : Design
+        The platform (fields may be numpy arrays; the result broadcasts).
+    alpha : float or ndarray
+        Well deviation alpha, rad.
+    speed : float or ndarray
+        Shell angular velocity omega, rad/s.
+    """
     k = _f(friction_ratio(design))
     s = np.sin(_f(alpha))
     with np.errstate(invalid="ignore", divide="ignore"):
@@ -413,6 +563,18 @@ def energy_margin(design, deviation, speed, stiction: bool = False):
     theta_C (mu_s = mu_p). ``stiction=True``: static friction mu_s holds it until the
     eccentric moment exceeds the static torque, sin(theta_s) = (mu_s/mu_p) sin(theta_C); with
     mu_s > mu_p the block arrives with more energy (an mvds extension for Table 2's mu_s).
+
+    Parameters
+    ----------
+    design : Design
+        The platform (fields may be numpy arrays; the result broadcasts).
+    deviation : float or ndarray
+        Well deviation alpha, rad.
+    speed : float or ndarray
+        Shell angular velocity omega, rad/s.
+    stiction : bool
+        Let static friction mu_s hold the block once it catches the shell (an mvds extension; the
+        paper uses mu_p throughout).
     """
     return _out(_margin(_f(deviation), _f(friction_ratio(design)),
                         _stiction_ratio(design, stiction), _w(design, speed)))
@@ -451,6 +613,16 @@ def alpha_crit(design, speed, stiction: bool = False):
     Without stiction (the paper): alpha_c'(omega) (Eq. 21) for omega < omega_c, alpha_c
     (Eq. 11) above. With ``stiction=True``, the root of :func:`energy_margin` with the static
     friction limit (an mvds extension). NaN where no deviation up to 90 deg suffices.
+
+    Parameters
+    ----------
+    design : Design
+        The platform (fields may be numpy arrays; the result broadcasts).
+    speed : float or ndarray
+        Shell angular velocity omega, rad/s.
+    stiction : bool
+        Let static friction mu_s hold the block once it catches the shell (an mvds extension; the
+        paper uses mu_p throughout).
     """
     if not stiction:
         w = _w(design, speed)
@@ -517,6 +689,21 @@ def motion_state(design, deviation, speed, stiction: bool = False, atol: float =
 
     Returns a :class:`MotionState` for scalar input, an int array of its values otherwise.
     ``atol`` (rad) is how close counts as "equal" for states 2 and 4.
+
+    Parameters
+    ----------
+    design : Design
+        The platform (fields may be numpy arrays; the result broadcasts).
+    deviation : float or ndarray
+        Well deviation alpha, rad.
+    speed : float or ndarray
+        Shell angular velocity omega, rad/s.
+    stiction : bool
+        Let static friction mu_s hold the block once it catches the shell (an mvds extension; the
+        paper uses mu_p throughout).
+    atol : float
+        Tolerance, rad, within which the deviation counts as equal to alpha_l or alpha_c (states 2
+        and 4).
     """
     a = _f(deviation)
     al = _f(alpha_l(design))
@@ -546,6 +733,19 @@ def max_deflection(design, deviation, speed=math.inf, stiction: bool = False):
     - B' = 0, theta != 0. With a finite ``speed`` the block co-rotates with the shell once it
     catches it (Section 2.2); then the swing ends where the energy from theta_C (or theta_s with
     stiction) runs out. NaN where the block passes pi - theta_C (it rotates).
+
+    Parameters
+    ----------
+    design : Design
+        The platform (fields may be numpy arrays; the result broadcasts).
+    deviation : float or ndarray
+        Well deviation alpha, rad.
+    speed : float or ndarray
+        Shell angular velocity, rad/s (default: infinite, the block never catches the shell, as in
+        Eq. 28).
+    stiction : bool
+        Let static friction mu_s hold the block once it catches the shell (an mvds extension; the
+        paper uses mu_p throughout).
     """
     k = _f(friction_ratio(design))
     a = _f(deviation)
@@ -582,6 +782,23 @@ class PhasePortrait:
     ``closed`` is True when the block oscillates (deviation above alpha_c) and then the curve
     spans 0..``theta_max``; otherwise it is the open curve to 2 pi (NaN where Eq. 28 has no
     real omega_E).
+
+    Parameters
+    ----------
+    deviation : float
+        Well deviation, rad.
+    theta : ndarray
+        Deflection angles, rad.
+    omega : ndarray
+        Upper branch omega_E >= 0, rad/s.
+    theta_c : float
+        Eq. (5), rad.
+    theta_max : float
+        Eq. (28) turning point, rad (inf if open).
+    closed : bool
+        The block oscillates (the curve closes).
+    meta : dict
+        Design and inputs.
     """
 
     deviation: float
@@ -594,7 +811,17 @@ class PhasePortrait:
 
 
 def phase_portrait(design, deviation: float, n: int = 721) -> PhasePortrait:
-    """Eq. (28): (1/2) omega_E^2 = A' theta + B' cos(theta) - B', for a scalar design."""
+    """Eq. (28): (1/2) omega_E^2 = A' theta + B' cos(theta) - B', for a scalar design.
+
+    Parameters
+    ----------
+    design : Design
+        The platform (fields may be numpy arrays; the result broadcasts).
+    deviation : float
+        Well deviation alpha, rad (scalar).
+    n : int
+        Points along theta (>= 3).
+    """
     if design.shape != () or np.ndim(deviation) != 0:
         raise ValueError("phase_portrait takes a scalar design and deviation")
     if int(n) != n or n < 3:
@@ -622,6 +849,41 @@ class Analysis:
 
     Angles in rad, angular velocities in rad/s; ``n_c`` in r/min. ``None`` where not asked
     for; NaN where the equations have no real solution, with the reason in ``notes``.
+
+    Parameters
+    ----------
+    alpha_l : float
+        Eq. (6), rad.
+    alpha_c : float
+        Eq. (11), rad.
+    theta_c : float
+        theta_C at alpha_c (theta*), rad.
+    theta_c_upper : float
+        pi - theta_C at alpha_c, rad.
+    omega_c : float
+        Eq. (16), rad/s.
+    n_c : float
+        Eq. (17), r/min.
+    speed : float, optional
+        Shell speed asked for, rad/s.
+    alpha_c_prime : float, optional
+        Eq. (21) at ``speed``, rad.
+    alpha_crit : float, optional
+        Critical deviation angle at ``speed``, rad.
+    deviation : float, optional
+        Deviation asked for, rad.
+    motion_state : MotionState, optional
+        Fig. 3 state at ``deviation`` (and ``speed``).
+    theta_c_at_deviation : float, optional
+        Eq. (5) at ``deviation``, rad.
+    theta_c_upper_at_deviation : float, optional
+        pi - theta_C at ``deviation``, rad.
+    max_deflection : float, optional
+        Eq. (28) turning point, rad.
+    torques : TorqueBudget, optional
+        Eqs. (1)-(4) at the operating point.
+    notes : tuple of str
+        Why a value is missing or a warning.
     """
 
     alpha_l: float
@@ -692,6 +954,19 @@ def analyze(design, deviation: float | None = None, speed: float | None = None,
 
     Without ``speed`` the high-speed critical angle applies (the paper's normal working
     speed, omega > omega_c); ``motion_state`` then uses alpha_c.
+
+    Parameters
+    ----------
+    design : Design
+        The platform (fields may be numpy arrays; the result broadcasts).
+    deviation : float, optional
+        Well deviation alpha, rad: adds the deflection angles, the maximum deflection and the motion
+        state.
+    speed : float, optional
+        Shell speed, rad/s: adds the speed-dependent critical angle and the torque budget.
+    stiction : bool
+        Let static friction mu_s hold the block once it catches the shell (an mvds extension; the
+        paper uses mu_p throughout).
     """
     if design.shape != ():
         raise ValueError("analyze() takes a scalar design; call the functions directly on arrays")

@@ -37,7 +37,17 @@ FIG7_DEVIATIONS_DEG = (7.5, 8.5, 10.0)
 
 
 def fig2_data(design, max_deviation_deg: float = 10.0, n: int = 401) -> pd.DataFrame:
-    """Fig. 2: lower/upper critical deflection angle vs deviation (Eq. 5), deg."""
+    """Fig. 2: lower/upper critical deflection angle vs deviation (Eq. 5), deg.
+
+    Parameters
+    ----------
+    design : Design
+        The platform (scalar).
+    max_deviation_deg : float
+        Largest deviation, deg.
+    n : int
+        Number of points.
+    """
     al = math.degrees(analytic.alpha_l(design))
     alpha = np.union1d(np.linspace(0.0, max_deviation_deg, n), [al] if math.isfinite(al) else [])
     ang = analytic.critical_deflection_angles(design, np.radians(alpha))
@@ -54,7 +64,15 @@ def _fig3a_deviations(design) -> dict[str, float]:
 
 
 def fig3a_data(design, n: int = 361) -> pd.DataFrame:
-    """Fig. 3A: resultant moment T_E - T_p (N*m) vs deflection angle for five deviations."""
+    """Fig. 3A: resultant moment T_E - T_p (N*m) vs deflection angle for five deviations.
+
+    Parameters
+    ----------
+    design : Design
+        The platform (scalar).
+    n : int
+        Points over 0..180 deg.
+    """
     theta = np.linspace(0.0, math.pi, n)
     cols = {"theta_deg": np.degrees(theta)}
     for label, a in _fig3a_deviations(design).items():
@@ -64,7 +82,17 @@ def fig3a_data(design, n: int = 361) -> pd.DataFrame:
 
 
 def fig4_data(design, max_speed: float = PAPER_HIGH_SPEED, n: int = 400) -> pd.DataFrame:
-    """Fig. 4: critical deviation angle vs shell angular velocity (Eqs. 21 and 11), deg."""
+    """Fig. 4: critical deviation angle vs shell angular velocity (Eqs. 21 and 11), deg.
+
+    Parameters
+    ----------
+    design : Design
+        The platform (scalar).
+    max_speed : float
+        Largest shell speed, rad/s.
+    n : int
+        Number of points.
+    """
     oc = analytic.omega_c(design)
     w = np.union1d(np.linspace(0.0, max_speed, n), [oc] if math.isfinite(oc) else [])
     return pd.DataFrame({
@@ -79,7 +107,15 @@ def fig4_data(design, max_speed: float = PAPER_HIGH_SPEED, n: int = 400) -> pd.D
 
 def fig5_data(design, n: int = 101) -> pd.DataFrame:
     """Fig. 5: alpha_c (Eq. 11) as each Table 1 parameter sweeps its range, the others at the
-    design's values (one at a time). NaN where Eq. (11) has no solution."""
+    design's values (one at a time). NaN where Eq. (11) has no solution.
+
+    Parameters
+    ----------
+    design : Design
+        The platform (scalar): the values the other parameters keep.
+    n : int
+        Points per parameter range.
+    """
     rows = []
     for name in FIG5_PARAMETERS:
         lo, hi = TABLE1_RANGES[name]
@@ -95,7 +131,17 @@ def fig5_data(design, n: int = 101) -> pd.DataFrame:
 
 
 def fig7_data(design, deviations_deg=FIG7_DEVIATIONS_DEG, n: int = 721) -> pd.DataFrame:
-    """Fig. 7: closed phase trajectories of Eq. (28) for deviations above alpha_c."""
+    """Fig. 7: closed phase trajectories of Eq. (28) for deviations above alpha_c.
+
+    Parameters
+    ----------
+    design : Design
+        The platform (scalar).
+    deviations_deg : sequence of float
+        Deviations, deg (above alpha_c for closed curves).
+    n : int
+        Points per curve.
+    """
     rows = []
     for a in deviations_deg:
         pp = analytic.phase_portrait(design, math.radians(a), n=n)

@@ -52,7 +52,33 @@ class RangeWarning(UserWarning):
 
 @dataclass(frozen=True)
 class FieldSpec:
-    """What a parameter is: symbol, SI unit, display unit and its physical bound."""
+    """What a parameter is: symbol, SI unit, display unit and its physical bound.
+
+    Parameters
+    ----------
+    name : str
+        Field name.
+    symbol : str
+        The paper's symbol.
+    unit : str
+        SI unit stored.
+    display : str
+        Unit shown to people.
+    lower : float
+        Lower bound.
+    strict : bool
+        True: value > lower; False: value >= lower.
+    description : str
+        What it is.
+    aliases : tuple of str
+        Other accepted names.
+    upper : float
+        Upper bound (inclusive).
+    kind : str
+        float, frequency (rad/s, Hz accepted), choice, bool or int.
+    choices : tuple
+        Allowed values of a choice.
+    """
 
     name: str
     symbol: str
@@ -402,6 +428,13 @@ class Operation(_Params):
 
     Defaults: the paper's high-speed verification case, 7.04 deg at 12.56 rad/s (120 r/min).
     The shell turns clockwise (the paper's positive direction), so the speed is >= 0.
+
+    Parameters
+    ----------
+    deviation : float or ndarray
+        Well deviation alpha, rad, 0..pi/2 (default 7.04 deg).
+    speed : float or ndarray
+        Shell angular velocity omega, rad/s, >= 0 (default 12.56).
     """
 
     SPECS: ClassVar[tuple[FieldSpec, ...]] = _OPERATION_SPECS
@@ -444,6 +477,15 @@ class TorsionalVibration(_Params):
 
     ``amplitude`` A in rad/s, ``frequency`` B in rad/s (the paper labels B "Hz" but its
     numbers need B t in radians: docs/theory.md), ``phase`` C in rad (paper: 0).
+
+    Parameters
+    ----------
+    amplitude : float
+        A, rad/s (>= 0).
+    frequency : float
+        B, rad/s (>= 0).
+    phase : float
+        C, rad.
     """
 
     SPECS: ClassVar[tuple[FieldSpec, ...]] = _TORSIONAL_SPECS
@@ -453,7 +495,13 @@ class TorsionalVibration(_Params):
     phase: float = 0.0
 
     def severity(self, speed: float) -> str:
-        """Eq. (34) class at mean speed ``speed`` (rad/s): mild, moderate or severe."""
+        """Eq. (34) class at mean speed ``speed`` (rad/s): mild, moderate or severe.
+
+        Parameters
+        ----------
+        speed : float
+            Mean shell speed, rad/s.
+        """
         from .dynamics.excitation import torsional_severity
 
         return torsional_severity(self.amplitude, speed)
@@ -465,6 +513,15 @@ class AxialVibration(_Params):
 
     ``amplitude`` E in m, ``frequency`` F in rad/s (see TorsionalVibration), ``phase`` G in
     rad (paper: 0). Peak acceleration E F^2 (Eq. 36), class by Eq. (37).
+
+    Parameters
+    ----------
+    amplitude : float
+        E, m (>= 0).
+    frequency : float
+        F, rad/s (>= 0).
+    phase : float
+        G, rad.
     """
 
     SPECS: ClassVar[tuple[FieldSpec, ...]] = _AXIAL_SPECS
@@ -479,7 +536,13 @@ class AxialVibration(_Params):
         return self.amplitude * self.frequency**2
 
     def severity(self, gravity: float = 9.8) -> str:
-        """Eq. (37): none, mild (<= 3 g), moderate (<= 8 g) or severe."""
+        """Eq. (37): none, mild (<= 3 g), moderate (<= 8 g) or severe.
+
+        Parameters
+        ----------
+        gravity : float
+            g, m/s^2.
+        """
         from .dynamics.contact import axial_severity
 
         return axial_severity(self.peak_acceleration, gravity)
@@ -509,6 +572,21 @@ class FrictionModel(_Params):
     ``effective_radius_factor * r_p`` (default 2/3: the torque radius of a uniformly loaded
     disc, the radius at which Eq. (2) puts the whole friction force).
     Table 2: v_s = 0.01 mm/s, v_d = 0.02 mm/s.
+
+    Parameters
+    ----------
+    law : {"coulomb", "regularized"}
+        Plate-valve friction law.
+    stiction_velocity : float
+        v_s of Eq. (31), m/s (Table 2: 0.01 mm/s).
+    dynamic_velocity : float
+        v_d of Eq. (31), m/s (0.02 mm/s), > v_s.
+    effective_radius_factor : float
+        r_eff / r_p, where Eq. (31)'s sliding velocity is taken (default 2/3).
+    bearing : bool
+        Include the bearing torque of Eq. (3).
+    mud : bool
+        Include the mud torque of Eq. (4).
     """
 
     SPECS: ClassVar[tuple[FieldSpec, ...]] = _FRICTION_SPECS
@@ -552,6 +630,23 @@ class ContactModel(_Params):
     contact force without vibration is P pi r_p^2 = 452.4 N plus the weight of a 0.165 kg part
     (docs/theory.md, "Which mass moves axially"). The static contact force is P pi r_p^2 (so
     the friction torque is Eq. 2 exactly) unless ``include_weight``.
+
+    Parameters
+    ----------
+    model : {"compliant", "rigid"}
+        Eq. (30) impact function, or a rigid contact.
+    stiffness : float
+        k of Eq. (30), N/m^e.
+    exponent : float
+        e of Eq. (30) (>= 1).
+    max_damping : float
+        C_max of Eq. (30), N*s/m.
+    max_penetration : float
+        d_max of Eq. (30), m.
+    axial_mass : float
+        Mass moving axially against the contact, kg (default 0.165: the upper plate valve).
+    include_weight : bool
+        Add m_a g cos(alpha) to the static contact force P pi r_p^2.
     """
 
     SPECS: ClassVar[tuple[FieldSpec, ...]] = _CONTACT_SPECS
@@ -566,6 +661,18 @@ class ContactModel(_Params):
 
     @classmethod
     def parse_value(cls, name, value, exponent: float = 1.5):
+        """Read one value typed by a person -> (field name, SI float); the stiffness unit
+        follows the contact exponent (N/m^e).
+
+        Parameters
+        ----------
+        name : str
+            Field name or symbol.
+        value : str or float
+            Text with a unit, or a number for dimensionless fields.
+        exponent : float
+            Contact exponent e, which sets the stiffness unit N/m^e.
+        """
         spec = cls.spec(name)
         if spec.name == "stiffness":
             try:
@@ -576,6 +683,16 @@ class ContactModel(_Params):
 
     @classmethod
     def from_mapping(cls, mapping, base=None):
+        """Build from ``{name-or-symbol: "value with unit"}`` on top of ``base``; the exponent
+        is read first, as it sets the stiffness unit.
+
+        Parameters
+        ----------
+        mapping : dict
+            ``{name-or-symbol: value with unit}``.
+        base : ContactModel, optional
+            Values not given (default: ContactModel()).
+        """
         base = cls() if base is None else base
         exp_key = next((k for k in mapping if cls.knows(k) and cls.spec(k).name == "exponent"),
                        None)
@@ -613,6 +730,25 @@ class SolverSettings(_Params):
 
     ``duration`` 300 s by default: long enough for the Table 2 platform (damping time
     constant 2 J / C_d = 31 s) to settle to ``settle_tolerance`` = 0.01 deg.
+
+    Parameters
+    ----------
+    duration : float
+        Simulated time, s (default 300).
+    rtol : float
+        Relative tolerance (default 1e-10).
+    atol : float
+        Absolute tolerance, rad and rad/s (default 1e-12).
+    max_step : float
+        Largest step, s (default 0.05).
+    settle_tolerance : float
+        Half swing below which the block counts as settled, rad (0.01 deg).
+    stop_when_decided : bool
+        Stop as soon as the outcome is decided (searches).
+    laps : float
+        Laps to simulate when the block rotates (integer >= 1).
+    max_points : float
+        Initial capacity of the recorded trajectory (grows as needed).
     """
 
     SPECS: ClassVar[tuple[FieldSpec, ...]] = _SOLVER_SPECS
@@ -633,6 +769,11 @@ def load_toml(path) -> tuple[dict[str, Any], dict[str, Any]]:
     Accepted layouts: flat keys, or ``[design]`` and ``[operation]`` tables. Keys are field
     names or paper symbols; values are strings with units (``"40 mm"``) or numbers for
     dimensionless quantities. Unknown keys or tables are errors.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The design file.
     """
     import tomllib
 

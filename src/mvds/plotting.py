@@ -69,6 +69,15 @@ def _axes(ax):
 
 
 def plot_fig2(data: pd.DataFrame, ax=None):
+    """Fig. 2: lower and upper critical deflection angle vs deviation (Eq. 5).
+
+    Parameters
+    ----------
+    data : pandas.DataFrame
+        The figure's data, from the matching :mod:`mvds.curves` function.
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw on (default: a new figure).
+    """
     ax = _axes(ax)
     ax.plot(data.deviation_deg, data.theta_c_deg, "b-", label=r"lower $\theta_C$ (stable)")
     ax.plot(data.deviation_deg, data.theta_c_upper_deg, "r--", label=r"upper $\pi-\theta_C$")
@@ -81,6 +90,15 @@ def plot_fig2(data: pd.DataFrame, ax=None):
 
 
 def plot_fig3a(data: pd.DataFrame, ax=None):
+    """Fig. 3A: resultant moment T_E - T_p vs deflection angle (Eqs. 1, 2).
+
+    Parameters
+    ----------
+    data : pandas.DataFrame
+        The figure's data, from the matching :mod:`mvds.curves` function.
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw on (default: a new figure).
+    """
     ax = _axes(ax)
     colors = ["k", "r", "b", "g", "purple"]
     for c, col in zip(colors, [c for c in data.columns if c.startswith("M_")], strict=False):
@@ -97,6 +115,15 @@ def plot_fig3a(data: pd.DataFrame, ax=None):
 
 
 def plot_fig4(data: pd.DataFrame, ax=None):
+    """Fig. 4: critical deviation angle vs shell angular velocity (Eqs. 11, 21).
+
+    Parameters
+    ----------
+    data : pandas.DataFrame
+        The figure's data, from the matching :mod:`mvds.curves` function.
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw on (default: a new figure).
+    """
     ax = _axes(ax)
     ax.plot(data.speed_rad_s, data.alpha_crit_deg, "b-", lw=2,
             label=r"critical deviation angle ($\alpha_c'$ below $\omega_c$, $\alpha_c$ above)")
@@ -118,6 +145,15 @@ def plot_fig4(data: pd.DataFrame, ax=None):
 
 
 def plot_fig5(data: pd.DataFrame, ax=None):
+    """Fig. 5: one-at-a-time sensitivity of alpha_c over Table 1 (Eq. 11).
+
+    Parameters
+    ----------
+    data : pandas.DataFrame
+        The figure's data, from the matching :mod:`mvds.curves` function.
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw on (default: a new figure).
+    """
     ax = _axes(ax)
     for name, grp in data.groupby("parameter", sort=False):
         ax.plot(grp.normalized, grp.alpha_c_deg, "--", label=_FIG5_LABELS.get(name, name))
@@ -130,6 +166,15 @@ def plot_fig5(data: pd.DataFrame, ax=None):
 
 
 def plot_fig7(data: pd.DataFrame, ax=None):
+    """Fig. 7: phase portraits of Eq. (28).
+
+    Parameters
+    ----------
+    data : pandas.DataFrame
+        The figure's data, from the matching :mod:`mvds.curves` function.
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw on (default: a new figure).
+    """
     ax = _axes(ax)
     for (a, grp), c in zip(data.groupby("deviation_deg"), ["r", "g", "b", "m", "c"],
                            strict=False):
@@ -147,7 +192,17 @@ def plot_fig7(data: pd.DataFrame, ax=None):
 
 
 def plot_phase_portrait(pp, ax=None, **kwargs):
-    """Plot one :class:`mvds.analytic.PhasePortrait` (both branches)."""
+    """Plot one :class:`mvds.analytic.PhasePortrait` (both branches).
+
+    Parameters
+    ----------
+    pp : PhasePortrait
+        From :func:`mvds.analytic.phase_portrait`.
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw on (default: a new figure).
+    **kwargs
+        Passed to ``Axes.plot`` (``label`` defaults to the deviation).
+    """
     ax = _axes(ax)
     th = np.degrees(pp.theta)
     label = kwargs.pop("label", f"α = {math.degrees(pp.deviation):.3g}°")
@@ -170,7 +225,15 @@ _THEORY = {
 
 
 def theory_figures(design, out) -> list[pathlib.Path]:
-    """Write Figs. 2, 3A, 4, 5, 7 as PNG plus the CSV of each plotted dataset into ``out``."""
+    """Write Figs. 2, 3A, 4, 5, 7 as PNG plus the CSV of each plotted dataset into ``out``.
+
+    Parameters
+    ----------
+    design : Design
+        The platform (scalar).
+    out : str or pathlib.Path
+        Output folder (created if needed).
+    """
     import warnings
 
     import matplotlib
@@ -211,7 +274,15 @@ def _fig(nrows=1, ncols=1, figsize=(9.0, 4.0), subplot_kw=None):
 
 
 def plot_polar(result, ax=None):
-    """Fig. 9A/10A: deflection angle as polar angle, time as radius (clockwise positive)."""
+    """Fig. 9A/10A: deflection angle as polar angle, time as radius (clockwise positive).
+
+    Parameters
+    ----------
+    result : SimulationResult
+        A recorded simulation (:func:`mvds.simulate`).
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw on (default: a new figure).
+    """
     if ax is None:
         _f, ax = _fig(figsize=(5.2, 5.2), subplot_kw={"projection": "polar"})
     tr = result.trajectory
@@ -223,7 +294,17 @@ def plot_polar(result, ax=None):
 
 
 def plot_time_phase(result, axes=None, t_max=None):
-    """Fig. 9C/10C: deflection angle vs time, and the phase plane (theta, omega_E)."""
+    """Fig. 9C/10C: deflection angle vs time, and the phase plane (theta, omega_E).
+
+    Parameters
+    ----------
+    result : SimulationResult
+        A recorded simulation (:func:`mvds.simulate`).
+    axes : pair of matplotlib.axes.Axes, optional
+        Axes for the time response and the phase plane (default: a new figure).
+    t_max : float, optional
+        Last time shown, s.
+    """
     if axes is None:
         _f, axes = _fig(1, 2, figsize=(10.0, 4.0))
     tr = result.trajectory
@@ -247,7 +328,15 @@ def plot_time_phase(result, axes=None, t_max=None):
 
 
 def plot_first_swing(result, ax=None):
-    """Fig. 9B/9D/10B/10D: angle and angular velocity over the first lap or swing."""
+    """Fig. 9B/9D/10B/10D: angle and angular velocity over the first lap or swing.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        A recorded simulation (:func:`mvds.simulate`).
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw on (default: a new figure).
+    """
     if ax is None:
         _f, ax = _fig(figsize=(7.0, 4.0))
     tr = result.trajectory
@@ -273,7 +362,17 @@ def plot_first_swing(result, ax=None):
 
 
 def plot_speeds(result, ax=None, t_max=None):
-    """Fig. 12B/D: block angle, block and shell angular velocities over time."""
+    """Fig. 12B/D: block angle, block and shell angular velocities over time.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        A recorded simulation (:func:`mvds.simulate`).
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw on (default: a new figure).
+    t_max : float, optional
+        Last time shown, s.
+    """
     if ax is None:
         _f, ax = _fig(figsize=(8.0, 4.0))
     tr = result.trajectory
@@ -290,7 +389,17 @@ def plot_speeds(result, ax=None, t_max=None):
 
 
 def plot_axial(response, axes=None, periods: float = 3.0):
-    """Fig. 14: axial acceleration of the plate valve and contact force over time."""
+    """Fig. 14: axial acceleration of the plate valve and contact force over time.
+
+    Parameters
+    ----------
+    response : AxialResponse
+        From :func:`mvds.dynamics.contact.axial_response`.
+    axes : pair of matplotlib.axes.Axes, optional
+        Axes for the acceleration and the contact force (default: a new figure).
+    periods : float
+        Periods shown after the start-up transient.
+    """
     if axes is None:
         _f, axes = _fig(1, 2, figsize=(10.0, 4.0))
     t = response.t
@@ -314,7 +423,17 @@ def plot_axial(response, axes=None, periods: float = 3.0):
 
 
 def plot_response(result, kind: str = "auto", ax=None):
-    """Dispatch for ``SimulationResult.plot``: 'polar', 'time', 'first', 'speeds'."""
+    """Dispatch for ``SimulationResult.plot``: 'polar', 'time', 'first', 'speeds'.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        A recorded simulation (:func:`mvds.simulate`).
+    kind : {"auto", "polar", "time", "first", "speeds"}
+        Which figure (auto: polar when it rotates, else time).
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw on (default: a new figure).
+    """
     if kind == "auto":
         kind = "polar" if result.outcome.rotates else "time"
     fns = {"polar": plot_polar, "time": plot_time_phase, "first": plot_first_swing,
@@ -325,7 +444,15 @@ def plot_response(result, kind: str = "auto", ax=None):
 
 
 def simulation_figures(result, out) -> list[pathlib.Path]:
-    """Write the figures of the paper's kind for one simulation into ``out``."""
+    """Write the figures of the paper's kind for one simulation into ``out``.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        A recorded simulation (:func:`mvds.simulate`).
+    out : str or pathlib.Path
+        Output folder (created if needed).
+    """
     import matplotlib.pyplot as plt
 
     out = pathlib.Path(out)
@@ -358,7 +485,19 @@ def simulation_figures(result, out) -> list[pathlib.Path]:
 
 
 def plot_map_surface(ds, var: str = "critical_deviation", ax=None, title: str = ""):
-    """The paper's map style: 3-D surface of the critical angle (deg) with a heat map below."""
+    """The paper's map style: 3-D surface of the critical angle (deg) with a heat map below.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A map (:mod:`mvds.sweep`).
+    var : str
+        The variable drawn (rad, shown in deg).
+    ax : mpl_toolkits.mplot3d.Axes3D, optional
+        3-D axes (default: a new figure).
+    title : str
+        Title.
+    """
     import matplotlib
 
     matplotlib.use("Agg", force=False)
@@ -393,7 +532,23 @@ def _map_scale(ds, name):
 
 def plot_map_heat(ds, var: str = "critical_deviation", ax=None, title: str = "",
                   severity: str | None = None, speed: float | None = None):
-    """Plain heat map (deg) with the severity class boundaries of Eq. (34) or Eq. (37)."""
+    """Plain heat map (deg) with the severity class boundaries of Eq. (34) or Eq. (37).
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A map (:mod:`mvds.sweep`).
+    var : str
+        The variable drawn (rad, shown in deg).
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw on (default: a new figure).
+    title : str
+        Title.
+    severity : {"torsional", "axial"}, optional
+        Draw the class boundaries of Eq. (34) or Eq. (37).
+    speed : float, optional
+        Mean shell speed, rad/s (for the Eq. 34 boundaries).
+    """
     ax = _axes(ax)
     x_name, y_name = ds[var].dims
     xs, ys = _map_scale(ds, x_name), _map_scale(ds, y_name)
@@ -421,7 +576,23 @@ def plot_map_heat(ds, var: str = "critical_deviation", ax=None, title: str = "",
 
 def map_figures(ds, out, stem: str, title: str, severity: str | None = None,
                 speed: float | None = None) -> list[pathlib.Path]:
-    """Write the surface and heat-map figures of a map dataset."""
+    """Write the surface and heat-map figures of a map dataset.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A map (:mod:`mvds.sweep`).
+    out : str or pathlib.Path
+        Output folder (created if needed).
+    stem : str
+        File name stem.
+    title : str
+        Title.
+    severity : {"torsional", "axial"}, optional
+        Severity classes to draw.
+    speed : float, optional
+        Mean shell speed, rad/s.
+    """
     import matplotlib.pyplot as plt
 
     out = pathlib.Path(out)
@@ -439,7 +610,15 @@ def map_figures(ds, out, stem: str, title: str, severity: str | None = None,
 
 
 def speed_map_figure(ds, path) -> list[pathlib.Path]:
-    """Fig. 4 by simulation: the simulated critical angle against Eqs. (21)/(11)."""
+    """Fig. 4 by simulation: the simulated critical angle against Eqs. (21)/(11).
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A speed map with the analytic overlay (:func:`mvds.sweep.speed_overlay`).
+    path : str or pathlib.Path
+        Output file.
+    """
     import matplotlib.pyplot as plt
 
     ax = _axes(None)
@@ -462,7 +641,15 @@ def speed_map_figure(ds, path) -> list[pathlib.Path]:
 
 def study_figure(ds, path) -> list[pathlib.Path]:
     """A study grid: line plot over one swept parameter, heat map over two (first two dims
-    otherwise, the rest at their first value)."""
+    otherwise, the rest at their first value).
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A map (:mod:`mvds.sweep`).
+    path : str or pathlib.Path
+        Output file.
+    """
     import matplotlib.pyplot as plt
 
     da = np.degrees(ds.critical_deviation)

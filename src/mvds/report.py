@@ -31,7 +31,25 @@ HIGH, LOW = PAPER_HIGH_SPEED, PAPER_LOW_SPEED  # Section 3's 12.56 and 3.14 rad/
 
 @dataclass(frozen=True)
 class Row:
-    """One quantitative statement of the paper next to mvds's value."""
+    """One quantitative statement of the paper next to mvds's value.
+
+    Parameters
+    ----------
+    section : str
+        Section of the paper.
+    quantity : str
+        What is compared.
+    paper : str
+        The paper's printed value.
+    mvds : str
+        mvds's value.
+    difference : str
+        mvds minus paper.
+    verdict : str
+        reproduced or diverges.
+    explanation : str
+        Key into :data:`EXPLANATIONS` when it diverges.
+    """
 
     section: str
     quantity: str
@@ -77,7 +95,17 @@ EXPLANATIONS = {
 
 
 def verdict(paper: float, value: float, decimals: int) -> str:
-    """'reproduced' if |value - paper| <= half a unit of the paper's last printed digit."""
+    """'reproduced' if abs(value - paper) <= half a unit of the paper's last printed digit.
+
+    Parameters
+    ----------
+    paper : float
+        The paper's printed value.
+    value : float
+        mvds's value.
+    decimals : int
+        Decimals the paper prints.
+    """
     if not math.isfinite(value):
         return "diverges"
     return "reproduced" if abs(value - paper) <= 0.5 * 10.0**-decimals + 1e-12 else "diverges"
@@ -95,7 +123,17 @@ def _claim(sec, qty, paper, ok: bool, shown: str, why=""):
 
 
 def numbers_table(design: Design | None = None, quick: bool = False, maps=None) -> list[Row]:
-    """Every quantitative statement of the paper, computed (see module docstring)."""
+    """Every quantitative statement of the paper, computed (see module docstring).
+
+    Parameters
+    ----------
+    design : Design, optional
+        The platform (default: Table 2).
+    quick : bool
+        Coarse map grids.
+    maps : dict, optional
+        Maps already computed by :func:`reproduce` (``torsional``, ``axial``, ``coupled``).
+    """
     d = Design() if design is None else design
     deg = math.degrees
     rows = []
@@ -355,7 +393,19 @@ def _html(md_sections, figures, readings=()) -> str:
 
 
 def reproduce(out, design: Design | None = None, quick: bool = False, progress=print) -> dict:
-    """Regenerate the paper's figures and numbers into ``out``; returns a summary dict."""
+    """Regenerate the paper's figures and numbers into ``out``; returns a summary dict.
+
+    Parameters
+    ----------
+    out : str or pathlib.Path
+        Output folder (created if needed).
+    design : Design, optional
+        The platform (default: Table 2).
+    quick : bool
+        Coarse map grids, shorter responses.
+    progress : callable
+        Called with a message before each stage.
+    """
     from .dynamics import contact as C
     from .parameters import ContactModel
 

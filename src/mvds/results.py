@@ -22,7 +22,29 @@ _TRAJ_UNITS = {
 
 @dataclass(frozen=True)
 class Trajectory:
-    """Time history of one simulation, SI arrays (recorded at every step and event)."""
+    """Time history of one simulation, SI arrays (recorded at every step and event).
+
+    Parameters
+    ----------
+    t : ndarray
+        Time, s.
+    theta : ndarray
+        Deflection angle, rad (unbounded).
+    omega : ndarray
+        omega_E, rad/s.
+    omega_shell : ndarray
+        Shell speed, rad/s.
+    contact_force : ndarray
+        F_n, N.
+    friction_torque : ndarray
+        Friction torque on the block, N*m.
+    stick : ndarray of bool
+        Co-rotating with the shell.
+    energy : ndarray
+        1/2 J omega^2 + T_E (1 - cos theta), J.
+    attrs : dict
+        Metadata.
+    """
 
     t: np.ndarray
     theta: np.ndarray
@@ -68,6 +90,35 @@ class Outcome:
     ``"oscillates"`` (bounded but not settled within the duration: ``theta_range``).
     Angles in rad (relative to the start for ``theta_range``), times in s.
     ``decided_by`` names the rule that decided it (docs/theory.md, "Outcome rules").
+
+    Parameters
+    ----------
+    kind : {"rotates", "settles", "oscillates"}
+        What the block did.
+    decided_at : float
+        Time the outcome was decided, s (NaN: not decided).
+    settled_angle : float
+        Settled angle, rad (NaN unless settles).
+    stable_time : float
+        Time it settled, s.
+    max_deflection : float
+        Deflection at the first forward turn, rad.
+    theta_range : (float, float)
+        Range of theta relative to the start, rad.
+    direction : int
+        Lap direction (+1 clockwise, -1, 0: none).
+    decided_by : str
+        The rule that decided it.
+    simulated_time : float
+        Time reached, s.
+    n_steps : int
+        Integration steps.
+    n_events : int
+        Events located.
+    n_stick_phases : int
+        Stick phases.
+    last_amplitude : float
+        Last half swing, rad.
     """
 
     kind: str
@@ -89,6 +140,8 @@ class Outcome:
         return self.kind == "rotates"
 
     def to_dict(self) -> dict:
+        """JSON-ready dict: angles in deg, times in s, None where not applicable."""
+
         def deg(v):
             return None if v is None or not math.isfinite(v) else math.degrees(v)
 
@@ -114,7 +167,23 @@ class Outcome:
 
 @dataclass(frozen=True)
 class SimulationResult:
-    """Outcome, trajectory (None when not recorded) and everything that produced them."""
+    """Outcome, trajectory (None when not recorded) and everything that produced them.
+
+    Parameters
+    ----------
+    outcome : Outcome
+        What the block did.
+    trajectory : Trajectory or None
+        The recorded history (None when not recorded).
+    design : Design
+        The platform.
+    operation : Operation
+        Deviation and speed.
+    meta : dict
+        Every input and setting.
+    axial_response : AxialResponse, optional
+        The contact force under axial vibration.
+    """
 
     outcome: Outcome
     trajectory: Trajectory | None
@@ -124,12 +193,21 @@ class SimulationResult:
     axial_response: object = None  # dynamics.contact.AxialResponse under axial vibration
 
     def to_dict(self) -> dict:
+        """The outcome as a JSON-ready dict plus ``inputs``: everything that produced it."""
         out = self.outcome.to_dict()
         out["inputs"] = self.meta
         return out
 
     def plot(self, kind: str = "auto", ax=None):
-        """Delegate to :mod:`mvds.plotting` (``auto``: polar when it rotates, else time)."""
+        """Delegate to :mod:`mvds.plotting` (``auto``: polar when it rotates, else time).
+
+        Parameters
+        ----------
+        kind : {"auto", "polar", "time", "first", "speeds"}
+            Which figure.
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw on.
+        """
         from . import plotting
 
         return plotting.plot_response(self, kind=kind, ax=ax)

@@ -91,7 +91,15 @@ def initial_bracket(design: Design, speed: float) -> tuple[float, float]:
 
 def widen(lo, hi):
     """The next upper bound when the block still rotates at ``hi``: half the bracket more, at
-    most 90 deg (rad; scalars or arrays)."""
+    most 90 deg (rad; scalars or arrays).
+
+    Parameters
+    ----------
+    lo : float or ndarray
+        Lower bound, rad.
+    hi : float or ndarray
+        Upper bound, rad.
+    """
     return np.minimum(math.pi / 2, hi + 0.5 * (hi - lo))
 
 
@@ -104,6 +112,31 @@ class CriticalAngle:
     bracket found by the coarse scan and bisected (more than one: not monotonic).
     ``settled_angle`` is the settled angle at ``upper`` when ``settle=True`` was asked and the
     block settled within the horizon.
+
+    Parameters
+    ----------
+    critical_deviation : float
+        Midpoint of the final bracket, rad.
+    lower : float
+        Largest deviation found to rotate, rad.
+    upper : float
+        Smallest deviation found not to rotate, rad.
+    settled_angle : float
+        Settled angle at ``upper``, rad (NaN unless asked and settled).
+    simulations : int
+        Simulations run.
+    monotonic : bool
+        One transition in the coarse scan.
+    transitions : tuple
+        Every bisected (low, high) bracket, rad.
+    speed : float
+        Shell speed, rad/s.
+    horizon : float
+        Simulated duration per run, s.
+    tolerance : float
+        Bracket width, rad.
+    vibration : dict
+        The vibration inputs.
     """
 
     critical_deviation: float
@@ -119,6 +152,8 @@ class CriticalAngle:
     vibration: dict = field(default_factory=dict)
 
     def to_dict(self) -> dict:
+        """JSON-ready dict: angles in deg, speed in rad/s, horizon in s."""
+
         def deg(v):
             return None if v is None or not math.isfinite(v) else math.degrees(v)
 
@@ -147,6 +182,20 @@ def critical_deviation(design: Design | None = None, speed: float = PAPER_HIGH_S
 
     Parameters
     ----------
+    design : Design, optional
+        Scalar platform (default: Table 2).
+    speed : float
+        Shell speed, rad/s (default 12.56, the paper's Section 3).
+    torsional : TorsionalVibration or list of them, optional
+        Eq. (33) terms added to the shell speed.
+    axial : AxialVibration, optional
+        Eq. (35) housing motion; the contact force follows ``contact``.
+    profile : SpeedProfile, optional
+        Piecewise-linear shell speed added to the constant speed.
+    friction : FrictionModel, optional
+        Friction law and the optional bearing and mud torques (default: Coulomb).
+    contact : ContactModel, optional
+        Axial contact model (default: Eq. 30, compliant).
     horizon : float, s
         Simulated duration of each run. Default: :data:`DEFAULT_HORIZON` under vibration,
         300 s (the engine decides constant-input runs early) otherwise.

@@ -51,6 +51,15 @@ class SpeedProfile:
     ``times`` (s, non-decreasing, >= 0; a repeated time is a step) and ``speeds`` (rad/s).
     Held at the first value before the first time and at the last value after the last.
     Added to the operation's constant speed and to any torsional vibration.
+
+    Parameters
+    ----------
+    times : array_like
+        Knot times, s, non-decreasing, >= 0 (a repeated time is a step).
+    speeds : array_like
+        Speeds at the knots, rad/s.
+    source : str
+        Where it came from (shown in messages).
     """
 
     times: np.ndarray
@@ -74,7 +83,19 @@ class SpeedProfile:
 
     @classmethod
     def ramp(cls, t_start: float, t_end: float, speed_from: float, speed_to: float):
-        """Linear ramp of the shell speed (rad/s) between two times (s): a start-up."""
+        """Linear ramp of the shell speed (rad/s) between two times (s): a start-up.
+
+        Parameters
+        ----------
+        t_start : float
+            Start of the ramp, s.
+        t_end : float
+            End of the ramp, s.
+        speed_from : float
+            Speed before, rad/s.
+        speed_to : float
+            Speed after, rad/s.
+        """
         return cls(np.array([t_start, t_end]), np.array([speed_from, speed_to]), "ramp")
 
     @classmethod
@@ -83,6 +104,11 @@ class SpeedProfile:
 
         The first column is time in s, the second the shell speed; its unit is read from the
         header (``rpm``, ``rad/s`` or ``rad_s``, ``deg/s`` or ``deg_s``).
+
+        Parameters
+        ----------
+        path : str or pathlib.Path
+            CSV file with a ``time_s,<unit>`` header.
         """
         path = pathlib.Path(path)
         if not path.exists():
@@ -123,7 +149,33 @@ def kernel_inputs(design: Design, operation: Operation, torsional=None, axial=No
                   contact: ContactModel | None = None, solver: SolverSettings | None = None,
                   initial_angle: float = 0.0, initial_speed: float = 0.0,
                   record: bool = True):
-    """The plain arrays the kernels take: (p, s, sh, fn) and a dict of derived facts."""
+    """The plain arrays the kernels take: (p, s, sh, fn) and a dict of derived facts.
+
+    Parameters
+    ----------
+    design : Design
+        Scalar platform.
+    operation : Operation
+        Scalar deviation and speed.
+    torsional : TorsionalVibration or list of them, optional
+        Eq. (33) terms added to the shell speed.
+    axial : AxialVibration, optional
+        Eq. (35) housing motion; the contact force follows ``contact``.
+    profile : SpeedProfile, optional
+        Piecewise-linear shell speed added to the constant speed.
+    friction : FrictionModel, optional
+        Friction law and the optional bearing and mud torques (default: Coulomb).
+    contact : ContactModel, optional
+        Axial contact model (default: Eq. 30, compliant).
+    solver : SolverSettings, optional
+        Numerical settings (default: SolverSettings()).
+    initial_angle : float
+        Initial theta, rad.
+    initial_speed : float
+        Initial omega_E, rad/s.
+    record : bool
+        Ask the kernel to record the trajectory.
+    """
     friction = FrictionModel() if friction is None else friction
     contact = ContactModel() if contact is None else contact
     solver = SolverSettings() if solver is None else solver
@@ -248,6 +300,10 @@ def simulate(design: Design | None = None, operation: Operation | None = None, *
 
     Parameters
     ----------
+    initial_angle : float
+        Initial deflection angle, rad (default 0: the low side).
+    initial_speed : float
+        Initial omega_E, rad/s.
     design, operation : Design, Operation
         Defaults: the paper's platform at 7.04 deg and 12.56 rad/s.
     torsional : TorsionalVibration or list of them
@@ -317,7 +373,13 @@ def simulate(design: Design | None = None, operation: Operation | None = None, *
 
 def pad_rows(rows) -> np.ndarray:
     """Stack 1-D packed kernel arrays of different lengths, zero-padded (the packed arrays
-    carry their own lengths)."""
+    carry their own lengths).
+
+    Parameters
+    ----------
+    rows : sequence of ndarray
+        1-D packed arrays.
+    """
     width = max(r.size for r in rows)
     out = np.zeros((len(rows), width))
     for i, r in enumerate(rows):
@@ -332,6 +394,27 @@ def batch_inputs(design: Design, deviations, speed: float, torsional=None, axial
     The inputs are built once (the axial contact response is the expensive part) and only the
     deviation-dependent eccentric moment is set per row; with ``contact.include_weight`` the
     static contact force depends on the deviation too, and every row is built in full.
+
+    Parameters
+    ----------
+    design : Design
+        Scalar platform.
+    deviations : array_like
+        Deviations, rad.
+    speed : float
+        Shell speed, rad/s.
+    torsional : TorsionalVibration or list of them, optional
+        Eq. (33) terms added to the shell speed.
+    axial : AxialVibration, optional
+        Eq. (35) housing motion; the contact force follows ``contact``.
+    profile : SpeedProfile, optional
+        Piecewise-linear shell speed added to the constant speed.
+    friction : FrictionModel, optional
+        Friction law and the optional bearing and mud torques (default: Coulomb).
+    contact : ContactModel, optional
+        Axial contact model (default: Eq. 30, compliant).
+    solver : SolverSettings, optional
+        Numerical settings (default: SolverSettings()).
     """
     devs = np.atleast_1d(np.asarray(deviations, dtype=float))
     contact = ContactModel() if contact is None else contact
@@ -358,7 +441,29 @@ def simulate_many(design: Design, deviations, speed: float, *, torsional=None, a
                   profile=None, friction=None, contact=None, solver=None) -> dict:
     """Outcomes for many deviations (array, rad) of one design at one shell input, in one
     parallel compiled call. Returns arrays: ``outcome`` (0 oscillates, 1 rotates,
-    2 settles), ``settled_angle``, ``max_deflection``, ``decided_at``."""
+    2 settles), ``settled_angle``, ``max_deflection``, ``decided_at``.
+
+    Parameters
+    ----------
+    design : Design
+        Scalar platform.
+    deviations : array_like
+        Deviations, rad.
+    speed : float
+        Shell speed, rad/s.
+    torsional : TorsionalVibration or list of them, optional
+        Eq. (33) terms added to the shell speed.
+    axial : AxialVibration, optional
+        Eq. (35) housing motion; the contact force follows ``contact``.
+    profile : SpeedProfile, optional
+        Piecewise-linear shell speed added to the constant speed.
+    friction : FrictionModel, optional
+        Friction law and the optional bearing and mud torques (default: Coulomb).
+    contact : ContactModel, optional
+        Axial contact model (default: Eq. 30, compliant).
+    solver : SolverSettings, optional
+        Default: stop when decided.
+    """
     devs = np.atleast_1d(np.asarray(deviations, dtype=float))
     solver = SolverSettings(stop_when_decided=True) if solver is None else solver
     res = _kernel.run_rows(*batch_inputs(design, devs, speed, torsional, axial, profile,

@@ -107,6 +107,25 @@ def search_many(design: Design, speed: float, points: list[dict], *, friction=No
     arrays (rad): ``lower`` (rotates), ``upper`` (does not), ``critical`` (midpoint),
     ``transitions`` (sign changes in the coarse scan; 1 is monotonic) and ``simulations``
     per point.
+
+    Parameters
+    ----------
+    design : Design
+        The platform.
+    speed : float
+        Shell speed, rad/s (default of the points).
+    points : list of dict
+        The excitation points (see above).
+    friction : FrictionModel, optional
+        Friction law and the optional bearing and mud torques (default: Coulomb).
+    contact : ContactModel, optional
+        Axial contact model (default: Eq. 30, compliant).
+    horizon : float, optional
+        Simulated duration of each run, s (default: :func:`mvds.search.default_horizon`).
+    tolerance : float
+        Width of the final bracket on the deviation, rad.
+    scan : int
+        Points of the coarse monotonicity scan.
     """
     n = len(points)
     if n == 0:
@@ -208,7 +227,33 @@ def torsional_map(design: Design | None = None, speed: float = SPEED_120_RPM,
                   tolerance: float = DEFAULT_TOLERANCE, scan: int = 5):
     """Fig. 11 (and Fig. 15 with ``axial``): critical deviation angle over torsional
     amplitude A (rad/s) x frequency B (rad/s) at mean speed ``speed`` (rad/s), computed in
-    this process (see :func:`torsional_run` for stores and executors)."""
+    this process (see :func:`torsional_run` for stores and executors).
+
+    Parameters
+    ----------
+    design : Design, optional
+        The platform (default: Table 2).
+    speed : float
+        Mean shell speed, rad/s (default 120 r/min).
+    amplitudes : array_like, optional
+        A, rad/s (default: the paper's grid).
+    frequencies : array_like, optional
+        B, rad/s (default: the paper's grid).
+    phase : float
+        C, rad.
+    axial : AxialVibration, optional
+        Add an axial vibration (Fig. 15).
+    friction : FrictionModel, optional
+        Friction law and the optional bearing and mud torques (default: Coulomb).
+    contact : ContactModel, optional
+        Axial contact model (default: Eq. 30, compliant).
+    horizon : float, optional
+        Simulated duration of each run, s (default: :func:`mvds.search.default_horizon`).
+    tolerance : float
+        Width of the final bracket on the deviation, rad.
+    scan : int
+        Points of the coarse monotonicity scan.
+    """
     return torsional_run(design, speed, amplitudes, frequencies, phase, axial,
                          friction=friction, contact=contact, horizon=horizon,
                          tolerance=tolerance, scan=scan).run(workers=0)
@@ -218,7 +263,31 @@ def axial_map(design: Design | None = None, speed: float = SPEED_120_RPM, amplit
               frequencies=None, phase: float = 0.0, friction=None, contact=None,
               horizon=None, tolerance: float = DEFAULT_TOLERANCE, scan: int = 5):
     """Fig. 13: critical deviation angle over axial amplitude E (m) x frequency F (rad/s),
-    computed in this process (see :func:`axial_run`)."""
+    computed in this process (see :func:`axial_run`).
+
+    Parameters
+    ----------
+    design : Design, optional
+        The platform (default: Table 2).
+    speed : float
+        Mean shell speed, rad/s (default 120 r/min).
+    amplitudes : array_like, optional
+        E, m (default: the paper's grid).
+    frequencies : array_like, optional
+        F, rad/s (default: the paper's grid).
+    phase : float
+        G, rad.
+    friction : FrictionModel, optional
+        Friction law and the optional bearing and mud torques (default: Coulomb).
+    contact : ContactModel, optional
+        Axial contact model (default: Eq. 30, compliant).
+    horizon : float, optional
+        Simulated duration of each run, s (default: :func:`mvds.search.default_horizon`).
+    tolerance : float
+        Width of the final bracket on the deviation, rad.
+    scan : int
+        Points of the coarse monotonicity scan.
+    """
     return axial_run(design, speed, amplitudes, frequencies, phase, friction=friction,
                      contact=contact, horizon=horizon, tolerance=tolerance,
                      scan=scan).run(workers=0)
@@ -269,7 +338,35 @@ _MAP_VARS = ("critical_deviation", "lower", "upper", "transitions", "simulations
 
 class MapRun:
     """A map as a list of points plus its settings: executes in chunks, optionally into a
-    resumable Zarr store, on a local process pool or a Dask cluster."""
+    resumable Zarr store, on a local process pool or a Dask cluster.
+
+    Parameters
+    ----------
+    kind : str
+        Name of the map (torsional, axial, coupled, speed, study:...).
+    dims : tuple of str
+        Dimension names.
+    coords : list of tuple
+        (name, values, unit, long name) per dimension.
+    points : list of dict
+        The points, as for :func:`search_many`.
+    design : Design, optional
+        The platform.
+    speed : float
+        Mean shell speed, rad/s.
+    friction : FrictionModel, optional
+        Friction law and the optional bearing and mud torques (default: Coulomb).
+    contact : ContactModel, optional
+        Axial contact model (default: Eq. 30, compliant).
+    horizon : float, optional
+        Simulated duration of each run, s (default: :func:`mvds.search.default_horizon`).
+    tolerance : float
+        Width of the final bracket on the deviation, rad.
+    scan : int
+        Points of the coarse monotonicity scan.
+    attrs : dict, optional
+        Extra dataset attributes.
+    """
 
     def __init__(self, kind, dims, coords, points, design=None, speed=SPEED_120_RPM,
                  friction=None, contact=None, horizon=None, tolerance=DEFAULT_TOLERANCE,
@@ -292,6 +389,13 @@ class MapRun:
         self.attrs = dict(attrs or {})
 
     def payload(self, threads: int | None = None) -> dict:
+        """The map as plain, picklable data for a worker.
+
+        Parameters
+        ----------
+        threads : int, optional
+            numba threads per worker.
+        """
         return {"design": self.design.to_dict(), "friction": self.friction.to_dict(),
                 "contact": self.contact.to_dict(), "speed": self.speed,
                 "horizon": self.horizon, "tolerance": self.tolerance, "scan": self.scan,
@@ -471,7 +575,25 @@ class MapRun:
 
 def torsional_run(design=None, speed=SPEED_120_RPM, amplitudes=None, frequencies=None,
                   phase=0.0, axial=None, **kw) -> MapRun:
-    """The Fig. 11 (or, with ``axial``, Fig. 15) map as a :class:`MapRun`."""
+    """The Fig. 11 (or, with ``axial``, Fig. 15) map as a :class:`MapRun`.
+
+    Parameters
+    ----------
+    design : Design, optional
+        The platform.
+    speed : float
+        Mean shell speed, rad/s.
+    amplitudes : array_like, optional
+        A, rad/s.
+    frequencies : array_like, optional
+        B, rad/s.
+    phase : float
+        C, rad.
+    axial : AxialVibration, optional
+        Add an axial vibration (Fig. 15).
+    **kw
+        Passed to :class:`MapRun` (friction, contact, horizon, tolerance, scan, attrs).
+    """
     A = PAPER_TORSIONAL_GRID["amplitude"] if amplitudes is None else np.asarray(amplitudes)
     B = PAPER_TORSIONAL_GRID["frequency"] if frequencies is None else np.asarray(frequencies)
     pts = [{"torsional": TorsionalVibration(float(a), float(b), phase), "axial": axial}
@@ -485,7 +607,23 @@ def torsional_run(design=None, speed=SPEED_120_RPM, amplitudes=None, frequencies
 
 def axial_run(design=None, speed=SPEED_120_RPM, amplitudes=None, frequencies=None, phase=0.0,
               **kw) -> MapRun:
-    """The Fig. 13 map as a :class:`MapRun`."""
+    """The Fig. 13 map as a :class:`MapRun`.
+
+    Parameters
+    ----------
+    design : Design, optional
+        The platform.
+    speed : float
+        Mean shell speed, rad/s.
+    amplitudes : array_like, optional
+        E, m.
+    frequencies : array_like, optional
+        F, rad/s.
+    phase : float
+        G, rad.
+    **kw
+        Passed to :class:`MapRun` (friction, contact, horizon, tolerance, scan, attrs).
+    """
     E = PAPER_AXIAL_GRID["amplitude"] if amplitudes is None else np.asarray(amplitudes)
     F = PAPER_AXIAL_GRID["frequency"] if frequencies is None else np.asarray(frequencies)
     pts = [{"axial": AxialVibration(float(e), float(f), phase)} for e in E for f in F]
@@ -501,7 +639,17 @@ PAPER_AXIAL_LEVELS = {"mild": (0.004, 50.0), "moderate": (0.008, 80.0), "severe"
 
 
 def speed_run(design=None, speeds=None, **kw) -> MapRun:
-    """Fig. 4 by simulation: the critical deviation angle over the shell speed (rad/s)."""
+    """Fig. 4 by simulation: the critical deviation angle over the shell speed (rad/s).
+
+    Parameters
+    ----------
+    design : Design, optional
+        The platform.
+    speeds : array_like, optional
+        Shell speeds, rad/s (default: :func:`paper_grid` ``speed``).
+    **kw
+        Passed to :class:`MapRun` (friction, contact, horizon, tolerance, scan, attrs).
+    """
     w = paper_grid("speed")["speed"] if speeds is None else np.asarray(speeds, dtype=float)
     pts = [{"speed": float(x)} for x in w]
     return MapRun("speed", ("speed",), [("speed", w, "rad/s", "shell angular velocity")], pts,
@@ -512,7 +660,19 @@ def speed_run(design=None, speeds=None, **kw) -> MapRun:
 class PaperMap:
     """One map of a paper figure: where it is written (``stem``), how it is computed
     (``run``), its title and the severity classes drawn on it (``"torsional"``, Eq. 34;
-    ``"axial"``, Eq. 37; or None)."""
+    ``"axial"``, Eq. 37; or None).
+
+    Parameters
+    ----------
+    stem : str
+        File name stem.
+    run : MapRun
+        How it is computed.
+    title : str
+        Figure title.
+    severity : str or None
+        Severity classes drawn.
+    """
 
     stem: str
     run: MapRun
@@ -703,6 +863,15 @@ def study_run(path, design=None, **kw) -> MapRun:
         [axial]                      # optional (Eq. 35)
         [design]                     # optional fixed design changes
         [operation]                  # optional: speed = "120 rpm"
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The TOML study file.
+    design : Design, optional
+        The platform the [design] table changes (default: Table 2).
+    **kw
+        Passed to :class:`MapRun` (friction, contact, horizon, tolerance, scan, attrs).
     """
     import itertools
     import pathlib

@@ -167,7 +167,7 @@ def is_constant(sh: np.ndarray) -> bool:
 
 
 def torsional_severity(amplitude: float, speed: float) -> str:
-    """Eq. (34): 'mild' |A| < 30 %|omega|, 'moderate' 30-70 %, 'severe' above 70 %.
+    """Eq. (34): 'mild' abs(A) < 30 % of abs(omega), 'moderate' 30-70 %, 'severe' above 70 %.
 
     The boundaries themselves (printed as strict on both sides) are given to the milder
     class. The paper's Omega_0 in the middle row is read as omega.

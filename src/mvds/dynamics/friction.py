@@ -6,12 +6,12 @@ here it only needs the sign convention. ``regularized`` is the paper's Eq. (31):
 friction coefficient of the sliding velocity v of the upper plate valve relative to the lower
 one (v > 0: the block turns faster than the shell), built from the cubic STEP function:
 
-* |v| >= v_d: mu = -sign(v) mu_d
-* v_s <= |v| < v_d: mu = -sign(v) STEP(|v|, v_s, mu_s, v_d, mu_d)
-* |v| < v_s: mu = STEP(v, -v_s, mu_s, v_s, -mu_s)
+* abs(v) >= v_d: mu = -sign(v) mu_d
+* v_s <= abs(v) < v_d: mu = -sign(v) STEP(abs(v), v_s, mu_s, v_d, mu_d)
+* abs(v) < v_s: mu = STEP(v, -v_s, mu_s, v_s, -mu_s)
 
-The printed Eq. (31) writes the middle branch as STEP(|v|, v_d, mu_d, v_s, mu_s) over
-"v_s < |v| < v_d", i.e. the same cubic written from its other end; with v_s < v_d (Table 2:
+The printed Eq. (31) writes the middle branch as STEP(abs(v), v_d, mu_d, v_s, mu_s) over
+"v_s < abs(v) < v_d", i.e. the same cubic written from its other end; with v_s < v_d (Table 2:
 0.01 and 0.02 mm/s) mvds writes it with increasing abscissae, as the Adams STEP requires.
 Velocities here are angular (rad/s): v / r_eff, with the effective radius chosen by the caller.
 """

@@ -186,6 +186,37 @@ def slip_step(t, th, om, k1, h, h_resume, at_min, sgn, led, m, cfg, sh, fn, buf)
     stick : bool
     sgn : float
     stop : bool
+
+    Parameters
+    ----------
+    t : float
+        Time, s.
+    th : float
+        Deflection angle theta, rad.
+    om : float
+        Angular velocity of the block omega_E, rad/s.
+    k1 : float
+        omega_E' at the step start, rad/s^2.
+    h : float
+        Step length to try, s.
+    h_resume : float
+        Step length to return to after an event, s (0: none).
+    at_min : bool
+        The state sits at a minimum of the relative velocity (not looked for again).
+    sgn : float
+        Slip direction, sign(omega_shell - omega_E) (Coulomb friction).
+    led : LEDGER record
+        The run's ledger (:data:`mvds.engine.layout.LEDGER`), updated in place.
+    m : Model
+        Kernel parameters (:func:`mvds.engine.layout.unpack_params`).
+    cfg : Config
+        Run settings (:func:`mvds.engine.layout.unpack_settings`).
+    sh : ndarray
+        Packed shell input (:func:`mvds.dynamics.excitation.pack_shell`).
+    fn : ndarray
+        Packed contact force (:mod:`mvds.dynamics.contact`).
+    buf : ndarray, shape (n, 7)
+        Recording buffer (:data:`mvds.engine.layout.RECORD_COLUMNS`).
     """
     bp = rules.next_mark(t, sh)
     h = min(h, cfg.max_step, cfg.t_end - t)

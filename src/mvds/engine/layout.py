@@ -104,7 +104,7 @@ class KernelParams:
     damping : float
         C_d, viscous damping, N*m*s/rad (Eq. 32).
     bearing : float
-        Bearing friction torque amplitude, N*m (Eq. 3; times |cos theta|), 0 if off.
+        Bearing friction torque amplitude, N*m (Eq. 3; times abs(cos theta)), 0 if off.
     mud : float
         Mud torque per rad/s of slip, N*m*s/rad (Eq. 4), 0 if off.
     law : Law
@@ -179,7 +179,13 @@ class KernelParams:
 
     @classmethod
     def from_row(cls, p) -> KernelParams:
-        """Read a packed vector ``p`` back (inverse of :meth:`pack`)."""
+        """Read a packed vector ``p`` back (inverse of :meth:`pack`).
+
+        Parameters
+        ----------
+        p : array_like
+            A packed parameter vector.
+        """
         vals = [float(v) for v in np.asarray(p, dtype=float)[:N_P]]
         vals[P_LAW] = Law(int(vals[P_LAW]))
         return cls(*vals)
@@ -287,7 +293,13 @@ class KernelSettings:
 
     @classmethod
     def from_row(cls, s) -> KernelSettings:
-        """Read a packed vector ``s`` back (inverse of :meth:`pack`)."""
+        """Read a packed vector ``s`` back (inverse of :meth:`pack`).
+
+        Parameters
+        ----------
+        s : array_like
+            A packed settings vector.
+        """
         v = [float(x) for x in np.asarray(s, dtype=float)[:N_S]]
         return cls(v[S_TEND], v[S_RTOL], v[S_ATOL], v[S_HMAX], v[S_SETTLE], v[S_EARLY] > 0.5,
                    v[S_RECORD] > 0.5, int(v[S_MAXSTEPS]), v[S_STOP_DECIDED] > 0.5, v[S_LAPS],

@@ -63,7 +63,25 @@ def friction_core(th, om, ws, fnv, sgn, m):
 @njit(cache=True)
 def friction_torque(t, th, om, sgn, m, sh, fn):
     """Friction torque at time ``t`` (s), N*m: :func:`friction_core` with the shell speed
-    and contact force of the inputs ``sh`` and ``fn``."""
+    and contact force of the inputs ``sh`` and ``fn``.
+
+    Parameters
+    ----------
+    t : float
+        Time, s.
+    th : float
+        Deflection angle theta, rad.
+    om : float
+        Angular velocity of the block omega_E, rad/s.
+    sgn : float
+        Slip direction, sign(omega_shell - omega_E) (Coulomb friction).
+    m : Model
+        Kernel parameters (:func:`mvds.engine.layout.unpack_params`).
+    sh : ndarray
+        Packed shell input (:func:`mvds.dynamics.excitation.pack_shell`).
+    fn : ndarray
+        Packed contact force (:mod:`mvds.dynamics.contact`).
+    """
     return friction_core(th, om, shell_speed(t, sh), fn_value(t, fn), sgn, m)
 
 
@@ -100,12 +118,38 @@ def accel(t, th, om, sgn, m, sh, fn):
 @njit(cache=True)
 def t_need(t, th, m, sh, fn):
     """Torque the friction must transmit to keep the block co-rotating with the shell, N*m:
-    J omega_shell' + T_E sin(theta) + C_d omega_shell (stick phase)."""
+    J omega_shell' + T_E sin(theta) + C_d omega_shell (stick phase).
+
+    Parameters
+    ----------
+    t : float
+        Time, s.
+    th : float
+        Deflection angle theta, rad.
+    m : Model
+        Kernel parameters (:func:`mvds.engine.layout.unpack_params`).
+    sh : ndarray
+        Packed shell input (:func:`mvds.dynamics.excitation.pack_shell`).
+    fn : ndarray
+        Packed contact force (:mod:`mvds.dynamics.contact`).
+    """
     ws = shell_speed(t, sh)
     return m.inertia * shell_accel(t, sh) + m.eccentric * math.sin(th) + m.damping * ws
 
 
 @njit(cache=True)
 def capacity(t, th, m, fn):
-    """Largest torque static friction can transmit, N*m: mu_s r_f F_n (+ bearing, Eq. 3)."""
+    """Largest torque static friction can transmit, N*m: mu_s r_f F_n (+ bearing, Eq. 3).
+
+    Parameters
+    ----------
+    t : float
+        Time, s.
+    th : float
+        Deflection angle theta, rad.
+    m : Model
+        Kernel parameters (:func:`mvds.engine.layout.unpack_params`).
+    fn : ndarray
+        Packed contact force (:mod:`mvds.dynamics.contact`).
+    """
     return m.mu_static * m.friction_radius * fn_value(t, fn) + m.bearing * abs(math.cos(th))

@@ -78,7 +78,17 @@ TWO_PI = 2.0 * math.pi
 @njit(cache=True)
 def start(led, th, om):
     """Initialise a ledger for a run released at theta = ``th`` (rad) with omega_E = ``om``
-    (rad/s): lap reference at the start, top reference at the next theta = pi (mod 2 pi)."""
+    (rad/s): lap reference at the start, top reference at the next theta = pi (mod 2 pi).
+
+    Parameters
+    ----------
+    led : LEDGER record
+        The run's ledger (:data:`mvds.engine.layout.LEDGER`), updated in place.
+    th : float
+        Deflection angle theta, rad.
+    om : float
+        Angular velocity of the block omega_E, rad/s.
+    """
     led.outcome = OutcomeKind.OSCILLATES
     led.decided = False
     led.t_decided = math.nan
@@ -140,29 +150,69 @@ def initial_mode(th, om, m, sh, fn):
 
 @njit(cache=True)
 def arm_turn(led, om):
-    """Arm the turn event with the sign of omega_E once the block moves (``om`` rad/s)."""
+    """Arm the turn event with the sign of omega_E once the block moves (``om`` rad/s).
+
+    Parameters
+    ----------
+    led : LEDGER record
+        The run's ledger (:data:`mvds.engine.layout.LEDGER`), updated in place.
+    om : float
+        Angular velocity of the block omega_E, rad/s.
+    """
     if led.osign == 0.0 and om != 0.0:
         led.osign = 1.0 if om > 0 else -1.0
 
 
 @njit(cache=True)
 def on_step(led, th):
-    """Bookkeeping after every accepted step or event: the range of theta (rad)."""
+    """Bookkeeping after every accepted step or event: the range of theta (rad).
+
+    Parameters
+    ----------
+    led : LEDGER record
+        The run's ledger (:data:`mvds.engine.layout.LEDGER`), updated in place.
+    th : float
+        Deflection angle theta, rad.
+    """
     led.th_min = min(led.th_min, th)
     led.th_max = max(led.th_max, th)
 
 
 @njit(cache=True)
 def next_mark(t, sh):
-    """Next time after ``t`` (s) that steps must land on (profile knots; inf if none)."""
+    """Next time after ``t`` (s) that steps must land on (profile knots; inf if none).
+
+    Parameters
+    ----------
+    t : float
+        Time, s.
+    sh : ndarray
+        Packed shell input (:func:`mvds.dynamics.excitation.pack_shell`).
+    """
     return next_breakpoint(t, sh)
 
 
 @njit(cache=True)
 def on_relative_rest(t, th, sgn, m, sh, fn):
     """The relative velocity reached zero at ``t`` (s), theta ``th`` (rad): returns
-    (stick, sgn). Stick if |T_need| <= mu_s r_f F_n (+ bearing), else slip on in the
-    direction of T_need."""
+    (stick, sgn). Stick if abs(T_need) <= mu_s r_f F_n (+ bearing), else slip on in the
+    direction of T_need.
+
+    Parameters
+    ----------
+    t : float
+        Time, s.
+    th : float
+        Deflection angle theta, rad.
+    sgn : float
+        Slip direction, sign(omega_shell - omega_E) (Coulomb friction).
+    m : Model
+        Kernel parameters (:func:`mvds.engine.layout.unpack_params`).
+    sh : ndarray
+        Packed shell input (:func:`mvds.dynamics.excitation.pack_shell`).
+    fn : ndarray
+        Packed contact force (:mod:`mvds.dynamics.contact`).
+    """
     tn = t_need(t, th, m, sh, fn)
     if abs(tn) <= capacity(t, th, m, fn):
         return True, sgn
@@ -173,7 +223,25 @@ def on_relative_rest(t, th, sgn, m, sh, fn):
 def on_knot(t, th, om, sgn, m, sh, fn):
     """A profile knot reached in slip: returns (stick, sgn, flipped). A speed step that
     reverses the relative velocity flips the slip direction; landing exactly on zero
-    relative velocity sticks if the static limit holds (else the direction is kept)."""
+    relative velocity sticks if the static limit holds (else the direction is kept).
+
+    Parameters
+    ----------
+    t : float
+        Time, s.
+    th : float
+        Deflection angle theta, rad.
+    om : float
+        Angular velocity of the block omega_E, rad/s.
+    sgn : float
+        Slip direction, sign(omega_shell - omega_E) (Coulomb friction).
+    m : Model
+        Kernel parameters (:func:`mvds.engine.layout.unpack_params`).
+    sh : ndarray
+        Packed shell input (:func:`mvds.dynamics.excitation.pack_shell`).
+    fn : ndarray
+        Packed contact force (:mod:`mvds.dynamics.contact`).
+    """
     dw = shell_speed(t, sh) - om
     if dw * sgn < 0.0:
         return False, -sgn, True
@@ -234,7 +302,17 @@ def on_turn(led, t, th, cfg):
 @njit(cache=True)
 def on_lap(led, t, th):
     """A lap completed at ``t`` (s), either direction: count it, move the lap reference,
-    decide "rotates"."""
+    decide "rotates".
+
+    Parameters
+    ----------
+    led : LEDGER record
+        The run's ledger (:data:`mvds.engine.layout.LEDGER`), updated in place.
+    t : float
+        Time, s.
+    th : float
+        Deflection angle theta, rad.
+    """
     direction = 1.0 if th > led.th0 else -1.0
     _decide(led, t)
     led.laps += 1
@@ -245,7 +323,15 @@ def on_lap(led, t, th):
 
 @njit(cache=True)
 def on_top(led, t):
-    """theta passed the next top (constant input) at ``t`` (s): decides "rotates" early."""
+    """theta passed the next top (constant input) at ``t`` (s): decides "rotates" early.
+
+    Parameters
+    ----------
+    led : LEDGER record
+        The run's ledger (:data:`mvds.engine.layout.LEDGER`), updated in place.
+    t : float
+        Time, s.
+    """
     led.th_top = led.th_top + TWO_PI
     if not led.decided:
         led.decided = True
@@ -257,7 +343,17 @@ def on_top(led, t):
 
 @njit(cache=True)
 def on_rest(led, t, th):
-    """The shell is at rest for good and holds the block: "settles" at ``th`` (rad)."""
+    """The shell is at rest for good and holds the block: "settles" at ``th`` (rad).
+
+    Parameters
+    ----------
+    led : LEDGER record
+        The run's ledger (:data:`mvds.engine.layout.LEDGER`), updated in place.
+    t : float
+        Time, s.
+    th : float
+        Deflection angle theta, rad.
+    """
     led.outcome = OutcomeKind.SETTLES
     led.settled = th
     led.stable = t
@@ -267,7 +363,17 @@ def on_rest(led, t, th):
 @njit(cache=True)
 def shell_at_rest_for_good(t, om, sh):
     """True if the block (speed ``om``, rad/s, co-rotating) and the shell are at rest at
-    ``t`` (s) and the shell input stays at rest (no acceleration, no later knot)."""
+    ``t`` (s) and the shell input stays at rest (no acceleration, no later knot).
+
+    Parameters
+    ----------
+    t : float
+        Time, s.
+    om : float
+        Angular velocity of the (co-rotating) block, rad/s.
+    sh : ndarray
+        Packed shell input (:func:`mvds.dynamics.excitation.pack_shell`).
+    """
     return (om == 0.0 and shell_accel(t, sh) == 0.0 and next_breakpoint(t, sh) == math.inf
             and shell_speed(t + 1.0, sh) == 0.0)
 
@@ -275,7 +381,15 @@ def shell_at_rest_for_good(t, om, sh):
 @njit(cache=True)
 def finished(led, cfg):
     """True when the run is over: the laps asked for are done, or the outcome is decided and
-    the run stops when decided."""
+    the run stops when decided.
+
+    Parameters
+    ----------
+    led : LEDGER record
+        The run's ledger (:data:`mvds.engine.layout.LEDGER`), updated in place.
+    cfg : Config
+        Run settings (:func:`mvds.engine.layout.unpack_settings`).
+    """
     if led.outcome == OutcomeKind.ROTATES and (led.laps >= cfg.laps or cfg.stop_when_decided):
         return True
     return led.decided and cfg.stop_when_decided
@@ -287,7 +401,31 @@ def finished(led, cfg):
 @njit(cache=True)
 def record_state(buf, led, t, th, om, stick, sgn, m, sh, fn):
     """Record the state (t, th, om) in stick or slip of direction ``sgn`` (see
-    :func:`mvds.engine.layout.record`)."""
+    :func:`mvds.engine.layout.record`).
+
+    Parameters
+    ----------
+    buf : ndarray, shape (n, 7)
+        Recording buffer (:data:`mvds.engine.layout.RECORD_COLUMNS`).
+    led : LEDGER record
+        The run's ledger (:data:`mvds.engine.layout.LEDGER`), updated in place.
+    t : float
+        Time, s.
+    th : float
+        Deflection angle theta, rad.
+    om : float
+        Angular velocity of the block omega_E, rad/s.
+    stick : bool
+        The block co-rotates with the shell.
+    sgn : float
+        Slip direction, sign(omega_shell - omega_E) (Coulomb friction).
+    m : Model
+        Kernel parameters (:func:`mvds.engine.layout.unpack_params`).
+    sh : ndarray
+        Packed shell input (:func:`mvds.dynamics.excitation.pack_shell`).
+    fn : ndarray
+        Packed contact force (:mod:`mvds.dynamics.contact`).
+    """
     tf = t_need(t, th, m, sh, fn) if stick else friction_torque(t, th, om, sgn, m, sh, fn)
     record(buf, led, t, th, om, shell_speed(t, sh), fn_value(t, fn), tf, stick)
 
@@ -411,7 +549,7 @@ def _stick_event(t, th_s, phi_s, sgn, led, m, cfg, sh, fn, buf):
 def stick_phase(t, th, om, sgn, led, m, cfg, sh, fn, buf):
     """The block co-rotates with the shell from ``t``: theta = theta_s + phi(t) - phi(t_s).
 
-    The exit function |T_need| - mu_s r_f F_n is scanned on the closed form (steps of 0.02 rad
+    The exit function abs(T_need) - mu_s r_f F_n is scanned on the closed form (steps of 0.02 rad
     of shell turn) with the lap and top events; the first one is located by bisection. A
     profile step breaks the stick (the block keeps its speed); a shell at rest for good
     holding the block settles it.
