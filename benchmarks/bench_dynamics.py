@@ -20,15 +20,16 @@ from mvds import Design
 from mvds.engine import kernel
 from mvds.engine.layout import OutcomeKind, result_column
 from mvds.parameters import AxialVibration, Operation, SolverSettings, TorsionalVibration
+from mvds.presets import PAPER_HIGH_SPEED, PAPER_LOW_SPEED, SPEED_120_RPM
 from mvds.simulation import kernel_inputs, simulate
 
-W = 4 * math.pi  # 120 r/min
+W = SPEED_120_RPM  # 120 r/min
 CASES = {
-    "constant (120 r/min)": dict(speed=12.56, devs=(6.8, 7.3), duration=300.0),
-    "low speed (30 r/min)": dict(speed=3.14, devs=(6.5, 7.0), duration=300.0),
+    "constant (120 r/min)": dict(speed=PAPER_HIGH_SPEED, devs=(6.8, 7.3), duration=300.0),
+    "low speed (30 r/min)": dict(speed=PAPER_LOW_SPEED, devs=(6.5, 7.0), duration=300.0),
     "torsional 720-720cos18t": dict(speed=W, devs=(5.5, 7.0), duration=10.0,
                                     torsional=TorsionalVibration(W, 18.0, 0.0)),
-    "axial E=10 mm F=100": dict(speed=12.56, devs=(6.9, 7.2), duration=10.0,
+    "axial E=10 mm F=100": dict(speed=PAPER_HIGH_SPEED, devs=(6.9, 7.2), duration=10.0,
                                 axial=AxialVibration(0.010, 100.0, 0.0)),
     "coupled 720cos18t + 8 mm/80": dict(speed=W, devs=(5.5, 7.0), duration=10.0,
                                         torsional=TorsionalVibration(W, 18.0, 0.0),
@@ -86,7 +87,7 @@ def main(n=20):
     for _ in range(reps):
         kernel.run_kernel(p, s, sh, fn, buf)
     t_k = (time.perf_counter() - t0) / reps
-    op = Operation(deviation=math.radians(7.04), speed=12.56)
+    op = Operation(deviation=math.radians(7.04), speed=PAPER_HIGH_SPEED)
     fast = SolverSettings(stop_when_decided=True)
     simulate(design, op, solver=fast, record=False)
     t0 = time.perf_counter()

@@ -19,9 +19,10 @@ import numpy as np
 import mvds
 from mvds import sweep
 from mvds.parameters import Operation, SolverSettings, TorsionalVibration
+from mvds.presets import SPEED_120_RPM
 from mvds.search import DEFAULT_TOLERANCE
 
-W = 4 * math.pi
+W = SPEED_120_RPM  # 120 r/min
 
 
 def _timed(run, **kw):

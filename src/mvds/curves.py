@@ -20,11 +20,13 @@ from .presets import PAPER_HIGH_SPEED, TABLE1_RANGES
 __all__ = [
     "FIG5_PARAMETERS",
     "FIG7_DEVIATIONS_DEG",
+    "axial_severity_lines",
     "fig2_data",
     "fig3a_data",
     "fig4_data",
     "fig5_data",
     "fig7_data",
+    "first_swing_end",
     "theta_c_line",
 ]
 
@@ -167,3 +169,46 @@ def theta_c_line(design, deviation) -> float:
     float
     """
     return analytic.theta_c(design, deviation)
+
+
+def first_swing_end(result) -> int:
+    """Number of recorded points of the first lap (when the block rotates) or of the first
+    full swing, up to the second turning point (Figs. 9B/D, 10B/D).
+
+    Parameters
+    ----------
+    result : SimulationResult
+        A recorded simulation.
+
+    Returns
+    -------
+    int
+        At least 2, at most the trajectory's length.
+    """
+    tr = result.trajectory
+    if result.outcome.rotates:
+        end = np.searchsorted(tr.theta, tr.theta[0] + 2 * math.pi) + 1
+    else:  # first full swing: up to the second turning point
+        turns = np.flatnonzero(np.diff(np.sign(tr.omega)) != 0)
+        end = turns[2] + 2 if turns.size > 2 else tr.t.size
+    return min(max(int(end), 2), tr.t.size)
+
+
+def axial_severity_lines(frequencies, gravity: float = 9.8) -> dict:
+    """The class boundaries of Eq. (37) in the (E, F) plane: E = level g / F^2 for the
+    3 g and 8 g levels (Eq. 36: peak acceleration E F^2).
+
+    Parameters
+    ----------
+    frequencies : ndarray
+        F, rad/s.
+    gravity : float
+        g, m/s^2.
+
+    Returns
+    -------
+    dict
+        Level (in g) -> amplitudes E, m.
+    """
+    f = np.asarray(frequencies, dtype=float)
+    return {lvl: lvl * gravity / f**2 for lvl in (3.0, 8.0)}

@@ -341,12 +341,7 @@ def plot_first_swing(result, ax=None):
         _f, ax = _fig(figsize=(7.0, 4.0))
     tr = result.trajectory
     o = result.outcome
-    if o.rotates:
-        end = np.searchsorted(tr.theta, tr.theta[0] + 2 * math.pi) + 1
-    else:  # first full swing: up to the second turning point
-        turns = np.flatnonzero(np.diff(np.sign(tr.omega)) != 0)
-        end = turns[2] + 2 if turns.size > 2 else tr.t.size
-    end = min(max(int(end), 2), tr.t.size)
+    end = curves.first_swing_end(result)
     ax.plot(tr.t[:end], np.degrees(tr.theta[:end]), "k-", label=r"$\theta$ (deg)")
     ax.set_xlabel("time t (s)")
     ax.set_ylabel(r"deflection angle $\theta$ (deg)")
@@ -563,10 +558,9 @@ def plot_map_heat(ds, var: str = "critical_deviation", ax=None, title: str = "",
             ax.text(frac * speed * xs[0], y.max(), lab, rotation=90, va="top", fontsize=7)
     if severity == "axial":
         yy = np.linspace(y.min(), y.max(), 200)
-        for lvl, lab in ((3, "3 g"), (8, "8 g")):
-            e = lvl * 9.8 / yy**2 * xs[0]  # E = level / F^2
-            ax.plot(e, yy, "k--", lw=0.8)
-            ax.text(e[-1], yy[-1], lab, fontsize=7)
+        for lvl, e in curves.axial_severity_lines(yy).items():
+            ax.plot(e * xs[0], yy, "k--", lw=0.8)
+            ax.text(e[-1] * xs[0], yy[-1], f"{lvl:g} g", fontsize=7)
         ax.set_xlim(x.min(), x.max())
     ax.set_xlabel(f"{ds[x_name].attrs.get('long_name', x_name)} ({xs[1]})")
     ax.set_ylabel(f"{ds[y_name].attrs.get('long_name', y_name)} ({ys[1]})")

@@ -243,7 +243,7 @@ def slip_step(t, th, om, k1, h, h_resume, at_min, sgn, led, m, cfg, sh, fn, buf)
         h_ev, which = _first_event(t, th, om, k1, h, g, relmin, sgn, led, m, sh, fn, early)
         th, om, _e1, _e2, _k = _dp_step(t, th, om, h_ev, k1, sgn, m, sh, fn)
         t = t + h_ev
-        rules.on_step(led, th)
+        rules.on_step(led, t, th, om)
         om, stick, sgn, stop = on_event(which, t, th, om, sgn, led, m, cfg, sh, fn, buf)
         if stop:
             return t, th, om, k1, h, h_resume, False, stick, sgn, True
@@ -257,7 +257,7 @@ def slip_step(t, th, om, k1, h, h_resume, at_min, sgn, led, m, cfg, sh, fn, buf)
     th = th1
     om = om1
     k1 = k7
-    rules.on_step(led, th)
+    rules.on_step(led, t, th, om)
     rules.arm_turn(led, om)
     if cfg.record:
         record_state(buf, led, t, th, om, False, sgn, m, sh, fn)

@@ -45,7 +45,7 @@ def _record_leg(buf, ledger, ts, ths, oms, sgn, p, sh, fn):
     m = unpack_params(p)
     for k in range(1, ts.size):
         rules.record_state(buf, led, ts[k], ths[k], oms[k], False, sgn, m, sh, fn)
-        rules.on_step(led, ths[k])
+        rules.on_step(led, ts[k], ths[k], oms[k])
 
 
 class _Recorder:

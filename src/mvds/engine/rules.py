@@ -21,6 +21,7 @@ made here, on the run's ledger (:data:`mvds.engine.layout.LEDGER`):
   phi(t_s), no integration), so both integrators run the same code: the exit (torque needed
   beyond the static limit), laps and tops inside it, a profile step breaking it, and a shell
   at rest for good holding the block ("settles");
+* :func:`on_event`: the dispatch of a slip-phase event to the rules above (and its record);
 * :func:`finished`: when a run stops.
 
 A new rule (e.g. an early decision sampled once a forcing period) goes into one of these
@@ -164,15 +165,21 @@ def arm_turn(led, om):
 
 
 @njit(cache=True)
-def on_step(led, th):
-    """Bookkeeping after every accepted step or event: the range of theta (rad).
+def on_step(led, t, th, om):
+    """Bookkeeping after every accepted step, scan step or event of both integrators: the
+    range of theta. A rule that samples the state as the run goes (a stroboscopic section,
+    a step budget) belongs here.
 
     Parameters
     ----------
     led : LEDGER record
         The run's ledger (:data:`mvds.engine.layout.LEDGER`), updated in place.
+    t : float
+        Time, s.
     th : float
         Deflection angle theta, rad.
+    om : float
+        Angular velocity of the block omega_E, rad/s.
     """
     led.th_min = min(led.th_min, th)
     led.th_max = max(led.th_max, th)
@@ -532,7 +539,7 @@ def _stick_event(t, th_s, phi_s, sgn, led, m, cfg, sh, fn, buf):
     th = th_s + shell_angle(t, sh) - phi_s
     om = shell_speed(t, sh)
     led.n_events += 1
-    on_step(led, th)
+    on_step(led, t, th, om)
     if cfg.record:
         record(buf, led, t, th, om, om, fn_value(t, fn), t_need(t, th, m, sh, fn), True)
     if _lap_passed(led, th):
@@ -598,7 +605,7 @@ def stick_phase(t, th, om, sgn, led, m, cfg, sh, fn, buf):
         th = th1
         # left limit of the shell speed (a profile step at t1 comes after)
         om = shell_speed(t - 1e-13 * (1.0 + t), sh) if at_bp else shell_speed(t, sh)
-        on_step(led, th)
+        on_step(led, t, th, om)
         if cfg.record:
             record(buf, led, t, th, om, om, fn_value(t, fn), t_need(t, th, m, sh, fn), True)
         if at_bp:
