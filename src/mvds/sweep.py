@@ -96,6 +96,23 @@ PAPER_TORSIONAL_GRID = paper_grid("torsional")
 PAPER_AXIAL_GRID = paper_grid("axial")
 
 
+def _point_rows(design, speed, points, friction, contact, solver):
+    """Kernel rows of the points of a search (deviation set per round): speeds, designs,
+    parameter, settings, shell and contact rows, and T_E at 90 deg per point (Eq. 1)."""
+    spd = np.array([float(pt.get("speed", speed)) for pt in points])
+    designs = [design.replace(**pt["design"]) if pt.get("design") else design
+               for pt in points]
+    base = [kernel_inputs(dz, Operation(deviation=0.1, speed=float(w)), pt.get("torsional"),
+                          pt.get("axial"), None, friction, contact, solver, record=False)
+            for pt, w, dz in zip(points, spd, designs, strict=True)]
+    P0 = np.array([b[0] for b in base])
+    S = np.array([b[1] for b in base])
+    SH = pad_rows([b[2] for b in base])
+    FN = pad_rows([b[3] for b in base])
+    te_unit = np.array([eccentric_amplitude(dz, math.pi / 2) for dz in designs])
+    return spd, designs, P0, S, SH, FN, te_unit
+
+
 def search_many(design: Design, speed: float, points: list[dict], *, friction=None,
                 contact=None, horizon: float | None = None,
                 tolerance: float = DEFAULT_TOLERANCE, scan: int = 5) -> dict:
@@ -105,8 +122,7 @@ def search_many(design: Design, speed: float, points: list[dict], *, friction=No
     (TorsionalVibration / AxialVibration), an optional ``speed`` (rad/s, default
     ``speed``) and an optional ``design`` (dict of Design field overrides, SI). Returns
     arrays (rad): ``lower`` (rotates), ``upper`` (does not), ``critical`` (midpoint),
-    ``transitions`` (sign changes in the coarse scan; 1 is monotonic) and ``simulations``
-    per point.
+    ``transitions`` (sign changes in the coarse scan; 1 is monotonic), ``simulations``.
 
     Parameters
     ----------
@@ -134,17 +150,8 @@ def search_many(design: Design, speed: float, points: list[dict], *, friction=No
                     for pt in points)
     horizon = default_horizon(vibrating) if horizon is None else float(horizon)
     solver = SolverSettings(duration=horizon, stop_when_decided=True)
-    spd = np.array([float(pt.get("speed", speed)) for pt in points])
-    designs = [design.replace(**pt["design"]) if pt.get("design") else design
-               for pt in points]
-    base = [kernel_inputs(dz, Operation(deviation=0.1, speed=float(w)), pt.get("torsional"),
-                          pt.get("axial"), None, friction, contact, solver, record=False)
-            for pt, w, dz in zip(points, spd, designs, strict=True)]
-    P0 = np.array([b[0] for b in base])
-    S = np.array([b[1] for b in base])
-    SH = pad_rows([b[2] for b in base])
-    FN = pad_rows([b[3] for b in base])
-    te_unit = np.array([eccentric_amplitude(dz, math.pi / 2) for dz in designs])
+    spd, designs, P0, S, SH, FN, te_unit = _point_rows(design, speed, points, friction,
+                                                       contact, solver)
     sims = np.zeros(n, dtype=int)
 
     def rotates(devs, rows):

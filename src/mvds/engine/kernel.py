@@ -173,50 +173,55 @@ def _step_error(th, om, th1, om1, eth, eom, cfg):
 
 
 @njit(cache=True)
+def _event_step(t, th, om, k1, h, h_resume, g, relmin, sgn, led, m, cfg, sh, fn, buf):
+    """An accepted step of length h with an event inside: step to the earliest event and
+    apply the rules there. Returns the state tuple of :func:`slip_step`."""
+    h_ev, which = _first_event(t, th, om, k1, h, g, relmin, sgn, led, m, sh, fn,
+                               cfg.early_decision)
+    th, om, _e1, _e2, _k = _dp_step(t, th, om, h_ev, k1, sgn, m, sh, fn)
+    t = t + h_ev
+    rules.on_step(led, t, th, om)
+    om, stick, sgn, stop = on_event(which, t, th, om, sgn, led, m, cfg, sh, fn, buf)
+    if stop:
+        return t, th, om, k1, h, h_resume, False, stick, sgn, True
+    k1 = accel(t, th, om, sgn, m, sh, fn)
+    rules.arm_turn(led, om)
+    if which == EV_MIN:
+        return t, th, om, k1, h, h_resume, True, stick, sgn, False
+    # leave the event surface with a short step (see H_LEAVE)
+    return t, th, om, k1, H_LEAVE, max(h, 1e-6), False, stick, sgn, False
+
+
+@njit(cache=True)
 def slip_step(t, th, om, k1, h, h_resume, at_min, sgn, led, m, cfg, sh, fn, buf):
     """One adaptive Dormand-Prince step in slip (or of the regularised ODE), with event
     location and the rules at the event or at a profile knot.
 
-    Returns
-    -------
-    t, th, om, k1, h, h_resume : float
-        New state, acceleration, next step length and the length to resume after an event.
-    at_min : bool
-        The step ended at a minimum of the relative velocity (not looked for again from here).
-    stick : bool
-    sgn : float
-    stop : bool
-
     Parameters
     ----------
-    t : float
-        Time, s.
-    th : float
-        Deflection angle theta, rad.
-    om : float
-        Angular velocity of the block omega_E, rad/s.
+    t, th, om : float
+        Time (s), theta (rad), omega_E (rad/s) at the step start.
     k1 : float
-        omega_E' at the step start, rad/s^2.
-    h : float
-        Step length to try, s.
-    h_resume : float
-        Step length to return to after an event, s (0: none).
+        omega_E' there, rad/s^2.
+    h, h_resume : float
+        Step length to try, and to return to after an event (0: none), s.
     at_min : bool
         The state sits at a minimum of the relative velocity (not looked for again).
     sgn : float
         Slip direction, sign(omega_shell - omega_E) (Coulomb friction).
-    led : LEDGER record
-        The run's ledger (:data:`mvds.engine.layout.LEDGER`), updated in place.
-    m : Model
-        Kernel parameters (:func:`mvds.engine.layout.unpack_params`).
-    cfg : Config
-        Run settings (:func:`mvds.engine.layout.unpack_settings`).
-    sh : ndarray
-        Packed shell input (:func:`mvds.dynamics.excitation.pack_shell`).
-    fn : ndarray
-        Packed contact force (:mod:`mvds.dynamics.contact`).
-    buf : ndarray, shape (n, 7)
-        Recording buffer (:data:`mvds.engine.layout.RECORD_COLUMNS`).
+    led, m, cfg
+        Ledger, parameters and settings of the run (:mod:`mvds.engine.layout`).
+    sh, fn, buf : ndarray
+        Packed shell input, contact force, recording buffer.
+
+    Returns
+    -------
+    t, th, om, k1, h, h_resume : float
+        New state and acceleration, next step length, length to resume after an event.
+    at_min, stick : bool
+        Ended at a minimum of the relative velocity; the block now sticks.
+    sgn : float
+    stop : bool
     """
     bp = rules.next_mark(t, sh)
     h = min(h, cfg.max_step, cfg.t_end - t)
@@ -240,19 +245,8 @@ def slip_step(t, th, om, k1, h, h_resume, at_min, sgn, led, m, cfg, sh, fn, buf)
             triggered = True
     relmin = g0_min > 0.0 and g[EV_MIN] <= 0.0 and not at_min
     if triggered or relmin:
-        h_ev, which = _first_event(t, th, om, k1, h, g, relmin, sgn, led, m, sh, fn, early)
-        th, om, _e1, _e2, _k = _dp_step(t, th, om, h_ev, k1, sgn, m, sh, fn)
-        t = t + h_ev
-        rules.on_step(led, t, th, om)
-        om, stick, sgn, stop = on_event(which, t, th, om, sgn, led, m, cfg, sh, fn, buf)
-        if stop:
-            return t, th, om, k1, h, h_resume, False, stick, sgn, True
-        k1 = accel(t, th, om, sgn, m, sh, fn)
-        rules.arm_turn(led, om)
-        if which == EV_MIN:
-            return t, th, om, k1, h, h_resume, True, stick, sgn, False
-        # leave the event surface with a short step (see H_LEAVE)
-        return t, th, om, k1, H_LEAVE, max(h, 1e-6), False, stick, sgn, False
+        return _event_step(t, th, om, k1, h, h_resume, g, relmin, sgn, led, m, cfg, sh, fn,
+                           buf)
     t = bp if to_bp else t + h
     th = th1
     om = om1
