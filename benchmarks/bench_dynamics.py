@@ -47,6 +47,9 @@ def main(n=20):
     design = Design()
     numba.set_num_threads(1)
     ratios = []
+    # load the compiled pieces the scipy reference calls (numba cache) before timing it
+    simulate(design, Operation(), solver=SolverSettings(duration=0.01), record=False,
+             method="scipy")
     print(f"dynamics benchmark: {n} deviations per case, rtol 1e-10, single thread")
     print(f"{'case':30s} {'compiled sims/s':>16s} {'scipy sims/s':>13s} {'speed-up':>9s}"
           f" {'agree':>6s}")
