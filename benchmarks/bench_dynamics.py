@@ -16,17 +16,20 @@ import time
 import numba
 import numpy as np
 
-from mvds import Design, integrate
+from mvds import Design
+from mvds.engine import kernel
+from mvds.engine.layout import OutcomeKind, result_column
 from mvds.parameters import AxialVibration, Operation, SolverSettings, TorsionalVibration
+from mvds.presets import PAPER_HIGH_SPEED, PAPER_LOW_SPEED, SPEED_120_RPM
 from mvds.simulation import kernel_inputs, simulate
 
-W = 4 * math.pi  # 120 r/min
+W = SPEED_120_RPM  # 120 r/min
 CASES = {
-    "constant (120 r/min)": dict(speed=12.56, devs=(6.8, 7.3), duration=300.0),
-    "low speed (30 r/min)": dict(speed=3.14, devs=(6.5, 7.0), duration=300.0),
+    "constant (120 r/min)": dict(speed=PAPER_HIGH_SPEED, devs=(6.8, 7.3), duration=300.0),
+    "low speed (30 r/min)": dict(speed=PAPER_LOW_SPEED, devs=(6.5, 7.0), duration=300.0),
     "torsional 720-720cos18t": dict(speed=W, devs=(5.5, 7.0), duration=10.0,
                                     torsional=TorsionalVibration(W, 18.0, 0.0)),
-    "axial E=10 mm F=100": dict(speed=12.56, devs=(6.9, 7.2), duration=10.0,
+    "axial E=10 mm F=100": dict(speed=PAPER_HIGH_SPEED, devs=(6.9, 7.2), duration=10.0,
                                 axial=AxialVibration(0.010, 100.0, 0.0)),
     "coupled 720cos18t + 8 mm/80": dict(speed=W, devs=(5.5, 7.0), duration=10.0,
                                         torsional=TorsionalVibration(W, 18.0, 0.0),
@@ -44,6 +47,9 @@ def main(n=20):
     design = Design()
     numba.set_num_threads(1)
     ratios = []
+    # load the compiled pieces the scipy reference calls (numba cache) before timing it
+    simulate(design, Operation(), solver=SolverSettings(duration=0.01), record=False,
+             method="scipy")
     print(f"dynamics benchmark: {n} deviations per case, rtol 1e-10, single thread")
     print(f"{'case':30s} {'compiled sims/s':>16s} {'scipy sims/s':>13s} {'speed-up':>9s}"
           f" {'agree':>6s}")
@@ -53,11 +59,11 @@ def main(n=20):
         P = np.array([k[0] for k in kin])
         S = np.array([k[1] for k in kin])
         sh, fn = kin[0][2], kin[0][3]
-        integrate.run_batch(P[:1], S[:1], sh, fn)  # compile / load cache
+        kernel.run_batch(P[:1], S[:1], sh, fn)  # compile / load cache
         reps = max(1, int(2000 / n)) if case["duration"] > 100 else max(1, int(200 / n))
         t0 = time.perf_counter()
         for _ in range(reps):
-            out = integrate.run_batch(P, S, sh, fn)
+            out = kernel.run_batch(P, S, sh, fn)
         t_c = (time.perf_counter() - t0) / (reps * n)
         # scipy reference, through the same public API
         solver = SolverSettings(stop_when_decided=True, duration=case["duration"])
@@ -68,9 +74,8 @@ def main(n=20):
                         solver=solver, record=False, method="scipy").outcome for a in sub]
         t_s = (time.perf_counter() - t0) / sub.size
         idx = [int(np.argmin(np.abs(devs - a))) for a in sub]
-        agree = all(int(out[i, integrate.R_OUTCOME]) == {"oscillates": 0, "rotates": 1,
-                                                          "settles": 2}[o.kind]
-                    for i, o in zip(idx, ref, strict=True))
+        codes = result_column(out, "outcome")
+        agree = all(OutcomeKind(codes[i]).label == o.kind for i, o in zip(idx, ref, strict=True))
         ratios.append(t_s / t_c)
         print(f"{name:30s} {1 / t_c:16,.0f} {1 / t_s:13,.1f} {t_s / t_c:8.0f}x {agree!s:>6s}")
     gm = math.exp(np.mean(np.log(ratios)))
@@ -79,13 +84,13 @@ def main(n=20):
     # one Table 2 constant-speed simulation to a decided outcome
     p, s, sh, fn, _ = _inputs(CASES["constant (120 r/min)"], 7.04)
     buf = np.zeros((0, 7))
-    integrate.run_kernel(p, s, sh, fn, buf)
+    kernel.run_kernel(p, s, sh, fn, buf)
     reps = 2000
     t0 = time.perf_counter()
     for _ in range(reps):
-        integrate.run_kernel(p, s, sh, fn, buf)
+        kernel.run_kernel(p, s, sh, fn, buf)
     t_k = (time.perf_counter() - t0) / reps
-    op = Operation(deviation=math.radians(7.04), speed=12.56)
+    op = Operation(deviation=math.radians(7.04), speed=PAPER_HIGH_SPEED)
     fast = SolverSettings(stop_when_decided=True)
     simulate(design, op, solver=fast, record=False)
     t0 = time.perf_counter()
@@ -97,9 +102,9 @@ def main(n=20):
     numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
     P = np.repeat(p[None, :], 4000, axis=0)
     S = np.repeat(s[None, :], 4000, axis=0)
-    integrate.run_batch(P, S, sh, fn)
+    kernel.run_batch(P, S, sh, fn)
     t0 = time.perf_counter()
-    integrate.run_batch(P, S, sh, fn)
+    kernel.run_batch(P, S, sh, fn)
     t_b = time.perf_counter() - t0
     print(f"batch of 4000 on {numba.config.NUMBA_NUM_THREADS} threads: "
           f"{4000 / t_b:,.0f} sims/s")

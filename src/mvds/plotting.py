@@ -1,5 +1,6 @@
-"""matplotlib figures. Compute, then plot: data functions return pandas DataFrames (also
-written as CSV), ``plot_*`` functions take the data and ``ax=None`` and return the Axes.
+"""matplotlib figures: this module only draws. The data come from :mod:`mvds.curves` (theory
+figures), from results (:class:`mvds.results.SimulationResult`) and from map datasets;
+``plot_*`` functions take the data and ``ax=None`` and return the Axes.
 
 Theory figures of the paper (Section 2): Fig. 2 (theta_C vs deviation), Fig. 3A (resultant
 moment), Fig. 4 (critical deviation angle vs angular velocity), Fig. 5 (one-at-a-time
@@ -14,20 +15,27 @@ import pathlib
 import numpy as np
 import pandas as pd
 
-from . import analytic, presets
+from . import curves
 
 __all__ = [
-    "fig2_data",
-    "fig3a_data",
-    "fig4_data",
-    "fig5_data",
-    "fig7_data",
+    "map_figures",
+    "plot_axial",
     "plot_fig2",
     "plot_fig3a",
     "plot_fig4",
     "plot_fig5",
     "plot_fig7",
+    "plot_first_swing",
+    "plot_map_heat",
+    "plot_map_surface",
     "plot_phase_portrait",
+    "plot_polar",
+    "plot_response",
+    "plot_speeds",
+    "plot_time_phase",
+    "simulation_figures",
+    "speed_map_figure",
+    "study_figure",
     "theory_figures",
 ]
 
@@ -49,10 +57,6 @@ _FIG3A_LABELS = {
     "above_alpha_c": r"$>\alpha_c$, state 5",
 }
 
-#: Deviation angles of the Fig. 7 phase portraits (deg): three above the paper's alpha_c.
-FIG7_DEVIATIONS_DEG = (7.5, 8.5, 10.0)
-
-
 def _axes(ax):
     if ax is None:
         import matplotlib
@@ -64,16 +68,16 @@ def _axes(ax):
     return ax
 
 
-def fig2_data(design, max_deviation_deg: float = 10.0, n: int = 401) -> pd.DataFrame:
-    """Fig. 2: lower/upper critical deflection angle vs deviation (Eq. 5), deg."""
-    al = math.degrees(analytic.alpha_l(design))
-    alpha = np.union1d(np.linspace(0.0, max_deviation_deg, n), [al] if math.isfinite(al) else [])
-    ang = analytic.critical_deflection_angles(design, np.radians(alpha))
-    return pd.DataFrame({"deviation_deg": alpha, "theta_c_deg": np.degrees(ang.lower),
-                         "theta_c_upper_deg": np.degrees(ang.upper)})
-
-
 def plot_fig2(data: pd.DataFrame, ax=None):
+    """Fig. 2: lower and upper critical deflection angle vs deviation (Eq. 5).
+
+    Parameters
+    ----------
+    data : pandas.DataFrame
+        The figure's data, from the matching :mod:`mvds.curves` function.
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw on (default: a new figure).
+    """
     ax = _axes(ax)
     ax.plot(data.deviation_deg, data.theta_c_deg, "b-", label=r"lower $\theta_C$ (stable)")
     ax.plot(data.deviation_deg, data.theta_c_upper_deg, "r--", label=r"upper $\pi-\theta_C$")
@@ -85,25 +89,16 @@ def plot_fig2(data: pd.DataFrame, ax=None):
     return ax
 
 
-def _fig3a_deviations(design) -> dict[str, float]:
-    al = analytic.alpha_l(design)
-    ac = analytic.alpha_c(design)
-    out = {"below_alpha_l": 0.8 * al, "alpha_l": al, "between": 0.5 * (al + ac), "alpha_c": ac,
-           "above_alpha_c": ac + 0.5 * (ac - al)}
-    return {k: v for k, v in out.items() if math.isfinite(v)}
-
-
-def fig3a_data(design, n: int = 361) -> pd.DataFrame:
-    """Fig. 3A: resultant moment T_E - T_p (N*m) vs deflection angle for five deviations."""
-    theta = np.linspace(0.0, math.pi, n)
-    cols = {"theta_deg": np.degrees(theta)}
-    for label, a in _fig3a_deviations(design).items():
-        cols[f"M_{label}_{math.degrees(a):.3f}deg_N_m"] = (
-            analytic.resultant_moment(design, a, theta))
-    return pd.DataFrame(cols)
-
-
 def plot_fig3a(data: pd.DataFrame, ax=None):
+    """Fig. 3A: resultant moment T_E - T_p vs deflection angle (Eqs. 1, 2).
+
+    Parameters
+    ----------
+    data : pandas.DataFrame
+        The figure's data, from the matching :mod:`mvds.curves` function.
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw on (default: a new figure).
+    """
     ax = _axes(ax)
     colors = ["k", "r", "b", "g", "purple"]
     for c, col in zip(colors, [c for c in data.columns if c.startswith("M_")], strict=False):
@@ -119,21 +114,16 @@ def plot_fig3a(data: pd.DataFrame, ax=None):
     return ax
 
 
-def fig4_data(design, max_speed: float = 12.56, n: int = 400) -> pd.DataFrame:
-    """Fig. 4: critical deviation angle vs shell angular velocity (Eqs. 21 and 11), deg."""
-    oc = analytic.omega_c(design)
-    w = np.union1d(np.linspace(0.0, max_speed, n), [oc] if math.isfinite(oc) else [])
-    return pd.DataFrame({
-        "speed_rad_s": w,
-        "alpha_c_prime_deg": np.degrees(analytic.alpha_c_prime(design, w)),
-        "alpha_crit_deg": np.degrees(analytic.alpha_crit(design, w)),
-        "alpha_crit_stiction_deg": np.degrees(analytic.alpha_crit(design, w, stiction=True)),
-        "alpha_l_deg": math.degrees(analytic.alpha_l(design)),
-        "alpha_c_deg": math.degrees(analytic.alpha_c(design)),
-    })
-
-
 def plot_fig4(data: pd.DataFrame, ax=None):
+    """Fig. 4: critical deviation angle vs shell angular velocity (Eqs. 11, 21).
+
+    Parameters
+    ----------
+    data : pandas.DataFrame
+        The figure's data, from the matching :mod:`mvds.curves` function.
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw on (default: a new figure).
+    """
     ax = _axes(ax)
     ax.plot(data.speed_rad_s, data.alpha_crit_deg, "b-", lw=2,
             label=r"critical deviation angle ($\alpha_c'$ below $\omega_c$, $\alpha_c$ above)")
@@ -154,24 +144,16 @@ def plot_fig4(data: pd.DataFrame, ax=None):
     return ax
 
 
-def fig5_data(design, n: int = 101) -> pd.DataFrame:
-    """Fig. 5: alpha_c (Eq. 11) as each Table 1 parameter sweeps its range, the others at the
-    design's values (one at a time). NaN where Eq. (11) has no solution."""
-    rows = []
-    for name in _FIG5_LABELS:
-        lo, hi = presets.TABLE1_RANGES[name]
-        vals = np.linspace(lo, hi, n)
-        change = {name: vals}
-        if name == "valve_friction":  # keep mu_s >= mu_p
-            change["valve_static_friction"] = np.maximum(design.valve_static_friction, vals)
-        d = design.replace(**change)
-        ac = np.degrees(analytic.alpha_c(d))
-        rows.append(pd.DataFrame({"parameter": name, "value_si": vals,
-                                  "normalized": (vals - lo) / (hi - lo), "alpha_c_deg": ac}))
-    return pd.concat(rows, ignore_index=True)
-
-
 def plot_fig5(data: pd.DataFrame, ax=None):
+    """Fig. 5: one-at-a-time sensitivity of alpha_c over Table 1 (Eq. 11).
+
+    Parameters
+    ----------
+    data : pandas.DataFrame
+        The figure's data, from the matching :mod:`mvds.curves` function.
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw on (default: a new figure).
+    """
     ax = _axes(ax)
     for name, grp in data.groupby("parameter", sort=False):
         ax.plot(grp.normalized, grp.alpha_c_deg, "--", label=_FIG5_LABELS.get(name, name))
@@ -183,19 +165,16 @@ def plot_fig5(data: pd.DataFrame, ax=None):
     return ax
 
 
-def fig7_data(design, deviations_deg=FIG7_DEVIATIONS_DEG, n: int = 721) -> pd.DataFrame:
-    """Fig. 7: closed phase trajectories of Eq. (28) for deviations above alpha_c."""
-    rows = []
-    for a in deviations_deg:
-        pp = analytic.phase_portrait(design, math.radians(a), n=n)
-        rows.append(pd.DataFrame({
-            "deviation_deg": a, "theta_deg": np.degrees(pp.theta), "omega_rad_s": pp.omega,
-            "theta_c_deg": math.degrees(pp.theta_c), "theta_max_deg": math.degrees(pp.theta_max),
-            "closed": pp.closed}))
-    return pd.concat(rows, ignore_index=True)
-
-
 def plot_fig7(data: pd.DataFrame, ax=None):
+    """Fig. 7: phase portraits of Eq. (28).
+
+    Parameters
+    ----------
+    data : pandas.DataFrame
+        The figure's data, from the matching :mod:`mvds.curves` function.
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw on (default: a new figure).
+    """
     ax = _axes(ax)
     for (a, grp), c in zip(data.groupby("deviation_deg"), ["r", "g", "b", "m", "c"],
                            strict=False):
@@ -213,7 +192,17 @@ def plot_fig7(data: pd.DataFrame, ax=None):
 
 
 def plot_phase_portrait(pp, ax=None, **kwargs):
-    """Plot one :class:`mvds.analytic.PhasePortrait` (both branches)."""
+    """Plot one :class:`mvds.analytic.PhasePortrait` (both branches).
+
+    Parameters
+    ----------
+    pp : PhasePortrait
+        From :func:`mvds.analytic.phase_portrait`.
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw on (default: a new figure).
+    **kwargs
+        Passed to ``Axes.plot`` (``label`` defaults to the deviation).
+    """
     ax = _axes(ax)
     th = np.degrees(pp.theta)
     label = kwargs.pop("label", f"α = {math.degrees(pp.deviation):.3g}°")
@@ -227,16 +216,24 @@ def plot_phase_portrait(pp, ax=None, **kwargs):
 
 
 _THEORY = {
-    "fig02_theta_c": (fig2_data, plot_fig2),
-    "fig03a_resultant_moment": (fig3a_data, plot_fig3a),
-    "fig04_alpha_crit_vs_speed": (fig4_data, plot_fig4),
-    "fig05_sensitivity": (fig5_data, plot_fig5),
-    "fig07_phase_portrait": (fig7_data, plot_fig7),
+    "fig02_theta_c": (curves.fig2_data, plot_fig2),
+    "fig03a_resultant_moment": (curves.fig3a_data, plot_fig3a),
+    "fig04_alpha_crit_vs_speed": (curves.fig4_data, plot_fig4),
+    "fig05_sensitivity": (curves.fig5_data, plot_fig5),
+    "fig07_phase_portrait": (curves.fig7_data, plot_fig7),
 }
 
 
 def theory_figures(design, out) -> list[pathlib.Path]:
-    """Write Figs. 2, 3A, 4, 5, 7 as PNG plus the CSV of each plotted dataset into ``out``."""
+    """Write Figs. 2, 3A, 4, 5, 7 as PNG plus the CSV of each plotted dataset into ``out``.
+
+    Parameters
+    ----------
+    design : Design
+        The platform (scalar).
+    out : str or pathlib.Path
+        Output folder (created if needed).
+    """
     import warnings
 
     import matplotlib
@@ -277,7 +274,15 @@ def _fig(nrows=1, ncols=1, figsize=(9.0, 4.0), subplot_kw=None):
 
 
 def plot_polar(result, ax=None):
-    """Fig. 9A/10A: deflection angle as polar angle, time as radius (clockwise positive)."""
+    """Fig. 9A/10A: deflection angle as polar angle, time as radius (clockwise positive).
+
+    Parameters
+    ----------
+    result : SimulationResult
+        A recorded simulation (:func:`mvds.simulate`).
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw on (default: a new figure).
+    """
     if ax is None:
         _f, ax = _fig(figsize=(5.2, 5.2), subplot_kw={"projection": "polar"})
     tr = result.trajectory
@@ -289,14 +294,24 @@ def plot_polar(result, ax=None):
 
 
 def plot_time_phase(result, axes=None, t_max=None):
-    """Fig. 9C/10C: deflection angle vs time, and the phase plane (theta, omega_E)."""
+    """Fig. 9C/10C: deflection angle vs time, and the phase plane (theta, omega_E).
+
+    Parameters
+    ----------
+    result : SimulationResult
+        A recorded simulation (:func:`mvds.simulate`).
+    axes : pair of matplotlib.axes.Axes, optional
+        Axes for the time response and the phase plane (default: a new figure).
+    t_max : float, optional
+        Last time shown, s.
+    """
     if axes is None:
         _f, axes = _fig(1, 2, figsize=(10.0, 4.0))
     tr = result.trajectory
     sel = slice(None) if t_max is None else tr.t <= t_max
     ax0, ax1 = axes
     ax0.plot(tr.t[sel], np.degrees(tr.theta[sel]), "k-", lw=1)
-    th_c = analytic.theta_c(result.design, result.operation.deviation)
+    th_c = curves.theta_c_line(result.design, result.operation.deviation)
     if math.isfinite(th_c):
         ax0.axhline(math.degrees(th_c), color="r", ls="--", lw=0.8, label=r"$\theta_C$ (Eq. 5)")
         ax0.legend()
@@ -313,17 +328,20 @@ def plot_time_phase(result, axes=None, t_max=None):
 
 
 def plot_first_swing(result, ax=None):
-    """Fig. 9B/9D/10B/10D: angle and angular velocity over the first lap or swing."""
+    """Fig. 9B/9D/10B/10D: angle and angular velocity over the first lap or swing.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        A recorded simulation (:func:`mvds.simulate`).
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw on (default: a new figure).
+    """
     if ax is None:
         _f, ax = _fig(figsize=(7.0, 4.0))
     tr = result.trajectory
     o = result.outcome
-    if o.rotates:
-        end = np.searchsorted(tr.theta, tr.theta[0] + 2 * math.pi) + 1
-    else:  # first full swing: up to the second turning point
-        turns = np.flatnonzero(np.diff(np.sign(tr.omega)) != 0)
-        end = turns[2] + 2 if turns.size > 2 else tr.t.size
-    end = min(max(int(end), 2), tr.t.size)
+    end = curves.first_swing_end(result)
     ax.plot(tr.t[:end], np.degrees(tr.theta[:end]), "k-", label=r"$\theta$ (deg)")
     ax.set_xlabel("time t (s)")
     ax.set_ylabel(r"deflection angle $\theta$ (deg)")
@@ -339,7 +357,17 @@ def plot_first_swing(result, ax=None):
 
 
 def plot_speeds(result, ax=None, t_max=None):
-    """Fig. 12B/D: block angle, block and shell angular velocities over time."""
+    """Fig. 12B/D: block angle, block and shell angular velocities over time.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        A recorded simulation (:func:`mvds.simulate`).
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw on (default: a new figure).
+    t_max : float, optional
+        Last time shown, s.
+    """
     if ax is None:
         _f, ax = _fig(figsize=(8.0, 4.0))
     tr = result.trajectory
@@ -356,7 +384,17 @@ def plot_speeds(result, ax=None, t_max=None):
 
 
 def plot_axial(response, axes=None, periods: float = 3.0):
-    """Fig. 14: axial acceleration of the plate valve and contact force over time."""
+    """Fig. 14: axial acceleration of the plate valve and contact force over time.
+
+    Parameters
+    ----------
+    response : AxialResponse
+        From :func:`mvds.dynamics.contact.axial_response`.
+    axes : pair of matplotlib.axes.Axes, optional
+        Axes for the acceleration and the contact force (default: a new figure).
+    periods : float
+        Periods shown after the start-up transient.
+    """
     if axes is None:
         _f, axes = _fig(1, 2, figsize=(10.0, 4.0))
     t = response.t
@@ -380,7 +418,17 @@ def plot_axial(response, axes=None, periods: float = 3.0):
 
 
 def plot_response(result, kind: str = "auto", ax=None):
-    """Dispatch for ``SimulationResult.plot``: 'polar', 'time', 'first', 'speeds'."""
+    """Dispatch for ``SimulationResult.plot``: 'polar', 'time', 'first', 'speeds'.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        A recorded simulation (:func:`mvds.simulate`).
+    kind : {"auto", "polar", "time", "first", "speeds"}
+        Which figure (auto: polar when it rotates, else time).
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw on (default: a new figure).
+    """
     if kind == "auto":
         kind = "polar" if result.outcome.rotates else "time"
     fns = {"polar": plot_polar, "time": plot_time_phase, "first": plot_first_swing,
@@ -391,7 +439,15 @@ def plot_response(result, kind: str = "auto", ax=None):
 
 
 def simulation_figures(result, out) -> list[pathlib.Path]:
-    """Write the figures of the paper's kind for one simulation into ``out``."""
+    """Write the figures of the paper's kind for one simulation into ``out``.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        A recorded simulation (:func:`mvds.simulate`).
+    out : str or pathlib.Path
+        Output folder (created if needed).
+    """
     import matplotlib.pyplot as plt
 
     out = pathlib.Path(out)
@@ -424,7 +480,19 @@ def simulation_figures(result, out) -> list[pathlib.Path]:
 
 
 def plot_map_surface(ds, var: str = "critical_deviation", ax=None, title: str = ""):
-    """The paper's map style: 3-D surface of the critical angle (deg) with a heat map below."""
+    """The paper's map style: 3-D surface of the critical angle (deg) with a heat map below.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A map (:mod:`mvds.sweep`).
+    var : str
+        The variable drawn (rad, shown in deg).
+    ax : mpl_toolkits.mplot3d.Axes3D, optional
+        3-D axes (default: a new figure).
+    title : str
+        Title.
+    """
     import matplotlib
 
     matplotlib.use("Agg", force=False)
@@ -459,7 +527,23 @@ def _map_scale(ds, name):
 
 def plot_map_heat(ds, var: str = "critical_deviation", ax=None, title: str = "",
                   severity: str | None = None, speed: float | None = None):
-    """Plain heat map (deg) with the severity class boundaries of Eq. (34) or Eq. (37)."""
+    """Plain heat map (deg) with the severity class boundaries of Eq. (34) or Eq. (37).
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A map (:mod:`mvds.sweep`).
+    var : str
+        The variable drawn (rad, shown in deg).
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw on (default: a new figure).
+    title : str
+        Title.
+    severity : {"torsional", "axial"}, optional
+        Draw the class boundaries of Eq. (34) or Eq. (37).
+    speed : float, optional
+        Mean shell speed, rad/s (for the Eq. 34 boundaries).
+    """
     ax = _axes(ax)
     x_name, y_name = ds[var].dims
     xs, ys = _map_scale(ds, x_name), _map_scale(ds, y_name)
@@ -474,10 +558,9 @@ def plot_map_heat(ds, var: str = "critical_deviation", ax=None, title: str = "",
             ax.text(frac * speed * xs[0], y.max(), lab, rotation=90, va="top", fontsize=7)
     if severity == "axial":
         yy = np.linspace(y.min(), y.max(), 200)
-        for lvl, lab in ((3, "3 g"), (8, "8 g")):
-            e = lvl * 9.8 / yy**2 * xs[0]  # E = level / F^2
-            ax.plot(e, yy, "k--", lw=0.8)
-            ax.text(e[-1], yy[-1], lab, fontsize=7)
+        for lvl, e in curves.axial_severity_lines(yy).items():
+            ax.plot(e * xs[0], yy, "k--", lw=0.8)
+            ax.text(e[-1] * xs[0], yy[-1], f"{lvl:g} g", fontsize=7)
         ax.set_xlim(x.min(), x.max())
     ax.set_xlabel(f"{ds[x_name].attrs.get('long_name', x_name)} ({xs[1]})")
     ax.set_ylabel(f"{ds[y_name].attrs.get('long_name', y_name)} ({ys[1]})")
@@ -487,7 +570,23 @@ def plot_map_heat(ds, var: str = "critical_deviation", ax=None, title: str = "",
 
 def map_figures(ds, out, stem: str, title: str, severity: str | None = None,
                 speed: float | None = None) -> list[pathlib.Path]:
-    """Write the surface and heat-map figures of a map dataset."""
+    """Write the surface and heat-map figures of a map dataset.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A map (:mod:`mvds.sweep`).
+    out : str or pathlib.Path
+        Output folder (created if needed).
+    stem : str
+        File name stem.
+    title : str
+        Title.
+    severity : {"torsional", "axial"}, optional
+        Severity classes to draw.
+    speed : float, optional
+        Mean shell speed, rad/s.
+    """
     import matplotlib.pyplot as plt
 
     out = pathlib.Path(out)
@@ -505,7 +604,15 @@ def map_figures(ds, out, stem: str, title: str, severity: str | None = None,
 
 
 def speed_map_figure(ds, path) -> list[pathlib.Path]:
-    """Fig. 4 by simulation: the simulated critical angle against Eqs. (21)/(11)."""
+    """Fig. 4 by simulation: the simulated critical angle against Eqs. (21)/(11).
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A speed map with the analytic overlay (:func:`mvds.sweep.speed_overlay`).
+    path : str or pathlib.Path
+        Output file.
+    """
     import matplotlib.pyplot as plt
 
     ax = _axes(None)
@@ -528,7 +635,15 @@ def speed_map_figure(ds, path) -> list[pathlib.Path]:
 
 def study_figure(ds, path) -> list[pathlib.Path]:
     """A study grid: line plot over one swept parameter, heat map over two (first two dims
-    otherwise, the rest at their first value)."""
+    otherwise, the rest at their first value).
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A map (:mod:`mvds.sweep`).
+    path : str or pathlib.Path
+        Output file.
+    """
     import matplotlib.pyplot as plt
 
     da = np.degrees(ds.critical_deviation)
