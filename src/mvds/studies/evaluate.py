@@ -117,7 +117,7 @@ class Conditions:
 class Evaluation:
     """Values of one quantity over many designs.
 
-    Attributes
+    Parameters
     ----------
     quantity : str
         One of :data:`QUANTITIES`.
@@ -129,6 +129,8 @@ class Evaluation:
         Simulated only: outcome changes found by each search's coarse scan (1: monotonic).
     elapsed_s : float
         Wall time of the evaluation, s.
+    extra : dict
+        Facts of the evaluation (simulated: ``horizon_s``, the simulated duration of each run).
     """
 
     quantity: str
