@@ -467,6 +467,7 @@ def _cmd_plot(args) -> int:
 
 def _parser() -> argparse.ArgumentParser:
     from . import __version__
+    from .studies.startup import register as _startup_register
 
     p = _Parser(prog="mvds", description=__doc__.split("\n\n")[0])
     p.add_argument("--version", action="version", version=f"mvds {__version__}")
@@ -545,6 +546,8 @@ def _parser() -> argparse.ArgumentParser:
     rp.add_argument("--quick", action="store_true", help="coarse map grids, same figures")
     rp.add_argument("--json", action="store_true", help="print one JSON summary")
     rp.set_defaults(func=_cmd_reproduce)
+
+    _startup_register(sub)
 
     pl = sub.add_parser("plot", help="figures of the paper (theory: Figs. 2, 3A, 4, 5, 7)",
                         description="Write the theory figures as PNG with the CSV of the "
