@@ -153,7 +153,11 @@ def _add_vibration_options(p: argparse.ArgumentParser) -> None:
     g.add_argument("--axial-frequency", metavar="F", help='Eq. (35) F, e.g. "100 rad/s"')
     g.add_argument("--axial-phase", metavar="G", help='Eq. (35) G (default "0 deg")')
     g.add_argument("--speed-file", metavar="CSV",
-                   help="measured shell speed (header time_s,rpm), added to --speed")
+                   help="shell speed vs time (header time_s,rpm): defines the shell speed by "
+                        "itself (not combinable with --speed); the default horizon is the "
+                        "file's duration plus the default settling time")
+    g.add_argument("--speed-offset", metavar="SPEED",
+                   help="constant added to the --speed-file speed (default 0)")
     m = p.add_argument_group("model")
     m.add_argument("--friction", choices=["coulomb", "regularized"], default="coulomb",
                    help="plate-valve friction law (default: exact Coulomb with stiction)")
@@ -161,7 +165,10 @@ def _add_vibration_options(p: argparse.ArgumentParser) -> None:
                    help="axial contact model (default: Eq. 30 impact function)")
     m.add_argument("--axial-mass", metavar="MASS",
                    help='mass moving axially against the contact (default "0.165 kg")')
-    m.add_argument("--duration", metavar="TIME", help='simulated time (default "300 s")')
+    m.add_argument("--duration", metavar="TIME",
+                   help='simulated time (default: simulate "300 s"; critical 300 s at '
+                        'constant input, 20 s under vibration; under --speed-file counted '
+                        'from the end of the file)')
 
 
 def _vibration(args, need_speed=True):
@@ -203,22 +210,49 @@ def _vibration(args, need_speed=True):
     return tors, axial, profile, friction, contact, solver
 
 
+#: The one default shell speed of every command: 120 r/min, the speed of the paper's figures.
+DEFAULT_SPEED = 4.0 * math.pi
+
+
+def _shell_speed(args, op, profile):
+    """Constant shell speed (rad/s) of a command: --speed (default 120 r/min), or under
+    --speed-file the --speed-offset (default 0): a speed file defines the speed by itself."""
+    if profile is None:
+        if getattr(args, "speed_offset", None) is not None:
+            raise CLIError("--speed-offset is only for --speed-file (use --speed)")
+        return op.get("speed", DEFAULT_SPEED)
+    if "speed" in op:
+        raise CLIError("--speed-file defines the shell speed by itself: drop --speed (or the "
+                       "operation speed of --config/--set), or add a constant with "
+                       "--speed-offset")
+    if args.speed_offset is None:
+        return 0.0
+    from .parameters import Operation
+
+    return Operation.parse_value("speed", args.speed_offset)[1]
+
+
 def _cmd_simulate(args) -> int:
     import dataclasses
     import pathlib
 
-    from .parameters import Operation
+    from .parameters import Operation, SolverSettings
     from .simulation import simulate
 
     design, op = _build(args)
-    if args.speed_file and "speed" not in op:
-        op["speed"] = 0.0  # the file gives the whole speed unless --speed adds a constant
-    operation = Operation(**op)
     tors, axial, profile, friction, contact, solver = _vibration(args)
-    solver = dataclasses.replace(solver, laps=3.0)  # a few laps for the polar plot
+    op["speed"] = _shell_speed(args, op, profile)
+    operation = Operation(**op)
+    if profile is not None and args.duration is None:  # the default duration after the file
+        solver = dataclasses.replace(solver, duration=profile.duration
+                                     + SolverSettings().duration)
+    if args.settle_tolerance is not None:
+        solver = SolverSettings.from_mapping({"settle_tolerance": args.settle_tolerance},
+                                             base=solver)
     res = simulate(design, operation, torsional=tors, axial=axial, profile=profile,
                    friction=friction, contact=contact, solver=solver)
     d = res.to_dict()
+    d["speed_profile"] = None if profile is None else profile.describe(operation.speed)
     written = []
     if args.out:
         from . import plotting
@@ -272,21 +306,29 @@ def _search_options(args):
 
 
 def _cmd_critical(args) -> int:
-    from .search import critical_deviation
+    from .search import DEFAULT_HORIZON, critical_deviation
 
     design, op = _build(args)
-    speed = op.get("speed", 12.56)
     tors, axial, profile, friction, contact, _solver = _vibration(args)
+    speed = _shell_speed(args, op, profile)
     horizon, tol = _search_options(args)
+    if profile is not None and horizon is None:  # the default horizon after the file
+        horizon = profile.duration + DEFAULT_HORIZON
     res = critical_deviation(design, speed, torsional=tors, axial=axial, profile=profile,
                              friction=friction, contact=contact, horizon=horizon,
                              tolerance=tol, settle=args.settle)
     d = res.to_dict()
     d["friction"] = friction.law
+    d["speed_profile"] = None if profile is None else profile.describe(speed)
     if args.json:
         print(json.dumps(d, indent=2))
         return 0
     print("mvds critical: critical deviation angle by simulation (bidirectional approximation)")
+    if profile is not None:
+        pr = d["speed_profile"]
+        print(f"  shell speed from {pr['source']}: {pr['points']} points over "
+              f"{pr['duration_s']:g} s, {pr['min_rpm']:.4g}-{pr['max_rpm']:.4g} r/min"
+              f" (offset {speed:.4g} rad/s)")
     print(f"  shell speed {speed:.4g} rad/s ({speed * 30 / math.pi:.4g} r/min), friction "
           f"{friction.law}, horizon {res.horizon:g} s, tolerance "
           f"{math.degrees(res.tolerance):g} deg")
@@ -313,7 +355,7 @@ def _cmd_map(args) -> int:
     from .parameters import AxialVibration, FrictionModel
 
     design, op = _build(args)
-    speed = op.get("speed", 4 * math.pi)
+    speed = op.get("speed", DEFAULT_SPEED)
     horizon, tol = _search_options(args)
     if args.workers is not None and args.workers < 0:
         raise CLIError(f"--workers {args.workers}: must be >= 0 (0: in this process)")
@@ -492,7 +534,10 @@ def _parser() -> argparse.ArgumentParser:
                                     "time; with --out the trajectory (CSV, NetCDF) and figures.")
     _add_design_options(sm)
     sm.add_argument("--deviation", metavar="ANGLE", help='well deviation (default "7.04 deg")')
-    sm.add_argument("--speed", metavar="SPEED", help='shell speed (default "12.56 rad/s")')
+    sm.add_argument("--speed", metavar="SPEED", help='shell speed (default "120 rpm")')
+    sm.add_argument("--settle-tolerance", metavar="ANGLE",
+                    help='half peak-to-peak swing below which the block "settles" '
+                         '(default "0.01 deg")')
     _add_vibration_options(sm)
     sm.add_argument("--out", metavar="DIR", help="write trajectory and figures here")
     sm.add_argument("--json", action="store_true", help="print one JSON object")
@@ -503,7 +548,7 @@ def _parser() -> argparse.ArgumentParser:
                                     "and one that does not (the paper's bidirectional "
                                     "approximation), bracketed from the analytic bounds.")
     _add_design_options(cr)
-    cr.add_argument("--speed", metavar="SPEED", help='shell speed (default "12.56 rad/s")')
+    cr.add_argument("--speed", metavar="SPEED", help='shell speed (default "120 rpm")')
     _add_vibration_options(cr)
     cr.add_argument("--tolerance", metavar="ANGLE", help='bracket width (default "0.005 deg")')
     cr.add_argument("--settle", action="store_true",

@@ -412,7 +412,7 @@ def simulation_figures(result, out) -> list[pathlib.Path]:
         save(axes[0].figure, "response_time_phase.png")
     ax = plot_first_swing(result)
     save(ax.figure, "response_first_swing.png")
-    ax = plot_speeds(result, t_max=min(result.trajectory.t[-1], 5.0))
+    ax = plot_speeds(result)  # the whole run (issue 10)
     save(ax.figure, "speeds.png")
     if result.axial_response is not None:
         axes = plot_axial(result.axial_response)

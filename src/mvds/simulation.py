@@ -43,7 +43,8 @@ class SpeedProfile:
 
     ``times`` (s, non-decreasing, >= 0; a repeated time is a step) and ``speeds`` (rad/s).
     Held at the first value before the first time and at the last value after the last.
-    Added to the operation's constant speed and to any torsional vibration.
+    Added to the operation's constant speed and to any torsional vibration (the CLI's
+    ``--speed-file`` sets that constant to 0 unless ``--speed-offset`` is given).
     """
 
     times: np.ndarray
@@ -64,6 +65,31 @@ class SpeedProfile:
                                  "non-decreasing")
         object.__setattr__(self, "times", t)
         object.__setattr__(self, "speeds", w)
+
+    @property
+    def duration(self) -> float:
+        """Time of the last knot, s: after it the profile holds its last speed."""
+        return float(self.times[-1])
+
+    def describe(self, offset: float = 0.0) -> dict:
+        """JSON-ready summary of the shell speed it defines (echoed in every result).
+
+        Parameters
+        ----------
+        offset : float
+            Constant shell speed added to the profile, rad/s (the operation's speed).
+
+        Returns
+        -------
+        dict
+            ``source`` (file name or kind), ``points``, ``duration_s``, ``min_rad_s``,
+            ``max_rad_s``, ``min_rpm``, ``max_rpm`` (of profile + offset), ``offset_rad_s``.
+        """
+        w = self.speeds + offset
+        return {"source": self.source, "points": int(self.times.size),
+                "duration_s": self.duration, "min_rad_s": float(w.min()),
+                "max_rad_s": float(w.max()), "min_rpm": float(w.min() * 30 / math.pi),
+                "max_rpm": float(w.max() * 30 / math.pi), "offset_rad_s": float(offset)}
 
     @classmethod
     def ramp(cls, t_start: float, t_end: float, speed_from: float, speed_to: float):
