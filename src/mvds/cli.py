@@ -253,6 +253,12 @@ def _cmd_simulate(args) -> int:
                    friction=friction, contact=contact, solver=solver)
     d = res.to_dict()
     d["speed_profile"] = None if profile is None else profile.describe(operation.speed)
+    from .units import parse
+
+    band = math.radians(1.0) if args.band is None else parse(args.band, "rad", "--band")
+    if not band > 0:
+        raise CLIError(f"--band {args.band}: must be > 0")
+    d["steering"] = res.steering(band)
     written = []
     if args.out:
         from . import plotting
@@ -285,6 +291,14 @@ def _cmd_simulate(args) -> int:
         print(f"  settled angle {math.degrees(o.settled_angle):.4f} deg after "
               f"{o.stable_time:.2f} s (Eq. 5 theta_C: "
               f"{math.degrees(_theta_c(design, operation)):.4f} deg)")
+    st = d["steering"]
+    if st["reference"] is not None:
+        def _s(v, none):
+            return none if v is None else f"{v:.2f} s"
+        print(f"  within +-{st['band_deg']:g} deg of the {st['reference']} "
+              f"({st['reference_deg']:.3f} deg): first at "
+              f"{_s(st['first_within_band_s'], 'never')}, stays from "
+              f"{_s(st['stays_within_band_s'], 'never (outside at the end)')}")
     if math.isfinite(o.max_deflection):
         print(f"  maximum deflection of the first swing {math.degrees(o.max_deflection):.3f} deg")
     print(f"  simulated {o.simulated_time:.3g} s in {o.n_steps} steps, {o.n_events} events, "
@@ -538,6 +552,9 @@ def _parser() -> argparse.ArgumentParser:
     sm.add_argument("--settle-tolerance", metavar="ANGLE",
                     help='half peak-to-peak swing below which the block "settles" '
                          '(default "0.01 deg")')
+    sm.add_argument("--band", metavar="ANGLE",
+                    help='steering band: report when the block is first, and stays, within '
+                         '+-ANGLE of its settled angle (default "1 deg")')
     _add_vibration_options(sm)
     sm.add_argument("--out", metavar="DIR", help="write trajectory and figures here")
     sm.add_argument("--json", action="store_true", help="print one JSON object")

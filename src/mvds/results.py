@@ -58,6 +58,50 @@ class Trajectory:
     def __len__(self):
         return self.t.size
 
+    def band_times(self, reference: float, band: float) -> tuple[float, float]:
+        """When the block enters, and from when it stays within, ``reference +- band``.
+
+        A steering-quality measure (issue 10): the platform steers usefully once the block
+        holds near its final angle, long before it "settles" to a fraction of a degree.
+        Computed from the recorded samples; crossings of the band edges are located by linear
+        interpolation between neighbouring samples (the engine records every step and event,
+        so the error is second order in the step).
+
+        Parameters
+        ----------
+        reference : float
+            Angle the band is centred on, rad (e.g. the settled angle theta_C, Eq. 5).
+        band : float
+            Half-width of the band, rad (> 0).
+
+        Returns
+        -------
+        (first_within, stays_within) : tuple of float, s
+            The first time ``|theta - reference| <= band``, and the time after which it holds
+            until the end of the record; NaN when never within / not within at the end.
+        """
+        if not (math.isfinite(band) and band > 0):
+            raise ValueError(f"band = {band!r} rad is not allowed: must be finite and > 0")
+        if not math.isfinite(reference) or self.t.size == 0:
+            return math.nan, math.nan
+        d = self.theta - reference
+        inside = np.abs(d) <= band
+        if not inside.any():
+            return math.nan, math.nan
+
+        def entry(k):  # sample k outside, k + 1 inside: time of the band-edge crossing
+            edge = math.copysign(band, d[k])
+            frac = (d[k] - edge) / (d[k] - d[k + 1])
+            return float(self.t[k] + frac * (self.t[k + 1] - self.t[k]))
+
+        i = int(np.argmax(inside))
+        first = float(self.t[0]) if i == 0 else entry(i - 1)
+        if not inside[-1]:
+            return first, math.nan
+        outside = np.flatnonzero(~inside)
+        stays = float(self.t[0]) if outside.size == 0 else entry(int(outside[-1]))
+        return first, stays
+
 
 @dataclass(frozen=True)
 class Outcome:
@@ -126,6 +170,46 @@ class SimulationResult:
     def to_dict(self) -> dict:
         out = self.outcome.to_dict()
         out["inputs"] = self.meta
+        return out
+
+    def steering(self, band: float = math.radians(1.0)) -> dict:
+        """Steering metrics: how soon the block holds near its final angle (issue 10).
+
+        The reference is the settled angle when the block settles (``Outcome.settled_angle``,
+        theta_C of Eq. 5 without vibration); when it oscillates (e.g. under vibration), the
+        mid-range of theta over the last 10 % of the recorded time; a rotating block has none.
+
+        Parameters
+        ----------
+        band : float
+            Half-width of the band around the reference, rad (default 1 deg).
+
+        Returns
+        -------
+        dict
+            ``reference_deg``, ``reference`` (``"settled angle"``, ``"mid-range of the last
+            10 %"`` or None), ``band_deg``, ``first_within_band_s``, ``stays_within_band_s``
+            (null where undefined: no trajectory, rotates, never within, or not within at the
+            end).
+        """
+        out = {"reference": None, "reference_deg": None, "band_deg": math.degrees(band),
+               "first_within_band_s": None, "stays_within_band_s": None}
+        tr = self.trajectory
+        if tr is None or len(tr) == 0 or self.outcome.rotates:
+            return out
+        if self.outcome.kind == "settles":
+            ref, how = self.outcome.settled_angle, "settled angle"
+        else:
+            tail = tr.t >= tr.t[0] + 0.9 * (tr.t[-1] - tr.t[0])
+            ref = 0.5 * (float(tr.theta[tail].max()) + float(tr.theta[tail].min()))
+            how = "mid-range of the last 10 %"
+        first, stays = tr.band_times(ref, band)
+
+        def num(v):
+            return None if not math.isfinite(v) else float(v)
+
+        out.update(reference=how, reference_deg=math.degrees(ref),
+                   first_within_band_s=num(first), stays_within_band_s=num(stays))
         return out
 
     def plot(self, kind: str = "auto", ax=None):

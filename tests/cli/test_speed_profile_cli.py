@@ -93,3 +93,15 @@ def test_simulate_stops_after_one_lap_as_the_api(capsys):
     d = json.loads(capsys.readouterr().out)
     assert d["outcome"] == "rotates"
     assert d["inputs"]["solver"]["laps"] == SolverSettings().laps
+
+
+def test_simulate_prints_steering_metrics(capsys):
+    assert main(["simulate", "--deviation", "8 deg", "--set", "C_d=20 N*mm*s/rad",
+                 "--band", "2 deg", "--settle-tolerance", "0.1 deg", "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    st = d["steering"]
+    assert st["band_deg"] == pytest.approx(2.0)
+    assert st["reference"] == "settled angle"
+    assert st["first_within_band_s"] <= st["stays_within_band_s"] <= d["stable_time_s"]
+    assert d["inputs"]["solver"]["settle_tolerance"] == pytest.approx(math.radians(0.1))
+    assert main(["simulate", "--band", "0 deg"]) == 2
