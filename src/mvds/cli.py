@@ -482,15 +482,15 @@ def _cmd_reproduce(args) -> int:
     s = reproduce(args.out, design, quick=args.quick, progress=say)
     if args.json:
         print(json.dumps({"elapsed_s": s["elapsed_s"], "reproduced": s["reproduced"],
-                          "statements": s["statements"], "figures": s["figures"],
+                          "statements": s["statements"], "verdicts": s["verdicts"],
+                          "headline": s["headline"], "figures": s["figures"],
                           "rows": [r.__dict__ for r in s["rows"]],
                           "readings": [r.__dict__ for r in s["readings"]]}, indent=2))
         return 0
-    print(f"mvds reproduce: {s['reproduced']} of {s['statements']} statements reproduced at "
-          f"the paper's printed precision; {len(s['figures'])} figures; "
+    print(f"mvds reproduce: {s['headline']} {len(s['figures'])} figures; "
           f"{s['elapsed_s']:.1f} s")
     for r in s["rows"]:
-        print(f"  {r.verdict:<10} {r.section:<8} {r.quantity:<50} paper {r.paper:<18} "
+        print(f"  {r.verdict:<55} {r.section:<8} {r.quantity:<50} paper {r.paper:<18} "
               f"mvds {r.mvds}")
     print("  readings of the paper's ambiguities:")
     for r in s["readings"]:

@@ -2,9 +2,21 @@
 a self-contained HTML report (``mvds reproduce``).
 
 Every value in the table is computed here; the paper's values are its printed numbers. The
-verdict is computed: *reproduced* when mvds agrees with the paper at the paper's printed
-precision (half a unit of its last digit, or the qualitative statement holds), *diverges*
-otherwise, with a link to the theory manual section that explains why.
+verdict is computed, one of :data:`VERDICTS`:
+
+* *reproduced as printed*: mvds agrees at the paper's printed precision (half a unit of its
+  last digit, or the qualitative statement holds);
+* *reproduced by the paper's rounding procedure*: mvds's exact value differs, but the paper's
+  own procedure (round or truncate an angle to the printed digits, then evaluate the next
+  formula at the rounded angle) applied to mvds's values gives the printed number;
+* *reproduced under the reading consistent with the paper*: the statement holds under the
+  reading of an ambiguous input that the paper's other results imply (the readings table:
+  C_d = 0.1 N*mm*s/rad, mu_s = mu_d), not under mvds's default reading;
+* *diverges (explained)*: neither, with a link to the explanation; *diverges (unexplained)*
+  would flag a statement nobody has explained (none for Table 2).
+
+Each figure carries a caption: the paper figure it reproduces, one sentence of what the paper
+shows there and one of what mvds shows, with the verdict of the matching table row.
 """
 
 from __future__ import annotations
@@ -22,14 +34,28 @@ from .parameters import AxialVibration, Design, Operation, SolverSettings, Torsi
 from .search import critical_deviation
 from .simulation import simulate
 
-__all__ = ["Row", "numbers_table", "reproduce", "verdict"]
+__all__ = ["AS_PRINTED", "BY_READING", "BY_ROUNDING", "EXPLAINED", "UNEXPLAINED", "VERDICTS",
+           "Caption", "Row", "classify", "headline", "numbers_table", "reproduce", "verdict"]
 
 W = 4 * math.pi  # 120 r/min as in Section 4
 
 
+AS_PRINTED = "reproduced as printed"
+BY_ROUNDING = "reproduced by the paper's rounding procedure"
+BY_READING = "reproduced under the reading consistent with the paper"
+EXPLAINED = "diverges (explained)"
+UNEXPLAINED = "diverges (unexplained)"
+#: The verdict classes of the numbers table, best first.
+VERDICTS = (AS_PRINTED, BY_ROUNDING, BY_READING, EXPLAINED, UNEXPLAINED)
+
+
 @dataclass(frozen=True)
 class Row:
-    """One quantitative statement of the paper next to mvds's value."""
+    """One quantitative statement of the paper next to mvds's value.
+
+    ``verdict`` is one of :data:`VERDICTS`; ``how`` says which rounding procedure or reading
+    reproduced it (empty when as printed); ``explanation`` keys :data:`EXPLANATIONS`.
+    """
 
     section: str
     quantity: str
@@ -38,6 +64,12 @@ class Row:
     difference: str
     verdict: str
     explanation: str = ""
+    how: str = ""
+
+    @property
+    def reproduced(self) -> bool:
+        """True for the three "reproduced" classes."""
+        return self.verdict.startswith("reproduced")
 
 
 #: Why a statement diverges: (title, explanation, theory-manual section). Rows link here.
@@ -67,8 +99,9 @@ EXPLANATIONS = {
         "Axial vibration: the effect depends on the mass that moves axially",
         "With the upper plate valve (0.165 kg) moving, the friction torque fluctuates by "
         "+-3.6 % and averages out: no change at 1e-4 deg. The paper's 454 N is P pi r_p^2 = "
-        "452.4 N plus that part's weight; mvds keeps the static force at P pi r_p^2 so that "
-        "Eq. (2) holds (`include_weight` adds it). If the whole block moved, the contact "
+        "452.4 N plus that part's weight (the table shows it so); the simulations keep the "
+        "static force at P pi r_p^2 so that Eq. (2) holds (`include_weight` adds the weight). "
+        "If the whole block moved, the contact "
         "would open and the critical angle would fall by 1.2 deg (readings table).",
         "docs/theory.md, section 11"),
 }
@@ -81,15 +114,65 @@ def verdict(paper: float, value: float, decimals: int) -> str:
     return "reproduced" if abs(value - paper) <= 0.5 * 10.0**-decimals + 1e-12 else "diverges"
 
 
-def _num(sec, qty, paper, value, decimals, unit, why=""):
-    v = verdict(paper, value, decimals)
+def classify(as_printed: bool, by_rounding: bool = False, by_reading: bool = False,
+             explained: bool = False) -> str:
+    """The verdict class (:data:`VERDICTS`) of a statement from what reproduced it.
+
+    Parameters
+    ----------
+    as_printed : bool
+        mvds's value agrees at the paper's printed precision.
+    by_rounding : bool
+        The paper's rounding procedure applied to mvds's values gives the printed value.
+    by_reading : bool
+        The statement holds under the reading consistent with the paper.
+    explained : bool
+        An explanation of the divergence exists (:data:`EXPLANATIONS`).
+
+    Returns
+    -------
+    str
+        The first class that applies, in the order of :data:`VERDICTS`.
+    """
+    if as_printed:
+        return AS_PRINTED
+    if by_rounding:
+        return BY_ROUNDING
+    if by_reading:
+        return BY_READING
+    return EXPLAINED if explained else UNEXPLAINED
+
+
+def _num(sec, qty, paper, value, decimals, unit, why="", rounding=None, reading=None):
+    """A numeric statement; ``rounding`` / ``reading``: (value, description) of the paper's
+    rounding procedure / the consistent reading applied to mvds."""
+    ok = verdict(paper, value, decimals) == "reproduced"
+    by_r = rounding is not None and verdict(paper, rounding[0], decimals) == "reproduced"
+    by_a = reading is not None and verdict(paper, reading[0], decimals) == "reproduced"
+    v = classify(ok, by_r, by_a, bool(why))
+    how = rounding[1] if v == BY_ROUNDING else reading[1] if v == BY_READING else ""
     return Row(sec, qty, f"{paper:.{decimals}f} {unit}", f"{value:.{decimals + 2}f} {unit}",
-               f"{value - paper:+.{decimals + 2}f}", v, why if v == "diverges" else "")
+               f"{value - paper:+.{decimals + 2}f}", v, "" if ok else why, how)
 
 
-def _claim(sec, qty, paper, ok: bool, shown: str, why=""):
-    return Row(sec, qty, paper, shown, "", "reproduced" if ok else "diverges",
-               "" if ok else why)
+def _claim(sec, qty, paper, ok: bool, shown: str, why="", reading=None):
+    """A qualitative statement; ``reading``: (holds, description) under the consistent
+    reading."""
+    by_a = reading is not None and bool(reading[0])
+    v = classify(ok, False, by_a, bool(why))
+    return Row(sec, qty, paper, shown, "", v, "" if ok else why,
+               reading[1] if v == BY_READING else "")
+
+
+def _eq16(design, alpha, theta):
+    """Eq. (16) at a given (alpha, theta_C): omega_c, rad/s (the paper evaluates it at its
+    rounded angles)."""
+    d = design
+    w = (16.0 * d.valve_friction * d.valve_pressure * d.valve_radius**3 * theta
+         / (3.0 * d.block_density * d.block_length * d.block_radius**4))
+    g = (16.0 * d.gravity * math.sin(alpha) * (math.cos(theta) - 1.0)
+         / (3.0 * math.pi * d.block_radius))
+    return math.sqrt(max(w + g, 0.0))
 
 
 def numbers_table(design: Design | None = None, quick: bool = False, maps=None) -> list[Row]:
@@ -100,46 +183,86 @@ def numbers_table(design: Design | None = None, quick: bool = False, maps=None) 
     why_round = "rounding"
     al, ac = analytic.alpha_l(d), analytic.alpha_c(d)
     rows.append(_num("2.2", "extreme deviation angle alpha_l", 5.1, deg(al), 1, "deg"))
+    # the paper's procedure: truncate alpha_c to its printed 2 decimals, then evaluate
+    # theta_C (Eq. 5) and omega_c (Eq. 16) at the rounded angles
+    ac_r = math.floor(deg(ac) * 100.0) / 100.0
+    th_r = deg(analytic.theta_c(d, math.radians(ac_r)))
     rows.append(_num("2.2/3.2", "critical deviation angle alpha_c (Eq. 11)", 7.03, deg(ac), 2,
-                     "deg", why_round))
+                     "deg", why_round,
+                     rounding=(ac_r, f"{deg(ac):.4f} deg truncated to 2 decimals = "
+                                     f"{ac_r:.2f} deg")))
     th = analytic.theta_c(d, ac)
-    rows.append(_num("3.2", "theta_C at alpha_c", 46.5, deg(th), 1, "deg", why_round))
+    rows.append(_num("3.2", "theta_C at alpha_c", 46.5, deg(th), 1, "deg", why_round,
+                     rounding=(th_r, f"Eq. (5) at the rounded alpha_c {ac_r:.2f} deg = "
+                                     f"{th_r:.2f} deg")))
     rows.append(_num("3.2", "upper theta_C at alpha_c", 133.5, 180 - deg(th), 1, "deg",
-                     why_round))
+                     why_round, rounding=(180 - th_r, f"180 - theta_C({ac_r:.2f} deg) = "
+                                                      f"{180 - th_r:.2f} deg")))
+    th_rr = round(th_r, 1)
+    wc_r = _eq16(d, math.radians(ac_r), math.radians(th_rr))
     rows.append(_num("2.2/3.2", "critical angular velocity omega_c (Eq. 16)", 3.76,
-                     analytic.omega_c(d), 2, "rad/s", why_round))
+                     analytic.omega_c(d), 2, "rad/s", why_round,
+                     rounding=(wc_r, f"Eq. (16) at ({ac_r:.2f} deg, {th_rr:.1f} deg) = "
+                                     f"{wc_r:.3f} rad/s")))
     rows.append(_num("2.2", "critical speed n_c (Eq. 17)", 36, analytic.n_c(d), 0, "r/min"))
     acp = analytic.alpha_c_prime(d, 3.14)
     rows.append(_num("3.2", "alpha_c' at 3.14 rad/s (Eq. 21)", 6.59, deg(acp), 2, "deg",
                      why_round))
     thp = analytic.theta_c(d, acp)
-    rows.append(_num("3.2", "theta_C at alpha_c'", 50.7, deg(thp), 1, "deg", why_round))
+    acp_r = round(deg(acp), 2)
+    thp_r = deg(analytic.theta_c(d, math.radians(acp_r)))
+    rows.append(_num("3.2", "theta_C at alpha_c'", 50.7, deg(thp), 1, "deg", why_round,
+                     rounding=(thp_r, f"Eq. (5) at the rounded alpha_c' {acp_r:.2f} deg = "
+                                      f"{thp_r:.2f} deg")))
     rows.append(_num("3.2", "upper theta_C at alpha_c'", 129.3, 180 - deg(thp), 1, "deg",
-                     why_round))
+                     why_round, rounding=(180 - thp_r, f"180 - theta_C({acp_r:.2f} deg) = "
+                                                       f"{180 - thp_r:.2f} deg")))
     # Section 3.2: the simulated bounds
     fast = SolverSettings(stop_when_decided=True)
     why_damp = "damping"
     why_stick = "stiction"
+    # the readings consistent with the paper (readings table): C_d = 0.1 N*mm*s/rad at
+    # 120 r/min, mu_s = mu_d at 30 r/min
+    consistent = {12.56: (d.replace(damping=1e-4), "C_d = 0.1 N*mm*s/rad"),
+                  3.14: (d.replace(valve_static_friction=d.valve_friction),
+                         f"mu_s = mu_d = {d.valve_friction:g}")}
+
+    def outcome(dz, a, speed, solver=fast):
+        return simulate(dz, Operation(deviation=math.radians(a), speed=speed), solver=solver,
+                        record=False).outcome
+
     for speed, lo, hi in ((12.56, 7.02, 7.04), (3.14, 6.58, 6.60)):
-        o_lo = simulate(d, Operation(deviation=math.radians(lo), speed=speed), solver=fast,
-                        record=False).outcome
-        o_hi = simulate(d, Operation(deviation=math.radians(hi), speed=speed), solver=fast,
-                        record=False).outcome
+        o_lo, o_hi = outcome(d, lo, speed), outcome(d, hi, speed)
+        dz, label = consistent[speed]
+        r_lo, r_hi = outcome(dz, lo, speed), outcome(dz, hi, speed)
         rows.append(_claim("3.2", f"{lo} deg at {speed} rad/s rotates", "rotates",
-                           o_lo.rotates, o_lo.kind, why_damp))
+                           o_lo.rotates, o_lo.kind, why_damp if speed > 5 else why_stick,
+                           reading=(r_lo.rotates, f"{label}: {r_lo.kind}")))
         rows.append(_claim("3.2", f"{hi} deg at {speed} rad/s does not rotate", "settles",
-                           not o_hi.rotates, o_hi.kind,
-                           why_stick if speed < 5 else why_damp))
-    for speed, a, paper in ((12.56, 7.04, 46.5), (3.14, 6.60, 50.7)):
-        res = simulate(d, Operation(deviation=math.radians(a), speed=speed),
-                       solver=SolverSettings(duration=400.0), record=False).outcome
+                           not o_hi.rotates, o_hi.kind, why_stick if speed < 5 else why_damp,
+                           reading=(not r_hi.rotates, f"{label}: {r_hi.kind}")))
+    long = SolverSettings(duration=400.0)
+    for speed, a, paper, rounded in ((12.56, 7.04, 46.5, ac_r), (3.14, 6.60, 50.7, acp_r)):
+        res = outcome(d, a, speed, long)
         val = deg(res.settled_angle) if res.kind == "settles" else math.nan
-        row = _num("3.2", f"settled angle at {a} deg, {speed} rad/s", paper, val, 1, "deg",
-                   why_round if speed > 5 else why_stick)
-        if not math.isfinite(val):
-            row = Row(row.section, row.quantity, row.paper, f"does not settle ({res.kind})",
-                      "", "diverges", why_stick)
-        rows.append(row)
+        # the paper prints theta_C at its rounded critical angle as the settled angle
+        th_round = deg(analytic.theta_c(d, math.radians(rounded)))
+        if math.isfinite(val):
+            rows.append(_num("3.2", f"settled angle at {a} deg, {speed} rad/s", paper, val, 1,
+                             "deg", why_round,
+                             rounding=(th_round, f"settles at theta_C({a} deg); the printed "
+                                       f"value is theta_C({rounded:.2f} deg) = "
+                                       f"{th_round:.2f} deg")))
+            continue
+        dz, label = consistent[speed]
+        alt = outcome(dz, a, speed, long)
+        ok = alt.kind == "settles" and verdict(paper, th_round, 1) == "reproduced"
+        rows.append(Row("3.2", f"settled angle at {a} deg, {speed} rad/s", f"{paper:.1f} deg",
+                        f"does not settle ({res.kind})", "",
+                        classify(False, False, ok, True), why_stick,
+                        (f"{label}: settles at {deg(alt.settled_angle):.2f} deg = "
+                         f"theta_C({a} deg); the printed value is theta_C({rounded:.2f} deg) "
+                         f"= {th_round:.2f} deg") if ok else ""))
     # Section 4.1: torsional
     base = critical_deviation(d, W)
     tol = base.tolerance
@@ -172,9 +295,21 @@ def numbers_table(design: Design | None = None, quick: bool = False, maps=None) 
     rows.append(_num("4.2", "axial: size of the effect", 0.03,
                      deg(float(np.max(ca) - np.min(ca))), 2, "deg",
                      "axial"))
+    # the static contact force with the weight of the axially moving part (the upper plate
+    # valve, ContactModel.axial_mass): P pi r_p^2 + m_a g cos(alpha), at alpha_c
+    from .parameters import ContactModel
+    from .simulation import kernel_inputs
+
+    cm = ContactModel(include_weight=True)
+    f_w = kernel_inputs(d, Operation(deviation=ac, speed=W), contact=cm,
+                        record=False)[4]["static_contact_force_N"]
     f0 = d.valve_pressure * math.pi * d.valve_radius**2
-    rows.append(_num("4.2", "contact force without vibration", 454, f0, 0, "N",
-                     "axial"))
+    row = _num("4.2", "contact force without vibration (P pi r_p^2 + m_a g cos alpha)", 454,
+               f_w, 0, "N", "axial")
+    rows.append(Row(row.section, row.quantity, row.paper,
+                    f"{row.mvds} (P pi r_p^2 = {f0:.2f} N + {f_w - f0:.2f} N weight of the "
+                    f"{cm.axial_mass:g} kg upper plate valve)", row.difference, row.verdict,
+                    row.explanation, row.how))
     # Section 4.3: coupled
     if maps and "coupled" in maps:
         diff = maps["coupled"]
@@ -182,6 +317,60 @@ def numbers_table(design: Design | None = None, quick: bool = False, maps=None) 
                            "<= 0.2 deg", bool(diff <= math.radians(0.2) + tol),
                            f"{deg(diff):.4f} deg"))
     return rows
+
+
+@dataclass(frozen=True)
+class Caption:
+    """What a figure of the report reproduces.
+
+    ``figure``: the paper figure ("Fig. 11"); ``paper``: one sentence of what the paper shows
+    there; ``mvds``: one sentence of what mvds shows (computed values); ``verdict``: the
+    verdict of the matching numbers-table row (:data:`VERDICTS`), or "" when the figure has no
+    single matching statement; ``row``: that row's quantity.
+    """
+
+    figure: str
+    paper: str
+    mvds: str
+    verdict: str = ""
+    row: str = ""
+
+    def text(self) -> str:
+        """One line: "Paper Fig. N: ... mvds: ... (verdict)"."""
+        v = f" Verdict: {self.verdict} ({self.row})." if self.verdict else ""
+        return f"Paper {self.figure}: {self.paper} mvds: {self.mvds}{v}"
+
+
+def _theory_captions(d) -> dict:
+    deg = math.degrees
+    al, ac = deg(analytic.alpha_l(d)), deg(analytic.alpha_c(d))
+    return {
+        "fig02_theta_c": Caption(
+            "Fig. 2", "the critical deflection angle theta_C (Eq. 5) falls from 90 deg at "
+            "alpha_l = 5.1 deg as the well deviation grows.",
+            f"the same curve from Eq. (5), with alpha_l = {al:.3f} deg.", "",
+            "extreme deviation angle alpha_l"),
+        "fig03a_resultant_moment": Caption(
+            "Fig. 3A", "the resultant moment T_E - T_p (Eqs. 1-2) over the deflection angle "
+            "for deviations around alpha_l and alpha_c, which defines the motion states.",
+            "the same moments from Eqs. (1)-(2) at the same deviations."),
+        "fig04_alpha_crit_vs_speed": Caption(
+            "Fig. 4", "the speed-dependent critical deviation angle (Eq. 21) rises with the "
+            "shell speed up to alpha_c = 7.03 deg at omega_c = 3.76 rad/s (Eq. 11 above).",
+            f"Eq. (21)/(11) reaches alpha_c = {ac:.4f} deg at omega_c = "
+            f"{analytic.omega_c(d):.4f} rad/s.", "",
+            "critical angular velocity omega_c (Eq. 16)"),
+        "fig05_sensitivity": Caption(
+            "Fig. 5", "alpha_c (Eq. 11) against each design parameter over its Table 1 range: "
+            "it rises with mu_p, P and r_p and falls with rho, l and r_E, most steeply with "
+            "r_p and r_E.",
+            "the same curves from Eq. (11) over the Table 1 ranges (design markers and target "
+            "lines are not drawn yet)."),
+        "fig07_phase_portrait": Caption(
+            "Fig. 7", "phase portraits of the block (angular velocity against deflection) "
+            "below and above alpha_c, from the energy balance.",
+            "the same portraits from the energy balance (Eq. 28) at the same deviations."),
+    }
 
 
 @dataclass(frozen=True)
@@ -293,35 +482,39 @@ def _axial_grid(quick):
 
 
 def _table_md(rows) -> str:
-    head = ("| § | quantity | paper | mvds | difference | verdict | why |\n"
-            "|---|---|---|---|---|---|---|\n")
+    head = ("| § | quantity | paper | mvds | difference | verdict | how | why |\n"
+            "|---|---|---|---|---|---|---|---|\n")
     body = "".join(
         f"| {r.section} | {r.quantity} | {r.paper} | {r.mvds} | {r.difference} | "
-        f"{r.verdict} | {f'[{r.explanation}](#why-{r.explanation})' if r.explanation else ''} |\n"
+        f"{r.verdict} | {r.how} | "
+        f"{f'[{r.explanation}](#why-{r.explanation})' if r.explanation else ''} |\n"
         for r in rows)
     return head + body
 
 
-def _html(md_sections, figures, readings=()) -> str:
+def _html(md_sections, figures, readings=(), captions=None) -> str:
     """Self-contained HTML: tables as HTML, figures embedded as base64 PNG."""
     import html
 
     parts = ["<!DOCTYPE html><html><head><meta charset='utf-8'><title>mvds reproduction"
              "</title><style>body{font-family:sans-serif;max-width:1100px;margin:auto}"
              "table{border-collapse:collapse}td,th{border:1px solid #999;padding:3px 6px}"
-             ".diverges{color:#b00}.reproduced{color:#070}</style></head><body>"]
+             ".diverges{color:#b00}.reproduced{color:#070}figcaption{font-style:italic}"
+             "</style></head><body>"]
     for title, rows, text in md_sections:
         parts.append(f"<h2>{html.escape(title)}</h2>")
         if text:
             parts.append(f"<p>{html.escape(text)}</p>")
         if rows:
             parts.append("<table><tr><th>§</th><th>quantity</th><th>paper</th><th>mvds</th>"
-                         "<th>difference</th><th>verdict</th><th>why</th></tr>")
+                         "<th>difference</th><th>verdict</th><th>how</th><th>why</th></tr>")
             for r in rows:
+                cls = "reproduced" if r.reproduced else "diverges"
                 parts.append(
                     f"<tr><td>{r.section}</td><td>{html.escape(r.quantity)}</td>"
                     f"<td>{html.escape(r.paper)}</td><td>{html.escape(r.mvds)}</td>"
-                    f"<td>{r.difference}</td><td class='{r.verdict}'>{r.verdict}</td>"
+                    f"<td>{r.difference}</td><td class='{cls}'>{html.escape(r.verdict)}</td>"
+                    f"<td>{html.escape(r.how)}</td>"
                     + (f"<td><a href='#why-{r.explanation}'>{r.explanation}</a></td></tr>"
                        if r.explanation else "<td></td></tr>"))
             parts.append("</table>")
@@ -346,9 +539,13 @@ def _html(md_sections, figures, readings=()) -> str:
     parts.append("<h2>Figures</h2>")
     for png in figures:
         data = base64.b64encode(pathlib.Path(png).read_bytes()).decode()
-        parts.append(f"<h3>{html.escape(pathlib.Path(png).stem)}</h3>"
+        cap = (captions or {}).get(png)
+        title = pathlib.Path(png).stem if cap is None else f"{cap.figure}: {pathlib.Path(png).stem}"
+        parts.append(f"<figure><h3>{html.escape(title)}</h3>"
                      f"<img alt='{html.escape(pathlib.Path(png).stem)}' "
-                     f"src='data:image/png;base64,{data}' style='max-width:100%'>")
+                     f"src='data:image/png;base64,{data}' style='max-width:100%'>"
+                     + (f"<figcaption>{html.escape(cap.text())}</figcaption>" if cap else "")
+                     + "</figure>")
     parts.append("</body></html>")
     return "\n".join(parts)
 
@@ -363,23 +560,57 @@ def reproduce(out, design: Design | None = None, quick: bool = False, progress=p
     out = pathlib.Path(out)
     out.mkdir(parents=True, exist_ok=True)
     figs = []
+    caps = {}  # figure path -> Caption (verdicts filled in once the table is computed)
+
+    def add(paths, caption):
+        for p in paths:
+            caps[p] = caption
+        figs.extend(paths)
+
+    deg = math.degrees
     progress("theory figures (Figs. 2, 3A, 4, 5, 7)")
-    figs += [p for p in plotting.theory_figures(d, out / "theory") if p.suffix == ".png"]
+    theory_caps = _theory_captions(d)
+    for p in plotting.theory_figures(d, out / "theory"):
+        if p.suffix == ".png":
+            add([p], theory_caps[p.stem])
     progress("responses at the paper's bounds (Figs. 9, 10)")
-    for fig, speed, a in (("fig09_lower", 12.56, 7.02), ("fig09_upper", 12.56, 7.04),
-                          ("fig10_lower", 3.14, 6.58), ("fig10_upper", 3.14, 6.60)):
+    for fig, speed, a, paper in (
+            ("fig09_lower", 12.56, 7.02, "at 7.02 deg and 12.56 rad/s the block rotates "
+             "(lower bound of the simulated critical angle)."),
+            ("fig09_upper", 12.56, 7.04, "at 7.04 deg and 12.56 rad/s the block swings back "
+             "and settles at 46.5 deg."),
+            ("fig10_lower", 3.14, 6.58, "at 6.58 deg and 3.14 rad/s the block rotates."),
+            ("fig10_upper", 3.14, 6.60, "at 6.60 deg and 3.14 rad/s the block settles at "
+             "50.7 deg.")):
         res = simulate(d, Operation(deviation=math.radians(a), speed=speed),
                        solver=SolverSettings(duration=60.0 if quick else 300.0, laps=3.0))
-        figs += plotting.simulation_figures(res, out / fig)
+        o = res.outcome
+        shown = (f"the block {o.kind}" + (f" at {deg(o.settled_angle):.2f} deg"
+                                          if o.kind == "settles" else "")
+                 + f" within {o.simulated_time:.3g} s (exact Coulomb stick-slip, Table 2).")
+        row = (f"{a:g} deg at {speed} rad/s rotates" if fig.endswith("lower")
+               else f"{a:g} deg at {speed} rad/s does not rotate")
+        add(plotting.simulation_figures(res, out / fig),
+            Caption("Fig. 9" if fig.startswith("fig09") else "Fig. 10", paper, shown, "", row))
         res.trajectory.to_dataframe().to_csv(out / fig / "trajectory.csv")
     progress("torsional cases (Fig. 12)")
-    for name, (A, B) in {"fig12_720-720cos18t": (720, 18.0), "fig12_720-670cos2t": (670, 2.0),
-                         "fig12_720-320cos10t": (320, 10.0)}.items():
+    for name, (A, B), paper in (
+            ("fig12_720-720cos18t", (720, 18.0), "under 720 - 720 cos 18t deg/s the critical "
+             "angle approaches alpha_l; the block's speed follows the vibrating shell."),
+            ("fig12_720-670cos2t", (670, 2.0), "under 720 - 670 cos 2t deg/s the critical "
+             "angle is slightly reduced."),
+            ("fig12_720-320cos10t", (320, 10.0), "under 720 - 320 cos 10t deg/s the "
+             "vibration has no effect on the critical angle.")):
         tv = TorsionalVibration(W * A / 720, B, 0.0)
         r = critical_deviation(d, W, torsional=tv)
         res = simulate(d, Operation(deviation=r.upper, speed=W), torsional=tv,
                        solver=SolverSettings(duration=10.0))
-        figs += plotting.simulation_figures(res, out / name)
+        add(plotting.simulation_figures(res, out / name),
+            Caption("Fig. 12", paper, f"critical angle {deg(r.critical_deviation):.4f} deg "
+                    f"(alpha_l {deg(analytic.alpha_l(d)):.3f} deg); shown at "
+                    f"{deg(r.upper):.4f} deg, where the block {res.outcome.kind}.", "",
+                    f"case {name.split('_', 1)[1].replace('-', ' - ').replace('cos', ' cos ')}"
+                    .replace("  ", " ")))
         res.trajectory.to_dataframe().to_csv(out / name / "trajectory.csv")
     progress("axial responses (Fig. 14)")
     cm = ContactModel()
@@ -390,7 +621,14 @@ def reproduce(out, design: Design | None = None, quick: bool = False, progress=p
         axes = plotting.plot_axial(resp)
         p = out / f"fig14_E{E * 1e3:g}mm_F{F:g}.png"
         axes[0].figure.savefig(p, dpi=110)
-        figs.append(p)
+        add([p], Caption(
+            "Fig. 14", f"under axial vibration E = {E * 1e3:g} mm, F = {F:g} rad/s the plate "
+            "valve's acceleration and the contact force fluctuate about the static 454 N.",
+            f"contact force {float(resp.contact_force.min()):.1f}-"
+            f"{float(resp.contact_force.max()):.1f} N about {resp.static_force:.1f} N "
+            f"(upper plate valve, {cm.axial_mass:g} kg, moving); the contact "
+            f"{'opens' if resp.separated else 'stays closed'}.", "",
+            "contact force without vibration (P pi r_p^2 + m_a g cos alpha)"))
         import pandas as pd
 
         pd.DataFrame({"t_s": resp.t, "housing_acceleration_m_s2": resp.housing_acceleration,
@@ -401,32 +639,57 @@ def reproduce(out, design: Design | None = None, quick: bool = False, progress=p
     progress("Fig. 11 map")
     maps["torsional"] = sweep.torsional_run(d, W, *_tors_grid(quick)).run()
     maps["torsional"].to_netcdf(out / "fig11_torsional.nc", engine="scipy")
-    figs += plotting.map_figures(maps["torsional"], out, "fig11_torsional", "Fig. 11",
-                                 severity="torsional", speed=W)
+    c11 = np.degrees(maps["torsional"].critical_deviation.values)
+    add(plotting.map_figures(maps["torsional"], out, "fig11_torsional", "Fig. 11",
+                             severity="torsional", speed=W),
+        Caption("Fig. 11", "the critical angle over A = 0-720 deg/s and B = 2-18 rad/s at "
+                "120 r/min: unchanged for A < 500 deg/s and B < 8 rad/s, falling towards "
+                "alpha_l at large A and B.",
+                f"{np.nanmin(c11):.3f}-{np.nanmax(c11):.3f} deg over the grid "
+                f"({'quick' if quick else 'full'} grid).", "",
+                "no effect for A < 500 deg/s and B < 8"))
     progress("Fig. 13 map")
     maps["axial"] = sweep.axial_run(d, W, *_axial_grid(quick)).run()
     maps["axial"].to_netcdf(out / "fig13_axial.nc", engine="scipy")
-    figs += plotting.map_figures(maps["axial"], out, "fig13_axial", "Fig. 13", severity="axial")
+    c13 = np.degrees(maps["axial"].critical_deviation.values)
+    add(plotting.map_figures(maps["axial"], out, "fig13_axial", "Fig. 13", severity="axial"),
+        Caption("Fig. 13", "the critical angle over E = 0-10 mm and F = 10-100 rad/s: axial "
+                "vibration raises it slightly, by at most 0.03 deg.",
+                f"{np.nanmin(c13):.4f}-{np.nanmax(c13):.4f} deg: no change with the upper "
+                "plate valve moving axially.", "", "axial: size of the effect"))
     progress("Fig. 15 maps")
     worst = 0.0
     for level, (E, F) in sweep.PAPER_AXIAL_LEVELS.items():
         ds = sweep.torsional_run(d, W, *_tors_grid(quick), axial=AxialVibration(E, F, 0.0)).run()
         ds["difference"] = ds.critical_deviation - maps["torsional"].critical_deviation
         ds.to_netcdf(out / f"fig15_{level}.nc", engine="scipy")
-        figs += plotting.map_figures(ds, out, f"fig15_{level}", f"Fig. 15 ({level} axial)",
-                                     severity="torsional", speed=W)
-        worst = max(worst, float(np.nanmax(np.abs(ds.difference.values))))
+        diff = float(np.nanmax(np.abs(ds.difference.values)))
+        add(plotting.map_figures(ds, out, f"fig15_{level}", f"Fig. 15 ({level} axial)",
+                                 severity="torsional", speed=W),
+            Caption("Fig. 15", f"torsional vibration combined with {level} axial vibration "
+                    f"(E = {E * 1e3:g} mm, F = {F:g} rad/s): the axial part changes the "
+                    "critical angle by at most 0.2 deg.",
+                    f"the axial part changes it by at most {math.degrees(diff):.4f} deg.", "",
+                    "coupled: additional axial effect at most 0.2 deg"))
+        worst = max(worst, diff)
     maps["coupled"] = worst
     progress("numbers table")
     rows = numbers_table(d, quick=quick, maps=maps)
     progress("readings of the paper's ambiguities")
     readings = readings_table(d)
     elapsed = time.perf_counter() - t0
-    n_rep = sum(r.verdict == "reproduced" for r in rows)
+    by_q = {r.quantity: r for r in rows}
+    import dataclasses
+
+    for p, c in caps.items():
+        if c.row in by_q:
+            caps[p] = dataclasses.replace(c, verdict=by_q[c.row].verdict)
+    counts = {v: sum(r.verdict == v for r in rows) for v in VERDICTS}
+    n_rep = sum(r.reproduced for r in rows)
+    head = headline(rows)
     md = ["# mvds: the paper reproduced\n",
           "Chai L, Sun Q, Liu B, Tang F (2024). Front. Energy Res. 12:1426840.\n",
-          f"Run {'--quick ' if quick else ''}in {elapsed:.1f} s; {n_rep} of {len(rows)} "
-          "statements reproduced at the paper's printed precision.\n",
+          f"Run {'--quick ' if quick else ''}in {elapsed:.1f} s. {head}\n",
           "## Numbers\n", _table_md(rows),
           "\n## Why statements diverge\n",
           *[f'<a id="why-{k}"></a>\n### {t}\n\n{txt} (mvds theory manual: {ref})\n'
@@ -434,10 +697,36 @@ def reproduce(out, design: Design | None = None, quick: bool = False, progress=p
           "\n## Both readings where the paper is ambiguous\n", _readings_md(readings),
           "\nFor a designer:\n",
           *[f"- **{k}**: {v}\n" for k, v in IMPLICATIONS.items()],
-          "\n## Figures\n", *[f"![{p.stem}]({p.relative_to(out)})\n" for p in figs]]
+          "\n## Figures\n",
+          *[f"![{p.stem}]({p.relative_to(out)})\n\n*{caps[p].text()}*\n" for p in figs]]
     (out / "report.md").write_text("\n".join(md))
     (out / "report.html").write_text(_html(
-        [("Numbers", rows, f"Run in {elapsed:.1f} s; {n_rep} of {len(rows)} reproduced.")],
-        figs, readings))
+        [("Numbers", rows, f"Run in {elapsed:.1f} s. {head}")], figs, readings, caps))
     return {"elapsed_s": elapsed, "rows": rows, "readings": readings,
-            "figures": [str(p) for p in figs], "reproduced": n_rep, "statements": len(rows)}
+            "figures": [str(p) for p in figs], "reproduced": n_rep, "statements": len(rows),
+            "verdicts": counts, "headline": head,
+            "captions": {str(p): c.text() for p, c in caps.items()}}
+
+
+def headline(rows) -> str:
+    """The report's headline: how many statements are reproduced, by verdict class.
+
+    Parameters
+    ----------
+    rows : list of Row
+
+    Returns
+    -------
+    str
+        E.g. "23 of 24 statements reproduced: 12 as printed, 8 by the paper's rounding
+        procedure, 3 under the reading consistent with the paper; 1 diverges (explained)."
+    """
+    c = {v: sum(r.verdict == v for r in rows) for v in VERDICTS}
+    n_rep = c[AS_PRINTED] + c[BY_ROUNDING] + c[BY_READING]
+    out = (f"{n_rep} of {len(rows)} statements reproduced: {c[AS_PRINTED]} as printed, "
+           f"{c[BY_ROUNDING]} by the paper's rounding procedure, {c[BY_READING]} under the "
+           f"reading consistent with the paper; {c[EXPLAINED]} "
+           f"{'diverges' if c[EXPLAINED] == 1 else 'diverge'} (explained)")
+    if c[UNEXPLAINED]:
+        out += f", {c[UNEXPLAINED]} unexplained"
+    return out + "."
