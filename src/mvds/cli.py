@@ -285,6 +285,11 @@ def _cmd_simulate(args) -> int:
           + (f" + axial E={axial.amplitude * 1e3:.4g} mm F={axial.frequency:.4g} rad/s "
              f"({axial.severity(design.gravity)}, {axial.peak_acceleration / 9.8:.2g} g)"
              if axial else ""))
+    if profile is not None:
+        pr = d["speed_profile"]
+        print(f"  + speed file {pr['source']}: {pr['points']} points over {pr['duration_s']:g} s,"
+              f" shell {pr['min_rpm']:.4g}-{pr['max_rpm']:.4g} r/min; simulated up to "
+              f"{solver.duration:g} s")
     print(f"  friction {friction.law}, contact {contact.model}")
     print(f"  outcome: {o.kind} ({o.decided_by})")
     if o.kind == "settles":
@@ -343,9 +348,13 @@ def _cmd_critical(args) -> int:
         print(f"  shell speed from {pr['source']}: {pr['points']} points over "
               f"{pr['duration_s']:g} s, {pr['min_rpm']:.4g}-{pr['max_rpm']:.4g} r/min"
               f" (offset {speed:.4g} rad/s)")
-    print(f"  shell speed {speed:.4g} rad/s ({speed * 30 / math.pi:.4g} r/min), friction "
-          f"{friction.law}, horizon {res.horizon:g} s, tolerance "
-          f"{math.degrees(res.tolerance):g} deg")
+        print(f"  friction {friction.law}, horizon {res.horizon:g} s (file + "
+              f"{res.horizon - profile.duration:g} s), tolerance "
+              f"{math.degrees(res.tolerance):g} deg")
+    else:
+        print(f"  shell speed {speed:.4g} rad/s ({speed * 30 / math.pi:.4g} r/min), friction "
+              f"{friction.law}, horizon {res.horizon:g} s, tolerance "
+              f"{math.degrees(res.tolerance):g} deg")
     print(f"  critical deviation angle {d['critical_deviation_deg']:.4f} deg "
           f"(rotates at {d['lower_deg']:.4f}, does not at {d['upper_deg']:.4f}; "
           f"{res.simulations} simulations)")
@@ -356,9 +365,11 @@ def _cmd_critical(args) -> int:
         print(f"  settled angle at the upper bound {d['settled_angle_deg']:.4f} deg")
     from . import analytic
 
-    a0 = math.degrees(analytic.alpha_crit(design, speed))
-    a1 = math.degrees(analytic.alpha_crit(design, speed, stiction=True))
-    print(f"  analytic (no damping): alpha_crit {a0:.4f} deg, with stiction {a1:.4f} deg")
+    final = speed if profile is None else speed + float(profile.speeds[-1])
+    a0 = math.degrees(analytic.alpha_crit(design, final))
+    a1 = math.degrees(analytic.alpha_crit(design, final, stiction=True))
+    at = "" if profile is None else f" at the final {final:.4g} rad/s, constant"
+    print(f"  analytic (no damping{at}): alpha_crit {a0:.4f} deg, with stiction {a1:.4f} deg")
     return 0
 
 

@@ -194,7 +194,9 @@ class StartupPlan:
     recommended_ramp_time, recommended_critical : float
         The best ramp found (s) and its (worst-case) critical angle (rad).
     recommended_by : str
-        ``"bounded minimisation"`` or ``"listed ramp"`` (the refinement found nothing better).
+        ``"bounded minimisation"`` (strictly better than every listed ramp), the same with
+        "(ties the best listed ramp ...)" (an equal angle at a shorter ramp), or
+        ``"listed ramp"``.
     evaluated : tuple
         Every (ramp time, worst-case angle) evaluated, the refinement's included.
     dwell_speed, dwell_time : float
@@ -482,7 +484,9 @@ def plan_startup(design: Design | None = None, speed: float = 4.0 * math.pi,
     evaluated = sorted((t, worst(t)) for t in cache)
     best_t, best_v = min(((t, objective(t)) for t in cache), key=lambda p: (p[1], p[0]))
     if best_t not in set(times.tolist()):
-        how = "bounded minimisation"
+        how = ("bounded minimisation" if best_v < listed.min() else
+               "bounded minimisation (ties the best listed ramp at the bisection tolerance; "
+               "the shortest such ramp)")
     if not math.isfinite(best_v):
         best_t, best_v = math.nan, math.nan
     return StartupPlan(float(speed), breakaway_acceleration(design), times, crit, by, mus,
