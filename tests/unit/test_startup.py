@@ -118,3 +118,23 @@ def test_summary_is_json_and_xarray_has_units():
     ds = plan.to_xarray()
     assert ds.critical_deviation.attrs["units"] == "rad"
     assert ds.ramp_time.attrs["units"] == "s"
+
+
+def test_no_critical_angle_is_nan_flagged_and_null_in_json():
+    """P = 10 MPa: T_p exceeds what any deviation up to 90 deg can overcome (Eq. 11 has no
+    root), so the block co-rotates at every deviation: no critical angle, never a number."""
+    import json
+    import warnings
+
+    from mvds.parameters import RangeWarning
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RangeWarning)
+        d = Design(valve_pressure=10e6)
+        plan = plan_startup(d, W, [0.0, 3.0], tolerance=TOL)
+    assert math.isnan(__import__("mvds").alpha_c(d))
+    assert plan.no_solution.all()
+    s = json.loads(json.dumps(plan.summary(), allow_nan=False))
+    assert s["recommended"]["critical_deviation_deg"] is None
+    assert s["recommended"]["ramp_time_s"] is None
+    assert s["no_solution_ramps_s"] == [0.0, 3.0] and len(s["notes"]) == 2

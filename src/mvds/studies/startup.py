@@ -270,7 +270,9 @@ class StartupPlan:
             "dwell_time_s": self.dwell_time,
             "ramps": [{"ramp_time_s": float(t), "critical_deviation_deg": _deg(float(c))}
                       for t, c in zip(self.ramp_times, self.critical, strict=True)],
-            "recommended": {"ramp_time_s": self.recommended_ramp_time,
+            "recommended": {"ramp_time_s": (self.recommended_ramp_time
+                                            if math.isfinite(self.recommended_ramp_time)
+                                            else None),
                             "critical_deviation_deg": _deg(self.recommended_critical),
                             "found_by": self.recommended_by},
             "static_friction": [float(v) for v in self.static_friction],
@@ -488,7 +490,7 @@ def plan_startup(design: Design | None = None, speed: float = 4.0 * math.pi,
                "bounded minimisation (ties the best listed ramp at the bisection tolerance; "
                "the shortest such ramp)")
     if not math.isfinite(best_v):
-        best_t, best_v = math.nan, math.nan
+        best_t, best_v, how = math.nan, math.nan, "none (no ramp has a critical angle)"
     return StartupPlan(float(speed), breakaway_acceleration(design), times, crit, by, mus,
                        float(best_t), float(best_v), how, tuple(evaluated), float(dwell_speed),
                        float(dwell_time), float(tolerance), float(settling_time), friction.law,
