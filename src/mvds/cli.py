@@ -18,6 +18,8 @@ import warnings
 
 import numpy as np
 
+from .presets import SPEED_120_RPM
+
 __all__ = ["app", "main"]
 
 
@@ -154,7 +156,11 @@ def _add_vibration_options(p: argparse.ArgumentParser) -> None:
     g.add_argument("--axial-frequency", metavar="F", help='Eq. (35) F, e.g. "100 rad/s"')
     g.add_argument("--axial-phase", metavar="G", help='Eq. (35) G (default "0 deg")')
     g.add_argument("--speed-file", metavar="CSV",
-                   help="measured shell speed (header time_s,rpm), added to --speed")
+                   help="shell speed vs time (header time_s,rpm): defines the shell speed by "
+                        "itself (not combinable with --speed); the default horizon is the "
+                        "file's duration plus the default settling time")
+    g.add_argument("--speed-offset", metavar="SPEED",
+                   help="constant added to the --speed-file speed (default 0)")
     m = p.add_argument_group("model")
     m.add_argument("--friction", choices=["coulomb", "regularized"], default="coulomb",
                    help="plate-valve friction law (default: exact Coulomb with stiction)")
@@ -162,7 +168,10 @@ def _add_vibration_options(p: argparse.ArgumentParser) -> None:
                    help="axial contact model (default: Eq. 30 impact function)")
     m.add_argument("--axial-mass", metavar="MASS",
                    help='mass moving axially against the contact (default "0.165 kg")')
-    m.add_argument("--duration", metavar="TIME", help='simulated time (default "300 s")')
+    m.add_argument("--duration", metavar="TIME",
+                   help='simulated time (default: simulate "300 s"; critical 300 s at '
+                        'constant input, 20 s under vibration; under --speed-file counted '
+                        'from the end of the file)')
 
 
 def _vibration(args, need_speed=True):
@@ -204,22 +213,55 @@ def _vibration(args, need_speed=True):
     return tors, axial, profile, friction, contact, solver
 
 
+#: The one default shell speed of every command: 120 r/min, the speed of the paper's figures.
+DEFAULT_SPEED = SPEED_120_RPM
+
+
+def _shell_speed(args, op, profile):
+    """Constant shell speed (rad/s) of a command: --speed (default 120 r/min), or under
+    --speed-file the --speed-offset (default 0): a speed file defines the speed by itself."""
+    if profile is None:
+        if getattr(args, "speed_offset", None) is not None:
+            raise CLIError("--speed-offset is only for --speed-file (use --speed)")
+        return op.get("speed", DEFAULT_SPEED)
+    if "speed" in op:
+        raise CLIError("--speed-file defines the shell speed by itself: drop --speed (or the "
+                       "operation speed of --config/--set), or add a constant with "
+                       "--speed-offset")
+    if args.speed_offset is None:
+        return 0.0
+    from .parameters import Operation
+
+    return Operation.parse_value("speed", args.speed_offset)[1]
+
+
 def _cmd_simulate(args) -> int:
     import dataclasses
     import pathlib
 
-    from .parameters import Operation
+    from .parameters import Operation, SolverSettings
     from .simulation import simulate
 
     design, op = _build(args)
-    if args.speed_file and "speed" not in op:
-        op["speed"] = 0.0  # the file gives the whole speed unless --speed adds a constant
-    operation = Operation(**op)
     tors, axial, profile, friction, contact, solver = _vibration(args)
-    solver = dataclasses.replace(solver, laps=3.0)  # a few laps for the polar plot
+    op["speed"] = _shell_speed(args, op, profile)
+    operation = Operation(**op)
+    if profile is not None and args.duration is None:  # the default duration after the file
+        solver = dataclasses.replace(solver, duration=profile.duration
+                                     + SolverSettings().duration)
+    if args.settle_tolerance is not None:
+        solver = SolverSettings.from_mapping({"settle_tolerance": args.settle_tolerance},
+                                             base=solver)
     res = simulate(design, operation, torsional=tors, axial=axial, profile=profile,
                    friction=friction, contact=contact, solver=solver)
     d = res.to_dict()
+    d["speed_profile"] = None if profile is None else profile.describe(operation.speed)
+    from .units import parse
+
+    band = math.radians(1.0) if args.band is None else parse(args.band, "rad", "--band")
+    if not band > 0:
+        raise CLIError(f"--band {args.band}: must be > 0")
+    d["steering"] = res.steering(band)
     written = []
     if args.out:
         from . import plotting
@@ -246,12 +288,25 @@ def _cmd_simulate(args) -> int:
           + (f" + axial E={axial.amplitude * 1e3:.4g} mm F={axial.frequency:.4g} rad/s "
              f"({axial.severity(design.gravity)}, {axial.peak_acceleration / 9.8:.2g} g)"
              if axial else ""))
+    if profile is not None:
+        pr = d["speed_profile"]
+        print(f"  + speed file {pr['source']}: {pr['points']} points over {pr['duration_s']:g} s,"
+              f" shell {pr['min_rpm']:.4g}-{pr['max_rpm']:.4g} r/min; simulated up to "
+              f"{solver.duration:g} s")
     print(f"  friction {friction.law}, contact {contact.model}")
     print(f"  outcome: {o.kind} ({o.decided_by})")
     if o.kind == "settles":
         print(f"  settled angle {math.degrees(o.settled_angle):.4f} deg after "
               f"{o.stable_time:.2f} s (Eq. 5 theta_C: "
               f"{math.degrees(_theta_c(design, operation)):.4f} deg)")
+    st = d["steering"]
+    if st["reference"] is not None:
+        def _s(v, none):
+            return none if v is None else f"{v:.2f} s"
+        print(f"  within +-{st['band_deg']:g} deg of the {st['reference']} "
+              f"({st['reference_deg']:.3f} deg): first at "
+              f"{_s(st['first_within_band_s'], 'never')}, stays from "
+              f"{_s(st['stays_within_band_s'], 'never (outside at the end)')}")
     if math.isfinite(o.max_deflection):
         print(f"  maximum deflection of the first swing {math.degrees(o.max_deflection):.3f} deg")
     print(f"  simulated {o.simulated_time:.3g} s in {o.n_steps} steps, {o.n_events} events, "
@@ -273,25 +328,36 @@ def _search_options(args):
 
 
 def _cmd_critical(args) -> int:
-    from .presets import PAPER_HIGH_SPEED
-    from .search import critical_deviation
+    from .search import DEFAULT_HORIZON, critical_deviation
 
     design, op = _build(args)
-    speed = op.get("speed", PAPER_HIGH_SPEED)
     tors, axial, profile, friction, contact, _solver = _vibration(args)
+    speed = _shell_speed(args, op, profile)
     horizon, tol = _search_options(args)
+    if profile is not None and horizon is None:  # the default horizon after the file
+        horizon = profile.duration + DEFAULT_HORIZON
     res = critical_deviation(design, speed, torsional=tors, axial=axial, profile=profile,
                              friction=friction, contact=contact, horizon=horizon,
                              tolerance=tol, settle=args.settle)
     d = res.to_dict()
     d["friction"] = friction.law
+    d["speed_profile"] = None if profile is None else profile.describe(speed)
     if args.json:
         print(json.dumps(d, indent=2))
         return 0
     print("mvds critical: critical deviation angle by simulation (bidirectional approximation)")
-    print(f"  shell speed {speed:.4g} rad/s ({speed * 30 / math.pi:.4g} r/min), friction "
-          f"{friction.law}, horizon {res.horizon:g} s, tolerance "
-          f"{math.degrees(res.tolerance):g} deg")
+    if profile is not None:
+        pr = d["speed_profile"]
+        print(f"  shell speed from {pr['source']}: {pr['points']} points over "
+              f"{pr['duration_s']:g} s, {pr['min_rpm']:.4g}-{pr['max_rpm']:.4g} r/min"
+              f" (offset {speed:.4g} rad/s)")
+        print(f"  friction {friction.law}, horizon {res.horizon:g} s (file + "
+              f"{res.horizon - profile.duration:g} s), tolerance "
+              f"{math.degrees(res.tolerance):g} deg")
+    else:
+        print(f"  shell speed {speed:.4g} rad/s ({speed * 30 / math.pi:.4g} r/min), friction "
+              f"{friction.law}, horizon {res.horizon:g} s, tolerance "
+              f"{math.degrees(res.tolerance):g} deg")
     print(f"  critical deviation angle {d['critical_deviation_deg']:.4f} deg "
           f"(rotates at {d['lower_deg']:.4f}, does not at {d['upper_deg']:.4f}; "
           f"{res.simulations} simulations)")
@@ -302,9 +368,11 @@ def _cmd_critical(args) -> int:
         print(f"  settled angle at the upper bound {d['settled_angle_deg']:.4f} deg")
     from . import analytic
 
-    a0 = math.degrees(analytic.alpha_crit(design, speed))
-    a1 = math.degrees(analytic.alpha_crit(design, speed, stiction=True))
-    print(f"  analytic (no damping): alpha_crit {a0:.4f} deg, with stiction {a1:.4f} deg")
+    final = speed if profile is None else speed + float(profile.speeds[-1])
+    a0 = math.degrees(analytic.alpha_crit(design, final))
+    a1 = math.degrees(analytic.alpha_crit(design, final, stiction=True))
+    at = "" if profile is None else f" at the final {final:.4g} rad/s, constant"
+    print(f"  analytic (no damping{at}): alpha_crit {a0:.4f} deg, with stiction {a1:.4f} deg")
     return 0
 
 
@@ -313,10 +381,9 @@ def _cmd_map(args) -> int:
 
     from . import sweep
     from .parameters import FrictionModel
-    from .presets import SPEED_120_RPM
 
     design, op = _build(args)
-    speed = op.get("speed", SPEED_120_RPM)
+    speed = op.get("speed", DEFAULT_SPEED)
     horizon, tol = _search_options(args)
     if args.workers is not None and args.workers < 0:
         raise CLIError(f"--workers {args.workers}: must be >= 0 (0: in this process)")
@@ -397,15 +464,15 @@ def _cmd_reproduce(args) -> int:
     s = reproduce(args.out, design, quick=args.quick, progress=say)
     if args.json:
         print(json.dumps({"elapsed_s": s["elapsed_s"], "reproduced": s["reproduced"],
-                          "statements": s["statements"], "figures": s["figures"],
+                          "statements": s["statements"], "verdicts": s["verdicts"],
+                          "headline": s["headline"], "figures": s["figures"],
                           "rows": [r.__dict__ for r in s["rows"]],
                           "readings": [r.__dict__ for r in s["readings"]]}, indent=2))
         return 0
-    print(f"mvds reproduce: {s['reproduced']} of {s['statements']} statements reproduced at "
-          f"the paper's printed precision; {len(s['figures'])} figures; "
+    print(f"mvds reproduce: {s['headline']} {len(s['figures'])} figures; "
           f"{s['elapsed_s']:.1f} s")
     for r in s["rows"]:
-        print(f"  {r.verdict:<10} {r.section:<8} {r.quantity:<50} paper {r.paper:<18} "
+        print(f"  {r.verdict:<55} {r.section:<8} {r.quantity:<50} paper {r.paper:<18} "
               f"mvds {r.mvds}")
     print("  readings of the paper's ambiguities:")
     for r in s["readings"]:
@@ -462,7 +529,13 @@ def _parser() -> argparse.ArgumentParser:
                                     "time; with --out the trajectory (CSV, NetCDF) and figures.")
     _add_design_options(sm)
     sm.add_argument("--deviation", metavar="ANGLE", help='well deviation (default "7.04 deg")')
-    sm.add_argument("--speed", metavar="SPEED", help='shell speed (default "12.56 rad/s")')
+    sm.add_argument("--speed", metavar="SPEED", help='shell speed (default "120 rpm")')
+    sm.add_argument("--settle-tolerance", metavar="ANGLE",
+                    help='half peak-to-peak swing below which the block "settles" '
+                         '(default "0.01 deg")')
+    sm.add_argument("--band", metavar="ANGLE",
+                    help='steering band: report when the block is first, and stays, within '
+                         '+-ANGLE of its settled angle (default "1 deg")')
     _add_vibration_options(sm)
     sm.add_argument("--out", metavar="DIR", help="write trajectory and figures here")
     sm.add_argument("--json", action="store_true", help="print one JSON object")
@@ -473,7 +546,7 @@ def _parser() -> argparse.ArgumentParser:
                                     "and one that does not (the paper's bidirectional "
                                     "approximation), bracketed from the analytic bounds.")
     _add_design_options(cr)
-    cr.add_argument("--speed", metavar="SPEED", help='shell speed (default "12.56 rad/s")')
+    cr.add_argument("--speed", metavar="SPEED", help='shell speed (default "120 rpm")')
     _add_vibration_options(cr)
     cr.add_argument("--tolerance", metavar="ANGLE", help='bracket width (default "0.005 deg")')
     cr.add_argument("--settle", action="store_true",
@@ -483,7 +556,15 @@ def _parser() -> argparse.ArgumentParser:
 
     _add_map_parser(sub)
     _add_output_parsers(sub)
+    _add_study_parsers(sub)
     return p
+
+
+def _add_study_parsers(sub) -> None:
+    """The design tools (mvds.studies): each module defines its own subcommand."""
+    from .studies import startup
+
+    startup.register(sub)
 
 
 def _add_map_parser(sub) -> None:
