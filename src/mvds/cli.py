@@ -553,6 +553,11 @@ def _parser() -> argparse.ArgumentParser:
     _add_design_options(pl)
     pl.add_argument("--out", metavar="DIR", default="theory", help="output folder")
     pl.set_defaults(func=_cmd_plot)
+
+    from .studies import sensitivity, uncertainty  # issue 9: each module owns its subcommand
+
+    sensitivity.add_parser(sub)
+    uncertainty.add_parser(sub)
     return p
 
 

@@ -1,0 +1,214 @@
+"""Shared pieces of ``mvds sensitivity`` and ``mvds uncertainty`` (internal).
+
+The ``[output]`` table of their spec files (which quantity, at which speed and vibration), the
+base design from ``--config`` / ``--set``, the common command-line options and JSON cleaning
+(NaN and infinities become ``null``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..parameters import Design, ParameterError, load_toml
+from . import spec as sp
+from .evaluate import QUANTITIES, Conditions
+
+#: Keys of ``[output]``; which quantity may use which is checked in :func:`parse_output`.
+OUTPUT_KEYS = ("quantity", "speed", "torsional", "axial", "stiction", "duration", "tolerance")
+
+#: How each quantity is computed, for the text output.
+DESCRIBE = {
+    "alpha_c": "alpha_c (Eq. 11)",
+    "alpha_crit": "alpha_crit (Eq. 21/11)",
+    "critical_deviation": "critical_deviation (simulated, Sec. 3.2)",
+}
+
+
+@dataclass(frozen=True)
+class Output:
+    """The parsed ``[output]`` table.
+
+    Attributes
+    ----------
+    quantity : str
+        One of :data:`mvds.studies.evaluate.QUANTITIES`.
+    conditions : Conditions
+        Speed (rad/s), vibration and search settings.
+    extra : dict
+        Study-specific keys (e.g. ``threshold``), raw.
+    """
+
+    quantity: str
+    conditions: Conditions
+    extra: dict
+
+
+def parse_output(data: dict, where: str, extra_keys=()) -> Output:
+    """Parse the ``[output]`` table of a sensitivity or uncertainty spec.
+
+    Parameters
+    ----------
+    data : dict
+        The whole parsed document.
+    where : str
+        Message prefix (``"spec file 'x.toml'"``).
+    extra_keys : iterable of str
+        Study-specific keys also allowed in ``[output]`` (returned raw in ``extra``).
+
+    Returns
+    -------
+    Output
+
+    Raises
+    ------
+    ParameterError
+        Unknown keys, unknown quantity, a speed missing for ``alpha_crit`` /
+        ``critical_deviation``, or a setting the quantity does not use (never ignored).
+    """
+    from ..units import parse
+
+    out = sp.table(data, "output", where)
+    w = f"{where} [output]"
+    sp.check_keys(out, (*OUTPUT_KEYS, *extra_keys), w)
+    quantity = out.get("quantity", "alpha_c")
+    if quantity not in QUANTITIES:
+        raise ParameterError(f"{w}: quantity = {quantity!r} is not allowed: use one of "
+                             + ", ".join(QUANTITIES))
+    uses = {"alpha_c": set(),
+            "alpha_crit": {"speed", "stiction"},
+            "critical_deviation": {"speed", "torsional", "axial", "duration", "tolerance"}}
+    for key in ("speed", "torsional", "axial", "stiction", "duration", "tolerance"):
+        if key in out and key not in uses[quantity]:
+            users = [q for q, u in uses.items() if key in u]
+            raise ParameterError(f"{w}: {key} is not used by quantity = {quantity!r}; it is "
+                                 f"for quantity = {' or '.join(repr(u) for u in users)}")
+    kw = {}
+    if quantity != "alpha_c":
+        if "speed" not in out:
+            raise ParameterError(f"{w}: quantity = {quantity!r} needs a speed, e.g. "
+                                 'speed = "120 rpm"')
+        kw["speed"] = sp.speed_value(out["speed"], w)
+    if "stiction" in out:
+        if not isinstance(out["stiction"], bool):
+            raise ParameterError(f"{w}: stiction = {out['stiction']!r} is not allowed: true "
+                                 "or false")
+        kw["stiction"] = out["stiction"]
+    tors, axial = sp.vibration_cases(out, w, prefix="output.")
+    for key, cases in (("torsional", tors), ("axial", axial)):
+        if len(cases) > 1:
+            raise ParameterError(f"{w}: {len(cases)} [[output.{key}]] cases given; a study "
+                                 "takes one vibration case of each kind")
+        if cases:
+            kw[key] = cases[0]
+    if "duration" in out:
+        kw["horizon"] = parse(out["duration"], "s", f"{w}: duration")
+    if "tolerance" in out:
+        kw["tolerance"] = parse(out["tolerance"], "rad", f"{w}: tolerance")
+    try:
+        cond = Conditions(**kw)
+    except ParameterError as exc:
+        raise ParameterError(f"{w}: {exc}") from None
+    return Output(quantity, cond, {k: out[k] for k in extra_keys if k in out})
+
+
+def base_design(config: str | None, sets) -> Design:
+    """The fixed part of the design: Table 2, then ``--config FILE``, then ``--set``.
+
+    Parameters
+    ----------
+    config : str or None
+        TOML design file (field names or paper symbols, values with units).
+    sets : list of str
+        ``NAME=VALUE`` overrides.
+
+    Returns
+    -------
+    Design
+        A scalar design (SI).
+    """
+    design_map, op_map = ({}, {}) if not config else load_toml(config)
+    if op_map:
+        raise ParameterError(f"--config {config!r}: operating values {sorted(op_map)} are "
+                             "not used here; give the speed in the spec's [output] table")
+    for item in sets or []:
+        if "=" not in item:
+            raise ParameterError(f"--set {item!r}: expected NAME=VALUE, e.g. "
+                                 'block_radius="45 mm"')
+        name, value = (s.strip() for s in item.split("=", 1))
+        if not Design.knows(name):
+            Design.spec(name)  # raises: unknown name, lists the allowed ones
+        design_map[name] = value
+    return Design.from_mapping(design_map)
+
+
+def add_common_arguments(p: argparse.ArgumentParser, samples_help: str) -> None:
+    """Options shared by ``mvds sensitivity`` and ``mvds uncertainty``."""
+    p.add_argument("--spec", metavar="FILE", required=True, help="TOML spec file (required)")
+    p.add_argument("--samples", type=int, metavar="N", help=samples_help)
+    p.add_argument("--seed", type=int, default=0, metavar="N",
+                   help="seed of the sampler (default 0: reproducible)")
+    p.add_argument("--config", metavar="FILE",
+                   help="TOML design file for the fixed fields (default: Table 2)")
+    p.add_argument("--set", metavar="NAME=VALUE", action="append", default=[],
+                   help='override one fixed design field, e.g. --set r_p="10 mm" (repeatable)')
+    p.add_argument("--workers", type=int, default=0, metavar="N",
+                   help="critical_deviation only: local worker processes (default 0: this "
+                        "process, all numba threads)")
+    p.add_argument("--scheduler", metavar="ADDRESS",
+                   help="critical_deviation only: a Dask scheduler, e.g. tcp://host:8786")
+    p.add_argument("--out", metavar="DIR", help="write NetCDF, CSV and figures here")
+    p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+
+
+def check_parallel(args, quantity: str) -> None:
+    """Refuse ``--workers``/``--scheduler`` for analytic quantities (never ignored)."""
+    if args.workers is not None and args.workers < 0:
+        raise ParameterError(f"--workers {args.workers}: must be >= 0 (0: in this process)")
+    if quantity != "critical_deviation" and (args.workers or args.scheduler):
+        raise ParameterError(f"--workers/--scheduler are for quantity = 'critical_deviation'; "
+                             f"{quantity!r} is analytic (numpy, one call)")
+
+
+def announce(args, text: str) -> None:
+    """Print the first line (``N searches ...``): stdout, or stderr with ``--json``."""
+    print(text, file=sys.stderr if args.json else sys.stdout, flush=True)
+
+
+def progress_wanted(args) -> bool:
+    """Show a progress bar when stderr is a terminal (simulated quantity only)."""
+    return sys.stderr.isatty()
+
+
+def jsonable(obj):
+    """``obj`` with numpy scalars/arrays as Python values and NaN / +-inf as ``None``."""
+    if isinstance(obj, dict):
+        return {str(k): jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [jsonable(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return jsonable(obj.tolist())
+    if isinstance(obj, np.bool_ | bool):
+        return bool(obj)
+    if isinstance(obj, np.integer):
+        return int(obj)
+    if isinstance(obj, float | np.floating):
+        v = float(obj)
+        return v if math.isfinite(v) else None
+    return obj
+
+
+def fmt(v: float, digits: int = 4) -> str:
+    """A number for the text output ('-' for NaN / None)."""
+    if v is None or not math.isfinite(v):
+        return "-"
+    return f"{v:.{digits}f}"
+
+
+def is_power_of_two(n: int) -> bool:
+    """True for 1, 2, 4, 8, ..."""
+    return n >= 1 and (n & (n - 1)) == 0

@@ -1,0 +1,577 @@
+"""Global sensitivity of a critical angle to the design: Sobol indices and Morris screening.
+
+The paper's Fig. 5 varies one parameter at a time around Table 2. :func:`sensitivity` gives
+the global answer over ranges: with ``method="sobol"`` the first-order and total Sobol indices
+S1, ST (Saltelli-type estimators of SALib on its scrambled Sobol design, bootstrap confidence
+intervals), optionally the second-order S2; with ``method="morris"`` the elementary-effect
+screening measures mu*, sigma of Morris (SALib). The output is one of
+:data:`mvds.studies.evaluate.QUANTITIES`, computed by :func:`mvds.studies.evaluate.evaluate` in
+one vectorised call (the simulated ``critical_deviation`` on all cores or a Dask cluster).
+
+Designs with no critical deviation angle (Eq. 11 has no root when k > sin(theta*) = 0.7254)
+cannot enter the estimators; ``nan_policy`` says what is done (docs/theory.md, "Global
+sensitivity"):
+
+``"refuse"`` (default)
+    A sample with any such design is an error that says how many there are.
+``"extend"`` (``alpha_c`` only)
+    Analyse y = ln(k / sin(theta*)) (Eqs. 6, 11 reduced: sin(alpha_c) = k / sin(theta*) where
+    alpha_c exists, so y = ln sin(alpha_c) there and y > 0 where it does not): finite
+    everywhere, monotone in alpha_c, and a sum of one term per design field.
+``"indicator"``
+    Analyse only the indicator "has no solution" (1/0): which parameters decide whether a
+    critical angle exists.
+
+Under ``extend`` the indices of the indicator are computed as well. The number and fraction of
+designs without a solution are always reported.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..parameters import Design, ParameterError
+from . import _output as uo
+from . import spec as sp
+from .evaluate import QUANTITIES, Conditions, evaluate
+
+__all__ = ["METHODS", "NAN_POLICIES", "SensitivityResult", "add_parser", "load_spec",
+           "plot_indices", "run", "sensitivity"]
+
+METHODS = ("sobol", "morris")
+NAN_POLICIES = {
+    "refuse": "designs without a solution are an error",
+    "extend": "alpha_c only: analyse ln(k / sin theta*), = ln sin(alpha_c) where it exists",
+    "indicator": "analyse the indicator 'has no solution' (1/0)",
+}
+#: Default base samples (Sobol: N of the N (D + 2) design) and trajectories (Morris).
+DEFAULT_SAMPLES = {"sobol": 1024, "morris": 64}
+
+
+@dataclass
+class SensitivityResult:
+    """Indices of one output over design ranges.
+
+    Attributes
+    ----------
+    method : str
+        ``"sobol"`` or ``"morris"``.
+    quantity : str
+        The output (:data:`mvds.studies.evaluate.QUANTITIES`).
+    names : list of str
+        Design fields varied.
+    bounds : numpy.ndarray
+        (D, 2) SI ranges.
+    inputs : numpy.ndarray
+        (evaluations, D) SI design values sampled.
+    values : numpy.ndarray
+        The quantity at each sample, rad (NaN: no solution).
+    analysed : numpy.ndarray
+        What the estimators saw (deg of the quantity, or the ``nan_policy`` replacement).
+    analysed_name : str
+        Its description.
+    indices : dict
+        field -> {"S1", "S1_conf", "ST", "ST_conf"} (Sobol) or {"mu_star", "mu_star_conf",
+        "sigma", "mu"} (Morris; in the unit of ``analysed``).
+    second_order : dict or None
+        Sobol with second order: {"S2": (D, D), "S2_conf": (D, D)}.
+    no_solution_indices : dict or None
+        Indices of the no-solution indicator (``extend`` with such designs present).
+    samples : int
+        Base samples (Sobol) or trajectories (Morris).
+    seed : int or None
+    nan_policy : str
+    conditions : Conditions
+    base : Design
+    simulations : int
+    elapsed_s : float
+    conf_level : float
+    """
+
+    method: str
+    quantity: str
+    names: list
+    bounds: np.ndarray
+    inputs: np.ndarray
+    values: np.ndarray
+    analysed: np.ndarray
+    analysed_name: str
+    indices: dict
+    second_order: dict | None
+    no_solution_indices: dict | None
+    samples: int
+    seed: int | None
+    nan_policy: str
+    conditions: Conditions
+    base: Design
+    simulations: int = 0
+    elapsed_s: float = 0.0
+    conf_level: float = 0.95
+    files: list = field(default_factory=list)
+
+    @property
+    def evaluations(self) -> int:
+        """Designs evaluated (= searches for ``critical_deviation``)."""
+        return int(self.values.size)
+
+    @property
+    def no_solution(self) -> np.ndarray:
+        """True where the design has no critical deviation angle."""
+        return ~np.isfinite(self.values)
+
+    def summary(self) -> dict:
+        """The ``--json`` dict (valid JSON: ``null`` for NaN).
+
+        Returns
+        -------
+        dict
+            ``indices``, ``samples``, ``evaluations``, ``quantity``, ``method``,
+            ``no_solution``, ``no_solution_fraction``, ``nan_policy``, ``analysed``,
+            ``ranges`` (SI), ``conditions``, ``seed``, ``simulations``, ``elapsed_s``.
+        """
+        bad = int(self.no_solution.sum())
+        out = {
+            "quantity": self.quantity, "method": self.method, "samples": self.samples,
+            "evaluations": self.evaluations, "simulations": self.simulations,
+            "indices": self.indices, "conf_level": self.conf_level,
+            "no_solution": bad, "no_solution_fraction": bad / self.evaluations,
+            "nan_policy": self.nan_policy, "analysed": self.analysed_name,
+            "ranges": {n: [float(lo), float(hi)] for n, (lo, hi) in
+                       zip(self.names, self.bounds, strict=True)},
+            "conditions": self.conditions.to_dict(), "seed": self.seed,
+            "elapsed_s": self.elapsed_s,
+        }
+        if self.second_order is not None:
+            out["second_order"] = {
+                f"{a}:{b}": {"S2": self.second_order["S2"][i, j],
+                             "S2_conf": self.second_order["S2_conf"][i, j]}
+                for i, a in enumerate(self.names) for j, b in enumerate(self.names) if j > i}
+        if self.no_solution_indices is not None:
+            out["no_solution_indices"] = self.no_solution_indices
+        if self.files:
+            out["files"] = [str(f) for f in self.files]
+        return uo.jsonable(out)
+
+    def to_xarray(self):
+        """Indices and samples as an :class:`xarray.Dataset`.
+
+        Returns
+        -------
+        xarray.Dataset
+            Dims ``parameter`` (the indices) and ``evaluation`` (inputs, SI; ``value``, rad;
+            ``analysed``; ``no_solution``, 1 where none).
+        """
+        import xarray as xr
+
+        keys = list(next(iter(self.indices.values())))
+        ds = xr.Dataset(
+            {k: ("parameter", np.array([self.indices[n][k] for n in self.names], dtype=float))
+             for k in keys},
+            coords={"parameter": self.names, "evaluation": np.arange(self.evaluations)})
+        ds["lower"] = ("parameter", self.bounds[:, 0], {"long_name": "range low (SI)"})
+        ds["upper"] = ("parameter", self.bounds[:, 1], {"long_name": "range high (SI)"})
+        ds["inputs"] = (("evaluation", "parameter"), self.inputs, {"units": "SI"})
+        ds["value"] = ("evaluation", self.values, {"units": "rad", "long_name": self.quantity})
+        ds["analysed"] = ("evaluation", self.analysed, {"long_name": self.analysed_name})
+        ds["no_solution"] = ("evaluation", self.no_solution.astype(np.int8))
+        if self.second_order is not None:
+            ds = ds.assign_coords(parameter2=self.names)
+            for k in ("S2", "S2_conf"):
+                ds[k] = (("parameter", "parameter2"), self.second_order[k])
+        if self.no_solution_indices is not None:
+            for k in ("S1", "S1_conf", "ST", "ST_conf", "mu_star", "mu_star_conf", "sigma"):
+                vals = [self.no_solution_indices[n].get(k) for n in self.names]
+                if vals[0] is not None:
+                    ds[f"no_solution_{k}"] = ("parameter", np.array(vals, dtype=float))
+        ds.attrs.update(quantity=self.quantity, method=self.method, samples=self.samples,
+                        nan_policy=self.nan_policy, analysed=self.analysed_name,
+                        seed=-1 if self.seed is None else self.seed,
+                        conf_level=self.conf_level, speed_rad_s=self.conditions.speed,
+                        source="mvds sensitivity (SALib)")
+        return ds
+
+    def plot(self, ax=None):
+        """Bar chart of the indices with their confidence intervals (:func:`plot_indices`)."""
+        return plot_indices(self, ax=ax)
+
+
+def plot_indices(result: SensitivityResult, ax=None):
+    """Bar chart of S1 and ST (Sobol) or mu* and sigma (Morris) with confidence intervals.
+
+    Parameters
+    ----------
+    result : SensitivityResult
+    ax : matplotlib.axes.Axes, optional
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    if ax is None:
+        _, ax = plt.subplots(figsize=(1.2 * len(result.names) + 3.0, 4.0))
+    x = np.arange(len(result.names))
+    ind = result.indices
+    if result.method == "sobol":
+        pairs = (("S1", "S1_conf", "first order S1"), ("ST", "ST_conf", "total ST"))
+        ylabel = "Sobol index"
+    else:
+        pairs = (("mu_star", "mu_star_conf", "mu*"), ("sigma", None, "sigma"))
+        ylabel = f"elementary effect ({result.analysed_name})"
+    for j, (key, conf, label) in enumerate(pairs):
+        v = np.array([ind[n][key] for n in result.names], dtype=float)
+        e = None if conf is None else np.array([ind[n][conf] for n in result.names],
+                                               dtype=float)
+        ax.bar(x + (j - 0.5) * 0.38, v, 0.38, yerr=e, capsize=3, label=label)
+    ax.set_xticks(x, result.names, rotation=30, ha="right")
+    ax.set_ylabel(ylabel)
+    frac = result.no_solution.mean()
+    ax.set_title(f"{result.method.capitalize()}: {result.analysed_name}\n"
+                 f"{result.evaluations} evaluations, {frac:.1%} without a solution "
+                 f"({result.nan_policy})", fontsize=9)
+    ax.axhline(0.0, color="0.5", lw=0.6)
+    ax.legend(fontsize=8)
+    ax.figure.tight_layout()
+    return ax
+
+
+def _problem(ranges: dict) -> dict:
+    names, bounds = [], []
+    for key, rng in ranges.items():
+        if not Design.knows(key):
+            Design.spec(key)  # raises with the allowed list
+        name = Design.spec(key).name
+        lo, hi = (float(v) for v in rng)
+        if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
+            raise ParameterError(f"ranges: {name} = [{lo!r}, {hi!r}] is not allowed: need "
+                                 "finite low < high (SI)")
+        if name in names:
+            raise ParameterError(f"ranges: {name} given twice")
+        names.append(name)
+        bounds.append([lo, hi])
+    if not names:
+        raise ParameterError("ranges: give at least one design field with a range")
+    return {"num_vars": len(names), "names": names, "bounds": bounds}
+
+
+def _clean_indices(si, names, keys) -> dict:
+    return {n: {k: float(np.asarray(si[k])[i]) for k in keys} for i, n in enumerate(names)}
+
+
+def _analyse(method, problem, X, Y, second_order, seed, conf_level, num_levels):
+    """SALib analysis of one finite output; (indices, second-order or None)."""
+    import warnings
+
+    names = problem["names"]
+    if np.ptp(Y) == 0.0:  # constant output: every index is undefined (0/0)
+        keys = (("S1", "S1_conf", "ST", "ST_conf") if method == "sobol"
+                else ("mu_star", "mu_star_conf", "sigma", "mu"))
+        nan = {n: dict.fromkeys(keys, math.nan) for n in names}
+        s2 = None
+        if method == "sobol" and second_order:
+            d = len(names)
+            s2 = {"S2": np.full((d, d), np.nan), "S2_conf": np.full((d, d), np.nan)}
+        return nan, s2
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        if method == "sobol":
+            from SALib.analyze import sobol
+
+            si = sobol.analyze(problem, Y, calc_second_order=second_order, conf_level=conf_level,
+                               seed=seed)
+            ind = _clean_indices(si, names, ("S1", "S1_conf", "ST", "ST_conf"))
+            s2 = ({"S2": np.asarray(si["S2"], float), "S2_conf": np.asarray(si["S2_conf"], float)}
+                  if second_order else None)
+            return ind, s2
+        from SALib.analyze import morris
+
+        si = morris.analyze(problem, X, Y, conf_level=conf_level, num_levels=num_levels,
+                            seed=seed)
+        return _clean_indices(si, names, ("mu_star", "mu_star_conf", "sigma", "mu")), None
+
+
+def sensitivity(ranges: dict, quantity: str = "alpha_c", base: Design | None = None,
+                conditions: Conditions | None = None, *, method: str = "sobol",
+                samples: int | None = None, seed: int | None = 0, second_order: bool = False,
+                nan_policy: str = "refuse", num_levels: int = 4, conf_level: float = 0.95,
+                workers: int | None = 0, scheduler=None, chunk: int | None = None,
+                progress: bool = False) -> SensitivityResult:
+    """Global sensitivity indices of ``quantity`` over uniform design ranges.
+
+    Parameters
+    ----------
+    ranges : dict
+        Design field (name or paper symbol) -> (low, high), SI; uniform over the range.
+    quantity : str
+        ``"alpha_c"`` (Eq. 11), ``"alpha_crit"`` (Eq. 21/11, at ``conditions.speed``) or
+        ``"critical_deviation"`` (simulated, Sec. 3.2).
+    base : Design, optional
+        The fields not varied (default Table 2).
+    conditions : Conditions, optional
+        Speed, vibration, search settings (default 120 r/min, none).
+    method : {"sobol", "morris"}
+        Sobol: SALib's scrambled Sobol design of ``samples`` (D + 2) points (2 D + 2 with
+        ``second_order``) and its Saltelli/Jansen estimators with bootstrap confidence
+        intervals. Morris: ``samples`` trajectories of D + 1 points on ``num_levels`` levels.
+    samples : int, optional
+        Sobol: base sample size N, a power of two (default 1024). Morris: trajectories
+        (default 64).
+    seed : int or None
+        Seed of the sampler and of the bootstrap (default 0).
+    second_order : bool
+        Sobol: also the second-order indices S2.
+    nan_policy : {"refuse", "extend", "indicator"}
+        Treatment of designs without a critical angle (module docstring).
+    num_levels : int
+        Morris grid levels (default 4).
+    conf_level : float
+        Confidence level of the intervals (default 0.95).
+    workers, scheduler, chunk, progress
+        Passed to :func:`mvds.studies.evaluate.evaluate` (``critical_deviation``).
+
+    Returns
+    -------
+    SensitivityResult
+
+    Raises
+    ------
+    ParameterError
+        Unknown field or method, low >= high, ``samples`` not a power of two (Sobol),
+        ``extend`` for a quantity other than ``alpha_c``, or designs without a solution
+        under ``refuse``.
+    """
+    from .. import analytic
+
+    if method not in METHODS:
+        raise ParameterError(f"method = {method!r} is not allowed: use sobol or morris")
+    if nan_policy not in NAN_POLICIES:
+        raise ParameterError(f"nan_policy = {nan_policy!r} is not allowed: use one of "
+                             + ", ".join(f"{k} ({v})" for k, v in NAN_POLICIES.items()))
+    if quantity not in QUANTITIES:
+        raise ParameterError(f"quantity = {quantity!r} is not allowed: use one of "
+                             + ", ".join(QUANTITIES))
+    if nan_policy == "extend" and quantity != "alpha_c":
+        raise ParameterError(f"nan_policy = 'extend' is defined for alpha_c only (ln(k / "
+                             f"sin theta*), Eq. 11); for {quantity!r} use 'refuse' or "
+                             "'indicator'")
+    samples = DEFAULT_SAMPLES[method] if samples is None else samples
+    if int(samples) != samples or samples < 2:
+        raise ParameterError(f"samples = {samples!r} is not allowed: an integer >= 2")
+    samples = int(samples)
+    if method == "sobol" and not uo.is_power_of_two(samples):
+        lo = 1 << (samples.bit_length() - 1)
+        raise ParameterError(f"samples = {samples} is not allowed for Sobol: the base sample "
+                             f"size must be a power of two (e.g. {lo} or {2 * lo}), or the "
+                             "Sobol sequence loses its balance")
+    if not (0.0 < conf_level < 1.0):
+        raise ParameterError(f"conf_level = {conf_level!r} is not allowed: in (0, 1)")
+    if method == "morris" and (int(num_levels) != num_levels or num_levels < 2
+                               or num_levels % 2):
+        raise ParameterError(f"num_levels = {num_levels!r} is not allowed: an even integer "
+                             ">= 2")
+    base = Design() if base is None else base
+    cond = Conditions() if conditions is None else conditions
+    problem = _problem(ranges)
+    names = problem["names"]
+    t0 = time.perf_counter()
+    if method == "sobol":
+        from SALib.sample import sobol as sobol_sample
+
+        X = sobol_sample.sample(problem, samples, calc_second_order=second_order,
+                                scramble=True, seed=seed)
+    else:
+        from SALib.sample import morris as morris_sample
+
+        X = morris_sample.sample(problem, samples, num_levels=num_levels, seed=seed)
+    changes = {n: X[:, i] for i, n in enumerate(names)}
+    ev = evaluate(quantity, base, changes, cond, workers=workers, scheduler=scheduler,
+                  chunk=chunk, progress=progress)
+    values = ev.values
+    bad = ev.no_solution
+    n_bad = int(bad.sum())
+    indicator = None
+    if nan_policy == "refuse":
+        if n_bad:
+            raise ParameterError(
+                f"{n_bad} of {values.size} designs ({n_bad / values.size:.1%}) have no "
+                f"{quantity} (no critical deviation angle; Eq. 11 has none where k > "
+                f"sin(theta*) = 0.7254): the {method} estimators cannot take them. Narrow "
+                "the ranges or choose nan_policy 'indicator' (indices of 'has no solution')"
+                + (" or 'extend' (indices of ln(k / sin theta*))" if quantity == "alpha_c"
+                   else ""))
+        Y = np.degrees(values)
+        analysed_name = f"{quantity} (deg)"
+    elif nan_policy == "extend":
+        design = base.replace(**changes)
+        # sin(alpha_c) = k / sin(theta*) (Eq. 11 reduced, Eq. 6 for k): its log, finite for
+        # every design, = ln sin(alpha_c) where alpha_c exists and > 0 where it does not
+        Y = np.log(np.asarray(analytic.friction_ratio(design), dtype=float)
+                   / math.sin(analytic.THETA_STAR))
+        analysed_name = "ln(k / sin theta*) (= ln sin alpha_c where alpha_c exists)"
+        if n_bad:
+            indicator, _ = _analyse(method, problem, X, bad.astype(float), False, seed,
+                                    conf_level, num_levels)
+    else:
+        Y = bad.astype(float)
+        analysed_name = "indicator: no solution (1) / solution (0)"
+    indices, s2 = _analyse(method, problem, X, Y, second_order, seed, conf_level, num_levels)
+    return SensitivityResult(method, quantity, names, np.array(problem["bounds"], dtype=float),
+                             X, values, Y, analysed_name, indices, s2, indicator, samples,
+                             seed, nan_policy, cond, base, ev.simulations,
+                             time.perf_counter() - t0, conf_level)
+
+
+# ------------------------------------------------------------------------------ spec and CLI
+
+SPEC_TABLES = {"output": "quantity, speed, vibration, nan_policy",
+               "ranges": "design field -> [low, high]"}
+
+
+def load_spec(path) -> tuple[dict, str, Conditions, str | None]:
+    """Read a sensitivity spec file.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        TOML with ``[output]`` (``quantity``, ``speed``, ``[[output.torsional]]``,
+        ``[[output.axial]]``, ``duration``, ``tolerance``, ``stiction``, ``nan_policy``) and
+        ``[ranges]`` (field = [low, high] with units).
+
+    Returns
+    -------
+    ranges : dict
+        field -> (low, high), SI.
+    quantity : str
+    conditions : Conditions
+    nan_policy : str or None
+        From the spec (None if not given).
+    """
+    data, where = sp.load(path, SPEC_TABLES)
+    out = uo.parse_output(data, where, extra_keys=("nan_policy",))
+    ranges_raw = sp.table(data, "ranges", where, required=True)
+    if not ranges_raw:
+        raise ParameterError(f"{where} [ranges]: give at least one design field = "
+                             '[low, high], e.g. block_radius = ["36 mm", "44 mm"]')
+    ranges = {}
+    for key, raw in ranges_raw.items():
+        name, lo, hi = sp.design_range(key, raw, f"{where} [ranges]")
+        if name in ranges:
+            raise ParameterError(f"{where} [ranges]: {name} given twice ({key!r})")
+        ranges[name] = (lo, hi)
+    policy = out.extra.get("nan_policy")
+    if policy is not None and policy not in NAN_POLICIES:
+        raise ParameterError(f"{where} [output]: nan_policy = {policy!r} is not allowed: use "
+                             "one of " + ", ".join(NAN_POLICIES))
+    return ranges, out.quantity, out.conditions, policy
+
+
+def add_parser(sub) -> argparse.ArgumentParser:
+    """Register ``mvds sensitivity`` on the CLI's subparsers; returns its parser."""
+    p = sub.add_parser(
+        "sensitivity", help="global sensitivity: Sobol indices or Morris screening (SALib)",
+        description="Sobol indices (S1, ST with confidence intervals; SALib) or Morris "
+                    "screening of alpha_c, alpha_crit or the simulated critical_deviation "
+                    "over the design ranges of a TOML spec ([output], [ranges]).")
+    uo.add_common_arguments(p, "Sobol: base sample size N, a power of two, N (D + 2) "
+                               "evaluations (default 1024); Morris: trajectories, N (D + 1) "
+                               "evaluations (default 64)")
+    p.add_argument("--method", choices=METHODS, default="sobol",
+                   help="sobol (default) or morris")
+    p.add_argument("--second-order", action="store_true",
+                   help="Sobol: also second-order indices (N (2 D + 2) evaluations)")
+    p.add_argument("--nan-policy", choices=list(NAN_POLICIES),
+                   help="designs without a critical angle: refuse (default; an error), extend "
+                        "(alpha_c: analyse ln(k/sin theta*)), indicator (analyse 'no solution'); "
+                        "overrides [output] nan_policy")
+    p.set_defaults(func=run)
+    return p
+
+
+def run(args) -> int:
+    """Body of ``mvds sensitivity``; returns the exit status."""
+    import json
+    import pathlib
+
+    ranges, quantity, cond, policy = load_spec(args.spec)
+    policy = args.nan_policy or policy or "refuse"
+    uo.check_parallel(args, quantity)
+    base = uo.base_design(args.config, args.set)
+    n = DEFAULT_SAMPLES[args.method] if args.samples is None else args.samples
+    d = len(ranges)
+    if args.method == "sobol":
+        evals = n * ((2 * d + 2) if args.second_order else (d + 2))
+    else:
+        if args.second_order:
+            raise ParameterError("--second-order is for --method sobol")
+        evals = n * (d + 1)
+    kind = "searches" if quantity == "critical_deviation" else "evaluations"
+    if args.method != "sobol" or uo.is_power_of_two(n):
+        uo.announce(args, f"mvds sensitivity: {evals} {kind} of {uo.DESCRIBE[quantity]} "
+                          f"({args.method}, {d} parameters, N = {n})")
+    res = sensitivity(ranges, quantity, base, cond, method=args.method, samples=args.samples,
+                      seed=args.seed, second_order=args.second_order, nan_policy=policy,
+                      workers=args.workers, scheduler=args.scheduler,
+                      progress=quantity == "critical_deviation" and uo.progress_wanted(args))
+    if args.out:
+        out = pathlib.Path(args.out)
+        out.mkdir(parents=True, exist_ok=True)
+        ds = res.to_xarray()
+        ds.to_netcdf(out / "sensitivity.nc", engine="scipy")
+        keys = list(next(iter(res.indices.values())))
+        ds[keys].to_dataframe().to_csv(out / "sensitivity_indices.csv")
+        ax = res.plot()
+        ax.figure.savefig(out / "sensitivity.png", dpi=130)
+        res.files = [out / "sensitivity.nc", out / "sensitivity_indices.csv",
+                     out / "sensitivity.png"]
+    if args.json:
+        print(json.dumps(res.summary(), indent=2, allow_nan=False))
+        return 0
+    _print_text(res)
+    return 0
+
+
+def _print_text(res: SensitivityResult) -> None:
+    s = res.summary()
+    print(f"  analysed: {res.analysed_name}; seed {res.seed}; {res.elapsed_s:.2f} s"
+          + (f", {res.simulations} simulations" if res.simulations else ""))
+    print(f"  no solution: {s['no_solution']} of {s['evaluations']} designs "
+          f"({s['no_solution_fraction']:.1%}); nan_policy {res.nan_policy}: "
+          f"{NAN_POLICIES[res.nan_policy]}")
+    pct = f"{100 * res.conf_level:g} %"
+    if res.method == "sobol":
+        print(f"  {'parameter':<24}{'S1':>8}{'+-':>8}{'ST':>9}{'+-':>8}   ({pct} intervals)")
+        for n in res.names:
+            i = res.indices[n]
+            print(f"  {n:<24}{uo.fmt(i['S1']):>8}{uo.fmt(i['S1_conf']):>8}"
+                  f"{uo.fmt(i['ST']):>9}{uo.fmt(i['ST_conf']):>8}")
+        if res.second_order is not None:
+            for key, v in s["second_order"].items():
+                print(f"  S2 {key:<40}{uo.fmt(v['S2']):>8} +- {uo.fmt(v['S2_conf'])}")
+    else:
+        print(f"  {'parameter':<24}{'mu*':>10}{'+-':>10}{'sigma':>10}   ({pct} intervals, "
+              f"unit of {res.analysed_name})")
+        for n in res.names:
+            i = res.indices[n]
+            print(f"  {n:<24}{uo.fmt(i['mu_star']):>10}{uo.fmt(i['mu_star_conf']):>10}"
+                  f"{uo.fmt(i['sigma']):>10}")
+    if res.no_solution_indices is not None:
+        print("  indices of the indicator 'no solution':")
+        for n in res.names:
+            i = res.no_solution_indices[n]
+            if res.method == "sobol":
+                print(f"  {n:<24}{uo.fmt(i['S1']):>8}{uo.fmt(i['S1_conf']):>8}"
+                      f"{uo.fmt(i['ST']):>9}{uo.fmt(i['ST_conf']):>8}")
+            else:
+                print(f"  {n:<24}{uo.fmt(i['mu_star']):>10}{uo.fmt(i['mu_star_conf']):>10}"
+                      f"{uo.fmt(i['sigma']):>10}")
+    for f in res.files:
+        print(f"  wrote {f}")
