@@ -405,7 +405,8 @@ def sensitivity(ranges: dict, quantity: str = "alpha_c", base: Design | None = N
                 f"{n_bad} of {values.size} designs ({n_bad / values.size:.1%}) have no "
                 f"{quantity} (no critical deviation angle; Eq. 11 has none where k > "
                 f"sin(theta*) = 0.7254): the {method} estimators cannot take them. Narrow "
-                "the ranges or choose nan_policy 'indicator' (indices of 'has no solution')"
+                "the ranges or choose a nan_policy ([output] nan_policy or --nan-policy): "
+                "'indicator' (indices of 'has no solution')"
                 + (" or 'extend' (indices of ln(k / sin theta*))" if quantity == "alpha_c"
                    else ""))
         Y = np.degrees(values)

@@ -392,7 +392,7 @@ def _estimates(y: np.ndarray, quantiles, threshold) -> dict:
     yf = np.where(finite, y, np.nan)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)  # all-NaN slices: NaN, reported
-        out = {"mean": np.nanmean(yf, axis=-1), "std": np.nanstd(yf, axis=-1, ddof=1)}
+        out = {"mean": np.nanmean(yf, axis=-1), "std": np.nanstd(yf, axis=-1)}
     qs = np.quantile(y, quantiles, axis=-1, method="inverted_cdf")
     for q, v in zip(quantiles, qs, strict=True):
         out[f"q{q:g}"] = v
