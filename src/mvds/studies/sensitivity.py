@@ -91,6 +91,10 @@ class SensitivityResult:
     simulations : int
     elapsed_s : float
     conf_level : float
+    resamples : int
+        Bootstrap resamples of the confidence intervals.
+    timings : dict
+        Seconds spent sampling, evaluating and analysing.
     """
 
     method: str
@@ -112,6 +116,8 @@ class SensitivityResult:
     simulations: int = 0
     elapsed_s: float = 0.0
     conf_level: float = 0.95
+    resamples: int = 100
+    timings: dict = field(default_factory=dict)
     files: list = field(default_factory=list)
 
     @property
@@ -144,7 +150,8 @@ class SensitivityResult:
             "ranges": {n: [float(lo), float(hi)] for n, (lo, hi) in
                        zip(self.names, self.bounds, strict=True)},
             "conditions": self.conditions.to_dict(), "seed": self.seed,
-            "elapsed_s": self.elapsed_s,
+            "elapsed_s": self.elapsed_s, "timings_s": self.timings,
+            "resamples": self.resamples,
         }
         if self.second_order is not None:
             out["second_order"] = {
@@ -267,7 +274,7 @@ def _clean_indices(si, names, keys) -> dict:
     return {n: {k: float(np.asarray(si[k])[i]) for k in keys} for i, n in enumerate(names)}
 
 
-def _analyse(method, problem, X, Y, second_order, seed, conf_level, num_levels):
+def _analyse(method, problem, X, Y, second_order, seed, conf_level, num_levels, resamples):
     """SALib analysis of one finite output; (indices, second-order or None)."""
     import warnings
 
@@ -287,7 +294,7 @@ def _analyse(method, problem, X, Y, second_order, seed, conf_level, num_levels):
             from SALib.analyze import sobol
 
             si = sobol.analyze(problem, Y, calc_second_order=second_order, conf_level=conf_level,
-                               seed=seed)
+                               num_resamples=resamples, seed=seed)
             ind = _clean_indices(si, names, ("S1", "S1_conf", "ST", "ST_conf"))
             s2 = ({"S2": np.asarray(si["S2"], float), "S2_conf": np.asarray(si["S2_conf"], float)}
                   if second_order else None)
@@ -295,7 +302,7 @@ def _analyse(method, problem, X, Y, second_order, seed, conf_level, num_levels):
         from SALib.analyze import morris
 
         si = morris.analyze(problem, X, Y, conf_level=conf_level, num_levels=num_levels,
-                            seed=seed)
+                            num_resamples=resamples, seed=seed)
         return _clean_indices(si, names, ("mu_star", "mu_star_conf", "sigma", "mu")), None
 
 
@@ -303,8 +310,8 @@ def sensitivity(ranges: dict, quantity: str = "alpha_c", base: Design | None = N
                 conditions: Conditions | None = None, *, method: str = "sobol",
                 samples: int | None = None, seed: int | None = 0, second_order: bool = False,
                 nan_policy: str = "refuse", num_levels: int = 4, conf_level: float = 0.95,
-                workers: int | None = 0, scheduler=None, chunk: int | None = None,
-                progress: bool = False) -> SensitivityResult:
+                resamples: int = 100, workers: int | None = 0, scheduler=None,
+                chunk: int | None = None, progress: bool = False) -> SensitivityResult:
     """Global sensitivity indices of ``quantity`` over uniform design ranges.
 
     Parameters
@@ -335,6 +342,8 @@ def sensitivity(ranges: dict, quantity: str = "alpha_c", base: Design | None = N
         Morris grid levels (default 4).
     conf_level : float
         Confidence level of the intervals (default 0.95).
+    resamples : int
+        Bootstrap resamples behind the confidence intervals (default 100, SALib's).
     workers, scheduler, chunk, progress
         Passed to :func:`mvds.studies.evaluate.evaluate` (``critical_deviation``).
 
@@ -374,6 +383,8 @@ def sensitivity(ranges: dict, quantity: str = "alpha_c", base: Design | None = N
                              "Sobol sequence loses its balance")
     if not (0.0 < conf_level < 1.0):
         raise ParameterError(f"conf_level = {conf_level!r} is not allowed: in (0, 1)")
+    if int(resamples) != resamples or resamples < 10:
+        raise ParameterError(f"resamples = {resamples!r} is not allowed: an integer >= 10")
     if method == "morris" and (int(num_levels) != num_levels or num_levels < 2
                                or num_levels % 2):
         raise ParameterError(f"num_levels = {num_levels!r} is not allowed: an even integer "
@@ -392,9 +403,11 @@ def sensitivity(ranges: dict, quantity: str = "alpha_c", base: Design | None = N
         from SALib.sample import morris as morris_sample
 
         X = morris_sample.sample(problem, samples, num_levels=num_levels, seed=seed)
+    t1 = time.perf_counter()
     changes = {n: X[:, i] for i, n in enumerate(names)}
     ev = evaluate(quantity, base, changes, cond, workers=workers, scheduler=scheduler,
                   chunk=chunk, progress=progress)
+    t2 = time.perf_counter()
     values = ev.values
     bad = ev.no_solution
     n_bad = int(bad.sum())
@@ -420,15 +433,18 @@ def sensitivity(ranges: dict, quantity: str = "alpha_c", base: Design | None = N
         analysed_name = "ln(k / sin theta*) (= ln sin alpha_c where alpha_c exists)"
         if n_bad:
             indicator, _ = _analyse(method, problem, X, bad.astype(float), False, seed,
-                                    conf_level, num_levels)
+                                    conf_level, num_levels, int(resamples))
     else:
         Y = bad.astype(float)
         analysed_name = "indicator: no solution (1) / solution (0)"
-    indices, s2 = _analyse(method, problem, X, Y, second_order, seed, conf_level, num_levels)
+    indices, s2 = _analyse(method, problem, X, Y, second_order, seed, conf_level, num_levels,
+                           int(resamples))
+    t3 = time.perf_counter()
     return SensitivityResult(method, quantity, names, np.array(problem["bounds"], dtype=float),
                              X, values, Y, analysed_name, indices, s2, indicator, samples,
-                             seed, nan_policy, cond, base, ev.simulations,
-                             time.perf_counter() - t0, conf_level)
+                             seed, nan_policy, cond, base, ev.simulations, t3 - t0,
+                             conf_level, int(resamples),
+                             {"sample": t1 - t0, "evaluate": t2 - t1, "analyse": t3 - t2})
 
 
 # ------------------------------------------------------------------------------ spec and CLI
@@ -489,6 +505,8 @@ def add_parser(sub) -> argparse.ArgumentParser:
                    help="sobol (default) or morris")
     p.add_argument("--second-order", action="store_true",
                    help="Sobol: also second-order indices (N (2 D + 2) evaluations)")
+    p.add_argument("--resamples", type=int, default=100, metavar="N",
+                   help="bootstrap resamples of the confidence intervals (default 100)")
     p.add_argument("--nan-policy", choices=list(NAN_POLICIES),
                    help="designs without a critical angle: refuse (default; an error), extend "
                         "(alpha_c: analyse ln(k/sin theta*)), indicator (analyse 'no solution'); "
@@ -520,7 +538,7 @@ def run(args) -> int:
                           f"({args.method}, {d} parameters, N = {n})")
     res = sensitivity(ranges, quantity, base, cond, method=args.method, samples=args.samples,
                       seed=args.seed, second_order=args.second_order, nan_policy=policy,
-                      workers=args.workers, scheduler=args.scheduler,
+                      resamples=args.resamples, workers=args.workers, scheduler=args.scheduler,
                       progress=quantity == "critical_deviation" and uo.progress_wanted(args))
     if args.out:
         out = pathlib.Path(args.out)
