@@ -209,6 +209,13 @@ def fmt(v: float, digits: int = 4) -> str:
     return f"{v:.{digits}f}"
 
 
+def fmt_se(v: float) -> str:
+    """A standard error for the text output (two significant digits; '-' for NaN)."""
+    if v is None or not math.isfinite(v):
+        return "-"
+    return f"{v:.2g}"
+
+
 def is_power_of_two(n: int) -> bool:
     """True for 1, 2, 4, 8, ..."""
     return n >= 1 and (n & (n - 1)) == 0

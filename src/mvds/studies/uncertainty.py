@@ -241,6 +241,8 @@ class UncertaintyResult:
                "distributions": {k: d.to_dict() for k, d in self.distributions.items()},
                "conditions": self.conditions.to_dict(), "simulations": self.simulations,
                "elapsed_s": self.elapsed_s}
+        if self.quantity == "critical_deviation":
+            out["search_tolerance_deg"] = math.degrees(self.conditions.tolerance)
         if self.files:
             out["files"] = [str(f) for f in self.files]
         return uo.jsonable(out)
@@ -665,21 +667,24 @@ def run(args) -> int:
     if args.json:
         print(json.dumps(s, indent=2, allow_nan=False))
         return 0
-    f = uo.fmt
+    f, e = uo.fmt, uo.fmt_se
     print(f"  {res.elapsed_s:.2f} s" + (f", {res.simulations} simulations"
                                         if res.simulations else "") + f"; seed {res.seed}")
     print(f"  no solution: {s['no_solution']} of {s['samples']} designs "
           f"({s['no_solution_fraction']:.1%}); {NO_SOLUTION_TREATMENT}")
     pct = f"{100 * res.conf_level:g} %"
-    print(f"  mean {f(s['mean_deg'])} deg (SE {f(s['mean_se_deg'], 5)}), std "
-          f"{f(s['std_deg'])} deg (SE {f(s['std_se_deg'], 5)})")
+    print(f"  mean {f(s['mean_deg'])} deg (SE {e(s['mean_se_deg'])}), std "
+          f"{f(s['std_deg'])} deg (SE {e(s['std_se_deg'])})")
     for q, v in s["quantiles_deg"].items():
         lo, hi = s["quantiles_ci_deg"][q]
-        print(f"  quantile {q:<5} {f(v)} deg (SE {f(s['quantiles_se_deg'][q], 5)}; {pct} "
+        print(f"  quantile {q:<5} {f(v)} deg (SE {e(s['quantiles_se_deg'][q])}; {pct} "
               f"interval {f(lo)} .. {f(hi)})")
     if "probability_below" in s:
         print(f"  P({quantity} < {s['threshold_deg']:g} deg) = {f(s['probability_below'])} "
-              f"(SE {f(s['probability_below_se'], 5)})")
+              f"(SE {e(s['probability_below_se'])})")
+    if "search_tolerance_deg" in s:
+        print(f"  standard errors are sampling errors only; each simulated angle is bracketed "
+              f"to {s['search_tolerance_deg']:g} deg (search tolerance)")
     for w in res.files:
         print(f"  wrote {w}")
     return 0
