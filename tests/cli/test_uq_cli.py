@@ -147,12 +147,50 @@ def test_bad_specs_are_one_line_errors_with_status_2(tmp_path, capsys, cmd, text
     assert "Traceback" not in cap.err
 
 
+def test_second_order_and_the_fixed_design_from_set(tmp_path, capsys):
+    f = _spec(tmp_path, '[ranges]\nr_E = ["36 mm", "44 mm"]\nmu_p = [0.06, 0.10]\n')
+    assert main(["sensitivity", "--spec", f, "--samples", "128", "--second-order",
+                 "--json"]) == 0
+    s = _strict_json(capsys.readouterr().out)
+    assert s["evaluations"] == 128 * (2 * 2 + 2)
+    assert set(s["second_order"]) == {"block_radius:valve_friction"}
+    # a larger plate valve (r_p enters k cubed) raises every alpha_c, so no design below 7 deg
+    u = _spec(tmp_path, '[output]\nthreshold = "7 deg"\n[distributions]\nmu_p = '
+                        '{ distribution = "uniform", low = 0.06, high = 0.10 }\n', "u.toml")
+    assert main(["uncertainty", "--spec", u, "--samples", "256", "--json"]) == 0
+    base = _strict_json(capsys.readouterr().out)
+    assert main(["uncertainty", "--spec", u, "--samples", "256", "--json",
+                 "--set", "r_p=14 mm"]) == 0
+    big = _strict_json(capsys.readouterr().out)
+    assert 0.2 < base["probability_below"] < 0.8 and big["probability_below"] == 0.0
+    cfg = tmp_path / "d.toml"
+    cfg.write_text('r_E = "40 mm"\nspeed = "120 rpm"\n')
+    assert main(["uncertainty", "--spec", u, "--config", str(cfg)]) == 2
+    assert "operating values ['speed'] are not used" in capsys.readouterr().err
+
+
 def test_help_states_the_defaults(capsys):
     for cmd in ("sensitivity", "uncertainty"):
         with pytest.raises(SystemExit):
             main([cmd, "--help"])
         text = capsys.readouterr().out
         assert "default" in text and "--spec" in text
+
+
+@pytest.mark.slow
+def test_simulated_sensitivity_on_a_process_pool_equals_in_process():
+    from mvds.studies import Conditions
+    from mvds.studies.sensitivity import sensitivity
+
+    r = {"valve_friction": (0.06, 0.10), "block_radius": (0.038, 0.042)}
+    cond = Conditions(speed=4 * math.pi)
+    a = sensitivity(r, "critical_deviation", conditions=cond, method="morris", samples=2)
+    b = sensitivity(r, "critical_deviation", conditions=cond, method="morris", samples=2,
+                    workers=2)
+    assert a.evaluations == 6 and a.simulations > 0
+    assert a.values.tolist() == b.values.tolist()
+    # friction raises the simulated angle, a larger block lowers it (Fig. 5 trends)
+    assert a.indices["valve_friction"]["mu"] > 0 > a.indices["block_radius"]["mu"]
 
 
 @pytest.mark.slow

@@ -124,6 +124,18 @@ def test_indicator_policy_and_to_xarray():
     assert list(ds.parameter.values) == ["block_radius", "valve_friction"]
     assert int(ds.no_solution.sum()) == int(res.no_solution.sum())
     assert ds.inputs.shape == (res.evaluations, 2)
+    with pytest.raises(ParameterError, match="which"):
+        res.plot(which="no_solution")  # the indicator *is* the output here
+
+
+def test_extend_plots_the_indicator_indices_too():
+    import matplotlib.pyplot as plt
+
+    res = sensitivity({"block_radius": (0.010, 0.050)}, samples=64, nan_policy="extend")
+    for which in ("output", "no_solution"):
+        ax = res.plot(which=which)
+        assert len(ax.patches) == 2  # S1 and ST bars of one parameter
+        plt.close(ax.figure)
 
 
 def test_bad_input_is_refused_with_the_reason():

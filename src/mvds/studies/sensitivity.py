@@ -202,38 +202,47 @@ class SensitivityResult:
                         source="mvds sensitivity (SALib)")
         return ds
 
-    def plot(self, ax=None):
+    def plot(self, ax=None, which: str = "output"):
         """Bar chart of the indices with their confidence intervals (:func:`plot_indices`)."""
-        return plot_indices(self, ax=ax)
+        return plot_indices(self, ax=ax, which=which)
 
 
-def plot_indices(result: SensitivityResult, ax=None):
+def plot_indices(result: SensitivityResult, ax=None, which: str = "output"):
     """Bar chart of S1 and ST (Sobol) or mu* and sigma (Morris) with confidence intervals.
 
     Parameters
     ----------
     result : SensitivityResult
     ax : matplotlib.axes.Axes, optional
+    which : {"output", "no_solution"}
+        The indices of the analysed output, or those of the no-solution indicator
+        (``nan_policy="extend"`` with such designs present).
 
     Returns
     -------
     matplotlib.axes.Axes
     """
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    if which == "output":
+        ind, name = result.indices, result.analysed_name
+    elif which == "no_solution" and result.no_solution_indices is not None:
+        ind, name = result.no_solution_indices, "indicator: no solution (1) / solution (0)"
+    else:
+        raise ParameterError(f"which = {which!r} is not allowed: 'output'"
+                             + (", 'no_solution'" if result.no_solution_indices else ""))
     if ax is None:
+        import matplotlib
+
+        matplotlib.use("Agg", force=False)
+        import matplotlib.pyplot as plt
+
         _, ax = plt.subplots(figsize=(1.2 * len(result.names) + 3.0, 4.0))
     x = np.arange(len(result.names))
-    ind = result.indices
     if result.method == "sobol":
         pairs = (("S1", "S1_conf", "first order S1"), ("ST", "ST_conf", "total ST"))
         ylabel = "Sobol index"
     else:
         pairs = (("mu_star", "mu_star_conf", "mu*"), ("sigma", None, "sigma"))
-        ylabel = f"elementary effect ({result.analysed_name})"
+        ylabel = f"elementary effect ({name})"
     for j, (key, conf, label) in enumerate(pairs):
         v = np.array([ind[n][key] for n in result.names], dtype=float)
         e = None if conf is None else np.array([ind[n][conf] for n in result.names],
@@ -242,7 +251,7 @@ def plot_indices(result: SensitivityResult, ax=None):
     ax.set_xticks(x, result.names, rotation=30, ha="right")
     ax.set_ylabel(ylabel)
     frac = result.no_solution.mean()
-    ax.set_title(f"{result.method.capitalize()}: {result.analysed_name}\n"
+    ax.set_title(f"{result.method.capitalize()}: {name}\n"
                  f"{result.evaluations} evaluations, {frac:.1%} without a solution "
                  f"({result.nan_policy})", fontsize=9)
     ax.axhline(0.0, color="0.5", lw=0.6)
@@ -547,10 +556,18 @@ def run(args) -> int:
         ds.to_netcdf(out / "sensitivity.nc", engine="scipy")
         keys = list(next(iter(res.indices.values())))
         ds[keys].to_dataframe().to_csv(out / "sensitivity_indices.csv")
-        ax = res.plot()
-        ax.figure.savefig(out / "sensitivity.png", dpi=130)
-        res.files = [out / "sensitivity.nc", out / "sensitivity_indices.csv",
-                     out / "sensitivity.png"]
+        import matplotlib
+
+        matplotlib.use("Agg", force=False)
+        import matplotlib.pyplot as plt
+
+        res.files = [out / "sensitivity.nc", out / "sensitivity_indices.csv"]
+        for which, stem in (("output", "sensitivity"), ("no_solution", "sensitivity_no_solution")):
+            if which == "output" or res.no_solution_indices is not None:
+                fig = res.plot(which=which).figure
+                fig.savefig(out / f"{stem}.png", dpi=130)
+                plt.close(fig)
+                res.files.append(out / f"{stem}.png")
     if args.json:
         print(json.dumps(res.summary(), indent=2, allow_nan=False))
         return 0

@@ -301,12 +301,12 @@ def plot_distribution(result: UncertaintyResult, ax=None):
     matplotlib.axes.Axes
         The histogram axes (the CDF is on a twin axis).
     """
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
     if ax is None:
+        import matplotlib
+
+        matplotlib.use("Agg", force=False)
+        import matplotlib.pyplot as plt
+
         _, ax = plt.subplots(figsize=(6.4, 4.0))
     y = np.degrees(result.values[np.isfinite(result.values)])
     if y.size:
@@ -345,12 +345,12 @@ def plot_convergence(result: UncertaintyResult, ax=None):
     -------
     matplotlib.axes.Axes
     """
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
     if ax is None:
+        import matplotlib
+
+        matplotlib.use("Agg", force=False)
+        import matplotlib.pyplot as plt
+
         _, ax = plt.subplots(figsize=(6.0, 4.0))
     conv = result.convergence
     n = np.asarray(conv["n"], dtype=float)
@@ -658,8 +658,16 @@ def run(args) -> int:
         ds.to_netcdf(out / "uncertainty.nc", engine="scipy")
         ds.drop_dims("n").to_dataframe().to_csv(out / "uncertainty_samples.csv")
         ds.drop_dims("sample").to_dataframe().to_csv(out / "uncertainty_convergence.csv")
-        res.plot().figure.savefig(out / "uncertainty_distribution.png", dpi=130)
-        plot_convergence(res).figure.savefig(out / "uncertainty_convergence.png", dpi=130)
+        import matplotlib
+
+        matplotlib.use("Agg", force=False)
+        import matplotlib.pyplot as plt
+
+        for stem, draw in (("uncertainty_distribution", res.plot),
+                           ("uncertainty_convergence", lambda: plot_convergence(res))):
+            fig = draw().figure
+            fig.savefig(out / f"{stem}.png", dpi=130)
+            plt.close(fig)
         res.files = [out / "uncertainty.nc", out / "uncertainty_samples.csv",
                      out / "uncertainty_convergence.csv", out / "uncertainty_distribution.png",
                      out / "uncertainty_convergence.png"]
