@@ -184,6 +184,45 @@ def progress_wanted(args) -> bool:
     return sys.stderr.isatty()
 
 
+def progress_chunk(evaluations: int, progress: bool, workers: int | None,
+                   scheduler) -> int | None:
+    """Designs per task: in this process one batch (fastest) unless a progress bar is shown,
+    then about 40 batches so that the bar moves; pools and Dask keep evaluate's default."""
+    if not progress or workers or scheduler:
+        return None
+    return max(16, math.ceil(evaluations / 40))
+
+
+def search_info(ev, cond: Conditions) -> dict:
+    """Simulated evaluations: the horizon of each run, the bisection tolerance and the number
+    of searches whose outcome changed more than once over the coarse scan (empty for the
+    analytic quantities).
+
+    Parameters
+    ----------
+    ev : mvds.studies.evaluate.Evaluation
+    cond : Conditions
+
+    Returns
+    -------
+    dict
+        ``horizon_s``, ``search_tolerance_deg``, ``nonmonotonic``.
+    """
+    if ev.quantity != "critical_deviation":
+        return {}
+    return {"horizon_s": ev.extra.get("horizon_s"),
+            "search_tolerance_deg": math.degrees(cond.tolerance),
+            "nonmonotonic": int(np.count_nonzero(ev.nonmonotonic))}
+
+
+def print_search(summary: dict) -> None:
+    """The text line of :func:`search_info` (nothing for analytic quantities)."""
+    if "horizon_s" in summary:
+        print(f"  simulated: horizon {summary['horizon_s']:g} s per run, bisection tolerance "
+              f"{summary['search_tolerance_deg']:g} deg, {summary['nonmonotonic']} searches "
+              "not monotonic in the deviation")
+
+
 def jsonable(obj):
     """``obj`` with numpy scalars/arrays as Python values and NaN / +-inf as ``None``."""
     if isinstance(obj, dict):

@@ -95,6 +95,9 @@ class SensitivityResult:
         Bootstrap resamples of the confidence intervals.
     timings : dict
         Seconds spent sampling, evaluating and analysing.
+    search : dict
+        Simulated only: ``horizon_s`` of each run and ``nonmonotonic``, the searches whose
+        outcome changed more than once over the coarse scan.
     """
 
     method: str
@@ -118,6 +121,7 @@ class SensitivityResult:
     conf_level: float = 0.95
     resamples: int = 100
     timings: dict = field(default_factory=dict)
+    search: dict = field(default_factory=dict)
     files: list = field(default_factory=list)
 
     @property
@@ -160,6 +164,7 @@ class SensitivityResult:
                 for i, a in enumerate(self.names) for j, b in enumerate(self.names) if j > i}
         if self.no_solution_indices is not None:
             out["no_solution_indices"] = self.no_solution_indices
+        out.update(self.search)
         if self.files:
             out["files"] = [str(f) for f in self.files]
         return uo.jsonable(out)
@@ -453,7 +458,9 @@ def sensitivity(ranges: dict, quantity: str = "alpha_c", base: Design | None = N
                              X, values, Y, analysed_name, indices, s2, indicator, samples,
                              seed, nan_policy, cond, base, ev.simulations, t3 - t0,
                              conf_level, int(resamples),
-                             {"sample": t1 - t0, "evaluate": t2 - t1, "analyse": t3 - t2})
+                             {"sample": t1 - t0, "evaluate": t2 - t1, "analyse": t3 - t2},
+                             uo.search_info(ev, cond))
+
 
 
 # ------------------------------------------------------------------------------ spec and CLI
@@ -542,13 +549,15 @@ def run(args) -> int:
             raise ParameterError("--second-order is for --method sobol")
         evals = n * (d + 1)
     kind = "searches" if quantity == "critical_deviation" else "evaluations"
+    show = quantity == "critical_deviation" and uo.progress_wanted(args)
     if args.method != "sobol" or uo.is_power_of_two(n):
         uo.announce(args, f"mvds sensitivity: {evals} {kind} of {uo.DESCRIBE[quantity]} "
                           f"({args.method}, {d} parameters, N = {n})")
     res = sensitivity(ranges, quantity, base, cond, method=args.method, samples=args.samples,
                       seed=args.seed, second_order=args.second_order, nan_policy=policy,
                       resamples=args.resamples, workers=args.workers, scheduler=args.scheduler,
-                      progress=quantity == "critical_deviation" and uo.progress_wanted(args))
+                      chunk=uo.progress_chunk(evals, show, args.workers, args.scheduler),
+                      progress=show)
     if args.out:
         out = pathlib.Path(args.out)
         out.mkdir(parents=True, exist_ok=True)
@@ -579,6 +588,7 @@ def _print_text(res: SensitivityResult) -> None:
     s = res.summary()
     print(f"  analysed: {res.analysed_name}; seed {res.seed}; {res.elapsed_s:.2f} s"
           + (f", {res.simulations} simulations" if res.simulations else ""))
+    uo.print_search(s)
     print(f"  no solution: {s['no_solution']} of {s['evaluations']} designs "
           f"({s['no_solution_fraction']:.1%}); nan_policy {res.nan_policy}: "
           f"{NAN_POLICIES[res.nan_policy]}")

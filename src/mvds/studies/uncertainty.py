@@ -189,6 +189,8 @@ class UncertaintyResult:
     simulations : int
     elapsed_s : float
     conf_level : float
+    search : dict
+        Simulated only: ``horizon_s``, ``search_tolerance_deg``, ``nonmonotonic`` searches.
     """
 
     quantity: str
@@ -206,6 +208,7 @@ class UncertaintyResult:
     simulations: int = 0
     elapsed_s: float = 0.0
     conf_level: float = 0.95
+    search: dict = field(default_factory=dict)
     files: list = field(default_factory=list)
 
     @property
@@ -241,8 +244,7 @@ class UncertaintyResult:
                "distributions": {k: d.to_dict() for k, d in self.distributions.items()},
                "conditions": self.conditions.to_dict(), "simulations": self.simulations,
                "elapsed_s": self.elapsed_s}
-        if self.quantity == "critical_deviation":
-            out["search_tolerance_deg"] = math.degrees(self.conditions.tolerance)
+        out.update(self.search)
         if self.files:
             out["files"] = [str(f) for f in self.files]
         return uo.jsonable(out)
@@ -563,7 +565,7 @@ def uncertainty(distributions: dict, quantity: str = "alpha_c", base: Design | N
                                             else math.nan)
     return UncertaintyResult(quantity, dists, inputs, ev.values, replicates, sampler, seed,
                              threshold, st, conv, cond, base, ev.simulations,
-                             time.perf_counter() - t0, conf_level)
+                             time.perf_counter() - t0, conf_level, uo.search_info(ev, cond))
 
 
 # ------------------------------------------------------------------------------ spec and CLI
@@ -644,13 +646,15 @@ def run(args) -> int:
     base = uo.base_design(args.config, args.set)
     n = DEFAULT_SAMPLES if args.samples is None else args.samples
     kind = "searches" if quantity == "critical_deviation" else "evaluations"
+    show = quantity == "critical_deviation" and uo.progress_wanted(args)
     uo.announce(args, f"mvds uncertainty: {n} {kind} of {uo.DESCRIBE[quantity]} "
                       f"({args.sampler}, {args.replicates} replicates, {len(dists)} uncertain "
                       "parameters)")
     res = uncertainty(dists, quantity, base, cond, samples=n, seed=args.seed,
                       sampler=args.sampler, replicates=args.replicates, threshold=thr,
                       workers=args.workers, scheduler=args.scheduler,
-                      progress=quantity == "critical_deviation" and uo.progress_wanted(args))
+                      chunk=uo.progress_chunk(n, show, args.workers, args.scheduler),
+                      progress=show)
     if args.out:
         out = pathlib.Path(args.out)
         out.mkdir(parents=True, exist_ok=True)
@@ -691,6 +695,7 @@ def run(args) -> int:
         print(f"  P({quantity} < {s['threshold_deg']:g} deg) = {f(s['probability_below'])} "
               f"(SE {e(s['probability_below_se'])})")
     if "search_tolerance_deg" in s:
+        uo.print_search(s)
         print(f"  standard errors are sampling errors only; each simulated angle is bracketed "
               f"to {s['search_tolerance_deg']:g} deg (search tolerance)")
     for w in res.files:
