@@ -108,11 +108,14 @@ def test_morris_elementary_effects_of_an_additive_output():
 
 def test_reproducible_with_a_seed():
     ranges = {"valve_friction": (0.06, 0.10), "block_radius": (0.036, 0.044)}
-    a = sensitivity(ranges, samples=256, seed=7)
-    b = sensitivity(ranges, samples=256, seed=7)
+    for seed in (0, 7):  # 0 (the default) too: the bootstrap intervals are seeded as well
+        a = sensitivity(ranges, samples=256, seed=seed)
+        b = sensitivity(ranges, samples=256, seed=seed)
+        assert a.indices == b.indices and np.array_equal(a.inputs, b.inputs)
     c = sensitivity(ranges, samples=256, seed=8)
-    assert a.indices == b.indices and np.array_equal(a.inputs, b.inputs)
     assert not np.array_equal(a.inputs, c.inputs)
+    m = [sensitivity(ranges, method="morris", samples=8, seed=0).indices for _ in range(2)]
+    assert m[0] == m[1]
 
 
 def test_indicator_policy_and_to_xarray():

@@ -307,8 +307,10 @@ def _analyse(method, problem, X, Y, second_order, seed, conf_level, num_levels, 
         if method == "sobol":
             from SALib.analyze import sobol
 
+            # a Generator: SALib's sobol.analyze tests `if seed:`, so an int 0 would leave the
+            # bootstrap unseeded
             si = sobol.analyze(problem, Y, calc_second_order=second_order, conf_level=conf_level,
-                               num_resamples=resamples, seed=seed)
+                               num_resamples=resamples, seed=np.random.default_rng(seed))
             ind = _clean_indices(si, names, ("S1", "S1_conf", "ST", "ST_conf"))
             s2 = ({"S2": np.asarray(si["S2"], float), "S2_conf": np.asarray(si["S2_conf"], float)}
                   if second_order else None)
