@@ -311,13 +311,15 @@ def plot_distribution(result: UncertaintyResult, ax=None):
 
         _, ax = plt.subplots(figsize=(6.4, 4.0))
     y = np.degrees(result.values[np.isfinite(result.values)])
+    ax2 = None
     if y.size:
         ax.hist(y, bins=min(80, max(10, int(np.sqrt(y.size)))), density=True, color="C0",
                 alpha=0.6, label="density (designs with a solution)")
         ys = np.sort(y)
         cdf = np.arange(1, ys.size + 1) / result.samples  # unconditional: tops out at P(sol)
         ax2 = ax.twinx()
-        ax2.plot(ys, cdf, color="C1", lw=1.5, label="CDF")
+        ax2.plot(ys, cdf, color="C1", lw=1.5,
+                 label="CDF over all designs (tops out at 1 - no-solution fraction)")
         ax2.set_ylim(0.0, 1.02)
         ax2.set_ylabel("cumulative probability")
     if result.threshold is not None:
@@ -330,7 +332,11 @@ def plot_distribution(result: UncertaintyResult, ax=None):
     ax.set_ylabel("probability density (1/deg)")
     ax.set_title(f"{result.quantity}: {result.samples} samples ({result.sampler}), "
                  f"{frac:.1%} without a solution", fontsize=9)
-    ax.legend(fontsize=8, loc="upper left")
+    handles, labels = ax.get_legend_handles_labels()
+    if ax2 is not None:
+        h, lab = ax2.get_legend_handles_labels()
+        handles, labels = handles + h, labels + lab
+    ax.legend(handles, labels, fontsize=7, loc="upper left")
     ax.figure.tight_layout()
     return ax
 
@@ -689,6 +695,9 @@ def run(args) -> int:
           f"{f(s['std_deg'])} deg (SE {e(s['std_se_deg'])})")
     for q, v in s["quantiles_deg"].items():
         lo, hi = s["quantiles_ci_deg"][q]
+        if v is None:
+            print(f"  quantile {q:<5} none: falls among the designs without a solution")
+            continue
         print(f"  quantile {q:<5} {f(v)} deg (SE {e(s['quantiles_se_deg'][q])}; {pct} "
               f"interval {f(lo)} .. {f(hi)})")
     if "probability_below" in s:
