@@ -205,3 +205,19 @@ def test_simulated_uncertainty_under_vibration(capsys):
     assert s["simulations"] > 16 and s["conditions"]["torsional"] is not None
     # vibration lowers the critical angle (Fig. 11) below the analytic 5.4 .. 8.6 deg band
     assert s["mean_deg"] < 7.0 and math.isfinite(s["quantiles_deg"]["0.5"])
+
+
+@pytest.mark.slow
+def test_simulated_uncertainty_on_a_dask_scheduler_equals_in_process(tmp_path, capsys):
+    distributed = pytest.importorskip("distributed")
+    f = _spec(tmp_path, '[output]\nquantity = "critical_deviation"\nspeed = "120 rpm"\n'
+                        '[distributions]\nmu_p = { distribution = "uniform", low = 0.06, '
+                        'high = 0.10 }\n')
+    args = ["uncertainty", "--spec", f, "--samples", "8", "--replicates", "2", "--json"]
+    assert main(args) == 0
+    ref = _strict_json(capsys.readouterr().out)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=None) as cluster:
+        assert main([*args, "--scheduler", cluster.scheduler_address]) == 0
+    out = _strict_json(capsys.readouterr().out)
+    assert out["quantiles_deg"] == ref["quantiles_deg"] and out["mean_deg"] == ref["mean_deg"]
