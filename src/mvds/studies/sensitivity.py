@@ -565,7 +565,8 @@ def run(args) -> int:
         out.mkdir(parents=True, exist_ok=True)
         ds = res.to_xarray()
         ds.to_netcdf(out / "sensitivity.nc", engine="scipy")
-        keys = list(next(iter(res.indices.values())))
+        keys = [*next(iter(res.indices.values())), "lower", "upper",
+                *(k for k in ds.data_vars if k.startswith("no_solution_"))]
         ds[keys].to_dataframe().to_csv(out / "sensitivity_indices.csv")
         import matplotlib
 
