@@ -562,9 +562,11 @@ def _parser() -> argparse.ArgumentParser:
 
 def _add_study_parsers(sub) -> None:
     """The design tools (mvds.studies): each module defines its own subcommand."""
-    from .studies import startup
+    from .studies import sensitivity, startup, uncertainty
 
     startup.register(sub)
+    sensitivity.add_parser(sub)
+    uncertainty.add_parser(sub)
 
 
 def _add_map_parser(sub) -> None:
