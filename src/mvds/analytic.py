@@ -32,6 +32,7 @@ from scipy.optimize import brentq
 from scipy.optimize.elementwise import find_root
 
 __all__ = [
+    "DERIVED",
     "EQUALITY_ATOL",
     "THETA_STAR",
     "Analysis",
@@ -45,7 +46,11 @@ __all__ = [
     "alpha_l",
     "analyze",
     "bearing_torque",
+    "block_mass",
+    "breakaway_acceleration",
+    "clearance",
     "critical_deflection_angles",
+    "derived_quantities",
     "eccentric_moment",
     "energy_margin",
     "eq11_residual",
@@ -54,6 +59,7 @@ __all__ = [
     "friction_ratio",
     "gravity_rate",
     "max_deflection",
+    "max_eccentric_moment",
     "moment_of_inertia",
     "motion_state",
     "mud_torque",
@@ -729,3 +735,115 @@ def analyze(design, deviation: float | None = None, speed: float | None = None,
         result["torques"] = torque_budget(design, deviation,
                                           spd if math.isfinite(spd) else 0.0)
     return Analysis(**result, notes=tuple(notes))
+
+
+# ------------------------------------------------------------ derived design quantities
+
+
+def block_mass(design):
+    """Mass of the semicircular eccentric block m = (pi/2) rho l r_E^2, kg.
+
+    The mass of Eq. (3) (``(pi/2) rho l r_E^2`` times g is the bearing load) and the one that
+    gives Eq. (15)'s J = m r_E^2 / 2.
+
+    Parameters
+    ----------
+    design : Design
+        ``block_density`` rho (kg/m^3), ``block_length`` l (m), ``block_radius`` r_E (m);
+        arrays broadcast.
+
+    Returns
+    -------
+    float or numpy.ndarray
+        kg.
+    """
+    return _out(math.pi / 2 * _f(design.block_density) * _f(design.block_length)
+                * _f(design.block_radius) ** 2)
+
+
+def clearance(design):
+    """Radial clearance between the block and the shell r_S - r_E, m.
+
+    Parameters
+    ----------
+    design : Design
+        ``shell_inner_radius`` r_S and ``block_radius`` r_E, m.
+
+    Returns
+    -------
+    float or numpy.ndarray
+        m (positive: a valid Design has r_E < r_S).
+    """
+    return _out(_f(design.shell_inner_radius) - _f(design.block_radius))
+
+
+def max_eccentric_moment(design):
+    """Largest eccentric moment T_E,max = (2/3) rho g l r_E^3, N*m (Eq. 1 at alpha = theta =
+    90 deg).
+
+    Parameters
+    ----------
+    design : Design
+        rho (kg/m^3), g (m/s^2), l and r_E (m).
+
+    Returns
+    -------
+    float or numpy.ndarray
+        N*m.
+    """
+    return _out(_eccentric_coefficient(design))
+
+
+def breakaway_acceleration(design):
+    """Angular acceleration of the block at break-away T_s / J, rad/s^2.
+
+    T_s = (2/3) pi mu_s P r_p^3 is the static friction torque (Eq. 2 with mu_s): the largest
+    torque the plate valves transmit to the block while it sticks, so T_s / J is the largest
+    angular acceleration the block can follow without slipping (J of Eq. 15).
+
+    Parameters
+    ----------
+    design : Design
+        mu_s, P (Pa), r_p (m) and the block (rho, l, r_E).
+
+    Returns
+    -------
+    float or numpy.ndarray
+        rad/s^2.
+    """
+    return _out(_f(valve_friction_torque(design, "static")) / _f(moment_of_inertia(design)))
+
+
+#: Derived design quantities: name -> (function of a Design, SI unit, display unit, what it is,
+#: equation). Usable as ``min_<name>`` / ``max_<name>`` constraints of ``mvds design`` and shown
+#: by ``mvds analyze``. ``critical_speed`` is omega_c of Eq. (16) in rad/s (n_c = 30 omega_c /
+#: pi r/min, Eq. 17, is its display form).
+DERIVED = {
+    "block_mass": (block_mass, "kg", "kg", "block mass m = (pi/2) rho l r_E^2", "Eqs. 3, 15"),
+    "moment_of_inertia": (moment_of_inertia, "kg*m^2", "kg*m^2",
+                          "moment of inertia J = m r_E^2 / 2", "Eq. 15"),
+    "clearance": (clearance, "m", "mm", "clearance r_S - r_E", ""),
+    "valve_friction_torque": (valve_friction_torque, "N*m", "N*m",
+                              "plate-valve friction torque T_p", "Eq. 2"),
+    "max_eccentric_moment": (max_eccentric_moment, "N*m", "N*m",
+                             "largest eccentric moment T_E,max = (2/3) rho g l r_E^3", "Eq. 1"),
+    "critical_speed": (omega_c, "rad/s", "rpm", "critical speed omega_c (n_c)", "Eqs. 16, 17"),
+    "breakaway_acceleration": (breakaway_acceleration, "rad/s^2", "rad/s^2",
+                               "break-away acceleration T_s / J (mu_s)", "Eqs. 2, 15"),
+}
+
+
+def derived_quantities(design) -> dict:
+    """Every derived quantity of :data:`DERIVED` for a design, SI.
+
+    Parameters
+    ----------
+    design : Design
+        Scalar or array fields (broadcast).
+
+    Returns
+    -------
+    dict
+        name -> float or numpy.ndarray in the SI unit of :data:`DERIVED`.
+    """
+    return {name: fn(design) for name, (fn, *_rest) in DERIVED.items()}

@@ -86,6 +86,7 @@ def _cmd_analyze(args) -> int:
     if args.json:
         out = res.to_dict()
         out["design"] = design.to_dict()
+        out["derived"] = {k: float(v) for k, v in analytic.derived_quantities(design).items()}
         out["stiction"] = args.stiction
         print(json.dumps(out, indent=2))
         return 0
@@ -126,6 +127,12 @@ def _cmd_analyze(args) -> int:
     print("\nResults")
     for label, sym, val, eq in rows:
         print(f"  {label:<40} {sym:<11} {val:<28} {eq}")
+    from .units import factor
+
+    print("\nDerived quantities")
+    for name, value in analytic.derived_quantities(design).items():
+        _fn, si, shown, desc, eq = analytic.DERIVED[name]
+        print(f"  {desc:<56} {value * factor(si, shown):<12.5g} {shown:<8} {eq}")
     if res.torques is not None:
         t = d["torques_N_m"]
         print("\nTorques at this operating point (N*m)")
