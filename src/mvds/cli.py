@@ -560,6 +560,14 @@ def _parser() -> argparse.ArgumentParser:
     _add_design_options(pl)
     pl.add_argument("--out", metavar="DIR", default="theory", help="output folder")
     pl.set_defaults(func=_cmd_plot)
+    from .studies import design as design_study
+
+    dsn = sub.add_parser("design", help="robust design search for a requirement (issue 8)",
+                         description="Find the design that meets a maximum critical deviation "
+                                     "angle at the worst case of uncertain ranges, speeds and "
+                                     "vibration cases (simulated), from a TOML spec.")
+    design_study.add_arguments(dsn)
+    dsn.set_defaults(func=design_study.run)
     return p
 
 

@@ -1,0 +1,1048 @@
+"""Requirement-driven robust design search: ``mvds design`` (which platform to build?).
+
+The inverse of ``mvds critical``: given a requirement (the platform must start correcting at
+or below ``max_critical_deviation`` at each operating speed, without vibration and under each
+listed vibration case), ranges of parameters known only within bounds (``[uncertain]``: the
+worst case counts) and the free design variables (``[bounds]``), find the design that
+minimises the worst-case critical deviation angle, or the lightest one that meets the
+requirement, subject to limits on the derived quantities (``[constraints]``:
+``min_``/``max_`` + any name of :data:`mvds.analytic.DERIVED`).
+
+Method (docs/theory.md, "Robust design search"):
+
+1. *Analytic screen and warm start.* The same problem on the closed-form model (Eq. 21/11
+   with the static-friction extension, worst case over a dense grid of the uncertain ranges)
+   is solved by :func:`scipy.optimize.differential_evolution`; its optimum and its
+   bound-snapped copy seed the simulated search.
+2. *Simulated search.* Differential evolution (``vectorized=True``: every generation is one
+   batched :func:`mvds.studies.evaluate.evaluate` call per speed and vibration case over all
+   candidates x screening points of the uncertain ranges), the derived-quantity limits as a
+   :class:`scipy.optimize.NonlinearConstraint` (for ``block_mass`` also the requirement).
+   The worst case of a candidate is the largest simulated critical angle over its screening
+   points (the ends and interior Chebyshev-Lobatto points of each uncertain range, a full
+   grid when there are several), the speeds, the no-vibration case and each vibration case.
+3. *Polish.* Variables within 2 % of a bound are snapped to it (each alone and all together,
+   one batch), since the optimum of such problems usually sits on a bound.
+4. *Confirm the worst case.* For the best design, a bounded 1-D maximisation
+   (:func:`scipy.optimize.minimize_scalar`) per uncertain dimension at every speed and case;
+   the worst found is re-simulated by the single-design search
+   (:func:`mvds.search.critical_deviation`, default tolerance) and that value is reported.
+
+A design/condition without a critical deviation angle (it rotates at every deviation up to
+90 deg) counts as 90 deg: it never corrects.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import pathlib
+import time
+import warnings
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .. import analytic
+from ..parameters import Design, ParameterError, RangeWarning
+from . import spec as specmod
+from .evaluate import Conditions, evaluate
+
+__all__ = [
+    "OBJECTIVES",
+    "DesignResult",
+    "DesignSpec",
+    "SearchSettings",
+    "add_arguments",
+    "plot_front",
+    "plot_uncertain",
+    "run",
+    "solve",
+]
+
+#: What the search minimises.
+OBJECTIVES = {
+    "worst_critical_deviation": "the worst-case simulated critical deviation angle",
+    "block_mass": "the block mass of designs meeting max_critical_deviation (lightest)",
+}
+
+#: Models the worst case is computed with: the simulation (default) or, for quick studies and
+#: closed-form checks, the analytic critical angle (no vibration cases allowed).
+MODELS = {
+    "simulation": "critical_deviation by simulation (Sec. 3.2 bisection)",
+    "alpha_crit": "Eq. (21)/(11), the paper's analytic model",
+    "alpha_crit_stiction": "Eq. (21)/(11) with the static-friction extension",
+}
+
+_TABLES = {
+    "requirement": "max_critical_deviation, speeds",
+    "torsional": "vibration cases, Eq. (33)",
+    "axial": "vibration cases, Eq. (35)",
+    "uncertain": "design fields known within [low, high]",
+    "bounds": "free design variables [low, high]",
+    "fixed": "other design fields (default Table 2)",
+    "constraints": "min_/max_ derived quantities",
+    "objective": "minimize",
+    "search": "optimiser settings",
+}
+
+#: Relative distance to a bound (of the bound range) below which the polish snaps a variable.
+SNAP_FRACTION = 0.02
+#: Screening margin: the simulated no-vibration critical angle is taken to be at least this
+#: fraction of the analytic one (with stiction) when discarding designs for the requirement
+#: (measured 0.98-1.0 on Table 1 designs; every simulated design checks it again).
+SCREEN_RATIO = 0.9
+
+
+@dataclass(frozen=True)
+class SearchSettings:
+    """Optimiser settings (``[search]`` table of the spec).
+
+    Parameters
+    ----------
+    population : int
+        Differential-evolution population per free variable (scipy's ``popsize``; default 4).
+    generations : int
+        Maximum generations of the simulated search (scipy's ``maxiter``; default 12).
+    seed : int
+        Random seed (default 1): the search is reproducible.
+    uncertain_points : int
+        Screening points per uncertain range, >= 2 (ends + interior Chebyshev-Lobatto
+        points; default 3).
+    tolerance : float
+        Bisection tolerance of the simulated searches during the optimisation, rad (default
+        0.02 deg; the reported worst case uses the search's default 0.005 deg).
+    horizon : float or None
+        Simulated duration per run under vibration, s (default: the search's 20 s).
+    model : str
+        One of :data:`MODELS` (default ``"simulation"``).
+    """
+
+    population: int = 4
+    generations: int = 12
+    seed: int = 1
+    uncertain_points: int = 3
+    tolerance: float = math.radians(0.02)
+    horizon: float | None = None
+    model: str = "simulation"
+
+
+@dataclass(frozen=True)
+class DesignSpec:
+    """A parsed ``mvds design`` spec (SI).
+
+    Parameters
+    ----------
+    max_critical_deviation : float
+        Requirement, rad.
+    speeds : tuple of float
+        Operating speeds, rad/s.
+    torsional, axial : tuple
+        Vibration cases (TorsionalVibration, Eq. 33 / AxialVibration, Eq. 35).
+    uncertain : dict
+        field -> (low, high), SI.
+    bounds : dict
+        Free field -> (low, high), SI.
+    base : Design
+        Table 2 with the ``[fixed]`` values.
+    constraints : tuple
+        (kind ``"min"``/``"max"``, derived quantity name, limit SI).
+    objective : str
+        One of :data:`OBJECTIVES`.
+    search : SearchSettings
+    source : str
+        Where the spec came from (messages).
+    """
+
+    max_critical_deviation: float
+    speeds: tuple
+    torsional: tuple = ()
+    axial: tuple = ()
+    uncertain: dict = field(default_factory=dict)
+    bounds: dict = field(default_factory=dict)
+    base: Design = field(default_factory=Design)
+    constraints: tuple = ()
+    objective: str = "worst_critical_deviation"
+    search: SearchSettings = field(default_factory=SearchSettings)
+    source: str = "spec"
+
+    @classmethod
+    def from_file(cls, path) -> DesignSpec:
+        """Read and check a TOML spec file (one-line ParameterError on any mistake)."""
+        data, where = specmod.load(path, _TABLES)
+        return cls.from_mapping(data, where)
+
+    @classmethod
+    def from_mapping(cls, data: dict, where: str = "spec") -> DesignSpec:
+        """Build from a parsed TOML document (text values with units)."""
+        unknown = sorted(set(data) - set(_TABLES))
+        if unknown:
+            raise ParameterError(f"{where}: unknown table(s) {unknown}; allowed: "
+                                 + ", ".join(_TABLES))
+        req = specmod.table(data, "requirement", where, required=True)
+        w = f"{where} [requirement]"
+        specmod.check_keys(req, ("max_critical_deviation", "speeds"), w)
+        if "max_critical_deviation" not in req:
+            raise ParameterError(f"{w}: needs max_critical_deviation (e.g. \"3 deg\")")
+        from ..parameters import Operation
+
+        try:
+            _, crit = Operation.parse_value("deviation", req["max_critical_deviation"])
+        except ParameterError as exc:
+            raise ParameterError(f"{w}: max_critical_deviation: {exc}") from None
+        if not 0 < crit <= math.pi / 2:
+            raise ParameterError(f"{w}: max_critical_deviation = "
+                                 f"{req['max_critical_deviation']!r} is not allowed: must be "
+                                 "> 0 and <= 90 deg")
+        raw_speeds = req.get("speeds", ["120 rpm"])
+        if not isinstance(raw_speeds, list) or not raw_speeds:
+            raise ParameterError(f"{w}: speeds = {raw_speeds!r} is not allowed: give a list, "
+                                 "e.g. [\"120 rpm\"]")
+        speeds = tuple(specmod.speed_value(s, w, "speeds") for s in raw_speeds)
+        if any(s <= 0 for s in speeds):
+            raise ParameterError(f"{w}: speeds = {raw_speeds!r} is not allowed: each must be "
+                                 "> 0 (the platform needs a turning shell)")
+        tors, axial = specmod.vibration_cases(data, where)
+
+        def ranges(name):
+            tab = specmod.table(data, name, where)
+            out = {}
+            for key, raw in tab.items():
+                fname, lo, hi = specmod.design_range(key, raw, f"{where} [{name}]")
+                if fname in out:
+                    raise ParameterError(f"{where} [{name}]: {fname} given twice")
+                out[fname] = (lo, hi)
+            return out
+
+        bounds = ranges("bounds")
+        uncertain = ranges("uncertain")
+        if not bounds:
+            raise ParameterError(f"{where} [bounds]: needs at least one free design variable, "
+                                 "e.g. block_radius = [\"30 mm\", \"46 mm\"]")
+        fixed = {}
+        for key, raw in specmod.table(data, "fixed", where).items():
+            fname, v = specmod.design_value(key, raw, f"{where} [fixed]")
+            fixed[fname] = v
+        for a, b, na, nb in ((fixed, bounds, "fixed", "bounds"),
+                             (fixed, uncertain, "fixed", "uncertain"),
+                             (bounds, uncertain, "bounds", "uncertain")):
+            both = sorted(set(a) & set(b))
+            if both:
+                raise ParameterError(f"{where}: {', '.join(both)} is both in [{na}] and "
+                                     f"[{nb}]; give each field in one table only")
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RangeWarning)
+            try:
+                base = Design().replace(**fixed)
+                _check_corners(base, {**bounds, **uncertain})
+            except ParameterError as exc:
+                raise ParameterError(f"{where}: {exc}") from None
+        constraints = []
+        ctab = specmod.table(data, "constraints", where)
+        allowed = [f"{p}_{q}" for q in analytic.DERIVED for p in ("min", "max")]
+        specmod.check_keys(ctab, allowed, f"{where} [constraints]")
+        from ..units import UnitError, parse
+
+        for key, raw in ctab.items():
+            kind, qty = key.split("_", 1)
+            unit = analytic.DERIVED[qty][1]
+            try:
+                limit = parse(raw, unit, key)
+            except UnitError as exc:
+                raise ParameterError(f"{where} [constraints]: {exc}") from None
+            if not math.isfinite(limit):
+                raise ParameterError(f"{where} [constraints]: {key} = {raw!r} is not allowed: "
+                                     "must be finite")
+            constraints.append((kind, qty, float(limit)))
+        otab = specmod.table(data, "objective", where)
+        specmod.check_keys(otab, ("minimize",), f"{where} [objective]")
+        objective = otab.get("minimize", "worst_critical_deviation")
+        if objective not in OBJECTIVES:
+            raise ParameterError(f"{where} [objective]: minimize = {objective!r} is not "
+                                 "allowed: use " + " or ".join(repr(o) for o in OBJECTIVES))
+        search = _search_settings(specmod.table(data, "search", where), f"{where} [search]")
+        if search.model != "simulation" and (tors or axial):
+            raise ParameterError(f"{where} [search]: model = {search.model!r} has no vibration;"
+                                 " remove the [[torsional]]/[[axial]] cases or use "
+                                 "model = \"simulation\"")
+        return cls(crit, speeds, tuple(tors), tuple(axial), uncertain, bounds, base,
+                   tuple(constraints), objective, search, where)
+
+    @property
+    def cases(self) -> list[tuple[str, object, object]]:
+        """(label, torsional, axial): the no-vibration case, then each vibration case."""
+        out = [("no vibration", None, None)]
+        out += [(f"torsional {i + 1}", t, None) for i, t in enumerate(self.torsional)]
+        out += [(f"axial {i + 1}", None, a) for i, a in enumerate(self.axial)]
+        return out
+
+
+def _check_corners(base: Design, ranges: dict) -> None:
+    """Every corner of the box of ranges must be a valid design (e.g. r_E < r_S)."""
+    names = list(ranges)
+    if not names:
+        return
+    n = len(names)
+    if n > 12:
+        raise ParameterError(f"{n} bounded/uncertain fields: at most 12 are supported")
+    idx = np.array(np.meshgrid(*[[0, 1]] * n, indexing="ij")).reshape(n, -1)
+    base.replace(**{k: np.where(idx[i] == 0, ranges[k][0], ranges[k][1])
+                    for i, k in enumerate(names)})
+
+
+def _search_settings(tab: dict, where: str) -> SearchSettings:
+    keys = ("population", "generations", "seed", "uncertain_points", "tolerance", "horizon",
+            "model")
+    specmod.check_keys(tab, keys, where)
+    out = {}
+    for key, lo in (("population", 2), ("generations", 0), ("seed", 0),
+                    ("uncertain_points", 2)):
+        if key in tab:
+            v = tab[key]
+            if isinstance(v, bool) or not isinstance(v, int) or v < lo:
+                raise ParameterError(f"{where}: {key} = {v!r} is not allowed: must be an "
+                                     f"integer >= {lo}")
+            out[key] = v
+    from ..units import UnitError, parse
+
+    try:
+        if "tolerance" in tab:
+            out["tolerance"] = parse(tab["tolerance"], "rad", "tolerance")
+            if not 0 < out["tolerance"] <= math.radians(1.0):
+                raise ParameterError(f"tolerance = {tab['tolerance']!r} is not allowed: must "
+                                     "be > 0 and <= 1 deg")
+        if "horizon" in tab:
+            out["horizon"] = parse(tab["horizon"], "s", "horizon")
+            if not (math.isfinite(out["horizon"]) and out["horizon"] > 0):
+                raise ParameterError(f"horizon = {tab['horizon']!r} is not allowed: must be "
+                                     "> 0 s")
+    except (UnitError, ParameterError) as exc:
+        raise ParameterError(f"{where}: {exc}") from None
+    if "model" in tab:
+        if tab["model"] not in MODELS:
+            raise ParameterError(f"{where}: model = {tab['model']!r} is not allowed: use "
+                                 + ", ".join(repr(m) for m in MODELS))
+        out["model"] = tab["model"]
+    return SearchSettings(**out)
+
+
+def _lobatto(n: int) -> np.ndarray:
+    """n Chebyshev-Lobatto points on [0, 1] (the ends included)."""
+    return np.sort(0.5 * (1.0 - np.cos(np.pi * np.arange(n) / (n - 1))))
+
+
+# --------------------------------------------------------------------------------- problem
+
+
+class _Problem:
+    """The worst case of many candidates, batched, with a cache of what was evaluated."""
+
+    def __init__(self, spec: DesignSpec, workers=0, scheduler=None):
+        self.spec = spec
+        self.names = list(spec.bounds)
+        self.lo = np.array([spec.bounds[k][0] for k in self.names])
+        self.hi = np.array([spec.bounds[k][1] for k in self.names])
+        self.unames = list(spec.uncertain)
+        m = len(self.unames)
+        frac = _lobatto(spec.search.uncertain_points)
+        if m:
+            grid = np.array(np.meshgrid(*[frac] * m, indexing="ij")).reshape(m, -1).T
+            ulo = np.array([spec.uncertain[k][0] for k in self.unames])
+            uhi = np.array([spec.uncertain[k][1] for k in self.unames])
+            self.upoints = ulo + grid * (uhi - ulo)
+        else:
+            self.upoints = np.zeros((1, 0))
+        self.workers = workers
+        self.scheduler = scheduler
+        self.cache: dict[tuple, dict] = {}
+        self.order: list[tuple] = []
+        self.evaluations = 0  # design x condition searches (or analytic values)
+        self.simulations = 0
+        self.screen_ratio_min = math.inf  # simulated / analytic, no vibration
+
+    # ---- helpers
+    def changes(self, X: np.ndarray, U: np.ndarray) -> dict:
+        """Design-field arrays for every (candidate, uncertain point) pair (row-major)."""
+        n, p = X.shape[0], U.shape[0]
+        ch = {k: np.repeat(X[:, i], p) for i, k in enumerate(self.names)}
+        for j, k in enumerate(self.unames):
+            ch[k] = np.tile(U[:, j], n)
+        return ch
+
+    def derived(self, X: np.ndarray) -> dict:
+        ch = {k: X[:, i] for i, k in enumerate(self.names)}
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RangeWarning)
+            d = self.spec.base.replace(**ch)
+        return {k: np.broadcast_to(np.asarray(v, float), (X.shape[0],))
+                for k, v in analytic.derived_quantities(d).items()}
+
+    def constraint_values(self, X: np.ndarray) -> np.ndarray:
+        """(M, n) scaled constraint values, <= 0 where met."""
+        d = self.derived(X)
+        rows = []
+        for kind, qty, limit in self.spec.constraints:
+            scale = abs(limit) if limit != 0 else 1.0
+            v = d[qty]
+            rows.append((v - limit) / scale if kind == "max" else (limit - v) / scale)
+        return np.array(rows).reshape(len(rows), X.shape[0])
+
+    def analytic_worst(self, X: np.ndarray, U: np.ndarray | None = None,
+                       stiction: bool = True) -> np.ndarray:
+        """Worst analytic alpha_crit (Eq. 21/11) over U (default: 9 points per range) and
+        the speeds, rad (pi/2 where no solution)."""
+        if U is None:
+            m = len(self.unames)
+            if m:
+                frac = np.linspace(0.0, 1.0, 9 if m == 1 else 5)
+                g = np.array(np.meshgrid(*[frac] * m, indexing="ij")).reshape(m, -1).T
+                ulo = np.array([self.spec.uncertain[k][0] for k in self.unames])
+                uhi = np.array([self.spec.uncertain[k][1] for k in self.unames])
+                U = ulo + g * (uhi - ulo)
+            else:
+                U = np.zeros((1, 0))
+        ch = self.changes(X, U)
+        out = np.full((X.shape[0], U.shape[0]), -np.inf)
+        for w in self.spec.speeds:
+            e = evaluate("alpha_crit", self.spec.base, ch, Conditions(speed=w, stiction=stiction))
+            v = np.where(np.isfinite(e.values), e.values, math.pi / 2)
+            out = np.maximum(out, v.reshape(X.shape[0], U.shape[0]))
+        return out.max(axis=1)
+
+    def values(self, X: np.ndarray, U: np.ndarray, tolerance: float | None = None
+               ) -> np.ndarray:
+        """Critical angle (rad, pi/2 where none) of every candidate x uncertain point x
+        (speed, case): shape (n, p, speeds, cases). One batched evaluate per (speed, case)."""
+        sp = self.spec
+        ch = self.changes(X, U)
+        n, p = X.shape[0], U.shape[0]
+        cases = sp.cases
+        out = np.empty((n, p, len(sp.speeds), len(cases)))
+        tol = sp.search.tolerance if tolerance is None else tolerance
+        for j, w in enumerate(sp.speeds):
+            for c, (_label, tors, ax) in enumerate(cases):
+                if sp.search.model == "simulation":
+                    cond = Conditions(speed=w, torsional=tors, axial=ax,
+                                      horizon=sp.search.horizon if (tors or ax) else None,
+                                      tolerance=tol)
+                    e = evaluate("critical_deviation", sp.base, ch, cond,
+                                 workers=self.workers, scheduler=self.scheduler)
+                    self.simulations += e.simulations
+                else:
+                    e = evaluate("alpha_crit", sp.base, ch,
+                                 Conditions(speed=w,
+                                            stiction=sp.search.model == "alpha_crit_stiction"))
+                self.evaluations += n * p
+                out[:, :, j, c] = np.where(np.isfinite(e.values), e.values,
+                                           math.pi / 2).reshape(n, p)
+        if sp.search.model == "simulation":
+            a = np.empty((n, p, len(sp.speeds)))
+            for j, w in enumerate(sp.speeds):
+                ea = evaluate("alpha_crit", sp.base, ch, Conditions(speed=w, stiction=True))
+                a[:, :, j] = ea.values.reshape(n, p)
+            with np.errstate(invalid="ignore", divide="ignore"):
+                r = out[:, :, :, 0] / a
+            r = r[np.isfinite(r)]
+            if r.size:
+                self.screen_ratio_min = min(self.screen_ratio_min, float(r.min()))
+        return out
+
+    def worst(self, X: np.ndarray) -> np.ndarray:
+        """Screening worst case (rad) of each candidate (rows of X), cached."""
+        X = np.atleast_2d(np.asarray(X, dtype=float))
+        keys = [tuple(np.round(x, 12)) for x in X]
+        todo = [i for i, k in enumerate(keys) if k not in self.cache]
+        todo = list(dict.fromkeys(todo))
+        uniq = {}
+        for i in todo:
+            uniq.setdefault(keys[i], i)
+        idx = list(uniq.values())
+        if idx:
+            Xn = X[idx]
+            screened = np.zeros(len(idx), dtype=bool)
+            lb = np.zeros(len(idx))
+            if self.spec.objective == "block_mass" and self.spec.search.model == "simulation":
+                lb = SCREEN_RATIO * self.analytic_worst(Xn, self.upoints)
+                screened = lb > self.spec.max_critical_deviation
+            sim = ~screened
+            vals = np.full((len(idx), self.upoints.shape[0], len(self.spec.speeds),
+                            len(self.spec.cases)), np.nan)
+            if sim.any():
+                vals[sim] = self.values(Xn[sim], self.upoints)
+            for r, i in enumerate(idx):
+                v = vals[r]
+                if screened[r]:
+                    rec = {"worst": float(lb[r]), "screened": True, "where": None}
+                else:
+                    flat = int(np.argmax(v))
+                    rec = {"worst": float(v.flat[flat]), "screened": False,
+                           "where": np.unravel_index(flat, v.shape), "values": v}
+                rec["x"] = X[i].copy()
+                self.cache[keys[i]] = rec
+                self.order.append(keys[i])
+        return np.array([self.cache[k]["worst"] for k in keys])
+
+    def objective(self, X: np.ndarray) -> np.ndarray:
+        if self.spec.objective == "block_mass":
+            return self.derived(X)["block_mass"]
+        return self.worst(X)
+
+    def requirement(self, X: np.ndarray) -> np.ndarray:
+        """Scaled requirement (worst + tolerance) / max - 1, <= 0 where met."""
+        tol = self.spec.search.tolerance if self.spec.search.model == "simulation" else 0.0
+        return (self.worst(X) + tol) / self.spec.max_critical_deviation - 1.0
+
+
+# ------------------------------------------------------------------------------- the result
+
+
+@dataclass
+class DesignResult:
+    """Outcome of :func:`solve`.
+
+    Attributes
+    ----------
+    spec : DesignSpec
+    best : dict
+        ``design`` (free variables, SI), ``worst_critical_deviation`` (rad, verified by
+        :func:`mvds.search.critical_deviation`), ``worst_case`` (uncertain values, speed,
+        vibration case), ``block_mass`` (kg), ``derived`` (SI), ``constraints``.
+    best_design : Design
+        Base + the best free variables (uncertain fields at their worst-case values).
+    meets_spec : bool
+        Worst case <= max_critical_deviation and every constraint met.
+    table : pandas.DataFrame
+        Every evaluated candidate, ranked (feasible first, then by the objective).
+    evaluations, simulations : int
+        Design x condition evaluations and simulations run.
+    elapsed_s : float
+    optimizer : dict
+        What scipy reported (generations, evaluations, message) and the settings.
+    """
+
+    spec: DesignSpec
+    best: dict
+    best_design: Design
+    meets_spec: bool
+    table: object
+    evaluations: int
+    simulations: int
+    elapsed_s: float
+    optimizer: dict
+    verification: object = None
+    _problem: object = None
+    files: list = field(default_factory=list)
+
+    def to_xarray(self):
+        """The ranked candidates as an xarray.Dataset (dim ``rank``), attrs with the spec."""
+        ds = self.table.to_xarray().rename({"index": "rank"})
+        for k in self.spec.bounds:
+            ds[k].attrs["units"] = Design.spec(k).unit
+        ds["worst_critical_deviation"].attrs["units"] = "rad"
+        for k, (_fn, unit, *_r) in analytic.DERIVED.items():
+            ds[k].attrs["units"] = unit
+        ds.attrs.update({"objective": self.spec.objective,
+                         "max_critical_deviation_rad": self.spec.max_critical_deviation,
+                         "speeds_rad_s": list(self.spec.speeds),
+                         "cases": json.dumps([c[0] for c in self.spec.cases]),
+                         "model": self.spec.search.model,
+                         "meets_spec": int(self.meets_spec),
+                         "summary": json.dumps(self.summary())})
+        return ds
+
+    def summary(self) -> dict:
+        """The ``--json`` dict (valid JSON: null for NaN)."""
+        b = self.best
+        wc = b["worst_case"]
+        return _clean({
+            "meets_spec": bool(self.meets_spec),
+            "objective": self.spec.objective,
+            "model": self.spec.search.model,
+            "requirement": {
+                "max_critical_deviation_deg": math.degrees(self.spec.max_critical_deviation),
+                "speeds_rpm": [w * 30 / math.pi for w in self.spec.speeds],
+                "cases": [c[0] for c in self.spec.cases]},
+            "best": {
+                "design": dict(b["design"]),
+                "worst_critical_deviation_deg": math.degrees(b["worst_critical_deviation"]),
+                "screening_worst_deg": math.degrees(b["screening_worst"]),
+                "worst_case": wc,
+                "block_mass_kg": b["block_mass"],
+                "derived": b["derived"],
+                "constraints": b["constraints"],
+            },
+            "evaluations": self.evaluations,
+            "simulations": self.simulations,
+            "elapsed_s": self.elapsed_s,
+            "optimizer": self.optimizer,
+            "files": [str(f) for f in self.files],
+        })
+
+    def plot(self, ax=None):
+        """The trade-off front (see :func:`plot_front`)."""
+        return plot_front(self, ax=ax)
+
+    def design_toml(self) -> str:
+        """The best design (uncertain fields at their worst case) as a design file for
+        ``mvds analyze --config`` (values with units), with the worst-case speed."""
+        from ..units import factor
+
+        lines = ["# Best design found by `mvds design` (" + self.spec.source + ").",
+                 "# Uncertain fields are at their worst-case values; worst critical deviation "
+                 f"{math.degrees(self.best['worst_critical_deviation']):.4f} deg.",
+                 "[design]"]
+        for s in Design.SPECS:
+            v = getattr(self.best_design, s.name)
+            if s.unit == "":
+                lines.append(f"{s.name} = {v!r}")
+            else:
+                lines.append(f'{s.name} = "{v * factor(s.unit, s.display):.12g} {s.display}"')
+        w = self.best["worst_case"]["speed_rad_s"]
+        lines += ["", "[operation]", f'speed = "{w:.12g} rad/s"', ""]
+        return "\n".join(lines)
+
+    def uncertain_curves(self, points: int = 9) -> dict:
+        """The best design's critical angle over each uncertain range (others at the worst
+        case), at the worst speed, for every case: {field: (values SI, angles rad (p, cases))}.
+        """
+        prob = self._problem
+        out = {}
+        wc = self.best["worst_case"]
+        j = self.spec.speeds.index(wc["speed_rad_s"])
+        x = np.array([[self.best["design"][k] for k in prob.names]])
+        for i, k in enumerate(prob.unames):
+            lo, hi = self.spec.uncertain[k]
+            grid = np.linspace(lo, hi, points)
+            U = np.array([[wc["uncertain"][q] for q in prob.unames]] * points)
+            U[:, i] = grid
+            v = prob.values(x, U)[0, :, j, :]
+            out[k] = (grid, v)
+        return out
+
+    def write(self, out, workers=0, scheduler=None, map_grid=(7, 5)) -> list[pathlib.Path]:
+        """Write the ranked candidates (CSV, NetCDF), the trade-off front, the best design
+        (TOML) and the verification figure (critical angle over the uncertain ranges and
+        the best design's Fig. 11 torsional map on a coarse ``map_grid`` (A x B) grid)."""
+        import matplotlib
+
+        matplotlib.use("Agg", force=False)
+        import matplotlib.pyplot as plt
+
+        from .. import plotting, sweep
+
+        out = pathlib.Path(out)
+        out.mkdir(parents=True, exist_ok=True)
+        files = []
+        df = self.table.copy()
+        df["worst_critical_deviation_deg"] = np.degrees(df["worst_critical_deviation"])
+        df.to_csv(out / "candidates.csv", index_label="rank")
+        files.append(out / "candidates.csv")
+        self.to_xarray().to_netcdf(out / "candidates.nc", engine="scipy")
+        files.append(out / "candidates.nc")
+        ax = plot_front(self)
+        ax.figure.savefig(out / "front.png", dpi=130)
+        plt.close(ax.figure)
+        files.append(out / "front.png")
+        (out / "best_design.toml").write_text(self.design_toml())
+        files.append(out / "best_design.toml")
+        fig, axes = plt.subplots(1, 2, figsize=(11.0, 4.2), layout="constrained")
+        plot_uncertain(self, ax=axes[0])
+        A = np.radians(np.linspace(0.0, 720.0, map_grid[0]))
+        B = np.linspace(2.0, 18.0, map_grid[1])
+        w = self.best["worst_case"]["speed_rad_s"]
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RangeWarning)
+            ds = sweep.torsional_run(self.best_design, w, A, B,
+                                     horizon=self.spec.search.horizon).run(
+                workers=workers, scheduler=scheduler, chunk=max(1, A.size * B.size))
+        plotting.plot_map_heat(ds, ax=axes[1], severity="torsional", speed=w,
+                               title=f"best design, Fig. 11 map at {w * 30 / math.pi:.4g} r/min")
+        fig.savefig(out / "verification.png", dpi=130)
+        plt.close(fig)
+        files.append(out / "verification.png")
+        self.files = files
+        return files
+
+
+def _clean(obj):
+    """JSON-ready: NaN/inf -> None, numpy scalars -> Python."""
+    if isinstance(obj, dict):
+        return {str(k): _clean(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [_clean(v) for v in obj]
+    if isinstance(obj, bool | np.bool_):
+        return bool(obj)
+    if isinstance(obj, int | np.integer):
+        return int(obj)
+    if isinstance(obj, float | np.floating):
+        return float(obj) if math.isfinite(obj) else None
+    return obj
+
+
+def plot_front(result: DesignResult, ax=None):
+    """Trade-off between the worst-case critical angle and the block mass (every evaluated
+    candidate; the non-dominated ones joined; the requirement and the best design marked).
+
+    Parameters
+    ----------
+    result : DesignResult
+    ax : matplotlib.axes.Axes, optional
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+    """
+    from ..plotting import _axes
+
+    ax = _axes(ax)
+    df = result.table
+    sim = df[~df["screened"]]
+    m = sim["block_mass"].to_numpy()
+    y = np.degrees(sim["worst_critical_deviation"].to_numpy())
+    ok = sim["constraints_met"].to_numpy()
+    ax.scatter(m[ok], y[ok], s=10, c="tab:blue", label="candidates (constraints met)")
+    ax.scatter(m[~ok], y[~ok], s=10, c="0.7", label="candidates (constraints violated)")
+    order = np.argsort(m[ok])
+    mf, yf = m[ok][order], y[ok][order]
+    front = np.minimum.accumulate(yf) == yf if yf.size else np.zeros(0, bool)
+    if front.any():
+        ax.step(mf[front], yf[front], where="post", color="tab:red", label="trade-off front")
+    ax.axhline(math.degrees(result.spec.max_critical_deviation), color="k", ls="--", lw=0.8,
+               label="requirement")
+    ax.plot([result.best["block_mass"]],
+            [math.degrees(result.best["worst_critical_deviation"])], "k*", ms=12,
+            label="best (verified)")
+    ax.set_xlabel("block mass (kg)")
+    ax.set_ylabel("worst-case critical deviation angle (deg)")
+    ax.set_title(f"mvds design: minimise {result.spec.objective}")
+    ax.legend(fontsize=7)
+    return ax
+
+
+def plot_uncertain(result: DesignResult, ax=None, points: int = 9):
+    """The best design's critical angle over each uncertain range, every case, worst speed.
+
+    Parameters
+    ----------
+    result : DesignResult
+    ax : matplotlib.axes.Axes, optional
+    points : int
+        Points per range.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+    """
+    from ..plotting import _axes
+
+    ax = _axes(ax)
+    curves = result.uncertain_curves(points)
+    labels = [c[0] for c in result.spec.cases]
+    for k, (grid, v) in curves.items():
+        s = Design.spec(k)
+        from ..units import factor
+
+        f = factor(s.unit, s.display) if s.unit else 1.0
+        lo, hi = grid[0], grid[-1]
+        t = (grid - lo) / (hi - lo)
+        for c, lab in enumerate(labels):
+            ax.plot(t, np.degrees(v[:, c]), "o-", ms=3,
+                    label=f"{lab}, {k} {lo * f:.4g}-{hi * f:.4g} {s.display}".rstrip())
+    if not curves:
+        ax.text(0.5, 0.5, "no uncertain ranges", ha="center", transform=ax.transAxes)
+    ax.axhline(math.degrees(result.spec.max_critical_deviation), color="k", ls="--", lw=0.8,
+               label="requirement")
+    ax.set_xlabel("position in the uncertain range (0: low, 1: high)")
+    ax.set_ylabel("critical deviation angle (deg)")
+    ax.set_title("best design over the uncertain range")
+    ax.legend(fontsize=7)
+    return ax
+
+
+# ---------------------------------------------------------------------------------- solving
+
+
+def solve(spec_or_path, *, workers: int | None = 0, scheduler=None,
+          verify: bool = True) -> DesignResult:
+    """Find the design that best meets a requirement, robust to the uncertain ranges.
+
+    Parameters
+    ----------
+    spec_or_path : DesignSpec, dict or path
+        A parsed spec, a TOML document as a dict (text values with units) or a TOML file.
+    workers : int or None
+        Simulations: 0 in this process on all numba threads (default), N a local process
+        pool, None all cores.
+    scheduler : str or distributed.Client, optional
+        A Dask scheduler to run the simulations on.
+    verify : bool
+        Re-simulate the best design's worst case with :func:`mvds.search.critical_deviation`
+        (default tolerance) and report that value (default True).
+
+    Returns
+    -------
+    DesignResult
+    """
+    from scipy.optimize import NonlinearConstraint, differential_evolution, minimize_scalar
+    from scipy.stats import qmc
+
+    t0 = time.perf_counter()
+    if isinstance(spec_or_path, DesignSpec):
+        sp = spec_or_path
+    elif isinstance(spec_or_path, dict):
+        sp = DesignSpec.from_mapping(spec_or_path)
+    else:
+        sp = DesignSpec.from_file(spec_or_path)
+    prob = _Problem(sp, workers, scheduler)
+    d = len(prob.names)
+    st = sp.search
+    bounds = list(zip(prob.lo, prob.hi, strict=True))
+    rng = np.random.default_rng(st.seed)
+    mass_obj = sp.objective == "block_mass"
+
+    def cons_list(worst_fn):
+        out = []
+        if sp.constraints:
+            out.append(NonlinearConstraint(lambda x: prob.constraint_values(np.atleast_2d(x.T))
+                                           .reshape(len(sp.constraints), -1), -np.inf, 0.0))
+        if mass_obj:
+            out.append(NonlinearConstraint(lambda x: worst_fn(np.atleast_2d(x.T)), -np.inf,
+                                           0.0))
+        return out
+
+    # 1. analytic screen / warm start (cheap, numpy)
+    def a_worst(X):
+        return prob.analytic_worst(X)
+
+    def a_obj(x):
+        X = np.atleast_2d(x.T)
+        return prob.derived(X)["block_mass"] if mass_obj else a_worst(X)
+
+    def a_req(X):
+        return a_worst(X) / sp.max_critical_deviation - 1.0
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RangeWarning)
+        ra = differential_evolution(a_obj, bounds, vectorized=True, updating="deferred",
+                                    popsize=15, maxiter=150, tol=1e-8, seed=rng, polish=False,
+                                    constraints=cons_list(a_req))
+    xa = np.clip(ra.x, prob.lo, prob.hi)
+    span = prob.hi - prob.lo
+    snap = xa.copy()
+    near_lo = (xa - prob.lo) < 0.05 * span
+    near_hi = (prob.hi - xa) < 0.05 * span
+    snap[near_lo] = prob.lo[near_lo]
+    snap[near_hi] = prob.hi[near_hi]
+    # 2. simulated differential evolution, seeded with the analytic optimum
+    npop = max(5, st.population * d)
+    sample = qmc.LatinHypercube(d=d, seed=rng).random(npop)
+    init = prob.lo + sample * span
+    init[0] = xa
+    init[1] = snap
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RangeWarning)
+        if st.generations > 0:
+            rs = differential_evolution(lambda x: prob.objective(np.atleast_2d(x.T)), bounds,
+                                        vectorized=True, updating="deferred", init=init,
+                                        maxiter=st.generations, tol=1e-3, seed=rng,
+                                        polish=False, constraints=cons_list(prob.requirement))
+            x_de, de_info = rs.x, {"generations": int(rs.nit), "batched_calls":
+                                   int(rs.nfev), "message": str(rs.message)}
+        else:
+            prob.objective(init)
+            x_de, de_info = init[0], {"generations": 0, "batched_calls": 1,
+                                      "message": "population only"}
+        # 3. polish: snap variables near a bound (each alone and all together), one batch
+        near = [i for i in range(d) if min(x_de[i] - prob.lo[i], prob.hi[i] - x_de[i])
+                < SNAP_FRACTION * span[i]]
+        variants = [x_de]
+        for i in near:
+            v = x_de.copy()
+            v[i] = prob.lo[i] if x_de[i] - prob.lo[i] < prob.hi[i] - x_de[i] else prob.hi[i]
+            variants.append(v)
+        if len(near) > 1:
+            v = x_de.copy()
+            for i in near:
+                v[i] = prob.lo[i] if x_de[i] - prob.lo[i] < prob.hi[i] - x_de[i] else prob.hi[i]
+            variants.append(v)
+        prob.worst(np.array(variants))
+        table = _table(prob)
+        best_row = table.iloc[0]
+        x_best = np.array([best_row[k] for k in prob.names])
+        rec = prob.cache[tuple(np.round(x_best, 12))]
+        if rec["screened"]:  # nothing simulated met the requirement: simulate the closest
+            prob.cache.pop(tuple(np.round(x_best, 12)))
+            prob.worst(x_best[None, :])
+            rec = prob.cache[tuple(np.round(x_best, 12))]
+        # 4. confirm the worst case: bounded 1-D maximisation per uncertain dimension
+        worst_u, worst_j, worst_c, worst_v = _confirm(prob, x_best, rec, minimize_scalar)
+    label, tors, axv = sp.cases[worst_c]
+    speed = sp.speeds[worst_j]
+    ufields = dict(zip(prob.unames, worst_u.tolist(), strict=True))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RangeWarning)
+        best_design = sp.base.replace(**dict(zip(prob.names, x_best.tolist(), strict=True)),
+                                      **ufields)
+    verification = None
+    reported = worst_v
+    if verify and st.model == "simulation":
+        from ..search import critical_deviation
+
+        try:
+            verification = critical_deviation(best_design, speed, torsional=tors, axial=axv,
+                                              horizon=st.horizon if (tors or axv) else None)
+            reported = verification.critical_deviation
+            prob.simulations += verification.simulations
+        except ParameterError:  # rotates at every deviation: no critical angle
+            reported = math.pi / 2
+    der = {k: float(v[0]) for k, v in prob.derived(x_best[None, :]).items()}
+    cons = []
+    for (kind, qty, limit), g in zip(sp.constraints, prob.constraint_values(x_best[None, :])[:, 0],
+                                     strict=True):
+        cons.append({"name": f"{kind}_{qty}", "limit": limit, "value": der[qty],
+                     "met": bool(g <= 1e-9)})
+    meets = bool(reported <= sp.max_critical_deviation and all(c["met"] for c in cons))
+    worst_case = {"uncertain": ufields, "speed_rad_s": speed, "speed_rpm": speed * 30 / math.pi,
+                  "case": label,
+                  "torsional": None if tors is None else tors.to_dict(),
+                  "axial": None if axv is None else axv.to_dict()}
+    best = {"design": dict(zip(prob.names, x_best.tolist(), strict=True)),
+            "worst_critical_deviation": float(reported), "screening_worst": rec["worst"],
+            "confirmed_worst": float(worst_v), "worst_case": worst_case,
+            "block_mass": der["block_mass"], "derived": der, "constraints": cons}
+    optimizer = {"method": "scipy.optimize.differential_evolution (vectorized), analytic "
+                           "warm start, bound snap, minimize_scalar worst-case check",
+                 **de_info, "population": npop, "seed": st.seed,
+                 "uncertain_points": st.uncertain_points,
+                 "search_tolerance_deg": math.degrees(st.tolerance),
+                 "analytic_start": dict(zip(prob.names, xa.tolist(), strict=True)),
+                 "candidates": len(prob.cache),
+                 "min_simulated_to_analytic_ratio": prob.screen_ratio_min}
+    return DesignResult(sp, best, best_design, meets, table, prob.evaluations,
+                        prob.simulations, time.perf_counter() - t0, optimizer, verification,
+                        prob)
+
+
+def _confirm(prob: _Problem, x: np.ndarray, rec: dict, minimize_scalar):
+    """Worst case of one design: from the screening worst, a bounded 1-D maximisation
+    (minimize_scalar) per uncertain dimension at every (speed, case). Returns (u, speed
+    index, case index, value rad)."""
+    sp = prob.spec
+    p, j0, c0 = rec["where"]
+    best_u = prob.upoints[p].copy()
+    best = (rec["worst"], j0, c0)
+    xs = x[None, :]
+    screen = rec["values"]  # (uncertain points, speeds, cases) of the screening
+    for j in range(len(sp.speeds)):
+        for c in range(len(sp.cases)):
+            pp = int(np.argmax(screen[:, j, c]))
+            u = prob.upoints[pp].copy()
+            val = screen[pp, j, c]
+            if val > best[0]:
+                best, best_u = (val, j, c), u.copy()
+            for i, k in enumerate(prob.unames):
+                lo, hi = sp.uncertain[k]
+
+                def neg(t, i=i, u=u, j=j, c=c):
+                    uu = u.copy()
+                    uu[i] = t
+                    return -prob.values(xs, uu[None, :])[0, 0, j, c]
+
+                r = minimize_scalar(neg, bounds=(lo, hi), method="bounded",
+                                    options={"xatol": 0.01 * (hi - lo), "maxiter": 12})
+                if -r.fun > val:
+                    val = -r.fun
+                    u[i] = r.x
+                if val > best[0]:
+                    best, best_u = (val, j, c), u.copy()
+    return best_u, best[1], best[2], best[0]
+
+
+def _table(prob: _Problem):
+    """Every evaluated candidate as a DataFrame ranked by (constraints and requirement met,
+    objective, violation)."""
+    import pandas as pd
+
+    keys = prob.order
+    X = np.array([prob.cache[k]["x"] for k in keys])
+    worst = np.array([prob.cache[k]["worst"] for k in keys])
+    df = pd.DataFrame(X, columns=prob.names)
+    df["worst_critical_deviation"] = worst
+    df["screened"] = [prob.cache[k]["screened"] for k in keys]
+    for k, v in prob.derived(X).items():
+        df[k] = v
+    g = prob.constraint_values(X)
+    viol = np.maximum(g, 0.0).sum(axis=0) if g.size else np.zeros(len(keys))
+    df["constraints_met"] = viol <= 1e-9
+    req = np.maximum(worst / prob.spec.max_critical_deviation - 1.0, 0.0)
+    df["requirement_met"] = req <= 0
+    df["violation"] = viol + req
+    if prob.spec.objective == "block_mass":
+        # lightest meeting everything; otherwise the closest (least violation)
+        df["_k0"] = ~(df["constraints_met"] & df["requirement_met"])
+        df = df.sort_values(["_k0", "block_mass", "violation"]).drop(columns="_k0")
+        if not (df["constraints_met"] & df["requirement_met"]).any():
+            df = df.sort_values(["violation", "worst_critical_deviation"])
+    else:
+        df["_k0"] = ~df["constraints_met"]
+        df = df.sort_values(["_k0", "worst_critical_deviation", "violation"]).drop(
+            columns="_k0")
+    return df.reset_index(drop=True)
+
+
+# -------------------------------------------------------------------------------------- CLI
+
+
+def add_arguments(p) -> None:
+    """Arguments of ``mvds design``."""
+    p.add_argument("--spec", metavar="FILE", required=True,
+                   help="TOML spec: [requirement], [[torsional]]/[[axial]], [uncertain], "
+                        "[bounds], [fixed], [constraints], [objective], [search] (see the "
+                        "user guide; example: examples/design_spec.toml)")
+    p.add_argument("--out", metavar="DIR",
+                   help="write candidates.csv/.nc, front.png, best_design.toml, "
+                        "verification.png here (default: nothing written)")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.add_argument("--workers", type=int, default=0, metavar="N",
+                   help="local worker processes for the simulations (default 0: in this "
+                        "process on all numba threads)")
+    p.add_argument("--scheduler", metavar="ADDRESS",
+                   help="run the simulations on a Dask scheduler, e.g. tcp://host:8786 "
+                        "(default: none)")
+
+
+def run(args) -> int:
+    """Body of ``mvds design``: exit 0 also when the requirement cannot be met."""
+    if args.workers is not None and args.workers < 0:
+        raise ParameterError(f"--workers {args.workers}: must be >= 0 (0: in this process)")
+    res = solve(args.spec, workers=args.workers, scheduler=args.scheduler)
+    if args.out:
+        res.write(args.out, workers=args.workers, scheduler=args.scheduler)
+    s = res.summary()
+    if args.json:
+        print(json.dumps(s, indent=2))
+        return 0
+    b = s["best"]
+    print(f"mvds design: minimise {res.spec.objective} ({res.spec.search.model}); "
+          f"{s['evaluations']} evaluations, {s['simulations']} simulations in "
+          f"{s['elapsed_s']:.1f} s")
+    print("  meets the requirement" if s["meets_spec"] else
+          "  DOES NOT MEET the requirement: the closest design found is")
+    for s_ in Design.SPECS:
+        if s_.name in b["design"]:
+            from ..units import factor
+
+            v = b["design"][s_.name] * (factor(s_.unit, s_.display) if s_.unit else 1.0)
+            print(f"    {s_.name:<22} {v:.6g} {s_.display}")
+    wc = b["worst_case"]
+    unc = ", ".join(f"{k} = {v:.4g}" for k, v in wc["uncertain"].items())
+    print(f"  worst critical deviation {b['worst_critical_deviation_deg']:.4f} deg (simulated; "
+          f"requirement {s['requirement']['max_critical_deviation_deg']:.4g} deg) at "
+          f"{wc['speed_rpm']:.4g} r/min, {wc['case']}" + (f", {unc}" if unc else ""))
+    print(f"  block mass {b['block_mass_kg']:.4g} kg")
+    for c in b["constraints"]:
+        print(f"  constraint {c['name']} {c['limit']:.4g}: {c['value']:.4g} "
+              f"({'met' if c['met'] else 'VIOLATED'})")
+    for f in s["files"]:
+        print(f"  wrote {f}")
+    return 0
