@@ -806,8 +806,8 @@ def solve(spec_or_path, *, workers: int | None = 0, scheduler=None,
             out.append(NonlinearConstraint(lambda x: prob.constraint_values(np.atleast_2d(x.T))
                                            .reshape(len(sp.constraints), -1), -np.inf, 0.0))
         if mass_obj:
-            out.append(NonlinearConstraint(lambda x: worst_fn(np.atleast_2d(x.T)), -np.inf,
-                                           0.0))
+            out.append(NonlinearConstraint(lambda x: worst_fn(np.atleast_2d(x.T))
+                                           .reshape(1, -1), -np.inf, 0.0))
         return out
 
     # 1. analytic screen / warm start (cheap, numpy)
@@ -1036,7 +1036,8 @@ def run(args) -> int:
             print(f"    {s_.name:<22} {v:.6g} {s_.display}")
     wc = b["worst_case"]
     unc = ", ".join(f"{k} = {v:.4g}" for k, v in wc["uncertain"].items())
-    print(f"  worst critical deviation {b['worst_critical_deviation_deg']:.4f} deg (simulated; "
+    how = "simulated" if res.spec.search.model == "simulation" else res.spec.search.model
+    print(f"  worst critical deviation {b['worst_critical_deviation_deg']:.4f} deg ({how}; "
           f"requirement {s['requirement']['max_critical_deviation_deg']:.4g} deg) at "
           f"{wc['speed_rpm']:.4g} r/min, {wc['case']}" + (f", {unc}" if unc else ""))
     print(f"  block mass {b['block_mass_kg']:.4g} kg")
