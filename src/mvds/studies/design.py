@@ -86,6 +86,10 @@ _TABLES = {
     "search": "optimiser settings",
 }
 
+#: ``mvds design --quick``: the [search] settings of a first look.
+QUICK = {"population": 2, "generations": 3, "uncertain_points": 2,
+         "tolerance": math.radians(0.05)}
+
 #: Relative distance to a bound (of the bound range) below which the polish snaps a variable.
 SNAP_FRACTION = 0.02
 #: Screening margin: the simulated no-vibration critical angle is taken to be at least this
@@ -1003,6 +1007,10 @@ def add_arguments(p) -> None:
                    help="write candidates.csv/.nc, front.png, best_design.toml, "
                         "verification.png here (default: nothing written)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.add_argument("--quick", action="store_true",
+                   help="a small search for a first look: population 2 per variable, 3 "
+                        "generations, 2 points per uncertain range, tolerance 0.05 deg "
+                        "(overrides [search]; default: the spec's [search] settings)")
     p.add_argument("--workers", type=int, default=0, metavar="N",
                    help="local worker processes for the simulations (default 0: in this "
                         "process on all numba threads)")
@@ -1015,7 +1023,13 @@ def run(args) -> int:
     """Body of ``mvds design``: exit 0 also when the requirement cannot be met."""
     if args.workers is not None and args.workers < 0:
         raise ParameterError(f"--workers {args.workers}: must be >= 0 (0: in this process)")
-    res = solve(args.spec, workers=args.workers, scheduler=args.scheduler)
+    spec = DesignSpec.from_file(args.spec)
+    if args.quick:
+        import dataclasses
+
+        spec = dataclasses.replace(spec, search=dataclasses.replace(
+            spec.search, **QUICK))
+    res = solve(spec, workers=args.workers, scheduler=args.scheduler)
     if args.out:
         res.write(args.out, workers=args.workers, scheduler=args.scheduler)
     s = res.summary()
@@ -1028,10 +1042,10 @@ def run(args) -> int:
           f"{s['elapsed_s']:.1f} s")
     print("  meets the requirement" if s["meets_spec"] else
           "  DOES NOT MEET the requirement: the closest design found is")
+    from ..units import factor
+
     for s_ in Design.SPECS:
         if s_.name in b["design"]:
-            from ..units import factor
-
             v = b["design"][s_.name] * (factor(s_.unit, s_.display) if s_.unit else 1.0)
             print(f"    {s_.name:<22} {v:.6g} {s_.display}")
     wc = b["worst_case"]
@@ -1041,9 +1055,13 @@ def run(args) -> int:
           f"requirement {s['requirement']['max_critical_deviation_deg']:.4g} deg) at "
           f"{wc['speed_rpm']:.4g} r/min, {wc['case']}" + (f", {unc}" if unc else ""))
     print(f"  block mass {b['block_mass_kg']:.4g} kg")
+    from ..units import factor
+
     for c in b["constraints"]:
-        print(f"  constraint {c['name']} {c['limit']:.4g}: {c['value']:.4g} "
-              f"({'met' if c['met'] else 'VIOLATED'})")
+        _fn, si, shown, *_r = analytic.DERIVED[c["name"].split("_", 1)[1]]
+        f = factor(si, shown)
+        print(f"  constraint {c['name']} {c['limit'] * f:.4g} {shown}: {c['value'] * f:.4g} "
+              f"{shown} ({'met' if c['met'] else 'VIOLATED'})")
     for f in s["files"]:
         print(f"  wrote {f}")
     return 0
