@@ -143,3 +143,28 @@ def test_simulated_worst_case_is_a_direct_simulation_and_the_worst():
 def test_bad_specs_are_parameter_errors(change, message):
     with pytest.raises(ParameterError, match=message.replace("[", r"\[").replace("]", r"\]")):
         ds.DesignSpec.from_mapping(_spec(**change))
+
+
+@pytest.mark.slow
+def test_issue_example_full_search():
+    """The issue's 3 deg spec at full size: the optimum sits on the radius, pressure and
+    valve-radius bounds and on the mass limit; the dynamics depend on rho * l only (T_E and J
+    both scale with it), so another split of the same mass must give the same worst case."""
+    import pathlib
+
+    spec = pathlib.Path(__file__).resolve().parents[2] / "examples" / "design_spec.toml"
+    res = ds.solve(spec)
+    b = res.best["design"]
+    assert res.meets_spec
+    assert b["block_radius"] == pytest.approx(0.046, rel=OPT_RTOL)
+    assert b["valve_pressure"] == pytest.approx(0.5e6, rel=OPT_RTOL)
+    assert b["valve_radius"] == pytest.approx(0.010, rel=OPT_RTOL)
+    assert res.best["block_mass"] == pytest.approx(40.0, rel=OPT_RTOL)
+    wc = res.best["worst_case"]
+    tors = None if wc["torsional"] is None else TorsionalVibration(math.radians(720), 18.0)
+    rho = 11000.0
+    other = res.best_design.replace(block_density=rho, block_length=res.best["block_mass"] / (
+        math.pi / 2 * rho * res.best_design.block_radius**2))
+    direct = critical_deviation(other, wc["speed_rad_s"], torsional=tors)
+    assert direct.critical_deviation == pytest.approx(res.best["worst_critical_deviation"],
+                                                      abs=2 * math.radians(0.005))

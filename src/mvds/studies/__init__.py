@@ -10,6 +10,7 @@ in its own module and returns a result object with ``to_xarray()``, ``summary()`
 ``--json`` dict) and ``plot()``.
 """
 
+from . import design
 from .evaluate import QUANTITIES, Conditions, Evaluation, evaluate
 
-__all__ = ["QUANTITIES", "Conditions", "Evaluation", "evaluate"]
+__all__ = ["QUANTITIES", "Conditions", "Evaluation", "design", "evaluate"]

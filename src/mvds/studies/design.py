@@ -365,6 +365,10 @@ class _Problem:
         self.screen_ratio_min = math.inf  # simulated / analytic, no vibration
 
     # ---- helpers
+    def key(self, x: np.ndarray) -> tuple:
+        """Cache key of a candidate: its position in the box to 1e-9 of each range."""
+        return tuple(np.round((np.asarray(x) - self.lo) / (self.hi - self.lo), 9))
+
     def changes(self, X: np.ndarray, U: np.ndarray) -> dict:
         """Design-field arrays for every (candidate, uncertain point) pair (row-major)."""
         n, p = X.shape[0], U.shape[0]
@@ -454,7 +458,7 @@ class _Problem:
     def worst(self, X: np.ndarray) -> np.ndarray:
         """Screening worst case (rad) of each candidate (rows of X), cached."""
         X = np.atleast_2d(np.asarray(X, dtype=float))
-        keys = [tuple(np.round(x, 12)) for x in X]
+        keys = [self.key(x) for x in X]
         todo = [i for i, k in enumerate(keys) if k not in self.cache]
         todo = list(dict.fromkeys(todo))
         uniq = {}
@@ -873,11 +877,11 @@ def solve(spec_or_path, *, workers: int | None = 0, scheduler=None,
         table = _table(prob)
         best_row = table.iloc[0]
         x_best = np.array([best_row[k] for k in prob.names])
-        rec = prob.cache[tuple(np.round(x_best, 12))]
+        rec = prob.cache[prob.key(x_best)]
         if rec["screened"]:  # nothing simulated met the requirement: simulate the closest
-            prob.cache.pop(tuple(np.round(x_best, 12)))
+            prob.cache.pop(prob.key(x_best))
             prob.worst(x_best[None, :])
-            rec = prob.cache[tuple(np.round(x_best, 12))]
+            rec = prob.cache[prob.key(x_best)]
         # 4. confirm the worst case: bounded 1-D maximisation per uncertain dimension
         worst_u, worst_j, worst_c, worst_v = _confirm(prob, x_best, rec, minimize_scalar)
     label, tors, axv = sp.cases[worst_c]
