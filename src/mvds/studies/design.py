@@ -455,8 +455,9 @@ class _Problem:
                 self.screen_ratio_min = min(self.screen_ratio_min, float(r.min()))
         return out
 
-    def worst(self, X: np.ndarray) -> np.ndarray:
-        """Screening worst case (rad) of each candidate (rows of X), cached."""
+    def worst(self, X: np.ndarray, screen: bool = True) -> np.ndarray:
+        """Screening worst case (rad) of each candidate (rows of X), cached. ``screen``:
+        skip the simulation where the analytic lower bound already fails the requirement."""
         X = np.atleast_2d(np.asarray(X, dtype=float))
         keys = [self.key(x) for x in X]
         todo = [i for i, k in enumerate(keys) if k not in self.cache]
@@ -469,7 +470,8 @@ class _Problem:
             Xn = X[idx]
             screened = np.zeros(len(idx), dtype=bool)
             lb = np.zeros(len(idx))
-            if self.spec.objective == "block_mass" and self.spec.search.model == "simulation":
+            if (screen and self.spec.objective == "block_mass"
+                    and self.spec.search.model == "simulation"):
                 lb = SCREEN_RATIO * self.analytic_worst(Xn, self.upoints)
                 screened = lb > self.spec.max_critical_deviation
             sim = ~screened
@@ -880,7 +882,8 @@ def solve(spec_or_path, *, workers: int | None = 0, scheduler=None,
         rec = prob.cache[prob.key(x_best)]
         if rec["screened"]:  # nothing simulated met the requirement: simulate the closest
             prob.cache.pop(prob.key(x_best))
-            prob.worst(x_best[None, :])
+            prob.order.remove(prob.key(x_best))
+            prob.worst(x_best[None, :], screen=False)
             rec = prob.cache[prob.key(x_best)]
         # 4. confirm the worst case: bounded 1-D maximisation per uncertain dimension
         worst_u, worst_j, worst_c, worst_v = _confirm(prob, x_best, rec, minimize_scalar)
@@ -990,7 +993,8 @@ def _table(prob: _Problem):
         df["_k0"] = ~(df["constraints_met"] & df["requirement_met"])
         df = df.sort_values(["_k0", "block_mass", "violation"]).drop(columns="_k0")
         if not (df["constraints_met"] & df["requirement_met"]).any():
-            df = df.sort_values(["violation", "worst_critical_deviation"])
+            # screened rows carry a lower bound of their worst case: simulated rows first
+            df = df.sort_values(["screened", "violation", "worst_critical_deviation"])
     else:
         df["_k0"] = ~df["constraints_met"]
         df = df.sort_values(["_k0", "worst_critical_deviation", "violation"]).drop(
