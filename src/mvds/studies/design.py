@@ -23,10 +23,11 @@ Method (docs/theory.md, "Robust design search"):
    grid when there are several), the speeds, the no-vibration case and each vibration case.
 3. *Polish.* Variables within 2 % of a bound are snapped to it (each alone and all together,
    one batch), since the optimum of such problems usually sits on a bound.
-4. *Confirm the worst case.* For the best design, a bounded 1-D maximisation
-   (:func:`scipy.optimize.minimize_scalar`) per uncertain dimension at every speed and case;
-   the worst found is re-simulated by the single-design search
-   (:func:`mvds.search.critical_deviation`, default tolerance) and that value is reported.
+4. *Confirm the worst case.* For the best design, each uncertain dimension is scanned (9
+   points, batched) at every speed and case, then refined by a bounded 1-D maximisation
+   (:func:`scipy.optimize.minimize_scalar`) around the scan maximum; the worst found is
+   re-simulated by the single-design search (:func:`mvds.search.critical_deviation`,
+   default tolerance) and that value is reported.
 
 A design/condition without a critical deviation angle (it rotates at every deviation up to
 90 deg) counts as 90 deg: it never corrects.
@@ -87,7 +88,7 @@ _TABLES = {
 }
 
 #: ``mvds design --quick``: the [search] settings of a first look.
-QUICK = {"population": 2, "generations": 3, "uncertain_points": 2,
+QUICK = {"population": 2, "generations": 2, "uncertain_points": 2,
          "tolerance": math.radians(0.05)}
 
 #: Relative distance to a bound (of the bound range) below which the polish snaps a variable.
@@ -417,18 +418,22 @@ class _Problem:
             out = np.maximum(out, v.reshape(X.shape[0], U.shape[0]))
         return out.max(axis=1)
 
-    def values(self, X: np.ndarray, U: np.ndarray, tolerance: float | None = None
-               ) -> np.ndarray:
+    def values(self, X: np.ndarray, U: np.ndarray, tolerance: float | None = None,
+               combos=None) -> np.ndarray:
         """Critical angle (rad, pi/2 where none) of every candidate x uncertain point x
-        (speed, case): shape (n, p, speeds, cases). One batched evaluate per (speed, case)."""
+        (speed, case): shape (n, p, speeds, cases). One batched evaluate per (speed, case);
+        ``combos``: only these (speed index, case index) pairs (the others NaN)."""
         sp = self.spec
         ch = self.changes(X, U)
         n, p = X.shape[0], U.shape[0]
         cases = sp.cases
         out = np.empty((n, p, len(sp.speeds), len(cases)))
         tol = sp.search.tolerance if tolerance is None else tolerance
+        out[:] = np.nan
         for j, w in enumerate(sp.speeds):
             for c, (_label, tors, ax) in enumerate(cases):
+                if combos is not None and (j, c) not in combos:
+                    continue
                 if sp.search.model == "simulation":
                     cond = Conditions(speed=w, torsional=tors, axial=ax,
                                       horizon=sp.search.horizon if (tors or ax) else None,
@@ -443,7 +448,7 @@ class _Problem:
                 self.evaluations += n * p
                 out[:, :, j, c] = np.where(np.isfinite(e.values), e.values,
                                            math.pi / 2).reshape(n, p)
-        if sp.search.model == "simulation":
+        if sp.search.model == "simulation" and combos is None:
             a = np.empty((n, p, len(sp.speeds)))
             for j, w in enumerate(sp.speeds):
                 ea = evaluate("alpha_crit", sp.base, ch, Conditions(speed=w, stiction=True))
@@ -629,7 +634,7 @@ class DesignResult:
             out[k] = (grid, v)
         return out
 
-    def write(self, out, workers=0, scheduler=None, map_grid=(7, 5)) -> list[pathlib.Path]:
+    def write(self, out, workers=0, scheduler=None, map_grid=(5, 5)) -> list[pathlib.Path]:
         """Write the ranked candidates (CSV, NetCDF), the trade-off front, the best design
         (TOML) and the verification figure (critical angle over the uncertain ranges and
         the best design's Fig. 11 torsional map on a coarse ``map_grid`` (A x B) grid)."""
@@ -834,7 +839,7 @@ def solve(spec_or_path, *, workers: int | None = 0, scheduler=None,
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RangeWarning)
         ra = differential_evolution(a_obj, bounds, vectorized=True, updating="deferred",
-                                    popsize=15, maxiter=150, tol=1e-8, seed=rng, polish=False,
+                                    popsize=10, maxiter=80, tol=1e-6, seed=rng, polish=False,
                                     constraints=cons_list(a_req))
     xa = np.clip(ra.x, prob.lo, prob.hi)
     span = prob.hi - prob.lo
@@ -843,6 +848,7 @@ def solve(spec_or_path, *, workers: int | None = 0, scheduler=None,
     near_hi = (prob.hi - xa) < 0.05 * span
     snap[near_lo] = prob.lo[near_lo]
     snap[near_hi] = prob.hi[near_hi]
+    stages = {"analytic_start": time.perf_counter() - t0}
     # 2. simulated differential evolution, seeded with the analytic optimum
     npop = max(5, st.population * d)
     sample = qmc.LatinHypercube(d=d, seed=rng).random(npop)
@@ -862,6 +868,7 @@ def solve(spec_or_path, *, workers: int | None = 0, scheduler=None,
             prob.objective(init)
             x_de, de_info = init[0], {"generations": 0, "batched_calls": 1,
                                       "message": "population only"}
+        stages["differential_evolution"] = time.perf_counter() - t0 - sum(stages.values())
         # 3. polish: snap variables near a bound (each alone and all together), one batch
         near = [i for i in range(d) if min(x_de[i] - prob.lo[i], prob.hi[i] - x_de[i])
                 < SNAP_FRACTION * span[i]]
@@ -885,6 +892,7 @@ def solve(spec_or_path, *, workers: int | None = 0, scheduler=None,
             prob.order.remove(prob.key(x_best))
             prob.worst(x_best[None, :], screen=False)
             rec = prob.cache[prob.key(x_best)]
+        stages["polish"] = time.perf_counter() - t0 - sum(stages.values())
         # 4. confirm the worst case: bounded 1-D maximisation per uncertain dimension
         worst_u, worst_j, worst_c, worst_v = _confirm(prob, x_best, rec, minimize_scalar)
     label, tors, axv = sp.cases[worst_c]
@@ -894,6 +902,7 @@ def solve(spec_or_path, *, workers: int | None = 0, scheduler=None,
         warnings.simplefilter("ignore", RangeWarning)
         best_design = sp.base.replace(**dict(zip(prob.names, x_best.tolist(), strict=True)),
                                       **ufields)
+    stages["worst_case_confirmation"] = time.perf_counter() - t0 - sum(stages.values())
     verification = None
     reported = worst_v
     if verify and st.model == "simulation":
@@ -906,6 +915,7 @@ def solve(spec_or_path, *, workers: int | None = 0, scheduler=None,
             prob.simulations += verification.simulations
         except ParameterError:  # rotates at every deviation: no critical angle
             reported = math.pi / 2
+    stages["verification"] = time.perf_counter() - t0 - sum(stages.values())
     der = {k: float(v[0]) for k, v in prob.derived(x_best[None, :]).items()}
     cons = []
     for (kind, qty, limit), g in zip(sp.constraints, prob.constraint_values(x_best[None, :])[:, 0],
@@ -928,45 +938,61 @@ def solve(spec_or_path, *, workers: int | None = 0, scheduler=None,
                  "search_tolerance_deg": math.degrees(st.tolerance),
                  "analytic_start": dict(zip(prob.names, xa.tolist(), strict=True)),
                  "candidates": len(prob.cache),
-                 "min_simulated_to_analytic_ratio": prob.screen_ratio_min}
+                 "min_simulated_to_analytic_ratio": prob.screen_ratio_min,
+                 "stage_times_s": stages}
     return DesignResult(sp, best, best_design, meets, table, prob.evaluations,
                         prob.simulations, time.perf_counter() - t0, optimizer, verification,
                         prob)
 
 
-def _confirm(prob: _Problem, x: np.ndarray, rec: dict, minimize_scalar):
-    """Worst case of one design: from the screening worst, a bounded 1-D maximisation
-    (minimize_scalar) per uncertain dimension at every (speed, case). Returns (u, speed
-    index, case index, value rad)."""
+def _confirm(prob: _Problem, x: np.ndarray, rec: dict, minimize_scalar, points: int = 9,
+             margin: float = 0.05):
+    """Worst case of one design over the uncertain box.
+
+    From the screening worst point, each uncertain dimension in turn: a grid of ``points``
+    values across its range at every (speed, case) (one batched call per pair), then a
+    bounded 1-D maximisation (``minimize_scalar``) around the grid maximum for every pair
+    whose grid maximum is within ``margin`` of the worst so far. Returns (u, speed index,
+    case index, value rad).
+    """
     sp = prob.spec
     p, j0, c0 = rec["where"]
-    best_u = prob.upoints[p].copy()
+    u = prob.upoints[p].copy()
     best = (rec["worst"], j0, c0)
     xs = x[None, :]
-    screen = rec["values"]  # (uncertain points, speeds, cases) of the screening
-    for j in range(len(sp.speeds)):
-        for c in range(len(sp.cases)):
-            pp = int(np.argmax(screen[:, j, c]))
-            u = prob.upoints[pp].copy()
-            val = screen[pp, j, c]
-            if val > best[0]:
-                best, best_u = (val, j, c), u.copy()
-            for i, k in enumerate(prob.unames):
-                lo, hi = sp.uncertain[k]
+    for i, k in enumerate(prob.unames):
+        lo, hi = sp.uncertain[k]
+        grid = np.linspace(lo, hi, points)
+        U = np.repeat(u[None, :], points, axis=0)
+        U[:, i] = grid
+        V = prob.values(xs, U)[0]  # (points, speeds, cases)
+        cand = []  # (value, t, j, c)
+        for j in range(len(sp.speeds)):
+            for c in range(len(sp.cases)):
+                g = int(np.argmax(V[:, j, c]))
+                cand.append((V[g, j, c], grid[g], j, c, g))
+        top = max(v for v, *_ in cand)
+        found = []
+        for v, t, j, c, g in cand:
+            if v < (1.0 - margin) * max(top, best[0]):
+                continue
 
-                def neg(t, i=i, u=u, j=j, c=c):
-                    uu = u.copy()
-                    uu[i] = t
-                    return -prob.values(xs, uu[None, :])[0, 0, j, c]
+            def neg(tt, i=i, j=j, c=c):
+                uu = u.copy()
+                uu[i] = tt
+                return -prob.values(xs, uu[None, :], combos=[(j, c)])[0, 0, j, c]
 
-                r = minimize_scalar(neg, bounds=(lo, hi), method="bounded",
-                                    options={"xatol": 0.01 * (hi - lo), "maxiter": 12})
-                if -r.fun > val:
-                    val = -r.fun
-                    u[i] = r.x
-                if val > best[0]:
-                    best, best_u = (val, j, c), u.copy()
-    return best_u, best[1], best[2], best[0]
+            a, b = grid[max(g - 1, 0)], grid[min(g + 1, points - 1)]
+            r = minimize_scalar(neg, bounds=(a, b), method="bounded",
+                                options={"xatol": 0.005 * (hi - lo), "maxiter": 10})
+            found.append((v, t, j, c))
+            if -r.fun > v:
+                found.append((-r.fun, float(r.x), j, c))
+        v, t, j, c = max(found, key=lambda f: f[0])
+        if v >= best[0]:
+            u[i] = t
+            best = (v, j, c)
+    return u, best[1], best[2], best[0]
 
 
 def _table(prob: _Problem):
@@ -1016,7 +1042,7 @@ def add_arguments(p) -> None:
                         "verification.png here (default: nothing written)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--quick", action="store_true",
-                   help="a small search for a first look: population 2 per variable, 3 "
+                   help="a small search for a first look: population 2 per variable, 2 "
                         "generations, 2 points per uncertain range, tolerance 0.05 deg "
                         "(overrides [search]; default: the spec's [search] settings)")
     p.add_argument("--workers", type=int, default=0, metavar="N",
