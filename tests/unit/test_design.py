@@ -168,3 +168,34 @@ def test_issue_example_full_search():
     direct = critical_deviation(other, wc["speed_rad_s"], torsional=tors)
     assert direct.critical_deviation == pytest.approx(res.best["worst_critical_deviation"],
                                                       abs=2 * math.radians(0.005))
+
+
+def test_worst_case_confirmation_finds_an_interior_maximum(monkeypatch):
+    """The confirmation does not assume the worst case at an end: on a synthetic response
+    with its peak between scan points it returns the peak (bounded minimize_scalar)."""
+    from scipy.optimize import minimize_scalar
+
+    spec = ds.DesignSpec.from_mapping(_spec())
+    prob = ds._Problem(spec)
+    peak = 0.07311
+
+    def fake(X, U, tolerance=None, combos=None):
+        f = 1.0 - 50.0 * (U[:, 0] - peak) ** 2  # rad, largest at mu = peak
+        return np.broadcast_to(f[None, :, None, None], (X.shape[0], U.shape[0], 1, 1)).copy()
+
+    monkeypatch.setattr(prob, "values", fake)
+    x = np.array([0.04, 1.0])
+    ends = fake(x[None, :], prob.upoints)[0, :, 0, 0]
+    rec = {"where": (int(np.argmax(ends)), 0, 0), "worst": float(ends.max())}
+    u, j, c, v = ds._confirm(prob, x, rec, minimize_scalar)
+    assert (j, c) == (0, 0)
+    assert u[0] == pytest.approx(peak, abs=0.005 * 0.04)
+    assert v == pytest.approx(1.0, abs=1e-6) and v > ends.max()
+
+
+def test_no_critical_angle_counts_as_90_deg():
+    # r_E <= 12 mm: k = T_p / T_E,max > 1, Eq. (11) has no root at any friction in the range
+    res = ds.solve(_spec(bounds={"block_radius": ["10 mm", "12 mm"]}, constraints={}))
+    assert res.best["worst_critical_deviation"] == pytest.approx(math.pi / 2)
+    assert not res.meets_spec
+    assert res.summary()["best"]["worst_critical_deviation_deg"] == pytest.approx(90.0)
