@@ -199,3 +199,22 @@ def test_no_critical_angle_counts_as_90_deg():
     assert res.best["worst_critical_deviation"] == pytest.approx(math.pi / 2)
     assert not res.meets_spec
     assert res.summary()["best"]["worst_critical_deviation_deg"] == pytest.approx(90.0)
+
+
+@pytest.mark.slow
+def test_dask_and_process_pool_give_the_in_process_result():
+    from distributed import LocalCluster
+
+    spec = {"requirement": {"max_critical_deviation": "8 deg", "speeds": ["120 rpm"]},
+            "torsional": [{"amplitude": "720 deg/s", "frequency": "18 rad/s"}],
+            "uncertain": {"valve_friction": [0.06, 0.10]},
+            "bounds": {"valve_pressure": ["0.6 MPa", "1.0 MPa"]},
+            "search": {"population": 3, "generations": 1, "uncertain_points": 2,
+                       "tolerance": "0.05 deg", "horizon": "5 s"}}
+    here = ds.solve(spec)
+    pool = ds.solve(spec, workers=2)
+    with LocalCluster(n_workers=2, threads_per_worker=1, dashboard_address=None) as c:
+        dask = ds.solve(spec, scheduler=c.scheduler_address)
+    for other in (pool, dask):
+        assert other.best["design"] == here.best["design"]
+        assert other.best["worst_critical_deviation"] == here.best["worst_critical_deviation"]

@@ -798,9 +798,6 @@ def solve(spec_or_path, *, workers: int | None = 0, scheduler=None,
     -------
     DesignResult
     """
-    from scipy.optimize import NonlinearConstraint, differential_evolution, minimize_scalar
-    from scipy.stats import qmc
-
     t0 = time.perf_counter()
     if isinstance(spec_or_path, DesignSpec):
         sp = spec_or_path
@@ -808,6 +805,27 @@ def solve(spec_or_path, *, workers: int | None = 0, scheduler=None,
         sp = DesignSpec.from_mapping(spec_or_path)
     else:
         sp = DesignSpec.from_file(spec_or_path)
+    client, address = None, scheduler
+    if isinstance(scheduler, str) and sp.search.model == "simulation":
+        from distributed import Client
+
+        try:  # one connection for every batched call
+            client = scheduler = Client(address, timeout="20s")
+        except OSError as exc:
+            raise ParameterError(f"scheduler {address!r}: cannot connect ({exc})") from None
+    try:
+        res = _solve(sp, workers, scheduler, verify, t0)
+    finally:
+        if client is not None:
+            client.close()
+    res._problem.scheduler = address  # later calls (write, plots) connect again
+    return res
+
+
+def _solve(sp: DesignSpec, workers, scheduler, verify: bool, t0: float) -> DesignResult:
+    from scipy.optimize import NonlinearConstraint, differential_evolution, minimize_scalar
+    from scipy.stats import qmc
+
     prob = _Problem(sp, workers, scheduler)
     d = len(prob.names)
     st = sp.search
