@@ -466,7 +466,6 @@ class _Problem:
         X = np.atleast_2d(np.asarray(X, dtype=float))
         keys = [self.key(x) for x in X]
         todo = [i for i, k in enumerate(keys) if k not in self.cache]
-        todo = list(dict.fromkeys(todo))
         uniq = {}
         for i in todo:
             uniq.setdefault(keys[i], i)
@@ -590,8 +589,30 @@ class DesignResult:
             "simulations": self.simulations,
             "elapsed_s": self.elapsed_s,
             "optimizer": self.optimizer,
+            "notes": self.notes(),
             "files": [str(f) for f in self.files],
         })
+
+    def notes(self) -> list[str]:
+        """What a reader of the result should know (printed by the CLI, in ``summary()``)."""
+        out = []
+        b = self.best
+        if not self.meets_spec:
+            out.append("no design found meets the requirement and every constraint: the best "
+                       "design is the closest one (least violation)")
+        r = self.optimizer.get("min_simulated_to_analytic_ratio", math.inf)
+        if (self.spec.objective == "block_mass" and math.isfinite(r) and r < SCREEN_RATIO):
+            out.append(f"a simulated/analytic critical angle ratio of {r:.3f} was seen, below "
+                       f"the screening factor {SCREEN_RATIO}: the analytic screen may have "
+                       "discarded feasible designs")
+        if b["confirmed_worst"] > b["screening_worst"] + 1e-12:
+            out.append(f"the worst case lies inside the uncertain range: "
+                       f"{math.degrees(b['confirmed_worst']):.4f} deg against "
+                       f"{math.degrees(b['screening_worst']):.4f} deg at the screening points")
+        if b["worst_critical_deviation"] >= math.pi / 2:
+            out.append("the best design has no critical deviation angle at its worst case (it "
+                       "rotates at every deviation up to 90 deg): counted as 90 deg")
+        return out
 
     def plot(self, ax=None):
         """The trade-off front (see :func:`plot_front`)."""
@@ -1065,7 +1086,8 @@ def add_arguments(p) -> None:
                         "(overrides [search]; default: the spec's [search] settings)")
     p.add_argument("--workers", type=int, default=0, metavar="N",
                    help="local worker processes for the simulations (default 0: in this "
-                        "process on all numba threads)")
+                        "process on all numba threads, usually the fastest here since every "
+                        "batched call starts its own pool)")
     p.add_argument("--scheduler", metavar="ADDRESS",
                    help="run the simulations on a Dask scheduler, e.g. tcp://host:8786 "
                         "(default: none)")
@@ -1114,6 +1136,8 @@ def run(args) -> int:
         f = factor(si, shown)
         print(f"  constraint {c['name']} {c['limit'] * f:.4g} {shown}: {c['value'] * f:.4g} "
               f"{shown} ({'met' if c['met'] else 'VIOLATED'})")
+    for n in s["notes"]:
+        print(f"  note: {n}")
     for f in s["files"]:
         print(f"  wrote {f}")
     return 0
