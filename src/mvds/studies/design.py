@@ -1050,7 +1050,9 @@ def _table(prob: _Problem):
     g = prob.constraint_values(X)
     viol = np.maximum(g, 0.0).sum(axis=0) if g.size else np.zeros(len(keys))
     df["constraints_met"] = viol <= 1e-9
-    req = np.maximum(worst / prob.spec.max_critical_deviation - 1.0, 0.0)
+    # the requirement with the margin of the search tolerance, as in the DE constraint
+    tol = prob.spec.search.tolerance if prob.spec.search.model == "simulation" else 0.0
+    req = np.maximum((worst + tol) / prob.spec.max_critical_deviation - 1.0, 0.0)
     df["requirement_met"] = req <= 0
     df["violation"] = viol + req
     if prob.spec.objective == "block_mass":
