@@ -173,13 +173,41 @@ class DesignSpec:
 
     @classmethod
     def from_file(cls, path) -> DesignSpec:
-        """Read and check a TOML spec file (one-line ParameterError on any mistake)."""
+        """Read and check a TOML spec file.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The spec (the tables of the user guide, values with units).
+
+        Returns
+        -------
+        DesignSpec
+
+        Raises
+        ------
+        ParameterError
+            One line naming the file, the table, the key and what is allowed.
+        """
         data, where = specmod.load(path, _TABLES)
         return cls.from_mapping(data, where)
 
     @classmethod
     def from_mapping(cls, data: dict, where: str = "spec") -> DesignSpec:
-        """Build from a parsed TOML document (text values with units)."""
+        """Build from a parsed TOML document.
+
+        Parameters
+        ----------
+        data : dict
+            Tables -> keys -> text values with units (``"40 mm"``), numbers where
+            dimensionless.
+        where : str
+            Prefix of every error message (the file).
+
+        Returns
+        -------
+        DesignSpec
+        """
         unknown = sorted(set(data) - set(_TABLES))
         if unknown:
             raise ParameterError(f"{where}: unknown table(s) {unknown}; allowed: "
@@ -548,7 +576,14 @@ class DesignResult:
     files: list = field(default_factory=list)
 
     def to_xarray(self):
-        """The ranked candidates as an xarray.Dataset (dim ``rank``), attrs with the spec."""
+        """The ranked candidates as a dataset.
+
+        Returns
+        -------
+        xarray.Dataset
+            Dim ``rank``; the free variables, ``worst_critical_deviation`` (rad, screening)
+            and the derived quantities with SI units in attrs; the summary as JSON in attrs.
+        """
         ds = self.table.to_xarray().rename({"index": "rank"})
         for k in self.spec.bounds:
             ds[k].attrs["units"] = Design.spec(k).unit
@@ -565,7 +600,16 @@ class DesignResult:
         return ds
 
     def summary(self) -> dict:
-        """The ``--json`` dict (valid JSON: null for NaN)."""
+        """The ``--json`` dict.
+
+        Returns
+        -------
+        dict
+            ``meets_spec``, ``best`` (``design`` SI, ``worst_critical_deviation_deg``,
+            ``worst_case``, ``block_mass_kg``, ``derived``, ``constraints``),
+            ``evaluations``, ``simulations``, ``elapsed_s``, ``optimizer``, ``notes``,
+            ``files``; valid JSON (null for NaN).
+        """
         b = self.best
         wc = b["worst_case"]
         return _clean({
@@ -619,8 +663,14 @@ class DesignResult:
         return plot_front(self, ax=ax)
 
     def design_toml(self) -> str:
-        """The best design (uncertain fields at their worst case) as a design file for
-        ``mvds analyze --config`` (values with units), with the worst-case speed."""
+        """The best design as a design file for ``mvds analyze --config``.
+
+        Returns
+        -------
+        str
+            TOML: ``[design]`` with every field in display units (uncertain fields at their
+            worst-case values) and ``[operation]`` with the worst-case speed.
+        """
         from ..units import factor
 
         lines = ["# Best design found by `mvds design` (" + self.spec.source + ").",
@@ -638,8 +688,18 @@ class DesignResult:
         return "\n".join(lines)
 
     def uncertain_curves(self, points: int = 9) -> dict:
-        """The best design's critical angle over each uncertain range (others at the worst
-        case), at the worst speed, for every case: {field: (values SI, angles rad (p, cases))}.
+        """The best design's critical angle over each uncertain range.
+
+        Parameters
+        ----------
+        points : int
+            Values per range.
+
+        Returns
+        -------
+        dict
+            field -> (values SI, critical angles rad of shape (points, cases)), the other
+            uncertain fields at their worst case, at the worst-case speed.
         """
         prob = self._problem
         out = {}
@@ -656,9 +716,24 @@ class DesignResult:
         return out
 
     def write(self, out, workers=0, scheduler=None, map_grid=(5, 5)) -> list[pathlib.Path]:
-        """Write the ranked candidates (CSV, NetCDF), the trade-off front, the best design
-        (TOML) and the verification figure (critical angle over the uncertain ranges and
-        the best design's Fig. 11 torsional map on a coarse ``map_grid`` (A x B) grid)."""
+        """Write the outputs of ``mvds design --out``.
+
+        Parameters
+        ----------
+        out : str or pathlib.Path
+            Folder (created).
+        workers, scheduler
+            Where the verification map runs (as :func:`solve`).
+        map_grid : (int, int)
+            Points of the Fig. 11 map: A over 0-720 deg/s x B over 2-18 rad/s.
+
+        Returns
+        -------
+        list of pathlib.Path
+            ``candidates.csv``, ``candidates.nc`` (ranked), ``front.png`` (trade-off),
+            ``best_design.toml``, ``verification.png`` (critical angle over the uncertain
+            ranges and the Fig. 11 map of the best design).
+        """
         import matplotlib
 
         matplotlib.use("Agg", force=False)
@@ -1073,7 +1148,12 @@ def _table(prob: _Problem):
 
 
 def add_arguments(p) -> None:
-    """Arguments of ``mvds design``."""
+    """Add the arguments of ``mvds design`` to a parser.
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+    """
     p.add_argument("--spec", metavar="FILE", required=True,
                    help="TOML spec: [requirement], [[torsional]]/[[axial]], [uncertain], "
                         "[bounds], [fixed], [constraints], [objective], [search] (see the "
@@ -1096,7 +1176,19 @@ def add_arguments(p) -> None:
 
 
 def run(args) -> int:
-    """Body of ``mvds design``: exit 0 also when the requirement cannot be met."""
+    """Body of ``mvds design``.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        ``spec``, ``out``, ``json``, ``quick``, ``workers``, ``scheduler``.
+
+    Returns
+    -------
+    int
+        0, also when the requirement cannot be met (``meets_spec`` false); bad input raises
+        ParameterError (exit 2 through :func:`mvds.cli.main`).
+    """
     if args.workers is not None and args.workers < 0:
         raise ParameterError(f"--workers {args.workers}: must be >= 0 (0: in this process)")
     spec = DesignSpec.from_file(args.spec)
