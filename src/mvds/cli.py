@@ -89,6 +89,7 @@ def _cmd_analyze(args) -> int:
     if args.json:
         out = res.to_dict()
         out["design"] = design.to_dict()
+        out["derived"] = {k: float(v) for k, v in analytic.derived_quantities(design).items()}
         out["stiction"] = args.stiction
         print(json.dumps(out, indent=2))
         return 0
@@ -129,6 +130,12 @@ def _cmd_analyze(args) -> int:
     print("\nResults")
     for label, sym, val, eq in rows:
         print(f"  {label:<40} {sym:<11} {val:<28} {eq}")
+    from .units import factor
+
+    print("\nDerived quantities")
+    for name, value in analytic.derived_quantities(design).items():
+        _fn, si, shown, desc, eq = analytic.DERIVED[name]
+        print(f"  {desc:<56} {value * factor(si, shown):<12.5g} {shown:<8} {eq}")
     if res.torques is not None:
         t = d["torques_N_m"]
         print("\nTorques at this operating point (N*m)")
@@ -562,8 +569,14 @@ def _parser() -> argparse.ArgumentParser:
 
 def _add_study_parsers(sub) -> None:
     """The design tools (mvds.studies): each module defines its own subcommand."""
-    from .studies import sensitivity, startup, uncertainty
+    from .studies import design, sensitivity, startup, uncertainty
 
+    dsn = sub.add_parser("design", help="robust design search for a requirement",
+                         description="Find the design that meets a maximum critical deviation "
+                                     "angle at the worst case of uncertain ranges, speeds and "
+                                     "vibration cases (simulated), from a TOML spec.")
+    design.add_arguments(dsn)
+    dsn.set_defaults(func=design.run)
     startup.register(sub)
     sensitivity.add_parser(sub)
     uncertainty.add_parser(sub)
