@@ -465,6 +465,20 @@ def _cmd_plot(args) -> int:
     return 0
 
 
+def _cmd_explore(args) -> int:
+    from .explore import serve
+
+    if not 1 <= args.port <= 65535:
+        raise CLIError(f"--port {args.port}: must be 1-65535")
+    if not args.host.strip():
+        raise CLIError("--host: empty; give an address to bind, e.g. 127.0.0.1")
+    try:
+        serve(host=args.host, port=args.port, show=not args.no_browser)
+    except OSError as exc:  # address in use, cannot bind ...
+        raise CLIError(f"cannot serve on {args.host}:{args.port}: {exc.strerror or exc}") from None
+    return 0
+
+
 def _parser() -> argparse.ArgumentParser:
     from . import __version__
 
@@ -553,6 +567,17 @@ def _parser() -> argparse.ArgumentParser:
     _add_design_options(pl)
     pl.add_argument("--out", metavar="DIR", default="theory", help="output folder")
     pl.set_defaults(func=_cmd_plot)
+
+    ex = sub.add_parser("explore", help="the design explorer in the browser (local web app)",
+                        description="Serve the design explorer (inputs typed like the CLI, live "
+                                    "closed-form results and Figs. 2, 4, 5, simulation, "
+                                    "critical-angle search, saved maps, TOML/PNG export) on "
+                                    "this machine.")
+    ex.add_argument("--host", default="127.0.0.1",
+                    help="address to bind (default 127.0.0.1: this machine only)")
+    ex.add_argument("--port", type=int, default=5006, help="TCP port (default 5006)")
+    ex.add_argument("--no-browser", action="store_true", help="do not open a web browser")
+    ex.set_defaults(func=_cmd_explore)
     return p
 
 

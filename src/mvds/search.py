@@ -78,7 +78,7 @@ def critical_deviation(design: Design | None = None, speed: float = 12.56, *, to
                        axial=None, profile=None, friction=None, contact=None,
                        horizon: float | None = None, tolerance: float = DEFAULT_TOLERANCE,
                        scan: int = 9, bracket: tuple[float, float] | None = None,
-                       settle: bool = False) -> CriticalAngle:
+                       settle: bool = False, progress=None) -> CriticalAngle:
     """Find the critical deviation angle (rad) by simulation at shell ``speed`` (rad/s).
 
     Parameters
@@ -94,6 +94,15 @@ def critical_deviation(design: Design | None = None, speed: float = 12.56, *, to
         Search interval; default from the analytic bounds (see module docstring).
     settle : bool
         Also simulate the upper bound until it settles and report the settled angle.
+    progress : callable, optional
+        Called as ``progress(simulations, width)`` after every batch of simulations, with the
+        number of simulations so far and the width (rad) of the bracket being bisected (NaN
+        while bracketing and scanning). An exception raised by it stops the search and
+        propagates (this is how the design explorer cancels a search).
+
+    Returns
+    -------
+    CriticalAngle
     """
     design = Design() if design is None else design
     if design.shape != ():
@@ -109,12 +118,15 @@ def critical_deviation(design: Design | None = None, speed: float = 12.56, *, to
         horizon = DEFAULT_HORIZON if vibrating else 300.0
     solver = SolverSettings(duration=float(horizon), stop_when_decided=True)
     count = [0]
+    width = [math.nan]  # bracket being bisected, rad (for progress reports)
 
     def rotates_many(devs):
         devs = np.atleast_1d(devs)
         out = integrate.run_rows(*batch_inputs(design, devs, speed, torsional, axial, profile,
                                                friction, contact, solver))
         count[0] += devs.size
+        if progress is not None:
+            progress(count[0], width[0])
         return out[:, integrate.R_OUTCOME] == integrate.OUT_ROTATES
 
     if bracket is None:
@@ -149,6 +161,7 @@ def critical_deviation(design: Design | None = None, speed: float = 12.56, *, to
     for a, b in brackets:
         a_rot = bool(rot[np.searchsorted(grid, a)])
         while b - a > tolerance:
+            width[0] = b - a
             m = 0.5 * (a + b)
             if bool(rotates_many([m])[0]) == a_rot:
                 a = m
