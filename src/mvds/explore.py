@@ -31,11 +31,14 @@ import io
 import itertools
 import math
 import multiprocessing
+import os
 import pathlib
 import queue
+import signal
 import tempfile
 import time
 import warnings
+import weakref
 from argparse import Namespace
 
 import numpy as np
@@ -196,15 +199,23 @@ def parse_run(texts: dict[str, str], speed_file: str | None = None):
 # ---------------------------------------------------------------------------- worker process
 
 
-def _worker_main(requests, responses):  # pragma: no cover - runs in the worker process
-    """Serve jobs from ``requests`` until ``None``; answer on ``responses``."""
+def _worker_main(requests, responses, parent_pid):  # pragma: no cover - worker process
+    """Serve jobs from ``requests`` until ``None`` (or the server is gone); answer on
+    ``responses``."""
     import dataclasses
+    import os
 
     from .search import critical_deviation
     from .simulation import simulate
 
-    while True:
-        msg = requests.get()
+    def orphaned():
+        return os.getppid() != parent_pid
+
+    while not orphaned():
+        try:
+            msg = requests.get(timeout=1.0)
+        except queue.Empty:
+            continue
         if msg is None:
             return
         job_id, kind, kw = msg
@@ -217,7 +228,9 @@ def _worker_main(requests, responses):  # pragma: no cover - runs in the worker 
                 out = simulate(solver=solver, **kw)
             elif kind == "critical":
                 def report(n, width, job_id=job_id):
-                    responses.put(("progress", job_id, (n, width)))
+                    if orphaned():
+                        raise SystemExit(0)
+                    responses.put(("progress", job_id, (n, float(width))))
 
                 out = critical_deviation(progress=report, **kw)
             else:
@@ -237,7 +250,8 @@ class _Worker:
     def _start(self):
         ctx = multiprocessing.get_context("spawn")
         self.requests, self.responses = ctx.Queue(), ctx.Queue()
-        self.proc = ctx.Process(target=_worker_main, args=(self.requests, self.responses),
+        self.proc = ctx.Process(target=_worker_main,
+                                args=(self.requests, self.responses, os.getpid()),
                                 daemon=True, name="mvds-explore-worker")
         self.proc.start()
         self.requests.put((0, "warm", {}))
@@ -712,7 +726,8 @@ class Explorer:
         job = self.worker.submit(kind, **kw)
         self.jobs[job] = kind
         self.t0[kind] = time.monotonic()
-        if not hasattr(self, "_poller"):
+        if not hasattr(self, "_poller") and self.pn.state.curdoc is not None:
+            # in a served session; without one (tests) the caller polls
             self._poller = self.pn.state.add_periodic_callback(self.poll, period=POLL_MS)
         return job
 
@@ -953,8 +968,13 @@ def _session():
 
     ex = Explorer()
     ex.worker.warm()
-    pn.state.on_session_destroyed(lambda _ctx: ex.close())
+    _LIVE.add(ex)
+    pn.state.on_session_destroyed(lambda _ctx: (ex.close(), _LIVE.discard(ex)))
     return ex.page
+
+
+#: The explorers of the open sessions (their worker processes end with the server).
+_LIVE: weakref.WeakSet = weakref.WeakSet()
 
 
 def serve(host: str = "127.0.0.1", port: int = 5006, show: bool = True):  # pragma: no cover
@@ -980,6 +1000,11 @@ def serve(host: str = "127.0.0.1", port: int = 5006, show: bool = True):  # prag
                       show=False, start=False, title="mvds explore", verbose=False)
     url = f"http://{'127.0.0.1' if host in ('', '0.0.0.0') else host}:{port}/"
     server.start()
+
+    def stop(*_args):  # SIGTERM: stop like Ctrl+C, so the worker processes are ended
+        server.io_loop.add_callback(server.io_loop.stop)
+
+    signal.signal(signal.SIGTERM, stop)
     print(f"mvds explore: serving the design explorer at {url} (Ctrl+C to stop)", flush=True)
     if show:
         import webbrowser
@@ -987,5 +1012,9 @@ def serve(host: str = "127.0.0.1", port: int = 5006, show: bool = True):  # prag
         server.io_loop.add_callback(lambda: webbrowser.open(url))
     try:
         server.io_loop.start()
+    except KeyboardInterrupt:
+        pass
     finally:
+        for ex in list(_LIVE):
+            ex.close()
         server.stop()

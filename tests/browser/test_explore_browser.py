@@ -70,9 +70,9 @@ def server():
                             stderr=subprocess.STDOUT, text=True, env=env)
     url = f"http://127.0.0.1:{port}/"
     deadline = time.monotonic() + WAIT
-    while True:
+    while True:  # poll a static file: a GET of the page itself would open a session
         try:
-            with urllib.request.urlopen(url, timeout=5) as r:
+            with urllib.request.urlopen(url + "static/js/bokeh.min.js", timeout=5) as r:
                 if r.status == 200:
                     break
         except OSError:
@@ -83,12 +83,13 @@ def server():
             pytest.fail(f"mvds explore did not serve {url}:\n{out}")
         time.sleep(0.3)
     yield url
-    proc.terminate()
+    proc.terminate()  # the server ends its worker processes on SIGTERM
     try:
-        proc.wait(15)
+        proc.wait(30)
     except subprocess.TimeoutExpired:
         proc.kill()
         proc.wait(5)
+        pytest.fail("mvds explore did not stop on SIGTERM")
 
 
 @pytest.fixture(scope="module")
@@ -212,9 +213,10 @@ def test_explorer_in_a_real_browser(browser, server, tmp_path, capsys):
                                                    abs=0.5e-4)
 
     # 2. a refused value shows the CLI's message; an out-of-range one the RangeWarning
+    cli = _cli_error(["analyze", "--set", "block_radius=45"], capsys)
+    assert cli == "error: block_radius: '45' has no unit; write it with one, e.g. '40 mm'"
     _type(d, "block_radius", "45")
-    err = _wait_text(d, "#mvds-design-error", lambda t: "error" in t)
-    assert err.strip() == _cli_error(["analyze", "--set", "block_radius=45"], capsys)
+    _wait_text(d, "#mvds-design-error", lambda t: t.strip() == cli)
     _type(d, "block_radius", "45 mm")
     _wait_text(d, "#mvds-design-ok", lambda t: "OK" in t)
     _type(d, "valve_radius", "25 mm")
@@ -236,7 +238,16 @@ def test_explorer_in_a_real_browser(browser, server, tmp_path, capsys):
     _wait_text(d, "#mvds-sim-done", lambda t: "done" in t)
     d.save_screenshot(str(tmp_path / "explorer_simulate.png"))
 
-    # 4. export the design as TOML and read it back with the CLI
+    # 4. a critical-angle search runs in the background, shows progress and can be cancelled
+    _tab(d, "Critical angle")
+    _find(d, ".mvds-crit-run", "button").click()
+    _wait_text(d, "#mvds-crit-running", lambda t: "simulations" in t or "bracketing" in t)
+    assert _find(d, ".mvds-crit-run", "button").get_attribute("disabled") is not None
+    _find(d, ".mvds-crit-cancel", "button").click()
+    _wait_text(d, "#mvds-crit-cancelled", lambda t: "cancelled" in t)
+    assert _find(d, ".mvds-crit-run", "button").get_attribute("disabled") is None
+
+    # 5. export the design as TOML and read it back with the CLI
     _tab(d, "Design")
     for old in d.downloads.glob("*"):
         old.unlink()
