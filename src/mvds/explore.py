@@ -539,23 +539,23 @@ class Explorer:
 
     # -- layout --------------------------------------------------------------------------
     def _input(self, key, label, value, placeholder="", description=None):
-        return self.pn.widgets.TextInput(name=label, value=value, placeholder=placeholder,
+        return self.pn.widgets.TextInput(label=label, value=value, placeholder=placeholder,
                                          description=description, width=310,
                                          css_classes=[f"mvds-in-{key}"])
 
     def _button(self, label, key, kind="primary"):
-        return self.pn.widgets.Button(name=label, button_type=kind, width=120,
+        return self.pn.widgets.Button(label=label, color=kind, width=120,
                                       css_classes=[f"mvds-{key}"])
 
     def _html(self, key, text=""):
         return self.pn.pane.HTML(text, css_classes=[f"mvds-{key}"], sizing_mode="stretch_width")
 
     def _fig_pane(self, key):
-        pane = self.pn.pane.Matplotlib(None, dpi=80, tight=False, format="png", width=520,
+        pane = self.pn.pane.Matplotlib(None, dpi=80, tight=False, format="png", width=470,
                                        css_classes=[f"mvds-fig-{key}"])
         dl = self.pn.widgets.FileDownload(
             callback=lambda k=key: png_bytes(self._figs[k]), filename=f"{key}.png",
-            label=f"{key}.png", button_type="light", width=160,
+            label=f"{key}.png", color="light", width=160,
             css_classes=[f"mvds-png-{key}"])
         return pane, self.pn.Column(pane, dl)
 
@@ -581,7 +581,7 @@ class Explorer:
         self.fig5, c5 = self._fig_pane("fig05_sensitivity")
         self.export = pn.widgets.FileDownload(callback=self._toml, filename="design.toml",
                                               label="Export design (TOML)",
-                                              button_type="success", width=220,
+                                              color="success", width=220,
                                               css_classes=["mvds-export-toml"])
         inputs = list(self.fields.values())
         design_tab = pn.Row(
@@ -595,10 +595,10 @@ class Explorer:
                            for k, label, v in _RUN_FIELDS}
         for k in ("deviation", "speed"):
             self.run_inputs[k].param.watch(lambda _e: self.update_design(), "value")
-        self.friction = pn.widgets.Select(name="friction law", options=["coulomb",
+        self.friction = pn.widgets.Select(label="friction law", options=["coulomb",
                                                                         "regularized"],
                                           width=260, css_classes=["mvds-in-friction"])
-        self.contact = pn.widgets.Select(name="axial contact", options=["compliant", "rigid"],
+        self.contact = pn.widgets.Select(label="axial contact", options=["compliant", "rigid"],
                                          width=260, css_classes=["mvds-in-contact"])
         self.speed_file = pn.widgets.FileInput(accept=".csv", width=260,
                                                css_classes=["mvds-in-speed-file"])
@@ -610,7 +610,7 @@ class Explorer:
         self.sim_status = self._html("sim-status", "ready")
         self.sim_result = self._html("sim-result")
         self.sim_fig, csim = self._fig_pane("simulation_time_phase")
-        self.sim_fig.width = 900
+        self.sim_fig.width = 860
         self.sim_run.on_click(lambda _e: self.run_simulation())
         self.sim_cancel.on_click(lambda _e: self.cancel("simulate"))
         r = self.run_inputs
@@ -648,7 +648,7 @@ class Explorer:
         self.map_path = self._input("map-path", "or a path on this machine", "",
                                     placeholder="fig11/fig11_torsional.nc")
         self.map_open = self._button("Open", "map-open")
-        self.map_var = pn.widgets.Select(name="variable", options=["critical_deviation"],
+        self.map_var = pn.widgets.Select(label="variable", options=["critical_deviation"],
                                          width=260, css_classes=["mvds-in-map-var"])
         self.map_status = self._html("map-status", "open a NetCDF written by `mvds map`")
         self.map_pane = pn.pane.Bokeh(None, css_classes=["mvds-map"])

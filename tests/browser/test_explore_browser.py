@@ -270,6 +270,8 @@ def test_explorer_in_a_real_browser(browser, server, tmp_path, capsys):
     assert back["motion_state_number"] == 1
 
     _wait_text(d, "#mvds-out-alpha_c", lambda t: t == shown)
+    d.set_window_size(1400, 1250)
+    time.sleep(1.0)  # let the page lay out at the new size
     shot = tmp_path / "explorer.png"
     d.save_screenshot(str(shot))
     assert shot.stat().st_size > 10_000
@@ -282,5 +284,5 @@ def _small_png(src, dst):
     from PIL import Image
 
     with Image.open(src) as im:
-        im.convert("RGB").quantize(colors=64).save(dst, optimize=True)
+        im.convert("RGB").quantize(colors=256).save(dst, optimize=True)
     shutil.copystat(src, dst)

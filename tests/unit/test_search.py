@@ -2,6 +2,7 @@
 
 import math
 
+import numpy as np
 import pytest
 
 import mvds
@@ -64,3 +65,26 @@ def test_bad_arguments():
         critical_deviation(bracket=(0.2, 0.1))
     with pytest.raises(ParameterError, match="does not hold a transition"):
         critical_deviation(bracket=(math.radians(8), math.radians(9)))
+
+
+def test_progress_reports_every_batch_and_can_stop_the_search():
+    calls = []
+    res = critical_deviation(Design(), 12.56, bracket=(math.radians(6.5), math.radians(7.5)),
+                             tolerance=math.radians(0.01),
+                             progress=lambda n, w: calls.append((n, w)))
+    counts = [n for n, _w in calls]
+    assert counts == sorted(set(counts)) and counts[-1] == res.simulations
+    widths = [w for _n, w in calls if math.isfinite(w)]
+    assert widths, "no bisection step reported"
+    assert widths[0] == pytest.approx(math.radians(1.0) / 8)  # the 9-point scan's spacing
+    np.testing.assert_allclose(np.diff(np.log2(widths)), -1.0)  # halved at each step
+    assert widths[-1] / 2 <= math.radians(0.01) < widths[-1]
+
+    class Stop(Exception):
+        pass
+
+    def stop(n, w):
+        raise Stop
+
+    with pytest.raises(Stop):
+        critical_deviation(Design(), 12.56, progress=stop)
