@@ -534,6 +534,7 @@ class Explorer:
         self.t0: dict[str, float] = {}
         self._tmp = tempfile.TemporaryDirectory(prefix="mvds-explore-")
         self._figs: dict[str, object] = {}
+        self._fig_inputs: dict[str, object] = {}
         self._build()
         self.update_design()
 
@@ -698,12 +699,15 @@ class Explorer:
             for w in warns) or '<div id="mvds-design-ok" style="color:#1b5e20">design OK</div>'
         self.readout.object = _readout_html(design)
         dev, spd = self._operating_point()
-        figs = {"fig02_theta_c": (self.fig2, fig2_figure(design, dev)),
-                "fig04_alpha_crit_vs_speed": (self.fig4, fig4_figure(design, dev, spd)),
-                "fig05_sensitivity": (self.fig5, fig5_figure(design))}
-        for key, (pane, fig) in figs.items():
-            self._figs[key] = fig
-            pane.object = fig
+        state = tuple(design.to_dict().values())
+        figs = {"fig02_theta_c": (self.fig2, (state, dev), lambda: fig2_figure(design, dev)),
+                "fig04_alpha_crit_vs_speed": (self.fig4, (state, dev, spd),
+                                              lambda: fig4_figure(design, dev, spd)),
+                "fig05_sensitivity": (self.fig5, state, lambda: fig5_figure(design))}
+        for key, (pane, inputs, draw) in figs.items():
+            if self._fig_inputs.get(key) != inputs:  # redraw only what changed
+                self._fig_inputs[key] = inputs
+                self._figs[key] = pane.object = draw()
 
     def _toml(self):
         dev, spd = self._operating_point()

@@ -183,3 +183,20 @@ def test_search_on_the_page_is_the_library_search(explorer):
     ref = critical_deviation(Design(), 4 * math.pi)
     assert f"{math.degrees(ref.critical_deviation):.4f} deg" in explorer.crit_result.object
     assert explorer.crit_progress.value == 100
+
+
+def test_speed_file_upload_is_read_like_speed_file(explorer):
+    explorer.speed_file.value = b"time_s,rpm\n0,0\n5,120\n"
+    explorer.run_inputs["speed"].value = ""
+    s = explorer._run_spec()
+    np.testing.assert_allclose(s["profile"].times, [0.0, 5.0])
+    np.testing.assert_allclose(s["profile"].speeds, [0.0, 4 * math.pi])  # 120 rpm
+    assert s["speed"] == 0.0  # the file gives the whole speed, as with the CLI
+    explorer.speed_file.value = b"time_s,furlongs\n0,1\n"
+    with pytest.raises(Exception, match="must name its unit: rpm, rad/s or deg/s"):
+        explorer._run_spec()
+
+
+def test_figures_export_as_png(explorer):
+    for key in ("fig02_theta_c", "fig04_alpha_crit_vs_speed", "fig05_sensitivity"):
+        assert explore.png_bytes(explorer._figs[key]).read(8) == b"\x89PNG\r\n\x1a\n"
