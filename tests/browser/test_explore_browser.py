@@ -104,7 +104,7 @@ def browser(server, tmp_path_factory):
     opts.binary_location = CHROMIUM
     for flag in ("--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
                  "--no-first-run", "--disable-background-networking",
-                 "--disable-component-update", "--disable-sync",
+                 "--disable-component-update", "--disable-sync", "--disable-dev-shm-usage",
                  f"--user-data-dir={root / 'profile'}", "--window-size=1400,1000"):
         opts.add_argument(flag)
     opts.add_experimental_option("prefs", {"download.default_directory": str(downloads),
@@ -162,11 +162,14 @@ def _wait_text(driver, selector, test, timeout=WAIT):
 
 
 def _type(driver, key, text):
+    """Select the input's text and type over it, then Enter (one change event, as a person)."""
+    from selenium.webdriver.common.action_chains import ActionChains
     from selenium.webdriver.common.keys import Keys
 
     box = _find(driver, f".mvds-in-{key}", "input")
-    box.clear()
-    box.send_keys(text, Keys.ENTER)
+    driver.execute_script("arguments[0].focus(); arguments[0].select();", box)
+    ActionChains(driver).send_keys(text, Keys.ENTER).perform()  # to the focused input
+    assert box.get_attribute("value") == text
 
 
 def _tab(driver, label):
@@ -196,7 +199,15 @@ def _deg(text) -> float:
 
 
 def test_explorer_in_a_real_browser(browser, server, tmp_path, capsys):
-    d = browser
+    try:
+        _drive(browser, server, tmp_path, capsys)
+    except BaseException:
+        browser.save_screenshot(str(tmp_path / "failure.png"))  # what the page showed
+        print(f"screenshot of the failure: {tmp_path / 'failure.png'}")
+        raise
+
+
+def _drive(d, server, tmp_path, capsys):
     d.get(server)
     initial = _wait_text(d, "#mvds-out-alpha_c", lambda t: "deg" in t)
     assert _deg(initial) == pytest.approx(math.degrees(mvds.alpha_c(Design())), abs=0.5e-4)
@@ -230,8 +241,7 @@ def test_explorer_in_a_real_browser(browser, server, tmp_path, capsys):
     assert deviation < analytic.alpha_l(design)
     assert analytic.motion_state(design, deviation, 12.56).rotates
     _tab(d, "Simulate")
-    _type(d, "deviation", "3 deg")
-    _type(d, "speed", "120 rpm")
+    _type(d, "deviation", "3 deg")  # at the default speed, 120 rpm
     _find(d, ".mvds-sim-run", "button").click()
     outcome = _find(d, "#mvds-sim-outcome")
     assert outcome.get_attribute("data-kind") == "rotates"

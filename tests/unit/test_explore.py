@@ -200,3 +200,19 @@ def test_speed_file_upload_is_read_like_speed_file(explorer):
 def test_figures_export_as_png(explorer):
     for key in ("fig02_theta_c", "fig04_alpha_crit_vs_speed", "fig05_sensitivity"):
         assert explore.png_bytes(explorer._figs[key]).read(8) == b"\x89PNG\r\n\x1a\n"
+
+
+def test_cli_explore_port_in_use_is_one_line():
+    import socket
+    import subprocess
+    import sys
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        s.listen()
+        port = s.getsockname()[1]
+        res = subprocess.run([sys.executable, "-m", "mvds.cli", "explore", "--no-browser",
+                              "--port", str(port)], capture_output=True, text=True, timeout=120)
+    assert res.returncode == 2
+    assert res.stderr.startswith(f"mvds: error: cannot serve on 127.0.0.1:{port}: ")
+    assert res.stderr.count("\n") == 1
