@@ -511,7 +511,7 @@ _RUN_FIELDS = (
     ("axial_amplitude", "axial amplitude E (Eq. 35)", ""),
     ("axial_frequency", "axial frequency F (Eq. 35), rad/s or Hz", ""),
     ("axial_phase", "axial phase G (Eq. 35)", ""),
-    ("duration", "simulated time", ""),
+    ("duration", "simulated time (blank: 300 s; search: 20 s under vibration)", ""),
 )
 
 
@@ -786,7 +786,14 @@ class Explorer:
         self.crit_status.object = '<span id="mvds-crit-running">bracketing ...</span>'
 
     def cancel(self, kind):
-        """Cancel every running job (the worker process is ended and replaced)."""
+        """Cancel every running job: the worker process is ended (a fresh one starts with the
+        next job).
+
+        Parameters
+        ----------
+        kind : {"simulate", "critical"}
+            The tab whose Cancel button was pressed (its status shows "cancelled").
+        """
         running = set(self.jobs.values())
         self.worker.stop()
         self.jobs.clear()
@@ -897,7 +904,14 @@ class Explorer:
 
     # -- maps ------------------------------------------------------------------------------
     def open_map(self, upload: bool):
-        """Open a map NetCDF from the upload widget or from the path input."""
+        """Open a map NetCDF (written by ``mvds map``) and show it.
+
+        Parameters
+        ----------
+        upload : bool
+            True: the file uploaded in the browser; False: the path typed in the path input
+            (a file on the machine that runs the server).
+        """
         import xarray as xr
 
         try:
