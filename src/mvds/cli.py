@@ -574,7 +574,9 @@ def _parser() -> argparse.ArgumentParser:
                                     "critical-angle search, saved maps, TOML/PNG export) on "
                                     "this machine.")
     ex.add_argument("--host", default="127.0.0.1",
-                    help="address to bind (default 127.0.0.1: this machine only)")
+                    help="address to bind (default 127.0.0.1: this machine only; another "
+                         "address lets other machines use it, including opening map files "
+                         "by path on this one)")
     ex.add_argument("--port", type=int, default=5006, help="TCP port (default 5006)")
     ex.add_argument("--no-browser", action="store_true", help="do not open a web browser")
     ex.set_defaults(func=_cmd_explore)
