@@ -248,8 +248,14 @@ def _drive(d, server, tmp_path, capsys):
     _wait_text(d, "#mvds-sim-done", lambda t: "done" in t)
     d.save_screenshot(str(tmp_path / "explorer_simulate.png"))
 
-    # 4. a critical-angle search runs in the background, shows progress and can be cancelled
+    # 4. a critical-angle search runs in the background, shows progress and can be cancelled;
+    # under torsional vibration, 300 s horizons and a tiny tolerance it lasts long enough
+    # to be seen running (without vibration it takes well under a second)
+    _type(d, "torsional_amplitude", "720 deg/s")
+    _type(d, "torsional_frequency", "18 rad/s")
+    _type(d, "duration", "300 s")
     _tab(d, "Critical angle")
+    _type(d, "tolerance", "0.000001 deg")
     _find(d, ".mvds-crit-run", "button").click()
     _wait_text(d, "#mvds-crit-running", lambda t: "simulations" in t or "bracketing" in t)
     assert _find(d, ".mvds-crit-run", "button").get_attribute("disabled") is not None
