@@ -98,7 +98,7 @@ def critical_deviation(design: Design | None = None, speed: float = 12.56, *, to
         Called as ``progress(simulations, width)`` after every batch of simulations, with the
         number of simulations so far and the width (rad) of the bracket being bisected (NaN
         while bracketing and scanning). An exception raised by it stops the search and
-        propagates (this is how the design explorer cancels a search).
+        propagates. ``mvds explore`` shows it as the search's progress.
 
     Returns
     -------
