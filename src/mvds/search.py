@@ -177,7 +177,7 @@ def critical_deviation(design: Design | None = None, speed: float = PAPER_HIGH_S
                        axial=None, profile=None, friction=None, contact=None,
                        horizon: float | None = None, tolerance: float = DEFAULT_TOLERANCE,
                        scan: int = 9, bracket: tuple[float, float] | None = None,
-                       settle: bool = False) -> CriticalAngle:
+                       settle: bool = False, progress=None) -> CriticalAngle:
     """Find the critical deviation angle (rad) by simulation at shell ``speed`` (rad/s).
 
     Parameters
@@ -207,6 +207,15 @@ def critical_deviation(design: Design | None = None, speed: float = PAPER_HIGH_S
         Search interval; default from the analytic bounds (see module docstring).
     settle : bool
         Also simulate the upper bound until it settles and report the settled angle.
+    progress : callable, optional
+        Called as ``progress(simulations, width)`` after every batch of simulations, with the
+        number of simulations so far and the width (rad) of the bracket being bisected (NaN
+        while bracketing and scanning). An exception raised by it stops the search and
+        propagates. ``mvds explore`` shows it as the search's progress.
+
+    Returns
+    -------
+    CriticalAngle
     """
     design = Design() if design is None else design
     if design.shape != ():
@@ -222,12 +231,15 @@ def critical_deviation(design: Design | None = None, speed: float = PAPER_HIGH_S
         horizon = default_horizon(vibrating)
     solver = SolverSettings(duration=float(horizon), stop_when_decided=True)
     count = [0]
+    width = [math.nan]  # bracket being bisected, rad (for progress reports)
 
     def rotates_many(devs):
         devs = np.atleast_1d(devs)
         out = run_rows(*batch_inputs(design, devs, speed, torsional, axial, profile, friction,
                                      contact, solver))
         count[0] += devs.size
+        if progress is not None:
+            progress(count[0], width[0])
         return result_column(out, "outcome") == OutcomeKind.ROTATES
 
     if bracket is None:
@@ -258,6 +270,7 @@ def critical_deviation(design: Design | None = None, speed: float = PAPER_HIGH_S
     for a, b in brackets:
         a_rot = bool(rot[np.searchsorted(grid, a)])
         while b - a > tolerance:
+            width[0] = b - a
             m = 0.5 * (a + b)
             if bool(rotates_many([m])[0]) == a_rot:
                 a = m
