@@ -542,24 +542,57 @@ class _Problem:
 class DesignResult:
     """Outcome of :func:`solve`.
 
-    Attributes
+    Parameters
     ----------
     spec : DesignSpec
+        The spec that was solved.
     best : dict
-        ``design`` (free variables, SI), ``worst_critical_deviation`` (rad, verified by
-        :func:`mvds.search.critical_deviation`), ``worst_case`` (uncertain values, speed,
-        vibration case), ``block_mass`` (kg), ``derived`` (SI), ``constraints``.
+        The best design found: ``design`` (free variable -> value, SI),
+        ``worst_critical_deviation`` (float, rad: the reported worst case, re-simulated by
+        :func:`mvds.search.critical_deviation` when verified, else ``confirmed_worst``; pi/2
+        when the verification finds no critical angle), ``screening_worst`` (float, rad:
+        worst over the screening points), ``confirmed_worst`` (float, rad: worst after the
+        1-D maximisation over the uncertain ranges), ``worst_case`` (``uncertain``: field ->
+        worst-case value, SI; ``speed_rad_s``, rad/s; ``speed_rpm``, r/min; ``case``, the
+        vibration case label; ``torsional``/``axial``: that case's vibration as a dict or
+        None), ``block_mass`` (float, kg), ``derived`` (derived quantity -> value, SI, see
+        :data:`mvds.analytic.DERIVED`) and ``constraints`` (list of dicts ``name``,
+        ``limit`` and ``value`` SI, ``met`` bool).
     best_design : Design
         Base + the best free variables (uncertain fields at their worst-case values).
     meets_spec : bool
-        Worst case <= max_critical_deviation and every constraint met.
+        Worst case (``best["worst_critical_deviation"]``) <= max_critical_deviation and
+        every constraint met.
     table : pandas.DataFrame
-        Every evaluated candidate, ranked (feasible first, then by the objective).
-    evaluations, simulations : int
-        Design x condition evaluations and simulations run.
+        Every evaluated candidate, ranked (rank 0 is ``best``): one column per free variable
+        (SI), ``worst_critical_deviation`` (rad, screening worst case; for ``screened`` rows
+        a lower bound from the analytic screen), ``screened`` (bool: not simulated), the
+        derived quantities (SI), ``constraints_met`` and ``requirement_met`` (bool) and
+        ``violation`` (scaled constraint + requirement violation, dimensionless, 0 where
+        met). Ranked as the search picks its best: feasible first (constraints met; for
+        ``block_mass`` also the requirement), then by the objective, then by violation.
+    evaluations : int
+        Critical angles computed by the search (candidate x uncertain point x speed x case;
+        simulated or analytic per the ``model``); the analytic warm start is not counted.
+    simulations : int
+        Simulations run, the verification included (0 for the analytic models).
     elapsed_s : float
+        Wall time of :func:`solve` (reading the spec to the verification), s.
     optimizer : dict
-        What scipy reported (generations, evaluations, message) and the settings.
+        What scipy reported (``generations``, ``batched_calls``, ``message``) and the
+        settings and facts of the search: ``method``, ``population`` (candidates per
+        generation), ``seed``, ``uncertain_points``, ``search_tolerance_deg`` (deg),
+        ``analytic_start`` (free variable -> value, SI), ``candidates`` (designs
+        evaluated), ``min_simulated_to_analytic_ratio`` (smallest simulated / analytic
+        no-vibration critical angle seen, inf if none) and ``stage_times_s`` (stage -> wall
+        time, s).
+    verification : mvds.search.CriticalAngle or None
+        The re-simulation of the best design's worst case; None when not verified
+        (``verify=False``, an analytic ``model``, or no critical angle found).
+    _problem : object
+        Internal: the search's problem and cache, used by :meth:`uncertain_curves`.
+    files : list of pathlib.Path
+        Files written by :meth:`write` (empty until then).
     """
 
     spec: DesignSpec
@@ -659,7 +692,17 @@ class DesignResult:
         return out
 
     def plot(self, ax=None):
-        """The trade-off front (see :func:`plot_front`)."""
+        """The trade-off front (see :func:`plot_front`).
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw on (default: a new figure).
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+        """
         return plot_front(self, ax=ax)
 
     def design_toml(self) -> str:

@@ -57,47 +57,63 @@ DEFAULT_SAMPLES = {"sobol": 1024, "morris": 64}
 class SensitivityResult:
     """Indices of one output over design ranges.
 
-    Attributes
+    Parameters
     ----------
     method : str
         ``"sobol"`` or ``"morris"``.
     quantity : str
         The output (:data:`mvds.studies.evaluate.QUANTITIES`).
     names : list of str
-        Design fields varied.
+        Design fields varied (canonical names, in the order of the ranges).
     bounds : numpy.ndarray
-        (D, 2) SI ranges.
+        (D, 2) SI ranges: low, high of each field of ``names``.
     inputs : numpy.ndarray
-        (evaluations, D) SI design values sampled.
+        (evaluations, D) SI design values sampled (SALib's Sobol or Morris design).
     values : numpy.ndarray
-        The quantity at each sample, rad (NaN: no solution).
+        (evaluations,) the quantity at each sample, rad (NaN: no solution).
     analysed : numpy.ndarray
-        What the estimators saw (deg of the quantity, or the ``nan_policy`` replacement).
+        (evaluations,) what the estimators saw: the quantity in deg (``refuse``),
+        ln(k / sin theta*) (``extend``, dimensionless) or the no-solution indicator 1/0
+        (``indicator``).
     analysed_name : str
         Its description.
     indices : dict
-        field -> {"S1", "S1_conf", "ST", "ST_conf"} (Sobol) or {"mu_star", "mu_star_conf",
-        "sigma", "mu"} (Morris; in the unit of ``analysed``).
+        field -> {"S1", "S1_conf", "ST", "ST_conf"} (Sobol, dimensionless) or {"mu_star",
+        "mu_star_conf", "sigma", "mu"} (Morris; in the unit of ``analysed``); floats, NaN
+        when ``analysed`` is constant. ``_conf``: half-width of the ``conf_level`` interval.
     second_order : dict or None
-        Sobol with second order: {"S2": (D, D), "S2_conf": (D, D)}.
+        Sobol with second order: {"S2": (D, D), "S2_conf": (D, D)} arrays (dimensionless);
+        None otherwise.
     no_solution_indices : dict or None
-        Indices of the no-solution indicator (``extend`` with such designs present).
+        Indices of the no-solution indicator, as ``indices`` (``extend`` with such designs
+        present; None otherwise).
     samples : int
         Base samples (Sobol) or trajectories (Morris).
     seed : int or None
+        Seed of the sampler and of the bootstrap.
     nan_policy : str
+        Treatment of designs without a solution, one of :data:`NAN_POLICIES`.
     conditions : Conditions
+        Speed, vibration and search settings of the evaluations.
     base : Design
+        The fields not varied.
     simulations : int
+        Simulations run (0 for the analytic quantities).
     elapsed_s : float
+        Wall time of sampling, evaluating and analysing, s.
     conf_level : float
+        Confidence level of the intervals.
     resamples : int
         Bootstrap resamples of the confidence intervals.
     timings : dict
-        Seconds spent sampling, evaluating and analysing.
+        Seconds spent sampling, evaluating and analysing (``sample``, ``evaluate``,
+        ``analyse``), s.
     search : dict
-        Simulated only: ``horizon_s`` of each run and ``nonmonotonic``, the searches whose
-        outcome changed more than once over the coarse scan.
+        Simulated only (else empty): ``horizon_s`` (s) of each run, ``search_tolerance_deg``
+        (deg) of the bisection and ``nonmonotonic``, the searches whose outcome changed more
+        than once over the coarse scan.
+    files : list of pathlib.Path
+        Files written by ``mvds sensitivity --out`` (empty otherwise).
     """
 
     method: str
@@ -208,7 +224,20 @@ class SensitivityResult:
         return ds
 
     def plot(self, ax=None, which: str = "output"):
-        """Bar chart of the indices with their confidence intervals (:func:`plot_indices`)."""
+        """Bar chart of the indices with their confidence intervals (:func:`plot_indices`).
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw on (default: a new figure).
+        which : {"output", "no_solution"}
+            The indices of the analysed output, or those of the no-solution indicator
+            (``nan_policy="extend"`` with such designs present).
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+        """
         return plot_indices(self, ax=ax, which=which)
 
 
@@ -510,7 +539,18 @@ def load_spec(path) -> tuple[dict, str, Conditions, str | None]:
 
 
 def add_parser(sub) -> argparse.ArgumentParser:
-    """Register ``mvds sensitivity`` on the CLI's subparsers; returns its parser."""
+    """Register ``mvds sensitivity`` on the CLI's subparsers.
+
+    Parameters
+    ----------
+    sub : argparse._SubParsersAction
+        The subparsers of the ``mvds`` parser (``ArgumentParser.add_subparsers()``).
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        The ``sensitivity`` parser (its ``func`` default is :func:`run`).
+    """
     p = sub.add_parser(
         "sensitivity", help="global sensitivity: Sobol indices or Morris screening (SALib)",
         description="Sobol indices (S1, ST with confidence intervals; SALib) or Morris "
@@ -534,7 +574,21 @@ def add_parser(sub) -> argparse.ArgumentParser:
 
 
 def run(args) -> int:
-    """Body of ``mvds sensitivity``; returns the exit status."""
+    """Body of ``mvds sensitivity``.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options: ``spec``, ``samples``, ``seed``, ``config``, ``set``,
+        ``workers``, ``scheduler``, ``out``, ``json``, ``method``, ``second_order``,
+        ``resamples``, ``nan_policy``.
+
+    Returns
+    -------
+    int
+        The exit status, 0; bad input raises ParameterError (exit 2 through
+        :func:`mvds.cli.main`).
+    """
     import json
     import pathlib
 

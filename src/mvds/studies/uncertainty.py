@@ -115,7 +115,18 @@ class Distribution:
         return stats.triang(c=(p["mode"] - p["low"]) / w, loc=p["low"], scale=w)
 
     def ppf(self, u):
-        """Inverse CDF at ``u`` in (0, 1): SI values."""
+        """Inverse CDF (scipy.stats ``ppf``).
+
+        Parameters
+        ----------
+        u : float or array_like
+            Probabilities in (0, 1).
+
+        Returns
+        -------
+        numpy.ndarray or float
+            The quantiles, SI (the shape of ``u``).
+        """
         return self.frozen().ppf(u)
 
     def to_dict(self) -> dict:
@@ -165,32 +176,51 @@ def _parse_distribution(key: str, raw, where: str) -> tuple[str, Distribution]:
 class UncertaintyResult:
     """The distribution of one output under uncertain design fields.
 
-    Attributes
+    Parameters
     ----------
     quantity : str
+        The output (:data:`mvds.studies.evaluate.QUANTITIES`).
     distributions : dict
-        field -> :class:`Distribution`.
+        field (canonical name) -> :class:`Distribution` (SI).
     inputs : dict
-        field -> (n,) SI samples.
+        field -> (n,) SI samples (float arrays).
     values : numpy.ndarray
         (n,) the output, rad; NaN where no solution.
     replicates : int
         Independent point sets; sample i belongs to replicate ``i // (n // replicates)``.
     sampler : str
+        ``"sobol"``, ``"lhs"`` or ``"random"`` (:data:`SAMPLERS`).
     seed : int or None
+        Seed of the point sets.
     threshold : float or None
-        rad.
+        rad: ``stats`` holds P(quantity < threshold); None if not asked.
     stats : dict
-        The estimates in deg (see :meth:`summary`).
+        The estimates (see :meth:`summary`): ``mean_deg``, ``mean_se_deg``,
+        ``mean_ci_deg``, ``std_deg``, ``std_se_deg``, ``quantiles_deg``,
+        ``quantiles_se_deg``, ``quantiles_ci_deg`` (probability as text -> value), in deg
+        (mean and std over the designs with a solution; ``_ci``: [low, high]; a quantile
+        among the designs without a solution is inf); with a threshold also
+        ``threshold_deg`` (deg) and ``probability_below``, ``probability_below_se``,
+        ``probability_below_ci`` (dimensionless).
     convergence : dict
-        ``n`` and the standard errors at growing sample sizes.
+        ``n`` (list of int: growing sample sizes, replicate prefixes) and the standard errors
+        at each: ``mean_se`` and ``q_<probability>_se`` (deg), ``probability_below_se``
+        (dimensionless; NaN without a threshold).
     conditions : Conditions
+        Speed, vibration and search settings of the evaluations.
     base : Design
+        The fixed fields.
     simulations : int
+        Simulations run (0 for the analytic quantities).
     elapsed_s : float
+        Wall time of sampling, evaluating and the statistics, s.
     conf_level : float
+        Level of the Student-t confidence intervals.
     search : dict
-        Simulated only: ``horizon_s``, ``search_tolerance_deg``, ``nonmonotonic`` searches.
+        Simulated only (else empty): ``horizon_s`` (s), ``search_tolerance_deg`` (deg),
+        ``nonmonotonic`` searches.
+    files : list of pathlib.Path
+        Files written by ``mvds uncertainty --out`` (empty otherwise).
     """
 
     quantity: str
@@ -286,7 +316,18 @@ class UncertaintyResult:
         return ds
 
     def plot(self, ax=None):
-        """Histogram and CDF with the threshold marked (:func:`plot_distribution`)."""
+        """Histogram and CDF with the threshold marked (:func:`plot_distribution`).
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw on (default: a new figure).
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+            The histogram axes (the CDF is on a twin axis).
+        """
         return plot_distribution(self, ax=ax)
 
 
@@ -624,7 +665,18 @@ def load_spec(path) -> tuple[dict, str, Conditions, float | None]:
 
 
 def add_parser(sub) -> argparse.ArgumentParser:
-    """Register ``mvds uncertainty`` on the CLI's subparsers; returns its parser."""
+    """Register ``mvds uncertainty`` on the CLI's subparsers.
+
+    Parameters
+    ----------
+    sub : argparse._SubParsersAction
+        The subparsers of the ``mvds`` parser (``ArgumentParser.add_subparsers()``).
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        The ``uncertainty`` parser (its ``func`` default is :func:`run`).
+    """
     p = sub.add_parser(
         "uncertainty", help="uncertainty propagation: distribution of the critical angle",
         description="Propagate the design distributions of a TOML spec ([output], "
@@ -643,7 +695,20 @@ def add_parser(sub) -> argparse.ArgumentParser:
 
 
 def run(args) -> int:
-    """Body of ``mvds uncertainty``; returns the exit status."""
+    """Body of ``mvds uncertainty``.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options: ``spec``, ``samples``, ``seed``, ``config``, ``set``,
+        ``workers``, ``scheduler``, ``out``, ``json``, ``sampler``, ``replicates``.
+
+    Returns
+    -------
+    int
+        The exit status, 0; bad input raises ParameterError (exit 2 through
+        :func:`mvds.cli.main`).
+    """
     import json
     import pathlib
 
