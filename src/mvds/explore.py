@@ -43,7 +43,7 @@ from argparse import Namespace
 
 import numpy as np
 
-from . import analytic, plotting, presets, units
+from . import analytic, curves, plotting, presets, units
 from .parameters import Design, Operation, ParameterError, RangeWarning
 
 __all__ = ["Explorer", "block_mass", "design_toml", "serve"]
@@ -354,7 +354,7 @@ def fig2_figure(design, deviation=None):
     top = max(10.0, 1.3 * math.degrees(ac) if math.isfinite(ac) else 10.0,
               1.2 * math.degrees(deviation) if deviation else 0.0)
     fig = _new_figure()
-    ax = plotting.plot_fig2(plotting.fig2_data(design, max_deviation_deg=top), ax=fig.subplots())
+    ax = plotting.plot_fig2(curves.fig2_data(design, max_deviation_deg=top), ax=fig.subplots())
     if math.isfinite(ac):
         ax.plot(math.degrees(ac), math.degrees(analytic.THETA_STAR), "ko", ms=7,
                 label=r"this design: $\alpha_c$, $\theta_C$")
@@ -384,7 +384,7 @@ def fig4_figure(design, deviation=None, speed=None):
     """
     top = max(12.56, 1.2 * speed if speed else 0.0)
     fig = _new_figure()
-    ax = plotting.plot_fig4(plotting.fig4_data(design, max_speed=top), ax=fig.subplots())
+    ax = plotting.plot_fig4(curves.fig4_data(design, max_speed=top), ax=fig.subplots())
     oc, ac = analytic.omega_c(design), analytic.alpha_c(design)
     if math.isfinite(oc) and math.isfinite(ac):
         ax.plot(oc, math.degrees(ac), "ko", ms=7, label=r"this design: $\omega_c$, $\alpha_c$")
@@ -409,7 +409,7 @@ def fig5_figure(design):
     matplotlib.figure.Figure
     """
     fig = _new_figure()
-    ax = plotting.plot_fig5(plotting.fig5_data(design), ax=fig.subplots())
+    ax = plotting.plot_fig5(curves.fig5_data(design), ax=fig.subplots())
     ac = analytic.alpha_c(design)
     if math.isfinite(ac):
         for line, name in zip(ax.get_lines(), plotting._FIG5_LABELS, strict=False):
