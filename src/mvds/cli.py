@@ -38,35 +38,104 @@ def _add_design_options(p: argparse.ArgumentParser) -> None:
                         '--set mu_p=0.06 (repeatable)')
 
 
-def _build(args, need_operation: bool = False):
-    """Design and the operation mapping from --config, --set, --deviation and --speed."""
-    from .parameters import Design, Operation, load_toml
+#: The operation parameters each subcommand takes; any other is refused, not ignored.
+_OPERATION_USE = {
+    "analyze": ("deviation", "speed"),
+    "simulate": ("deviation", "speed"),
+    "critical": ("speed",),  # the search finds the deviation
+    "map": ("speed",),
+    "plot": (),  # theory figures sweep the deviation and speed themselves
+    "reproduce": (),  # the paper's own operating points
+}
+_WHY_NOT = {
+    "deviation": "the deviation is what the search finds",
+    "speed": "the figures sweep the speed themselves",
+}
 
-    design_map, op_map = ({}, {}) if not args.config else load_toml(args.config)
+
+def _build(args):
+    """Design and the operation mapping (SI) from --config, --set, --deviation and --speed.
+
+    Every name is resolved to its field; a field given twice (config and config, --set and
+    --set, --set and --deviation, alias and name) is refused unless --set overrides the
+    config file. Operation parameters the subcommand does not use are refused.
+    """
+    from .parameters import Design, Operation, ParameterError, load_toml
+
+    allowed = _OPERATION_USE[args.command]
+    if args.config is not None:
+        design_map, op_map = load_toml(args.config)
+        sources = {**{Design.spec(k).name: ("config file", k) for k in design_map},
+                   **{Operation.spec(k).name: ("config file", k) for k in op_map}}
+        design_map = {Design.spec(k).name: v for k, v in design_map.items()}
+        op_map = {Operation.spec(k).name: v for k, v in op_map.items()}
+    else:
+        design_map, op_map, sources = {}, {}, {}
+    cli_given: dict[str, str] = {}
+
+    def put(name, value, given_as):
+        if name in cli_given:
+            raise ParameterError(f"{name} given twice on the command line ({cli_given[name]} "
+                                 f"and {given_as}); keep one")
+        cli_given[name] = given_as
+        sources[name] = ("command line", given_as)
+        if Design.knows(name):
+            design_map[name] = value
+        else:
+            op_map[name] = value
+
     for item in args.set:
         if "=" not in item:
             raise CLIError(f"--set {item!r}: expected NAME=VALUE, e.g. block_radius=\"45 mm\"")
-        name, value = (s.strip() for s in item.split("=", 1))
-        if Design.knows(name):
-            design_map[name] = value
-        elif Operation.knows(name):
-            op_map[name] = value
+        key, value = (t.strip() for t in item.split("=", 1))
+        if Design.knows(key):
+            put(Design.spec(key).name, value, f"--set {key}")
+        elif Operation.knows(key):
+            put(Operation.spec(key).name, value, f"--set {key}")
         else:
-            Design.spec(name)  # raises: unknown name, lists the allowed ones
+            Design.spec(key)  # raises: unknown name, lists the allowed ones
     for opt in ("deviation", "speed"):
         val = getattr(args, opt, None)
         if val is not None:
-            op_map[opt] = val
+            put(opt, val, f"--{opt}")
+    for name in op_map:
+        if name not in allowed:
+            where, key = sources[name]
+            shown = key if where == "command line" else f"{key} in {where} {args.config!r}"
+            why = ("it uses the paper's operating points" if args.command == "reproduce"
+                   else _WHY_NOT[name])
+            use = (f"its operation parameters are {', '.join(allowed)}" if allowed
+                   else "it takes no operation parameters")
+            raise ParameterError(f"{shown} does not apply to 'mvds {args.command}' ({why}; "
+                                 f"{use})")
     design = Design.from_mapping(design_map)
     op = {}
     for key, raw in op_map.items():
         name, si = Operation.parse_value(key, raw)
         op[name] = si
-    if op.get("deviation") is not None:
-        Operation(deviation=op["deviation"])  # validate range
-    if op.get("speed") is not None:
-        Operation(speed=op["speed"])
+    Operation(**op)  # validate the ranges (deviation 0..90 deg, speed 0..MAX_SPEED)
     return design, op
+
+
+def _clean(obj):
+    """``obj`` with every non-finite float replaced by None (JSON has no NaN) and numpy
+    scalars and arrays made plain Python."""
+    if isinstance(obj, dict):
+        return {str(k): _clean(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [_clean(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return _clean(obj.tolist())
+    if isinstance(obj, np.generic):
+        return _clean(obj.item())
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    return obj
+
+
+def _dumps(obj) -> str:
+    """Strict JSON (NaN and infinities written as null)."""
+    return json.dumps(_clean(obj), indent=2, default=str, allow_nan=False)
 
 
 def _fmt(value, unit: str, digits: int = 4) -> str:
@@ -87,7 +156,7 @@ def _cmd_analyze(args) -> int:
         out = res.to_dict()
         out["design"] = design.to_dict()
         out["stiction"] = args.stiction
-        print(json.dumps(out, indent=2))
+        print(_dumps(out))
         return 0
     d = res.to_dict()
     print("mvds analyze: closed-form model of the stable platform (Chai et al. 2024, Sec. 2)")
@@ -196,7 +265,7 @@ def _vibration(args, need_speed=True):
     if args.duration is not None:
         solver = SolverSettings.from_mapping({"duration": args.duration})
     profile = None
-    if args.speed_file:
+    if args.speed_file is not None:
         from .simulation import SpeedProfile
 
         profile = SpeedProfile.from_csv(args.speed_file)
@@ -205,41 +274,47 @@ def _vibration(args, need_speed=True):
 
 def _cmd_simulate(args) -> int:
     import dataclasses
-    import pathlib
 
+    from .files import output_dir
     from .parameters import Operation
     from .simulation import simulate
 
     design, op = _build(args)
-    if args.speed_file and "speed" not in op:
+    if args.speed_file is not None and "speed" not in op:
         op["speed"] = 0.0  # the file gives the whole speed unless --speed adds a constant
     operation = Operation(**op)
     tors, axial, profile, friction, contact, solver = _vibration(args)
+    out = None if args.out is None else output_dir(args.out, "--out")
     solver = dataclasses.replace(solver, laps=3.0)  # a few laps for the polar plot
     res = simulate(design, operation, torsional=tors, axial=axial, profile=profile,
                    friction=friction, contact=contact, solver=solver)
     d = res.to_dict()
     written = []
-    if args.out:
+    if out is not None:
         from . import plotting
 
-        out = pathlib.Path(args.out)
-        out.mkdir(parents=True, exist_ok=True)
         df = res.trajectory.to_dataframe()
         df.to_csv(out / "trajectory.csv")
         res.trajectory.to_xarray().to_netcdf(out / "trajectory.nc", engine="scipy")
         written = [out / "trajectory.csv", out / "trajectory.nc"]
         written += plotting.simulation_figures(res, out)
-        (out / "result.json").write_text(json.dumps(d, indent=2, default=str))
+        (out / "result.json").write_text(_dumps(d))
         written.append(out / "result.json")
     if args.json:
         d["files"] = [str(w) for w in written]
-        print(json.dumps(d, indent=2, default=str))
+        print(_dumps(d))
         return 0
     o = res.outcome
+    if profile is not None:
+        shell = (f"shell speed from {profile.source} ({profile.speeds.min():.4g} .. "
+                 f"{profile.speeds.max():.4g} rad/s, {profile.speeds.min() * 30 / math.pi:.4g}"
+                 f" .. {profile.speeds.max() * 30 / math.pi:.4g} r/min)"
+                 + (f" + {operation.speed:.4g} rad/s" if operation.speed else ""))
+    else:
+        shell = (f"shell speed {operation.speed:.4g} rad/s "
+                 f"({operation.speed * 30 / math.pi:.4g} r/min)")
     print("mvds simulate: time response of the stable platform")
-    print(f"  deviation {math.degrees(operation.deviation):.4f} deg, shell speed "
-          f"{operation.speed:.4g} rad/s ({operation.speed * 30 / math.pi:.4g} r/min)"
+    print(f"  deviation {math.degrees(operation.deviation):.4f} deg, {shell}"
           + (f" + torsional A={tors.amplitude:.4g} rad/s B={tors.frequency:.4g} rad/s"
              if tors else "")
           + (f" + axial E={axial.amplitude * 1e3:.4g} mm F={axial.frequency:.4g} rad/s "
@@ -261,13 +336,20 @@ def _cmd_simulate(args) -> int:
 
 
 def _search_options(args):
-    """(horizon s or None, tolerance rad) from --duration and --tolerance."""
+    """(horizon s or None, tolerance rad) from --duration and --tolerance, validated by the
+    library rule (:func:`mvds.parameters.check_search_option`)."""
+    from .parameters import ParameterError, parse_search_option
     from .search import DEFAULT_TOLERANCE
-    from .units import parse
 
-    horizon = None if args.duration is None else parse(args.duration, "s", "duration")
-    tol = DEFAULT_TOLERANCE if args.tolerance is None else parse(args.tolerance, "rad",
-                                                                   "tolerance")
+    def opt(flag, name, text):
+        try:
+            return parse_search_option(name, text)
+        except ParameterError as exc:
+            raise ParameterError(f"{flag}: {exc}") from None
+
+    horizon = None if args.duration is None else opt("--duration", "horizon", args.duration)
+    tol = (DEFAULT_TOLERANCE if args.tolerance is None
+           else opt("--tolerance", "tolerance", args.tolerance))
     return horizon, tol
 
 
@@ -284,7 +366,7 @@ def _cmd_critical(args) -> int:
     d = res.to_dict()
     d["friction"] = friction.law
     if args.json:
-        print(json.dumps(d, indent=2))
+        print(_dumps(d))
         return 0
     print("mvds critical: critical deviation angle by simulation (bidirectional approximation)")
     print(f"  shell speed {speed:.4g} rad/s ({speed * 30 / math.pi:.4g} r/min), friction "
@@ -307,16 +389,36 @@ def _cmd_critical(args) -> int:
 
 
 def _cmd_map(args) -> int:
+    import os
     import pathlib
 
     from . import analytic, plotting, sweep
+    from .files import output_dir, read_text
     from .parameters import AxialVibration, FrictionModel
 
     design, op = _build(args)
     speed = op.get("speed", 4 * math.pi)
     horizon, tol = _search_options(args)
-    if args.workers is not None and args.workers < 0:
-        raise CLIError(f"--workers {args.workers}: must be >= 0 (0: in this process)")
+    max_workers = max(64, 4 * (os.cpu_count() or 1))
+    if args.workers is not None and not 0 <= args.workers <= max_workers:
+        raise CLIError(f"--workers {args.workers}: must be 0 (in this process) .. "
+                       f"{max_workers} (local processes)")
+    if args.workers is not None and args.scheduler is not None:
+        raise CLIError("--workers and --scheduler exclude each other (the scheduler's "
+                       "workers do the work)")
+    if args.chunk < 1:
+        raise CLIError(f"--chunk {args.chunk}: must be a positive number of grid points")
+    if args.resume and args.out is None:
+        raise CLIError("--resume needs --out DIR (the folder of the run to continue)")
+    if args.scheduler is not None and not args.scheduler.strip():
+        raise CLIError("--scheduler: an empty address; give e.g. tcp://host:8786")
+    if args.kind == "study":
+        if args.study is None:
+            raise CLIError("map study needs --study FILE (a TOML study file)")
+        read_text(args.study, "study file")  # exists, is a file, readable, UTF-8
+    elif args.study is not None:
+        raise CLIError("--study is only for 'mvds map study'")
+    out = None if args.out is None else output_dir(args.out, "--out")
     kw = dict(friction=FrictionModel(law=args.friction), horizon=horizon, tolerance=tol)
     q = args.quick
     A = np.arange(0.0, math.radians(720.0) + 1e-9, math.radians(80.0 if q else 20.0))
@@ -337,27 +439,20 @@ def _cmd_map(args) -> int:
         runs.append(("fig13_axial", sweep.axial_run(design, speed, E, F, **kw),
                      "Fig. 13: axial vibration", "axial"))
     if args.kind == "study":
-        if not args.study:
-            raise CLIError("map study needs --study FILE (a TOML study file)")
         runs.append((f"study_{pathlib.Path(args.study).stem}",
                      sweep.study_run(args.study, design, **kw), "study", None))
-    elif args.study:
-        raise CLIError("--study is only for 'mvds map study'")
     if args.kind == "speed":
         w = np.linspace(0.25, 12.56, 12 if q else 50)
         runs.append(("fig04_speed_simulated", sweep.speed_run(design, w, **kw),
                      "Fig. 4 by simulation", None))
-    out = pathlib.Path(args.out) if args.out else None
     progress = sys.stderr.isatty() and not args.json
-    results, written, elapsed = {}, [], 0.0
+    results, written, elapsed, recomputed = {}, [], 0.0, 0
     for stem, run, title, sev in runs:
-        store = None
-        if out is not None:
-            out.mkdir(parents=True, exist_ok=True)
-            store = out / f"{stem}.zarr"
+        store = None if out is None else out / f"{stem}.zarr"
         ds = run.run(store=store, resume=args.resume, workers=args.workers,
                      scheduler=args.scheduler, chunk=args.chunk, progress=progress)
         elapsed += ds.attrs["elapsed_s"]
+        recomputed += int(ds.attrs.get("damaged_chunks_recomputed", 0))
         if args.kind == "coupled" and stem != "fig11_torsional":
             base = results["fig11_torsional"]
             ds["difference"] = ds.critical_deviation - base.critical_deviation
@@ -389,46 +484,63 @@ def _cmd_map(args) -> int:
                     ax.figure.savefig(written[-1], dpi=130)
     crit = np.concatenate([np.degrees(ds.critical_deviation.values).ravel()
                            for ds in results.values()])
+    ok = np.isfinite(crit)
     summary = {"map": args.kind, "points": int(crit.size),
+               "points_without_critical_angle": int((~ok).sum()),
                "simulations": int(sum(int(ds.simulations.sum()) for ds in results.values())),
                "elapsed_s": elapsed,
-               "critical_deviation_deg_min": float(np.nanmin(crit)),
-               "critical_deviation_deg_max": float(np.nanmax(crit)),
+               "critical_deviation_deg_min": float(crit[ok].min()) if ok.any() else None,
+               "critical_deviation_deg_max": float(crit[ok].max()) if ok.any() else None,
                "non_monotonic_points": int(sum(int((ds.transitions.values > 1).sum())
                                                for ds in results.values())),
+               "damaged_chunks_recomputed": recomputed,
                "horizon_s": runs[0][1].horizon, "files": [str(w) for w in written]}
     for stem, ds in results.items():
         if "difference" in ds:
-            summary[f"{stem}_max_abs_difference_deg"] = float(
-                np.nanmax(np.abs(np.degrees(ds.difference.values))))
+            diff = np.abs(np.degrees(ds.difference.values))
+            summary[f"{stem}_max_abs_difference_deg"] = (
+                float(diff[np.isfinite(diff)].max()) if np.isfinite(diff).any() else None)
+    status = 0 if ok.any() else 3
     if args.json:
-        print(json.dumps(summary, indent=2))
-        return 0
-    print(f"mvds map {args.kind}: {summary['points']} points, {summary['simulations']} "
-          f"simulations in {elapsed:.2f} s (horizon {summary['horizon_s']:g} s)")
-    print(f"  critical deviation angle {summary['critical_deviation_deg_min']:.4f} .. "
-          f"{summary['critical_deviation_deg_max']:.4f} deg; "
-          f"{summary['non_monotonic_points']} points not monotonic in the deviation")
-    for k, v in summary.items():
-        if k.endswith("_max_abs_difference_deg"):
-            print(f"  {k.removesuffix('_max_abs_difference_deg')}: coupled vs torsional only "
-                  f"differs by at most {v:.4f} deg")
-    for w in written:
-        print(f"  wrote {w}")
-    return 0
+        print(_dumps(summary))
+    else:
+        print(f"mvds map {args.kind}: {summary['points']} points, {summary['simulations']} "
+              f"simulations in {elapsed:.2f} s (horizon {summary['horizon_s']:g} s)")
+        if ok.any():
+            print(f"  critical deviation angle {summary['critical_deviation_deg_min']:.4f} .. "
+                  f"{summary['critical_deviation_deg_max']:.4f} deg; "
+                  f"{summary['non_monotonic_points']} points not monotonic in the deviation")
+        if not ok.all():
+            print(f"  {int((~ok).sum())} of {crit.size} points have no critical deviation "
+                  "angle (the block rotates at every deviation searched, or never rotates)")
+        if recomputed:
+            print(f"  resumed: {recomputed} damaged or missing chunk(s) recomputed")
+        for k, v in summary.items():
+            if k.endswith("_max_abs_difference_deg") and v is not None:
+                print(f"  {k.removesuffix('_max_abs_difference_deg')}: coupled vs torsional "
+                      f"only differs by at most {v:.4f} deg")
+        for w in written:
+            print(f"  wrote {w}")
+    if status:
+        print(f"mvds: error: map {args.kind}: none of the {crit.size} points has a critical "
+              "deviation angle; nothing could be computed (check the speed, the vibration "
+              "and the design)", file=sys.stderr)
+    return status
 
 
 def _cmd_reproduce(args) -> int:
+    from .files import output_dir
     from .report import reproduce
 
     design, _op = _build(args)
+    output_dir(args.out, "--out")
     say = (lambda msg: None) if args.json else (lambda msg: print(f"  ... {msg}", flush=True))
     s = reproduce(args.out, design, quick=args.quick, progress=say)
     if args.json:
-        print(json.dumps({"elapsed_s": s["elapsed_s"], "reproduced": s["reproduced"],
-                          "statements": s["statements"], "figures": s["figures"],
-                          "rows": [r.__dict__ for r in s["rows"]],
-                          "readings": [r.__dict__ for r in s["readings"]]}, indent=2))
+        print(_dumps({"elapsed_s": s["elapsed_s"], "reproduced": s["reproduced"],
+                      "statements": s["statements"], "figures": s["figures"],
+                      "rows": [r.__dict__ for r in s["rows"]],
+                      "readings": [r.__dict__ for r in s["readings"]]}))
         return 0
     print(f"mvds reproduce: {s['reproduced']} of {s['statements']} statements reproduced at "
           f"the paper's printed precision; {len(s['figures'])} figures; "
@@ -451,14 +563,13 @@ def _theta_c(design, operation):
 
 
 def _cmd_plot(args) -> int:
-    import pathlib
-
     from . import plotting
+    from .files import output_dir
 
     if args.what != "theory":  # pragma: no cover - argparse restricts choices
         raise CLIError(f"plot {args.what!r}: allowed: theory")
     design, _op = _build(args)
-    out = pathlib.Path(args.out)
+    out = output_dir(args.out, "--out")
     written = plotting.theory_figures(design, out)
     for path in written:
         print(path)
@@ -560,12 +671,38 @@ def _one_line_warnings(message, category, filename, lineno, file=None, line=None
     print(f"mvds: warning: {message}", file=sys.stderr)
 
 
+class _Terminated(BaseException):
+    """SIGTERM received: unwind (pools shut their workers down) and exit 143."""
+
+
+def _on_sigterm(signum, frame):
+    raise _Terminated()
+
+
 def main(argv=None) -> int:
-    """Run the CLI; returns the exit status."""
-    from .parameters import ParameterError
-    from .units import UnitError
+    """Run the CLI.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The arguments (default: ``sys.argv[1:]``).
+
+    Returns
+    -------
+    int
+        Exit status: 0 success; 2 bad input, bad file, bad store or unreachable scheduler
+        (one line on stderr); 3 a map none of whose points has a critical angle; 130
+        interrupted (SIGINT); 143 terminated (SIGTERM).
+    """
+    import signal
+    import threading
+
+    from .errors import MvdsError
 
     warnings.showwarning = _one_line_warnings
+    old_term = None
+    if threading.current_thread() is threading.main_thread():
+        old_term = signal.signal(signal.SIGTERM, _on_sigterm)
     try:
         parser = _parser()
         args = parser.parse_args(argv)
@@ -573,17 +710,28 @@ def main(argv=None) -> int:
             parser.print_help()
             return 0
         return args.func(args)
-    except (CLIError, ParameterError, UnitError) as exc:
-        print(f"mvds: error: {exc}", file=sys.stderr)
+    except (CLIError, MvdsError) as exc:
+        print(f"mvds: error: {' '.join(str(exc).split())}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
-        print("mvds: interrupted", file=sys.stderr)
-        return 130
     except BrokenPipeError:  # output piped into e.g. `head`: stop quietly
         import os
 
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0
+    except OSError as exc:
+        if exc.filename is None:
+            raise
+        print(f"mvds: error: {exc.filename}: {exc.strerror or exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("mvds: interrupted", file=sys.stderr)
+        return 130
+    except _Terminated:
+        print("mvds: terminated", file=sys.stderr)
+        return 143
+    finally:
+        if old_term is not None:
+            signal.signal(signal.SIGTERM, old_term)
 
 
 def app() -> None:

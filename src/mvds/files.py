@@ -13,7 +13,7 @@ from typing import Any
 
 from .parameters import ParameterError
 
-__all__ = ["load_toml_file", "read_text"]
+__all__ = ["load_toml_file", "output_dir", "read_text"]
 
 
 def read_text(path, what: str = "file") -> str:
@@ -82,3 +82,38 @@ def load_toml_file(path, what: str = "file") -> dict[str, Any]:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ParameterError(f"{what} {str(path)!r} is not valid TOML: {exc}") from None
+
+
+def output_dir(path, what: str = "--out") -> pathlib.Path:
+    """Check (and create) a user-named output folder before any work is done.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The folder; created with its parents if missing.
+    what : str
+        The option or parameter it came from, for the error message.
+
+    Returns
+    -------
+    pathlib.Path
+        The folder, existing and writable.
+
+    Raises
+    ------
+    ParameterError
+        The path is empty, is an existing file, cannot be created, or is not writable.
+    """
+    if path is None or str(path).strip() == "":
+        raise ParameterError(f"{what}: an empty path is not allowed; give a folder name")
+    p = pathlib.Path(os.fspath(path))
+    if p.exists() and not p.is_dir():
+        raise ParameterError(f"{what} {str(p)!r} is an existing file; give a folder")
+    try:
+        p.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise ParameterError(f"{what} {str(p)!r} cannot be created: "
+                             f"{exc.strerror or exc}") from None
+    if not os.access(p, os.W_OK | os.X_OK):
+        raise ParameterError(f"{what} {str(p)!r} is not writable; choose another folder")
+    return p

@@ -24,8 +24,12 @@ from typing import Any, ClassVar
 import numpy as np
 
 from . import presets, units
+from .errors import MvdsError
 
 __all__ = [
+    "MAX_DURATION",
+    "MAX_SPEED",
+    "MAX_TOLERANCE",
     "AxialVibration",
     "ContactModel",
     "Design",
@@ -36,10 +40,12 @@ __all__ = [
     "RangeWarning",
     "SolverSettings",
     "TorsionalVibration",
+    "check_search_option",
+    "parse_search_option",
 ]
 
 
-class ParameterError(ValueError):
+class ParameterError(MvdsError, ValueError):
     """A parameter value is not allowed (non-physical, unknown name, wrong dimension)."""
 
 
@@ -104,12 +110,87 @@ _DESIGN_SPECS = (
     _spec("gravity", "g", "m/s^2", "m/s^2", 0.0, True, "acceleration of gravity"),
 )
 
+#: Largest shell speed accepted anywhere (constant speed, speed files, study grids): 10000
+#: r/min, far above drilling practice (rotary < 300 r/min, mud motors < 1000 r/min); a larger
+#: value is a typing or unit error, not a design.
+MAX_SPEED = 10000.0 * math.pi / 30.0
+#: Longest simulated time accepted (s): a simulation, or the horizon of each search run.
+MAX_DURATION = 1.0e4
+#: Widest bracket accepted for the critical-angle search (rad): 1 deg; the paper's own
+#: bracket is 0.02 deg (7.02 / 7.04 deg).
+MAX_TOLERANCE = math.radians(1.0)
+
 _OPERATION_SPECS = (
     _spec("deviation", "alpha", "rad", "deg", 0.0, False, "well deviation angle",
           upper=math.pi / 2),
     _spec("speed", "omega", "rad/s", "rpm", 0.0, False,
-          "angular velocity of the shell (system / bit speed)"),
+          "angular velocity of the shell (system / bit speed)", upper=MAX_SPEED),
 )
+
+_SEARCH_SPECS = {
+    "horizon": _spec("horizon", "t_h", "s", "s", 0.0, True,
+                     "simulated horizon of each run of the critical-angle search",
+                     upper=MAX_DURATION),
+    "tolerance": _spec("tolerance", "tol", "rad", "deg", 0.0, True,
+                       "bracket width of the critical-angle search", upper=MAX_TOLERANCE),
+}
+
+
+def check_search_option(name: str, value) -> float:
+    """Validate a search setting given in SI (the same rule for the CLI, the Python API,
+    maps, studies and the spec files of the design tools).
+
+    Parameters
+    ----------
+    name : {"horizon", "tolerance"}
+        ``horizon``: simulated time of each search run, s, 0 < horizon <= MAX_DURATION;
+        ``tolerance``: final bracket width of the critical deviation angle, rad,
+        0 < tolerance <= MAX_TOLERANCE (1 deg).
+    value : float
+        The value in SI.
+
+    Returns
+    -------
+    float
+        ``value`` as a float.
+
+    Raises
+    ------
+    ParameterError
+        Not a finite number, or out of bounds (message with the value and the rule).
+    """
+    if name not in _SEARCH_SPECS:
+        raise ParameterError(f"unknown search setting {name!r}; allowed: "
+                             + ", ".join(_SEARCH_SPECS))
+    if np.ndim(value) != 0:
+        raise ParameterError(f"{name} = {value!r} is not allowed: must be a single number")
+    return float(_as_field(value, _SEARCH_SPECS[name], "search"))
+
+
+def parse_search_option(name: str, text) -> float:
+    """Read a search setting typed by a person (``"20 s"``, ``"0.005 deg"``) and validate
+    it as :func:`check_search_option`.
+
+    Parameters
+    ----------
+    name : {"horizon", "tolerance"}
+        Which setting.
+    text : str
+        The value with its unit.
+
+    Returns
+    -------
+    float
+        SI value (s or rad).
+    """
+    spec = _SEARCH_SPECS.get(name)
+    if spec is None:
+        return check_search_option(name, text)  # raises: unknown name
+    try:
+        si = units.parse(text, spec.unit, name)
+    except units.UnitError as exc:
+        raise ParameterError(str(exc)) from None
+    return check_search_option(name, si)
 
 
 def _as_field(value, spec: FieldSpec, owner: str):
@@ -435,6 +516,15 @@ _AXIAL_SPECS = (
 )
 
 
+def _needs_frequency(vib, kind, a_sym, f_sym, why):
+    """A vibration with a non-zero amplitude needs a non-zero frequency (Eqs. 33, 35)."""
+    amp, _freq = _first_where(lambda a, f: (a != 0) & (f == 0), vib.amplitude, vib.frequency)
+    if amp is not None:
+        raise ParameterError(
+            f"{kind} frequency {f_sym} = 0 is not allowed with amplitude {a_sym} = {amp:g} "
+            f"({vib.spec('amplitude').unit}): give the {kind} frequency ({why})")
+
+
 @dataclass(frozen=True, eq=False)
 class TorsionalVibration(_Params):
     """Torsional vibration of the shell, omega_T = omega - A cos(B t + C) (Eq. 33).
@@ -448,6 +538,10 @@ class TorsionalVibration(_Params):
     amplitude: float = 0.0
     frequency: float = 0.0
     phase: float = 0.0
+
+    def _check(self):
+        _needs_frequency(self, "torsional", "A", "B",
+                         "A cos(C) would be a constant speed offset: change the speed instead")
 
     def severity(self, speed: float) -> str:
         """Eq. (34) class at mean speed ``speed`` (rad/s): mild, moderate or severe."""
@@ -469,6 +563,10 @@ class AxialVibration(_Params):
     amplitude: float = 0.0
     frequency: float = 0.0
     phase: float = 0.0
+
+    def _check(self):
+        _needs_frequency(self, "axial", "E", "F", "E sin(G) would be a constant offset, no "
+                         "vibration")
 
     @property
     def peak_acceleration(self) -> float:
@@ -589,7 +687,8 @@ class ContactModel(_Params):
 
 
 _SOLVER_SPECS = (
-    _spec("duration", "t_end", "s", "s", 0.0, True, "simulated time horizon"),
+    _spec("duration", "t_end", "s", "s", 0.0, True, "simulated time horizon",
+          upper=MAX_DURATION),
     _spec("rtol", "rtol", "", "", 0.0, True, "relative tolerance of the adaptive steps",
           upper=1e-3),
     _spec("atol", "atol", "", "", 0.0, True, "absolute tolerance (rad, rad/s)", upper=1e-3),
@@ -627,32 +726,42 @@ class SolverSettings(_Params):
 def load_toml(path) -> tuple[dict[str, Any], dict[str, Any]]:
     """Read a design file: returns the (design, operation) mappings of text values.
 
-    Accepted layouts: flat keys, or ``[design]`` and ``[operation]`` tables. Keys are field
-    names or paper symbols; values are strings with units (``"40 mm"``) or numbers for
-    dimensionless quantities. Unknown keys or tables are errors.
-    """
-    import tomllib
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The TOML file. Accepted layouts: flat keys, or ``[design]`` and ``[operation]``
+        tables. Keys are field names or paper symbols; values are strings with units
+        (``"40 mm"``) or numbers for dimensionless quantities.
 
-    try:
-        with open(path, "rb") as fh:
-            data = tomllib.load(fh)
-    except FileNotFoundError:
-        raise ParameterError(f"config file {str(path)!r} does not exist") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise ParameterError(f"config file {str(path)!r} is not valid TOML: {exc}") from None
+    Returns
+    -------
+    (dict, dict)
+        Design and operation mappings, keys as written in the file.
+
+    Raises
+    ------
+    ParameterError
+        The file cannot be read (see :func:`mvds.files.read_text`), is not TOML, has an
+        unknown key or table, or gives one field twice (e.g. as ``r_E`` and ``block_radius``).
+    """
+    from .files import load_toml_file
+
+    data = load_toml_file(path, "config file")
     design: dict[str, Any] = {}
     operation: dict[str, Any] = {}
+    seen: dict[str, str] = {}
 
-    def route(key, value, where):
-        if Design.knows(key):
-            design[key] = value
-        elif Operation.knows(key):
-            operation[key] = value
-        else:
+    def put(cls, key, value, where):
+        if not cls.knows(key):
             raise ParameterError(
                 f"config file {str(path)!r}: unknown parameter {key!r}{where}; allowed: "
-                + ", ".join(s.name for s in (*Design.SPECS, *Operation.SPECS))
-            )
+                + ", ".join(s.name for s in cls.SPECS))
+        name = cls.spec(key).name
+        if name in seen:
+            raise ParameterError(f"config file {str(path)!r}: {name} given twice (as "
+                                 f"{seen[name]!r} and {key!r}); keep one")
+        seen[name] = key
+        (design if cls is Design else operation)[key] = value
 
     for key, value in data.items():
         if isinstance(value, dict):
@@ -663,9 +772,14 @@ def load_toml(path) -> tuple[dict[str, Any], dict[str, Any]]:
                 )
             cls = Design if key == "design" else Operation
             for k, v in value.items():
-                if not cls.knows(k):
-                    cls.spec(k)  # raises a clear error
-                (design if cls is Design else operation)[k] = v
+                put(cls, k, v, f" in [{key}]")
+        elif Design.knows(key):
+            put(Design, key, value, "")
+        elif Operation.knows(key):
+            put(Operation, key, value, "")
         else:
-            route(key, value, "")
+            raise ParameterError(
+                f"config file {str(path)!r}: unknown parameter {key!r}; allowed: "
+                + ", ".join(s.name for s in (*Design.SPECS, *Operation.SPECS))
+            )
     return design, operation

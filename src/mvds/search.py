@@ -19,7 +19,13 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import analytic, integrate
-from .parameters import Design, Operation, ParameterError, SolverSettings
+from .parameters import (
+    Design,
+    Operation,
+    ParameterError,
+    SolverSettings,
+    check_search_option,
+)
 from .simulation import batch_inputs, simulate
 
 __all__ = ["DEFAULT_HORIZON", "DEFAULT_TOLERANCE", "CriticalAngle", "critical_deviation"]
@@ -98,12 +104,12 @@ def critical_deviation(design: Design | None = None, speed: float = 12.56, *, to
     design = Design() if design is None else design
     if design.shape != ():
         raise ParameterError("critical_deviation takes a scalar design")
-    if not (tolerance > 0 and math.isfinite(tolerance)):
-        raise ParameterError(f"tolerance = {tolerance!r} is not allowed: must be > 0 rad")
+    tolerance = check_search_option("tolerance", tolerance)
+    if horizon is not None:
+        horizon = check_search_option("horizon", horizon)
     if int(scan) != scan or scan < 3:
         raise ParameterError(f"scan = {scan!r} is not allowed: must be an integer >= 3")
-    if not (speed >= 0 and math.isfinite(speed)):
-        raise ParameterError(f"speed = {speed!r} is not allowed: must be >= 0 rad/s")
+    Operation(speed=speed)  # 0 <= speed <= MAX_SPEED, finite
     vibrating = bool(torsional) or axial is not None or profile is not None
     if horizon is None:
         horizon = DEFAULT_HORIZON if vibrating else 300.0

@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import csv
 import math
-import pathlib
 from dataclasses import dataclass
 
 import numpy as np
@@ -72,35 +71,88 @@ class SpeedProfile:
 
     @classmethod
     def from_csv(cls, path):
-        """Read a measured series: header ``time_s,rpm`` (or ``..., rad/s`` / ``deg/s``).
+        """Read a measured shell-speed series from a two-column CSV file.
 
-        The first column is time in s, the second the shell speed; its unit is read from the
-        header (``rpm``, ``rad/s`` or ``rad_s``, ``deg/s`` or ``deg_s``).
+        Parameters
+        ----------
+        path : str or os.PathLike
+            CSV file (UTF-8; ``#`` lines are comments). The header names each column's unit,
+            read by the unit parser (:func:`mvds.units.parse`): as the whole header
+            (``rpm``, ``krpm``, ``rad/s``), after the first underscore (``time_s``,
+            ``time_ms``, ``speed_rad_s`` with ``_`` read as ``/``) or in brackets
+            (``time (min)``, ``speed [deg/s]``). The first column is a time, the second an
+            angular speed; a header without a readable unit, or with one of the wrong
+            dimension, is refused.
+
+        Returns
+        -------
+        SpeedProfile
+            Times in s, speeds in rad/s.
+
+        Raises
+        ------
+        ParameterError
+            Unreadable file, unknown header unit, a row that is not two finite numbers,
+            times not >= 0 and non-decreasing, or a speed outside ``[0, MAX_SPEED]`` (the
+            shell turns clockwise, Operation's rule; 10000 r/min is the documented cap).
         """
-        path = pathlib.Path(path)
-        if not path.exists():
-            raise ParameterError(f"speed file {str(path)!r} does not exist")
-        with path.open(newline="") as fh:
-            rows = [r for r in csv.reader(fh) if r and not r[0].lstrip().startswith("#")]
-        if len(rows) < 2 or len(rows[0]) < 2:
-            raise ParameterError(f"speed file {str(path)!r}: needs a header and at least one "
-                                 "row of two columns (time_s, rpm)")
-        head = rows[0][1].strip().lower().replace(" ", "")
-        factor = None
-        for key, f in (("rpm", math.pi / 30), ("r/min", math.pi / 30), ("rad/s", 1.0),
-                       ("rad_s", 1.0), ("deg/s", math.pi / 180), ("deg_s", math.pi / 180)):
-            if key in head:
-                factor = f
-                break
-        if factor is None:
-            raise ParameterError(f"speed file {str(path)!r}: the second column's header "
-                                 f"{rows[0][1]!r} must name its unit: rpm, rad/s or deg/s")
-        try:
-            data = np.array([[float(r[0]), float(r[1])] for r in rows[1:]])
-        except (ValueError, IndexError):
-            raise ParameterError(f"speed file {str(path)!r}: every row needs two numbers "
-                                 "(time in s, speed)") from None
-        return cls(data[:, 0], data[:, 1] * factor, str(path))
+        import io
+
+        from .files import read_text
+        from .parameters import MAX_SPEED
+
+        text = read_text(path, "speed file")
+        where = f"speed file {str(path)!r}"
+        rows = [(k + 1, r) for k, r in enumerate(csv.reader(io.StringIO(text)))
+                if r and "".join(r).strip() and not r[0].lstrip().startswith("#")]
+        if len(rows) < 2 or len(rows[0][1]) != 2:
+            raise ParameterError(f"{where}: needs a header of two columns (e.g. time_s,rpm) "
+                                 "and at least one row of two numbers")
+        f_t = _header_factor(rows[0][1][0], "s", "time", where)
+        f_w = _header_factor(rows[0][1][1], "rad/s", "shell speed", where)
+        data = []
+        for line, r in rows[1:]:
+            try:
+                if len(r) != 2:
+                    raise ValueError
+                t, w = float(r[0]), float(r[1])
+            except ValueError:
+                raise ParameterError(f"{where}, line {line}: expected two numbers (time, "
+                                     f"speed), got {','.join(r)!r}") from None
+            if not (math.isfinite(t) and math.isfinite(w)):
+                raise ParameterError(f"{where}, line {line}: {','.join(r)!r} is not finite")
+            data.append((t * f_t, w * f_w))
+        arr = np.array(data)
+        bad = np.flatnonzero((arr[:, 1] < 0) | (arr[:, 1] > MAX_SPEED))
+        if bad.size:
+            k = int(bad[0])
+            raise ParameterError(
+                f"{where}, line {rows[k + 1][0]}: shell speed {arr[k, 1]:g} rad/s "
+                f"({arr[k, 1] * 30 / math.pi:g} r/min) is not allowed: must be >= 0 (the "
+                f"shell turns clockwise) and <= {MAX_SPEED * 30 / math.pi:g} r/min")
+        return cls(arr[:, 0], arr[:, 1], str(path))
+
+
+def _header_factor(head: str, si: str, what: str, where: str) -> float:
+    """SI factor of a CSV column from its header (see :meth:`SpeedProfile.from_csv`)."""
+    import re
+
+    from . import units
+
+    h = head.strip()
+    m = re.search(r"[\[(]([^\[\]()]+)[\])]\s*$", h)
+    cands = [m.group(1).strip()] if m else [h] + ([h.split("_", 1)[1]] if "_" in h else [])
+    for c in cands:
+        for u in dict.fromkeys((c, c.replace("_", "/"))):
+            if not u:
+                continue
+            try:
+                return units.parse(f"1 {u}", si, what)
+            except units.UnitError:
+                continue
+    example = "time_s, time_ms, 'time (min)'" if si == "s" else "rpm, krpm, rad/s, deg/s"
+    raise ParameterError(f"{where}: the {what} column's header {head!r} must name its unit "
+                         f"of {'time' if si == 's' else 'angular speed'} (e.g. {example})")
 
 
 def _as_list(torsional):

@@ -12,10 +12,12 @@ with units, attrs with every parameter, the solver settings and the mvds version
 from __future__ import annotations
 
 import math
+import os
 
 import numpy as np
 
 from . import analytic, integrate
+from .errors import RunError
 from .parameters import (
     AxialVibration,
     Design,
@@ -23,6 +25,7 @@ from .parameters import (
     ParameterError,
     SolverSettings,
     TorsionalVibration,
+    check_search_option,
 )
 from .search import DEFAULT_HORIZON, DEFAULT_TOLERANCE
 from .simulation import kernel_inputs, pad_rows
@@ -64,6 +67,9 @@ def search_many(design: Design, speed: float, points: list[dict], *, friction=No
     n = len(points)
     if n == 0:
         raise ParameterError("search_many needs at least one point")
+    tolerance = check_search_option("tolerance", tolerance)
+    if horizon is not None:
+        horizon = check_search_option("horizon", horizon)
     vibrating = any(pt.get("torsional") is not None or pt.get("axial") is not None
                     for pt in points)
     horizon = (DEFAULT_HORIZON if vibrating else 300.0) if horizon is None else float(horizon)
@@ -183,6 +189,44 @@ def axial_map(design: Design | None = None, speed: float = 4 * math.pi, amplitud
 # ------------------------------------------------------ resumable, parallel map execution
 
 
+def _worker_init(parent_pid: int) -> None:
+    """Pool worker start-up: exit when the parent process dies (SIGKILL included), and leave
+    SIGINT to the parent (which shuts the pool down)."""
+    import signal
+    import sys
+    import threading
+    import time
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if sys.platform.startswith("linux"):
+        try:
+            import ctypes
+
+            libc = ctypes.CDLL(None, use_errno=True)
+            libc.prctl(1, signal.SIGKILL, 0, 0, 0)  # PR_SET_PDEATHSIG: killed with the parent
+        except (OSError, AttributeError):  # pragma: no cover - no prctl: the watchdog acts
+            pass
+    if os.getppid() != parent_pid:  # the parent died before prctl took effect
+        os._exit(1)
+
+    def watchdog():  # portable fallback (runs whenever the worker releases the GIL)
+        while True:
+            time.sleep(0.5)
+            if os.getppid() != parent_pid:
+                os._exit(1)
+
+    threading.Thread(target=watchdog, daemon=True, name="mvds-parent-watchdog").start()
+
+
+def _is_comm_error(exc) -> bool:
+    """True for the errors of a lost connection to a Dask scheduler."""
+    from concurrent.futures import CancelledError
+
+    from distributed.comm.core import CommClosedError
+
+    return isinstance(exc, CommClosedError | OSError | TimeoutError | CancelledError)
+
+
 def _vib_payload(pt) -> dict:
     out = {"speed": pt.get("speed"), "design": pt.get("design")}
     for key in ("torsional", "axial"):
@@ -242,9 +286,12 @@ class MapRun:
         self.contact = ContactModel() if contact is None else contact
         vibrating = any(p.get("torsional") is not None or p.get("axial") is not None
                         for p in points)
-        self.horizon = (DEFAULT_HORIZON if vibrating else 300.0) if horizon is None \
-            else float(horizon)
-        self.tolerance = float(tolerance)
+        self.horizon = check_search_option(
+            "horizon", (DEFAULT_HORIZON if vibrating else 300.0) if horizon is None
+            else horizon)
+        self.tolerance = check_search_option("tolerance", tolerance)
+        if isinstance(scan, bool) or int(scan) != scan or scan < 3:
+            raise ParameterError(f"scan = {scan!r} is not allowed: must be an integer >= 3")
         self.scan = int(scan)
         self.attrs = dict(attrs or {})
 
@@ -254,66 +301,175 @@ class MapRun:
                 "horizon": self.horizon, "tolerance": self.tolerance, "scan": self.scan,
                 "points": [_vib_payload(p) for p in self.points], "threads": threads}
 
-    def fingerprint(self) -> str:
-        """Hash of everything that determines the results (refuses mixing on resume)."""
+    def settings(self) -> dict:
+        """What determines the results, as plain data (stored in the Zarr attrs; a resume
+        with other settings is refused naming the first one that differs)."""
         import hashlib
         import json
 
         from . import __version__
 
-        blob = self.payload()
-        blob.pop("threads")
-        blob["kind"] = self.kind
-        blob["mvds"] = __version__
-        return hashlib.sha256(json.dumps(blob, sort_keys=True).encode()).hexdigest()
+        pts = json.dumps([_vib_payload(p) for p in self.points], sort_keys=True)
+        return {"kind": self.kind, "mvds": __version__, "design": self.design.to_dict(),
+                "friction": self.friction.to_dict(), "contact": self.contact.to_dict(),
+                "speed": self.speed, "horizon": self.horizon, "tolerance": self.tolerance,
+                "scan": self.scan, "points": len(self.points),
+                "grid": hashlib.sha256(pts.encode()).hexdigest()}
+
+    def fingerprint(self) -> str:
+        """Hash of everything that determines the results (refuses mixing on resume)."""
+        import hashlib
+        import json
+
+        return hashlib.sha256(json.dumps(self.settings(), sort_keys=True).encode()).hexdigest()
 
     # ---- storage
+    def _refusal(self, path, stored: dict) -> str:
+        """Which setting differs between a store and this run, in words."""
+        mine = self.settings()
+        for key, val in mine.items():
+            old = stored.get(key)
+            if isinstance(val, dict) and isinstance(old, dict):
+                for k in val:
+                    if old.get(k) != val[k]:
+                        return f"{key}.{k} = {old.get(k)!r} there, {val[k]!r} in this run"
+            elif old != val:
+                if key == "grid":
+                    return "the grid points differ (same number of points)"
+                return f"{key} = {old!r} there, {val!r} in this run"
+        return "the settings differ"
+
     def _open_store(self, path, chunk, resume):
         import zarr
+        from zarr.codecs import Crc32cCodec, ZstdCodec
 
         n = len(self.points)
         fp = self.fingerprint()
-        exists = path is not None and (__import__("pathlib").Path(path) / "zarr.json").exists()
+        root = None if path is None else __import__("pathlib").Path(path)
+        exists = root is not None and root.exists() and (not root.is_dir()
+                                                         or any(root.iterdir()))
         if exists and not resume:
             raise ParameterError(f"store {str(path)!r} exists: use --resume to continue it, "
                                  "or choose another folder")
         if exists:
-            g = zarr.open_group(str(path), mode="a")
-            if g.attrs.get("fingerprint") != fp:
+            try:
+                g = zarr.open_group(str(path), mode="a")
+                attrs = dict(g.attrs)
+                arrays = {name: g[name] for name in (*_MAP_VARS, "done")}
+            except Exception as exc:  # any damage to the metadata: unreadable store
+                raise RunError(f"store {str(path)!r} is damaged or not an mvds map store "
+                               f"({type(exc).__name__}: {str(exc).splitlines()[0][:120]}); "
+                               "remove it or choose another --out") from None
+            if attrs.get("fingerprint") != fp:
                 raise ParameterError(
-                    f"store {str(path)!r} was written with other parameters (kind "
-                    f"{g.attrs.get('kind')!r}, {g.attrs.get('points')} points); refusing "
-                    "to resume into it")
+                    f"store {str(path)!r} was written with other parameters: "
+                    f"{self._refusal(path, attrs.get('settings', {}))}; refusing to resume "
+                    "into it (choose another --out, or run with the same parameters)")
+            bad = [k for k, a in arrays.items()
+                   if a.shape != ((n,) if k != "done" else (math.ceil(n / attrs["chunk"]),))]
+            if bad:
+                raise RunError(f"store {str(path)!r} is damaged (array {bad[0]!r} has the wrong "
+                               "shape); remove it or choose another --out")
             return g
         g = zarr.open_group(str(path), mode="w") if path is not None else zarr.group()
+        # every chunk carries a CRC32C checksum (Zarr v3 codec): truncation and corruption are
+        # detected on read; empty chunks are written too, so a missing chunk is damage
+        codec = {"compressors": [ZstdCodec(), Crc32cCodec()],
+                 "config": {"write_empty_chunks": True}}
         for name in _MAP_VARS:
             dtype = "i8" if name in ("transitions", "simulations") else "f8"
             fill = -1 if dtype == "i8" else np.nan
-            g.create_array(name, shape=(n,), chunks=(chunk,), dtype=dtype, fill_value=fill)
+            g.create_array(name, shape=(n,), chunks=(chunk,), dtype=dtype, fill_value=fill,
+                           **codec)
+        # completion flags: one chunk each, written after the chunk's data
         g.create_array("done", shape=(math.ceil(n / chunk),), chunks=(1,), dtype="bool",
-                       fill_value=False)
-        g.attrs.update({"fingerprint": fp, "kind": self.kind, "points": n, "chunk": chunk})
+                       fill_value=False, compressors=[Crc32cCodec()])
+        g.attrs.update({"fingerprint": fp, "kind": self.kind, "points": n, "chunk": chunk,
+                        "settings": self.settings()})
         return g
+
+    @staticmethod
+    def _verify(g, chunk, n):
+        """Chunks marked done whose data is all present, readable and complete; the others
+        marked done but damaged (missing, truncated or corrupt: checksum) are returned as
+        ``damaged`` and unmarked, so they are recomputed."""
+        from zarr.core.sync import sync
+
+        nchunks = math.ceil(n / chunk)
+        present = {}
+        for name in _MAP_VARS:
+            async def keys(prefix=f"{name}/"):
+                return [k async for k in g.store.list_prefix(prefix)]
+            arr = g[name]
+            listed = set(sync(keys()))
+            present[name] = {i for i in range(nchunks)
+                             if f"{name}/{arr.metadata.encode_chunk_key((i,))}" in listed}
+        done, damaged = [], []
+        for i in range(nchunks):
+            try:
+                flag = bool(g["done"][i])
+            except Exception:  # a damaged flag: not known to be complete
+                flag = False
+            if not flag:
+                continue
+            ok = all(i in present[name] for name in _MAP_VARS)
+            if ok:
+                sl = slice(i * chunk, min(n, (i + 1) * chunk))
+                try:
+                    data = {name: g[name][sl] for name in _MAP_VARS}
+                    ok = bool(np.all(data["simulations"] >= 1))
+                except Exception:  # checksum mismatch, truncated or undecodable chunk
+                    ok = False
+            (done if ok else damaged).append(i)
+        for i in damaged:
+            g["done"][i] = False
+        return done, damaged
 
     def run(self, store=None, resume: bool = False, workers: int | None = None,
             scheduler: str | None = None, chunk: int = 32, progress: bool = False,
-            retries: int = 2):
+            retries: int = 2, connect_timeout: float = 10.0, worker_timeout: float = 60.0):
         """Compute every unfinished chunk and return the map as an xarray.Dataset.
 
-        ``workers=0`` runs in this process (numba threads); ``workers=N`` a local process
-        pool of N workers (default: all cores), one numba thread each; ``scheduler`` an
-        existing Dask distributed scheduler address (or a ``distributed.Client``).
-        Chunks are written to the Zarr ``store`` as they finish; ``resume`` skips finished
-        ones. A failing chunk is retried ``retries`` times, then reported (RuntimeError).
+        Parameters
+        ----------
+        store : str or os.PathLike, optional
+            Zarr (v3) folder. Every chunk is written with a CRC32C checksum and marked done
+            only after its data; on ``resume`` chunks marked done are verified (present,
+            checksum, complete) and the damaged ones recomputed
+            (``attrs["damaged_chunks_recomputed"]``), never read as NaN.
+        resume : bool
+            Continue an existing store written with the same settings (else refused, naming
+            the setting that differs).
+        workers : int, optional
+            0: in this process (numba threads); N: a local pool of N spawned processes, one
+            numba thread each, which exit when this process dies (default: all cores).
+        scheduler : str or distributed.Client, optional
+            An existing Dask distributed scheduler address (or client).
+        chunk : int
+            Grid points per task (>= 1).
+        progress : bool
+            Show a tqdm progress bar.
+        retries : int
+            Attempts after the first for a failing chunk, then RuntimeError.
+        connect_timeout, worker_timeout : float, s
+            Dask: time to reach the scheduler, and to wait for its first worker (RunError
+            with what to do after either).
+
+        Returns
+        -------
+        xarray.Dataset
+            The map (rad), coordinates with units, attrs with every setting.
         """
-        import os
         import time
 
-        if int(chunk) != chunk or chunk < 1:
+        if isinstance(chunk, bool) or int(chunk) != chunk or chunk < 1:
             raise ParameterError(f"chunk = {chunk!r} is not allowed: must be a positive integer")
         g = self._open_store(store, int(chunk), resume)
         chunk = int(g.attrs["chunk"])
         n = len(self.points)
+        damaged = []
+        if store is not None and resume:
+            _done, damaged = self._verify(g, chunk, n)
         todo = [i for i in range(math.ceil(n / chunk)) if not bool(g["done"][i])]
         t0 = time.perf_counter()
         bar = None
@@ -329,24 +485,27 @@ class MapRun:
             g["critical_deviation"][sl] = res["critical"]
             for name in ("lower", "upper", "transitions", "simulations"):
                 g[name][sl] = res[name]
-            g["done"][res["start"] // chunk] = True
+            g["done"][res["start"] // chunk] = True  # after the data: completion record
             if bar is not None:
                 bar.update(1)
 
         bounds = {i: (i * chunk, min(n, (i + 1) * chunk)) for i in todo}
         if workers is None:
             workers = os.cpu_count() or 1
-        if scheduler is not None:
-            self._run_dask(scheduler, bounds, write, failures, retries)
-        elif workers == 0 or len(todo) <= 1:
-            payload = self.payload()
-            for i in todo:
-                self._attempt(lambda i=i: _task(payload, *bounds[i]), i, write, failures,
-                              retries)
-        else:
-            self._run_pool(int(workers), bounds, write, failures, retries)
-        if bar is not None:
-            bar.close()
+        try:
+            if scheduler is not None:
+                self._run_dask(scheduler, bounds, write, failures, retries, connect_timeout,
+                               worker_timeout)
+            elif workers == 0 or len(todo) <= 1:
+                payload = self.payload()
+                for i in todo:
+                    self._attempt(lambda i=i: _task(payload, *bounds[i]), i, write, failures,
+                                  retries)
+            else:
+                self._run_pool(int(workers), bounds, write, failures, retries)
+        finally:
+            if bar is not None:
+                bar.close()
         if failures:
             raise RuntimeError(f"map {self.kind}: {len(failures)} chunk(s) failed after "
                                f"{retries} retries: " + "; ".join(
@@ -354,6 +513,7 @@ class MapRun:
                                    for i, e in sorted(failures.items())))
         ds = self._to_dataset(g)
         ds.attrs["elapsed_s"] = time.perf_counter() - t0
+        ds.attrs["damaged_chunks_recomputed"] = len(damaged)
         return ds
 
     @staticmethod
@@ -370,7 +530,9 @@ class MapRun:
 
     def _run_pool(self, workers, bounds, write, failures, retries):
         """Local process pool (spawned workers, one numba thread each). Failed chunks are
-        retried in a fresh pool (a crashed worker breaks the whole pool)."""
+        retried in a fresh pool (a crashed worker breaks the whole pool). Workers die with
+        this process (SIGKILL included: parent-death signal and a watchdog thread); on an
+        interrupt they are killed at once, not waited for."""
         import multiprocessing as mp
         from concurrent.futures import ProcessPoolExecutor, as_completed
 
@@ -380,8 +542,9 @@ class MapRun:
         for _attempt in range(retries + 1):
             if not pending:
                 break
-            with ProcessPoolExecutor(max_workers=min(workers, len(pending)),
-                                     mp_context=ctx) as ex:
+            ex = ProcessPoolExecutor(max_workers=min(workers, len(pending)), mp_context=ctx,
+                                     initializer=_worker_init, initargs=(os.getpid(),))
+            try:
                 futs = {ex.submit(_task, payload, *bounds[i]): i for i in pending}
                 pending = []
                 for fut in as_completed(futs):
@@ -392,12 +555,39 @@ class MapRun:
                     except Exception as exc:
                         failures[i] = f"{type(exc).__name__}: {exc}"
                         pending.append(i)
+            except BaseException:
+                procs = list(getattr(ex, "_processes", {}).values())
+                ex.shutdown(wait=False, cancel_futures=True)
+                for proc in procs:
+                    proc.kill()
+                raise
+            ex.shutdown(wait=True)
 
-    def _run_dask(self, scheduler, bounds, write, failures, retries):
+    def _run_dask(self, scheduler, bounds, write, failures, retries, connect_timeout=10.0,
+                  worker_timeout=60.0):
         from distributed import Client, as_completed
 
-        client = scheduler if isinstance(scheduler, Client) else Client(scheduler)
+        hint = ("finished chunks are kept in --out: rerun with --resume, locally (without "
+                "--scheduler) if the cluster is gone")
+        if isinstance(scheduler, Client):
+            client = scheduler
+        else:
+            try:
+                client = Client(scheduler, timeout=connect_timeout)
+            except (OSError, TimeoutError, ValueError, TypeError) as exc:
+                raise RunError(f"cannot reach the Dask scheduler {scheduler!r} within "
+                               f"{connect_timeout:g} s ({str(exc).splitlines()[0][:100]}); "
+                               "check the address (e.g. tcp://host:8786) and that the "
+                               "scheduler runs, or run locally without --scheduler") from None
+        done = [0]
         try:
+            try:
+                client.wait_for_workers(1, timeout=worker_timeout)
+            except (TimeoutError, OSError) as exc:
+                raise RunError(f"no worker joined the Dask scheduler {scheduler!r} within "
+                               f"{worker_timeout:g} s ({type(exc).__name__}); start workers "
+                               "(dask worker ADDRESS) or run locally without --scheduler"
+                               ) from None
             payload = self.payload(threads=1)
             fut_of = {client.submit(_task, payload, *bounds[i], pure=False,
                                     retries=retries): i for i in bounds}
@@ -405,11 +595,24 @@ class MapRun:
                 i = fut_of[fut]
                 try:
                     write(fut.result())
+                    done[0] += 1
                 except Exception as exc:
+                    if client.status != "running":
+                        raise
                     failures[i] = f"{type(exc).__name__}: {exc}"
+        except RunError:
+            raise
+        except Exception as exc:
+            if client.status == "running" and not _is_comm_error(exc):
+                raise
+            raise RunError(f"lost the Dask scheduler {scheduler!r} after {done[0]} of "
+                           f"{len(bounds)} chunks ({type(exc).__name__}); {hint}") from None
         finally:
             if not isinstance(scheduler, Client):
-                client.close()
+                try:
+                    client.close(timeout=connect_timeout)
+                except Exception:  # the scheduler may be gone already
+                    pass
 
     def _to_dataset(self, g):
         res = {"critical": g["critical_deviation"][:], "lower": g["lower"][:],
@@ -465,6 +668,10 @@ def speed_run(design=None, speeds=None, **kw) -> MapRun:
                   design, attrs={}, **kw)
 
 
+#: Most grid points a study file may define (each point is a full critical-angle search).
+MAX_STUDY_POINTS = 100_000
+
+
 def study_run(path, design=None, **kw) -> MapRun:
     """A grid of design / operation parameters from a TOML study file.
 
@@ -483,52 +690,99 @@ def study_run(path, design=None, **kw) -> MapRun:
     """
     import itertools
     import pathlib
-    import tomllib
+
+    from .files import load_toml_file
 
     path = pathlib.Path(path)
-    if not path.exists():
-        raise ParameterError(f"study file {str(path)!r} does not exist")
-    try:
-        data = tomllib.loads(path.read_text())
-    except tomllib.TOMLDecodeError as exc:
-        raise ParameterError(f"study file {str(path)!r} is not valid TOML: {exc}") from None
+    where = f"study file {str(path)!r}"
+    data = load_toml_file(path, "study file")
     unknown = set(data) - {"grid", "torsional", "axial", "design", "operation"}
     if unknown:
-        raise ParameterError(f"study file {str(path)!r}: unknown table(s) "
-                             f"{sorted(unknown)}; allowed: grid, torsional, axial, design, "
-                             "operation")
+        raise ParameterError(f"{where}: unknown table(s) {sorted(unknown)}; allowed: grid, "
+                             "torsional, axial, design, operation")
+    for table in data:
+        if not isinstance(data[table], dict):
+            raise ParameterError(f"{where}: {table!r} must be a table ([{table}])")
     if not data.get("grid"):
-        raise ParameterError(f"study file {str(path)!r}: needs a [grid] table with at least "
-                             "one swept parameter")
+        raise ParameterError(f"{where}: needs a [grid] table with at least one swept "
+                             "parameter")
+
+    import contextlib
+
+    @contextlib.contextmanager
+    def tagged(table):
+        try:
+            yield
+        except ParameterError as exc:
+            raise ParameterError(f"{where}, [{table}]: {exc}") from None
+
     base = Design() if design is None else design
-    base = Design.from_mapping(data.get("design", {}), base=base)
-    op = {Operation.parse_value(k, v)[0]: Operation.parse_value(k, v)[1]
-          for k, v in data.get("operation", {}).items()}
+    with tagged("design"):
+        base = Design.from_mapping(data.get("design", {}), base=base)
+    op = {}
+    for k, v in data.get("operation", {}).items():
+        with tagged("operation"):
+            name, si = Operation.parse_value(k, v)
+        if name != "speed":
+            raise ParameterError(f"{where}, [operation]: {k!r} does not apply to a study (the "
+                                 "deviation is what the search finds); allowed: speed")
+        if name in op:
+            raise ParameterError(f"{where}, [operation]: speed given twice; keep one")
+        op[name] = si
     speed = op.get("speed", 4 * math.pi)
-    tors = TorsionalVibration.from_mapping(data["torsional"]) if "torsional" in data else None
-    axial = AxialVibration.from_mapping(data["axial"]) if "axial" in data else None
+    with tagged("operation"):
+        Operation(speed=speed)
+    tors = axial = None
+    with tagged("torsional"):
+        if "torsional" in data:
+            tors = TorsionalVibration.from_mapping(data["torsional"])
+    with tagged("axial"):
+        if "axial" in data:
+            axial = AxialVibration.from_mapping(data["axial"])
+    fixed = {Design.spec(k).name for k in data.get("design", {})}
     dims, coords, axes = [], [], []
+    total = 1
     for key, spec in data["grid"].items():
         cls = Design if Design.knows(key) else Operation if Operation.knows(key) else None
         if cls is None:
-            raise ParameterError(f"study file {str(path)!r}: unknown grid parameter {key!r}")
+            raise ParameterError(f"{where}: unknown grid parameter {key!r}")
         fs = cls.spec(key)
         if cls is Operation and fs.name != "speed":
-            raise ParameterError(f"study file {str(path)!r}: grid parameter {key!r}: of the "
-                                 "operation only the speed can be swept (the deviation is "
-                                 "what the search finds)")
+            raise ParameterError(f"{where}: grid parameter {key!r}: of the operation only the "
+                                 "speed can be swept (the deviation is what the search finds)")
+        if fs.name in dims:
+            raise ParameterError(f"{where}: grid parameter {fs.name} given twice (alias and "
+                                 "name?); keep one")
+        if fs.name in fixed or (fs.name == "speed" and "speed" in op):
+            raise ParameterError(f"{where}: {fs.name} is both swept in [grid] and fixed in "
+                                 f"[{'design' if cls is Design else 'operation'}]; keep one")
         if isinstance(spec, dict):
             if set(spec) != {"start", "stop", "num"}:
-                raise ParameterError(f"study file {str(path)!r}: grid {key!r} needs start, "
-                                     "stop and num")
-            lo = cls.parse_value(key, spec["start"])[1]
-            hi = cls.parse_value(key, spec["stop"])[1]
-            vals = np.linspace(lo, hi, int(spec["num"]))
+                raise ParameterError(f"{where}: grid {key!r} needs start, stop and num")
+            num = spec["num"]
+            if isinstance(num, bool) or not isinstance(num, int) or num < 1:
+                raise ParameterError(f"{where}: grid {key!r}: num = {num!r} is not allowed: "
+                                     "must be a positive integer")
+            if num > MAX_STUDY_POINTS:
+                raise ParameterError(f"{where}: grid {key!r}: num = {num} is more than the "
+                                     f"{MAX_STUDY_POINTS} points a study may have")
+            with tagged("grid"):
+                lo = cls.parse_value(key, spec["start"])[1]
+                hi = cls.parse_value(key, spec["stop"])[1]
+            vals = np.linspace(lo, hi, num)
         elif isinstance(spec, list) and spec:
-            vals = np.array([cls.parse_value(key, v)[1] for v in spec])
+            with tagged("grid"):
+                vals = np.array([cls.parse_value(key, v)[1] for v in spec])
         else:
-            raise ParameterError(f"study file {str(path)!r}: grid {key!r} must be a list of "
-                                 "values or {start, stop, num}")
+            raise ParameterError(f"{where}: grid {key!r} must be a list of values or "
+                                 "{start, stop, num}")
+        total *= vals.size
+        if total > MAX_STUDY_POINTS:
+            raise ParameterError(f"{where}: the grid has more than {MAX_STUDY_POINTS} points; "
+                                 "split the study or use fewer values")
+        if cls is Operation:
+            with tagged("grid"):
+                Operation(speed=vals)
         dims.append(fs.name)
         coords.append((fs.name, vals, fs.unit or "1", fs.description))
         axes.append((cls, fs.name, vals))

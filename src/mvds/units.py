@@ -20,6 +20,8 @@ import pathlib
 import re
 from dataclasses import dataclass
 
+from .errors import MvdsError
+
 __all__ = [
     "UnitError",
     "factor",
@@ -30,7 +32,7 @@ __all__ = [
 ]
 
 
-class UnitError(ValueError):
+class UnitError(MvdsError, ValueError):
     """A quantity typed by a person could not be read or has the wrong dimension."""
 
 
@@ -80,6 +82,43 @@ _EXAMPLES = {
 }
 
 _NUMBER = re.compile(r"^\s*[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?\s*$")
+_LEADING_NUMBER = re.compile(r"^\s*[-+]?(\d+\.?\d*|\.\d+|nan|inf)([eE][-+]?\d+)?",
+                             re.IGNORECASE)
+_UNIT_TOKEN = re.compile(r"\s+|\*\*|[*/^()]"
+                         r"|[A-Za-z_%\u00b0\u00b5\u03bc\u03a9][\w\u00b0\u00b5\u03bc\u03a9]*"
+                         r"|[-+]?\d+(\.\d+)?")
+
+
+def _check_form(text: str, name: str, example: str) -> None:
+    """A quantity is one number followed by a unit expression (names, ``*``, ``/``, ``^``,
+    ``**``, parentheses, numeric exponents, ``1/...``): no arithmetic on the number
+    (``1/0 mm``, ``10**400 mm``, ``1 2 mm``), no lists or decimal commas (``1,5 mm``)."""
+    m = _LEADING_NUMBER.match(text)
+    if m is None:
+        raise UnitError(f"{name}: cannot read {text!r}: it does not start with a number; "
+                        f"write one number followed by its unit, e.g. {example!r}")
+    mantissa = m.group(0).split("e")[0].split("E")[0]
+    if float(m.group(0)) == 0.0 and re.search(r"[1-9]", mantissa):
+        raise UnitError(f"{name}: {text!r} is too small to be represented (it would be read "
+                        f"as 0); e.g. {example!r}")
+    rest, pos, prev = text[m.end():], 0, ""
+    while pos < len(rest):
+        t = _UNIT_TOKEN.match(rest, pos)
+        if t is None:
+            raise UnitError(f"{name}: {text!r}: unexpected {rest[pos]!r}; write one number "
+                            f"followed by its unit (decimal point '.'), e.g. {example!r}")
+        tok = t.group(0)
+        pos = t.end()
+        if tok.isspace():
+            continue
+        if tok[-1].isdigit() and not (prev in ("^", "**") or (
+                tok == "1" and rest[pos:].lstrip().startswith("/") and prev in ("", "(", "*"))):
+            raise UnitError(f"{name}: {text!r} is not one number with a unit (arithmetic on "
+                            f"numbers is not read); e.g. {example!r}")
+        if prev in ("", "*", "/", "(") and tok in ("^", "**"):
+            raise UnitError(f"{name}: {text!r}: a power applies to a unit, not to the number; "
+                            f"e.g. {example!r}")
+        prev = tok
 
 
 def parse(value, unit: str, name: str = "value") -> float:
@@ -124,12 +163,8 @@ def parse(value, unit: str, name: str = "value") -> float:
     import pint
 
     ureg = registry()
-    try:
-        q = ureg.Quantity(text)
-    except (pint.errors.PintError, SyntaxError, TypeError, ValueError, AttributeError) as exc:
-        raise UnitError(
-            f"{name}: cannot read {text!r} as a quantity ({exc}); e.g. {example!r}"
-        ) from None
+    _check_form(text, name, example)
+    q = _quantity(text, name, example)
     try:
         out = q.to(unit) if unit else q.to("dimensionless")
     except pint.errors.DimensionalityError:
@@ -146,26 +181,73 @@ def parse(value, unit: str, name: str = "value") -> float:
         mag = float(mag)
     except TypeError:
         raise UnitError(f"{name}: {text!r} is not a single number; e.g. {example!r}") from None
+    except OverflowError:
+        mag = math.inf
+    if not math.isfinite(mag):
+        raise UnitError(f"{name}: {text!r} is not a finite number; e.g. {example!r}")
     return mag
+
+
+def _quantity(text: str, name: str, example: str):
+    """pint's reading of ``text``; any failure (syntax, unknown unit, arithmetic such as
+    ``1/0`` or ``10**400``) is a one-line :class:`UnitError`."""
+    try:
+        q = registry().Quantity(text)
+        float(q.magnitude)  # a single, representable number
+    except OverflowError:
+        raise UnitError(f"{name}: {text!r} is not a finite number; e.g. {example!r}") from None
+    except ZeroDivisionError:
+        raise UnitError(f"{name}: {text!r} divides by zero; e.g. {example!r}") from None
+    except TypeError:
+        raise UnitError(f"{name}: {text!r} is not a single number; e.g. {example!r}") from None
+    except Exception as exc:  # pint's parser raises many types; all are the user's text
+        msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise UnitError(
+            f"{name}: cannot read {text!r} as a quantity ({msg}); e.g. {example!r}"
+        ) from None
+    return q
 
 
 def parse_angular_frequency(value, name: str = "frequency") -> float:
     """Parse a vibration frequency into rad/s, accepting Hz explicitly.
 
-    ``"18 rad/s"`` -> 18.0; ``"2 Hz"`` -> 2*pi*2 = 12.566 (one cycle is 2*pi rad). The paper's
-    Eqs. (33) and (35) multiply the frequency directly by t, so inside mvds B and F are angular
-    frequencies in rad/s (see the theory manual, "frequency units").
-    """
-    if isinstance(value, str) and not _NUMBER.match(value.strip()):
-        import pint
+    Parameters
+    ----------
+    value : str
+        ``"18 rad/s"`` -> 18.0; ``"2 Hz"`` (or kHz ...) -> 2*pi*2 = 12.566 (one cycle is
+        2*pi rad). A bare inverse time such as ``"18 1/s"`` or ``"18 /s"`` is refused: it
+        could mean rad/s or cycles/s, a factor 2*pi apart.
+    name : str
+        Parameter name used in error messages.
 
+    Returns
+    -------
+    float
+        The angular frequency, rad/s. The paper's Eqs. (33) and (35) multiply the frequency
+        directly by t, so inside mvds B and F are angular frequencies in rad/s (see the
+        theory manual, "frequency units").
+
+    Raises
+    ------
+    UnitError
+        Unreadable text, a wrong dimension, a non-finite value or an ambiguous ``1/s``.
+    """
+    if isinstance(value, str) and value.strip() and not _NUMBER.match(value.strip()):
         ureg = registry()
-        try:
-            q = ureg.Quantity(value.strip())
-        except (pint.errors.PintError, SyntaxError, TypeError, ValueError, AttributeError):
-            q = None
-        if q is not None and q.dimensionality == ureg.Quantity(1, "Hz").dimensionality:
-            return float(q.to("Hz").magnitude) * 2.0 * math.pi
+        _check_form(value.strip(), name, "18 rad/s")
+        q = _quantity(value.strip(), name, "18 rad/s")
+        if q.dimensionality == ureg.Quantity(1, "Hz").dimensionality:
+            items = list(q.unit_items())
+            if not (len(items) == 1 and items[0][0].endswith("hertz") and items[0][1] == 1):
+                raise UnitError(
+                    f"{name}: {value.strip()!r} is ambiguous for an angular frequency (1/s "
+                    "may mean rad/s or cycles/s, a factor 2 pi apart); write it in rad/s "
+                    "(e.g. '18 rad/s') or in Hz (e.g. '2.9 Hz')")
+            hz = float(q.to("Hz").magnitude)
+            if not math.isfinite(hz):
+                raise UnitError(f"{name}: {value.strip()!r} is not a finite number; "
+                                "e.g. '18 rad/s'")
+            return hz * 2.0 * math.pi
     return parse(value, "rad/s", name)
 
 
