@@ -218,6 +218,24 @@ def _worker_init(parent_pid: int) -> None:
     threading.Thread(target=watchdog, daemon=True, name="mvds-parent-watchdog").start()
 
 
+def _quiet_dask_logs():
+    """Silence distributed's own error logging (its tracebacks of a lost connection) while a
+    map runs on a cluster; returns the function that restores the levels."""
+    import logging
+
+    names = ["distributed", *(n for n in logging.root.manager.loggerDict
+                              if n.startswith("distributed."))]
+    old = {n: logging.getLogger(n).level for n in names}
+    for n in names:
+        logging.getLogger(n).setLevel(logging.CRITICAL + 1)
+
+    def restore():
+        for n, level in old.items():
+            logging.getLogger(n).setLevel(level)
+
+    return restore
+
+
 def _is_comm_error(exc) -> bool:
     """True for the errors of a lost connection to a Dask scheduler."""
     from concurrent.futures import CancelledError
@@ -580,6 +598,7 @@ class MapRun:
                                "check the address (e.g. tcp://host:8786) and that the "
                                "scheduler runs, or run locally without --scheduler") from None
         done = [0]
+        quiet = _quiet_dask_logs()  # a lost scheduler is reported once, below, not logged
         try:
             try:
                 client.wait_for_workers(1, timeout=worker_timeout)
@@ -613,6 +632,7 @@ class MapRun:
                     client.close(timeout=connect_timeout)
                 except Exception:  # the scheduler may be gone already
                     pass
+            quiet()
 
     def _to_dataset(self, g):
         res = {"critical": g["critical_deviation"][:], "lower": g["lower"][:],
