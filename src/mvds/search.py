@@ -90,10 +90,13 @@ def critical_deviation(design: Design | None = None, speed: float = 12.56, *, to
     Parameters
     ----------
     horizon : float, s
-        Simulated duration of each run. Default: :data:`DEFAULT_HORIZON` under vibration,
-        300 s (the engine decides constant-input runs early) otherwise.
+        Simulated duration of each run, 0 < horizon <= ``parameters.MAX_DURATION``.
+        Default: :data:`DEFAULT_HORIZON` under vibration, 300 s (the engine decides
+        constant-input runs early) otherwise.
     tolerance : float, rad
-        Width of the final bracket.
+        Width of the final bracket, 0 < tolerance <= ``parameters.MAX_TOLERANCE`` (1 deg);
+        the rule is :func:`mvds.parameters.check_search_option`, shared with maps and the
+        CLI.
     scan : int
         Points of the coarse monotonicity scan (>= 3).
     bracket : (low, high), rad
