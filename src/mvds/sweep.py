@@ -320,8 +320,16 @@ class MapRun:
                 "points": [_vib_payload(p) for p in self.points], "threads": threads}
 
     def settings(self) -> dict:
-        """What determines the results, as plain data (stored in the Zarr attrs; a resume
-        with other settings is refused naming the first one that differs)."""
+        """What determines the results, as plain data.
+
+        Returns
+        -------
+        dict
+            Kind, mvds version, design, friction, contact, speed (rad/s), horizon (s),
+            tolerance (rad), scan, number of points and a hash of the grid. Stored in the
+            Zarr attrs; a resume with other settings is refused naming the first that
+            differs.
+        """
         import hashlib
         import json
 
@@ -707,6 +715,29 @@ def study_run(path, design=None, **kw) -> MapRun:
         [axial]                      # optional (Eq. 35)
         [design]                     # optional fixed design changes
         [operation]                  # optional: speed = "120 rpm"
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The TOML study file (read by :func:`mvds.files.load_toml_file`).
+    design : Design, optional
+        Base design the ``[design]`` table and the grid change (default: Table 2).
+    **kw
+        Passed to :class:`MapRun` (friction, contact, horizon, tolerance, scan).
+
+    Returns
+    -------
+    MapRun
+        One point per grid combination.
+
+    Raises
+    ------
+    ParameterError
+        Unreadable file or any rule broken: unknown table or key, a value that is not a
+        quantity, ``num`` not a positive integer, more than :data:`MAX_STUDY_POINTS` points,
+        a field twice (alias and name, or swept and fixed), an operation parameter other
+        than the speed (the deviation is what the search finds), a speed outside
+        0..MAX_SPEED, a vibration amplitude without its frequency.
     """
     import itertools
     import pathlib
