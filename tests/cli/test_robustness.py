@@ -336,3 +336,43 @@ def test_map_with_no_critical_angle_says_so_with_valid_json(tmp_path):
     assert summary["points"] == 2 and summary["points_without_critical_angle"] == 2
     assert summary["critical_deviation_deg_min"] is None
     assert len(err.strip().splitlines()) == 1 and "none of the 2 points" in err
+
+
+grid_value = st.one_of(
+    st.sampled_from(['["40 mm"]', '["1/0 mm"]', '["nan mm"]', '[]', '"40 mm"', "[1, 2]",
+                     '{ start = "38 mm", stop = "42 mm", num = 2.5 }',
+                     '{ start = "38 mm", stop = "42 mm", num = -1 }',
+                     '{ start = "38 mm", stop = "42 mm", num = "2" }',
+                     '{ start = "38 mm", num = 2 }', '["-5 rpm"]', '["1e9 rpm"]']),
+    st.text(max_size=8).map(lambda t: f"[{json.dumps(t)}]"))
+study_table = st.sampled_from(['[operation]\ndeviation = "5 deg"\n',
+                               '[torsional]\namplitude = "720 deg/s"\n',
+                               '[torsional]\nfrequency = "18 1/s"\namplitude = "1 rad/s"\n',
+                               '[axial]\namplitude = "nan mm"\nfrequency = "50 rad/s"\n',
+                               '[design]\nr_E = "40 mm"\nblock_radius = "41 mm"\n',
+                               '[colour]\nx = 1\n', 'grid = 3\n', ""])
+
+
+@st.composite
+def invalid_studies(draw):
+    """Study files with at least one broken rule (so nothing is computed)."""
+    keys = draw(st.lists(st.sampled_from(["r_E", "block_radius", "speed", "alpha", "colour",
+                                          "mu_p", "P"]), min_size=0, max_size=3))
+    body = "[grid]\n" + "".join(f"{k} = {draw(grid_value)}\n" for k in keys)
+    broken = draw(study_table.filter(bool))
+    return (broken + body) if broken.startswith("grid") else (body + broken)
+
+
+@FAST
+@given(invalid_studies())
+def test_fuzz_invalid_study_files(tmp_path_factory, body):
+    f = tmp_path_factory.mktemp("study") / "s.toml"
+    f.write_text(body)
+    assert_refused(["map", "study", "--study", str(f), "--workers", "0", "--duration", "1 s"])
+
+
+@pytest.mark.slow
+@SLOW
+@given(invalid_studies())
+def test_fuzz_invalid_study_files_many(tmp_path_factory, body):
+    test_fuzz_invalid_study_files.hypothesis.inner_test(tmp_path_factory, body)
