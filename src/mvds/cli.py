@@ -671,14 +671,6 @@ def _one_line_warnings(message, category, filename, lineno, file=None, line=None
     print(f"mvds: warning: {message}", file=sys.stderr)
 
 
-class _Terminated(BaseException):
-    """SIGTERM received: unwind (pools shut their workers down) and exit 143."""
-
-
-def _on_sigterm(signum, frame):
-    raise _Terminated()
-
-
 def main(argv=None) -> int:
     """Run the CLI.
 
@@ -692,17 +684,12 @@ def main(argv=None) -> int:
     int
         Exit status: 0 success; 2 bad input, bad file, bad store or unreachable scheduler
         (one line on stderr); 3 a map none of whose points has a critical angle; 130
-        interrupted (SIGINT); 143 terminated (SIGTERM).
+        interrupted (SIGINT). SIGTERM and SIGKILL end the process at once (pool workers
+        follow it: :func:`mvds.sweep.MapRun.run`).
     """
-    import signal
-    import threading
-
     from .errors import MvdsError
 
     warnings.showwarning = _one_line_warnings
-    old_term = None
-    if threading.current_thread() is threading.main_thread():
-        old_term = signal.signal(signal.SIGTERM, _on_sigterm)
     try:
         parser = _parser()
         args = parser.parse_args(argv)
@@ -726,12 +713,6 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         print("mvds: interrupted", file=sys.stderr)
         return 130
-    except _Terminated:
-        print("mvds: terminated", file=sys.stderr)
-        return 143
-    finally:
-        if old_term is not None:
-            signal.signal(signal.SIGTERM, old_term)
 
 
 def app() -> None:

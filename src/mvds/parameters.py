@@ -28,6 +28,7 @@ from .errors import MvdsError
 
 __all__ = [
     "MAX_DURATION",
+    "MAX_FREQUENCY",
     "MAX_SPEED",
     "MAX_TOLERANCE",
     "AxialVibration",
@@ -119,6 +120,11 @@ MAX_DURATION = 1.0e4
 #: Widest bracket accepted for the critical-angle search (rad): 1 deg; the paper's own
 #: bracket is 0.02 deg (7.02 / 7.04 deg).
 MAX_TOLERANCE = math.radians(1.0)
+
+#: Highest vibration frequency accepted (B of Eq. 33, F of Eq. 35), rad/s: 1000 rad/s (159 Hz),
+#: ten times the paper's highest (F = 100 rad/s). The engine resolves each period with at
+#: least 16 steps, so MAX_FREQUENCY * MAX_DURATION keeps a run within its step budget.
+MAX_FREQUENCY = 1000.0
 
 _OPERATION_SPECS = (
     _spec("deviation", "alpha", "rad", "deg", 0.0, False, "well deviation angle",
@@ -503,7 +509,7 @@ _TORSIONAL_SPECS = (
           "torsional vibration amplitude A of Eq. (33)"),
     _spec("frequency", "B", "rad/s", "rad/s", 0.0, False,
           "torsional vibration frequency B of Eq. (33), angular (Hz accepted, x 2 pi)",
-          kind="frequency"),
+          kind="frequency", upper=MAX_FREQUENCY),
     _spec("phase", "C", "rad", "deg", -math.inf, False, "initial phase C of Eq. (33)"),
 )
 
@@ -511,7 +517,7 @@ _AXIAL_SPECS = (
     _spec("amplitude", "E", "m", "mm", 0.0, False, "axial vibration amplitude E of Eq. (35)"),
     _spec("frequency", "F", "rad/s", "rad/s", 0.0, False,
           "axial vibration frequency F of Eq. (35), angular (Hz accepted, x 2 pi)",
-          kind="frequency"),
+          kind="frequency", upper=MAX_FREQUENCY),
     _spec("phase", "G", "rad", "deg", -math.inf, False, "initial phase G of Eq. (35)"),
 )
 

@@ -353,6 +353,8 @@ class MapRun:
     def _refusal(self, path, stored: dict) -> str:
         """Which setting differs between a store and this run, in words."""
         mine = self.settings()
+        if not stored:
+            return "it records no settings (written by an older mvds)"
         for key, val in mine.items():
             old = stored.get(key)
             if isinstance(val, dict) and isinstance(old, dict):

@@ -105,7 +105,9 @@ option_cases = st.sampled_from([(c, o) for c, opts in CASES.items() for o in opt
     lambda co: CASES[co[0]][co[1]].map(lambda v: _argv(co[0], co[1], v)))
 
 frequency_text = st.one_of(num.map(lambda n: f"{n} 1/s"), num.map(lambda n: f"{n} /s"),
-                           num.map(lambda n: f"{n} s^-1"), garbage_quantity("rad/s"))
+                           num.map(lambda n: f"{n} s^-1"), garbage_quantity("rad/s"),
+                           num.map(lambda n: f"{1000 * (1 + float(n))} rad/s"),  # > MAX
+                           num.map(lambda n: f"{160 * (1 + float(n))} Hz"))
 
 toml_value = st.one_of(
     st.sampled_from(['"40 mm"', '"1/0 mm"', '"nan mm"', "0.08", "-1", '"5 deg"', "true", "[1]",

@@ -58,8 +58,8 @@ def test_no_worker_outlives_the_parent(tmp_path, sig):
     assert not alive, f"{len(alive)} worker(s) left after {sig.name}"
     err = parent.stderr.read().decode()
     assert "Traceback" not in err
-    if sig == signal.SIGTERM:
-        assert parent.returncode == 143 and "terminated" in err
+    if sig != signal.SIGINT:  # the default action: at once, even inside compiled code
+        assert parent.returncode == -sig
     if sig == signal.SIGINT:
         assert parent.returncode == 130 and "interrupted" in err
 
