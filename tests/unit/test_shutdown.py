@@ -89,7 +89,7 @@ def test_unreachable_scheduler_is_one_line_with_advice(capsys):
 def test_scheduler_without_workers_times_out_with_advice():
     from distributed import LocalCluster
 
-    with LocalCluster(n_workers=0, processes=False, dashboard_address=None) as cluster:
+    with LocalCluster(n_workers=0, processes=False, dashboard_address=":0") as cluster:
         with pytest.raises(RunError, match=r"no worker joined the Dask scheduler .* within 1 s"):
             _tiny().run(scheduler=cluster.scheduler_address, worker_timeout=1.0)
 
