@@ -21,7 +21,13 @@ import numpy as np
 from . import analytic
 from .engine.kernel import run_rows
 from .engine.layout import OutcomeKind, result_column
-from .parameters import Design, Operation, ParameterError, SolverSettings
+from .parameters import (
+    Design,
+    Operation,
+    ParameterError,
+    SolverSettings,
+    check_search_option,
+)
 from .presets import PAPER_HIGH_SPEED
 from .simulation import batch_inputs, simulate
 
@@ -197,10 +203,13 @@ def critical_deviation(design: Design | None = None, speed: float = PAPER_HIGH_S
     contact : ContactModel, optional
         Axial contact model (default: Eq. 30, compliant).
     horizon : float, s
-        Simulated duration of each run. Default: :data:`DEFAULT_HORIZON` under vibration,
-        300 s (the engine decides constant-input runs early) otherwise.
+        Simulated duration of each run, 0 < horizon <= ``parameters.MAX_DURATION``.
+        Default: :data:`DEFAULT_HORIZON` under vibration, 300 s (the engine decides
+        constant-input runs early) otherwise.
     tolerance : float, rad
-        Width of the final bracket.
+        Width of the final bracket, 0 < tolerance <= ``parameters.MAX_TOLERANCE`` (1 deg);
+        the rule is :func:`mvds.parameters.check_search_option`, shared with maps and the
+        CLI.
     scan : int
         Points of the coarse monotonicity scan (>= 3).
     bracket : (low, high), rad
@@ -220,12 +229,12 @@ def critical_deviation(design: Design | None = None, speed: float = PAPER_HIGH_S
     design = Design() if design is None else design
     if design.shape != ():
         raise ParameterError("critical_deviation takes a scalar design")
-    if not (tolerance > 0 and math.isfinite(tolerance)):
-        raise ParameterError(f"tolerance = {tolerance!r} is not allowed: must be > 0 rad")
+    tolerance = check_search_option("tolerance", tolerance)
+    if horizon is not None:
+        horizon = check_search_option("horizon", horizon)
     if int(scan) != scan or scan < 3:
         raise ParameterError(f"scan = {scan!r} is not allowed: must be an integer >= 3")
-    if not (speed >= 0 and math.isfinite(speed)):
-        raise ParameterError(f"speed = {speed!r} is not allowed: must be >= 0 rad/s")
+    Operation(speed=speed)  # 0 <= speed <= MAX_SPEED, finite
     vibrating = bool(torsional) or axial is not None or profile is not None
     if horizon is None:
         horizon = default_horizon(vibrating)
