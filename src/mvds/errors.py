@@ -7,7 +7,7 @@ status 2. Anything else that escapes is an internal bug and keeps its traceback.
 
 from __future__ import annotations
 
-__all__ = ["MvdsError", "RunError"]
+__all__ = ["CLIError", "MvdsError", "ParameterError", "RunError"]
 
 
 class MvdsError(Exception):
@@ -17,3 +17,14 @@ class MvdsError(Exception):
 class RunError(MvdsError, RuntimeError):
     """A run could not be carried out for a reason outside the parameters (an unreachable or
     lost Dask scheduler, a damaged store); the message says what to do."""
+
+
+class ParameterError(MvdsError, ValueError):
+    """A parameter value is not allowed (non-physical, unknown name, wrong dimension).
+
+    Re-exported by :mod:`mvds.parameters`, where most of them are raised.
+    """
+
+
+class CLIError(MvdsError):
+    """Bad input at the command line (an option's form): printed as one line, exit status 2."""

@@ -172,10 +172,10 @@ def parse_run(texts: dict[str, str], speed_file: str | None = None):
 
     Raises
     ------
-    ParameterError, mvds.cli.CLIError, mvds.units.UnitError
+    ParameterError, mvds.errors.CLIError, mvds.units.UnitError
         With the CLI's message.
     """
-    from .cli import _vibration
+    from .options import vibration as _vibration
 
     op = {}
     for name in ("deviation", "speed"):
@@ -736,7 +736,7 @@ class Explorer:
         return job
 
     def _errors(self):
-        from .cli import CLIError
+        from .errors import CLIError
         from .units import UnitError
 
         return (ParameterError, CLIError, UnitError)

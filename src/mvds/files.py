@@ -11,7 +11,7 @@ import os
 import pathlib
 from typing import Any
 
-from .parameters import ParameterError
+from .errors import ParameterError
 
 __all__ = ["load_toml_file", "output_dir", "read_text"]
 

@@ -24,7 +24,7 @@ from typing import Any, ClassVar
 import numpy as np
 
 from . import presets, units
-from .errors import MvdsError
+from .errors import ParameterError
 
 __all__ = [
     "MAX_DURATION",
@@ -47,10 +47,6 @@ __all__ = [
     "parse_search_option",
     "table1_sample",
 ]
-
-
-class ParameterError(MvdsError, ValueError):
-    """A parameter value is not allowed (non-physical, unknown name, wrong dimension)."""
 
 
 class RangeWarning(UserWarning):

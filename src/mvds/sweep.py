@@ -121,11 +121,10 @@ def search_many(design: Design, speed: float, points: list[dict], *, friction=No
                 tolerance: float = DEFAULT_TOLERANCE, scan: int = 5) -> dict:
     """Critical deviation angle at many excitation points at once.
 
-    ``points`` is a list of dicts with optional ``torsional`` / ``axial`` entries
-    (TorsionalVibration / AxialVibration), an optional ``speed`` (rad/s, default
-    ``speed``) and an optional ``design`` (dict of Design field overrides, SI). Returns
-    arrays (rad): ``lower`` (rotates), ``upper`` (does not), ``critical`` (midpoint),
-    ``transitions`` (sign changes in the coarse scan; 1 is monotonic), ``simulations``.
+    ``points``: dicts with optional ``torsional`` / ``axial`` (TorsionalVibration /
+    AxialVibration), ``speed`` (rad/s, default ``speed``) and ``design`` (Design field
+    overrides, SI). Returns arrays (rad): ``lower`` (rotates), ``upper`` (does not),
+    ``critical`` (midpoint), ``transitions`` (1: monotonic), ``simulations``.
 
     Parameters
     ----------
@@ -150,11 +149,10 @@ def search_many(design: Design, speed: float, points: list[dict], *, friction=No
     if n == 0:
         raise ParameterError("search_many needs at least one point")
     tolerance = check_search_option("tolerance", tolerance)
-    if horizon is not None:
-        horizon = check_search_option("horizon", horizon)
     vibrating = any(pt.get("torsional") is not None or pt.get("axial") is not None
                     for pt in points)
-    horizon = default_horizon(vibrating) if horizon is None else float(horizon)
+    horizon = check_search_option("horizon", default_horizon(vibrating) if horizon is None
+                                  else horizon)
     solver = SolverSettings(duration=horizon, stop_when_decided=True)
     spd, designs, P0, S, SH, FN, te_unit = _point_rows(design, speed, points, friction,
                                                        contact, solver)
@@ -176,8 +174,7 @@ def search_many(design: Design, speed: float, points: list[dict], *, friction=No
         if not r.any():
             break
         hi = np.where(r, widen(lo, hi), hi)
-    r_lo = rotates(lo, all_rows)
-    lo = np.where(r_lo, lo, 1e-6)
+    lo = np.where(rotates(lo, all_rows), lo, 1e-6)
     # coarse scan: count transitions, keep the highest rotating -> not rotating bracket
     frac = np.linspace(0.0, 1.0, int(scan))
     grid = lo[:, None] + (hi - lo)[:, None] * frac[None, :]
@@ -672,19 +669,9 @@ class MapRun:
                 bar.update(1)
 
         bounds = {i: (i * chunk, min(n, (i + 1) * chunk)) for i in todo}
-        if workers is None:
-            workers = os.cpu_count() or 1
         try:
-            if scheduler is not None:
-                self._run_dask(scheduler, bounds, write, failures, retries, connect_timeout,
-                               worker_timeout)
-            elif workers == 0 or len(todo) <= 1:
-                payload = self.payload()
-                for i in todo:
-                    self._attempt(lambda i=i: _task(payload, *bounds[i]), i, write, failures,
-                                  retries)
-            else:
-                self._run_pool(int(workers), bounds, write, failures, retries)
+            self._execute(bounds, write, failures, workers, scheduler, retries,
+                          (connect_timeout, worker_timeout))
         finally:
             if bar is not None:
                 bar.close()
@@ -697,6 +684,20 @@ class MapRun:
         ds.attrs["elapsed_s"] = time.perf_counter() - t0
         ds.attrs["damaged_chunks_recomputed"] = len(damaged)
         return ds
+
+    def _execute(self, bounds, write, failures, workers, scheduler, retries, timeouts):
+        """Run the chunks ``bounds`` (index -> point range) on the chosen executor."""
+        if workers is None:
+            workers = os.cpu_count() or 1
+        if scheduler is not None:
+            self._run_dask(scheduler, bounds, write, failures, retries, *timeouts)
+        elif workers == 0 or len(bounds) <= 1:
+            payload = self.payload()
+            for i in bounds:
+                self._attempt(lambda i=i: _task(payload, *bounds[i]), i, write, failures,
+                              retries)
+        else:
+            self._run_pool(int(workers), bounds, write, failures, retries)
 
     @staticmethod
     def _attempt(fn, i, write, failures, retries):

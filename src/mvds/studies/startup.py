@@ -541,7 +541,7 @@ def register(subparsers) -> None:
     subparsers : argparse._SubParsersAction
         The ``mvds`` subcommand collection (``parser.add_subparsers()``).
     """
-    from ..cli import _add_design_options
+    from ..options import add_design_options as _add_design_options
 
     p = subparsers.add_parser("startup", help=_HELP, description=_DESCRIPTION)
     _add_design_options(p)
@@ -582,7 +582,7 @@ def run(args) -> int:
     """Body of ``mvds startup`` (see :func:`register`); returns the exit status."""
     import json
 
-    from ..cli import _build
+    from ..options import build as _build
     from ..parameters import Operation
 
     design, op = _build(args)

@@ -1,0 +1,287 @@
+"""Command-line option groups shared by the ``mvds`` subcommands, the study subcommands
+(:mod:`mvds.studies`) and the explorer: the design options (``--config``, ``--set``), the
+design/operation builder with its rules, the vibration and model options, the one default
+shell speed, and strict JSON output.
+
+Kept out of :mod:`mvds.cli` so that the modules that define their own subcommands can use
+them without importing the CLI (no import circle).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+
+import numpy as np
+
+from .errors import CLIError
+from .presets import SPEED_120_RPM
+
+__all__ = ["DEFAULT_SPEED", "OPERATION_USE", "add_design_options", "add_vibration_options",
+           "build", "dumps", "shell_speed", "vibration"]
+
+
+def add_design_options(p: argparse.ArgumentParser) -> None:
+    """Add ``--config FILE`` and ``--set NAME=VALUE`` (repeatable) to a subcommand.
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        The subcommand's parser.
+    """
+    p.add_argument("--config", metavar="FILE",
+                   help="TOML design file: field names or paper symbols, values with units")
+    p.add_argument("--set", metavar="NAME=VALUE", action="append", default=[],
+                   help='override one parameter, e.g. --set block_radius="45 mm" or '
+                        '--set mu_p=0.06 (repeatable)')
+
+
+#: The operation parameters each subcommand takes; any other is refused, not ignored.
+OPERATION_USE = {
+    "analyze": ("deviation", "speed"),
+    "simulate": ("deviation", "speed"),
+    "critical": ("speed",),  # the search finds the deviation
+    "map": ("speed",),
+    "plot": (),  # theory figures sweep the deviation and speed themselves
+    "reproduce": (),  # the paper's own operating points
+    "startup": ("speed",),  # the final speed of the ramps; the search finds the deviation
+}
+_WHY_NOT = {
+    "deviation": "the deviation is what the search finds",
+    "speed": "the figures sweep the speed themselves",
+}
+
+
+def build(args):
+    """Design and the operation mapping (SI) from --config, --set, --deviation and --speed.
+
+    Every name is resolved to its field; a field given twice (config and config, --set and
+    --set, --set and --deviation, alias and name) is refused unless --set overrides the
+    config file. Operation parameters the subcommand does not use (:data:`OPERATION_USE`)
+    are refused.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed options with ``command``, ``config``, ``set`` and optionally ``deviation``
+        and ``speed``.
+
+    Returns
+    -------
+    design : Design
+    op : dict
+        Operation fields given (``deviation`` rad, ``speed`` rad/s).
+    """
+    from .parameters import Design, Operation, ParameterError, load_toml
+
+    allowed = OPERATION_USE[args.command]
+    if args.config is not None:
+        design_map, op_map = load_toml(args.config)
+        sources = {**{Design.spec(k).name: ("config file", k) for k in design_map},
+                   **{Operation.spec(k).name: ("config file", k) for k in op_map}}
+        design_map = {Design.spec(k).name: v for k, v in design_map.items()}
+        op_map = {Operation.spec(k).name: v for k, v in op_map.items()}
+    else:
+        design_map, op_map, sources = {}, {}, {}
+    cli_given: dict[str, str] = {}
+
+    def put(name, value, given_as):
+        if name in cli_given:
+            raise ParameterError(f"{name} given twice on the command line ({cli_given[name]} "
+                                 f"and {given_as}); keep one")
+        cli_given[name] = given_as
+        sources[name] = ("command line", given_as)
+        if Design.knows(name):
+            design_map[name] = value
+        else:
+            op_map[name] = value
+
+    for item in args.set:
+        if "=" not in item:
+            raise CLIError(f"--set {item!r}: expected NAME=VALUE, e.g. block_radius=\"45 mm\"")
+        key, value = (t.strip() for t in item.split("=", 1))
+        if Design.knows(key):
+            put(Design.spec(key).name, value, f"--set {key}")
+        elif Operation.knows(key):
+            put(Operation.spec(key).name, value, f"--set {key}")
+        else:
+            Design.spec(key)  # raises: unknown name, lists the allowed ones
+    for opt in ("deviation", "speed"):
+        val = getattr(args, opt, None)
+        if val is not None:
+            put(opt, val, f"--{opt}")
+    for name in op_map:
+        if name not in allowed:
+            where, key = sources[name]
+            shown = key if where == "command line" else f"{key} in {where} {args.config!r}"
+            why = ("it uses the paper's operating points" if args.command == "reproduce"
+                   else _WHY_NOT[name])
+            use = (f"its operation parameters are {', '.join(allowed)}" if allowed
+                   else "it takes no operation parameters")
+            raise ParameterError(f"{shown} does not apply to 'mvds {args.command}' ({why}; "
+                                 f"{use})")
+    design = Design.from_mapping(design_map)
+    op = {}
+    for key, raw in op_map.items():
+        name, si = Operation.parse_value(key, raw)
+        op[name] = si
+    Operation(**op)  # validate the ranges (deviation 0..90 deg, speed 0..MAX_SPEED)
+    return design, op
+
+
+def _clean(obj):
+    """``obj`` with every non-finite float replaced by None (JSON has no NaN) and numpy
+    scalars and arrays made plain Python."""
+    if isinstance(obj, dict):
+        return {str(k): _clean(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [_clean(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return _clean(obj.tolist())
+    if isinstance(obj, np.generic):
+        return _clean(obj.item())
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    return obj
+
+
+def dumps(obj) -> str:
+    """Strict JSON (NaN and infinities written as null, numpy values made plain).
+
+    Parameters
+    ----------
+    obj : object
+        Dicts, lists, numbers, strings, numpy scalars or arrays.
+
+    Returns
+    -------
+    str
+        Indented JSON text.
+    """
+    return json.dumps(_clean(obj), indent=2, default=str, allow_nan=False)
+
+
+def add_vibration_options(p: argparse.ArgumentParser) -> None:
+    """Add the vibration (Eqs. 33, 35), speed-file and model options to a subcommand.
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        The subcommand's parser.
+    """
+    g = p.add_argument_group("vibration (Eqs. 33, 35; frequencies in rad/s, Hz accepted)")
+    g.add_argument("--torsional-amplitude", metavar="A", help='Eq. (33) A, e.g. "720 deg/s"')
+    g.add_argument("--torsional-frequency", metavar="B", help='Eq. (33) B, e.g. "18 rad/s"')
+    g.add_argument("--torsional-phase", metavar="C", help='Eq. (33) C (default "0 deg")')
+    g.add_argument("--axial-amplitude", metavar="E", help='Eq. (35) E, e.g. "10 mm"')
+    g.add_argument("--axial-frequency", metavar="F", help='Eq. (35) F, e.g. "100 rad/s"')
+    g.add_argument("--axial-phase", metavar="G", help='Eq. (35) G (default "0 deg")')
+    g.add_argument("--speed-file", metavar="CSV",
+                   help="shell speed vs time (header time_s,rpm): defines the shell speed by "
+                        "itself (not combinable with --speed); the default horizon is the "
+                        "file's duration plus the default settling time")
+    g.add_argument("--speed-offset", metavar="SPEED",
+                   help="constant added to the --speed-file speed (default 0)")
+    m = p.add_argument_group("model")
+    m.add_argument("--friction", choices=["coulomb", "regularized"], default="coulomb",
+                   help="plate-valve friction law (default: exact Coulomb with stiction)")
+    m.add_argument("--contact", choices=["compliant", "rigid"], default="compliant",
+                   help="axial contact model (default: Eq. 30 impact function)")
+    m.add_argument("--axial-mass", metavar="MASS",
+                   help='mass moving axially against the contact (default "0.165 kg")')
+    m.add_argument("--duration", metavar="TIME",
+                   help='simulated time (default: simulate "300 s"; critical 300 s at '
+                        'constant input, 20 s under vibration; under --speed-file counted '
+                        'from the end of the file)')
+
+
+def vibration(args):
+    """Parse the vibration / model options into parameter objects.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Options added by :func:`add_vibration_options`.
+
+    Returns
+    -------
+    tuple
+        ``(torsional, axial, profile, friction, contact, solver)``: TorsionalVibration or
+        None, AxialVibration or None, SpeedProfile or None, FrictionModel, ContactModel,
+        SolverSettings.
+    """
+    from .parameters import (
+        AxialVibration,
+        ContactModel,
+        FrictionModel,
+        SolverSettings,
+        TorsionalVibration,
+    )
+
+    def group(cls, prefix, names):
+        vals = {n: getattr(args, f"{prefix}_{n}") for n in names}
+        given = {k: v for k, v in vals.items() if v is not None}
+        if not given:
+            return None
+        flag = prefix.replace("_", "-")
+        for req in ("amplitude", "frequency"):
+            if req not in given:
+                raise CLIError(f"--{flag}-{req} is required with --{flag}-"
+                               f"{next(iter(given))}")
+        return cls.from_mapping(given)
+
+    tors = group(TorsionalVibration, "torsional", ("amplitude", "frequency", "phase"))
+    axial = group(AxialVibration, "axial", ("amplitude", "frequency", "phase"))
+    contact = ContactModel(model=args.contact)
+    if args.axial_mass is not None:
+        contact = ContactModel.from_mapping({"axial_mass": args.axial_mass}, base=contact)
+    friction = FrictionModel(law=args.friction)
+    solver = SolverSettings()
+    if args.duration is not None:
+        solver = SolverSettings.from_mapping({"duration": args.duration})
+    profile = None
+    if args.speed_file is not None:
+        from .simulation import SpeedProfile
+
+        profile = SpeedProfile.from_csv(args.speed_file)
+    return tors, axial, profile, friction, contact, solver
+
+
+#: The one default shell speed of every command: 120 r/min, the speed of the paper's figures.
+DEFAULT_SPEED = SPEED_120_RPM
+
+
+def shell_speed(args, op, profile):
+    """Constant shell speed of a command, rad/s.
+
+    ``--speed`` (default :data:`DEFAULT_SPEED`, 120 r/min), or under ``--speed-file`` the
+    ``--speed-offset`` (default 0): a speed file defines the speed by itself.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed options (``speed_offset`` is read when present).
+    op : dict
+        Operation fields from :func:`build`.
+    profile : SpeedProfile or None
+        The speed file's profile.
+
+    Returns
+    -------
+    float
+        rad/s.
+    """
+    if profile is None:
+        if getattr(args, "speed_offset", None) is not None:
+            raise CLIError("--speed-offset is only for --speed-file (use --speed)")
+        return op.get("speed", DEFAULT_SPEED)
+    if "speed" in op:
+        raise CLIError("--speed-file defines the shell speed by itself: drop --speed (or the "
+                       "operation speed of --config/--set), or add a constant with "
+                       "--speed-offset")
+    if args.speed_offset is None:
+        return 0.0
+    from .parameters import Operation
+
+    return Operation.parse_value("speed", args.speed_offset)[1]
