@@ -171,7 +171,8 @@ def _print_simulation(res, d, design, operation, inputs, friction, contact, solv
     tors, axial, profile = inputs
     o = res.outcome
     if profile is not None:
-        shell = ("shell speed from the speed file"
+        shell = (f"shell speed from {profile.source} ({profile.speeds.min():.4g} .. "
+                 f"{profile.speeds.max():.4g} rad/s)"
                  + (f" + {operation.speed:.4g} rad/s" if operation.speed else ""))
     else:
         shell = (f"shell speed {operation.speed:.4g} rad/s "

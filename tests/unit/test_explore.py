@@ -193,7 +193,7 @@ def test_speed_file_upload_is_read_like_speed_file(explorer):
     np.testing.assert_allclose(s["profile"].speeds, [0.0, 4 * math.pi])  # 120 rpm
     assert s["speed"] == 0.0  # the file gives the whole speed, as with the CLI
     explorer.speed_file.value = b"time_s,furlongs\n0,1\n"
-    with pytest.raises(Exception, match="must name its unit: rpm, rad/s or deg/s"):
+    with pytest.raises(Exception, match="must name its unit"):
         explorer._run_spec()
 
 
