@@ -29,7 +29,7 @@ from .parameters import (
     check_search_option,
 )
 from .presets import PAPER_HIGH_SPEED
-from .simulation import batch_inputs, simulate
+from .simulation import batch_inputs, check_budget, simulate
 
 __all__ = [
     "CONSTANT_INPUT_HORIZON",
@@ -246,6 +246,7 @@ def critical_deviation(design: Design | None = None, speed: float = PAPER_HIGH_S
         devs = np.atleast_1d(devs)
         out = run_rows(*batch_inputs(design, devs, speed, torsional, axial, profile, friction,
                                      contact, solver))
+        check_budget(out, solver.duration)
         count[0] += devs.size
         if progress is not None:
             progress(count[0], width[0])

@@ -27,6 +27,7 @@ from .engine.layout import (
     result_column,
     set_eccentric,
 )
+from .errors import RunError
 from .parameters import (
     AxialVibration,
     ContactModel,
@@ -39,8 +40,71 @@ from .parameters import (
 )
 from .results import Outcome, SimulationResult, Trajectory
 
-__all__ = ["SpeedProfile", "batch_inputs", "kernel_inputs", "pad_rows", "simulate",
+__all__ = ["RECORD_BUDGET", "STEP_BUDGET", "SpeedProfile", "batch_inputs", "check_budget",
+           "kernel_inputs", "pad_rows", "simulate",
            "simulate_many"]
+
+#: Steps one run may take (every accepted or rejected step of the integrator, stick-phase
+#: scan steps included). A run that reaches it is an error, never an outcome.
+STEP_BUDGET = 50_000_000
+#: Trajectory points one recorded run may keep (7 floats each: 280 MB). A run that would
+#: record more is an error naming the budget.
+RECORD_BUDGET = 5_000_000
+#: |h lambda| at the edge of the Dormand-Prince 5(4) stability region on the negative real
+#: axis (about 3.3): the step an explicit method needs for a decay rate lambda is 3.3/lambda.
+_DP5_STABILITY = 3.3
+
+
+def _stiffness_check(kp, friction, duration: float, contact_force: float) -> None:
+    """Refuse, before running, a run the explicit integrator cannot finish within
+    :data:`STEP_BUDGET`: the linear decay rate of the block's equation in slip,
+    lambda = (C_d + c_M) / J (Eqs. 32, 4), plus the slope of the regularised law (Eq. 31) at
+    zero slip, bounds the stable step to 3.3 / lambda."""
+    rate = (kp.damping + kp.mud) / kp.inertia
+    cause = f"damping C_d = {kp.damping:.3g} N*m*s/rad"
+    if friction.law == "regularized":
+        slope = 1.5 * kp.mu_static * kp.friction_radius * contact_force / kp.w_stiction
+        rate += slope / kp.inertia
+        cause += (f" with the regularised law's slope {slope:.3g} N*m*s/rad (Eq. 31, "
+                  f"v_s = {friction.stiction_velocity:.3g} m/s)")
+    if rate <= 0:
+        return
+    h = _DP5_STABILITY / rate
+    steps = duration / h
+    if steps > STEP_BUDGET:
+        raise ParameterError(
+            f"{cause} and J = {kp.inertia:.3g} kg*m^2 make the equation stiff (decay rate "
+            f"{rate:.3g} 1/s): the explicit integrator needs steps below {h:.2g} s, about "
+            f"{steps:.2g} steps for {duration:g} s, over the budget of {STEP_BUDGET:.0e} "
+            "steps per run; lower the damping (or the duration)")
+
+
+def check_budget(R, duration: float) -> None:
+    """Raise if any run of a batch stopped at the step budget before its horizon.
+
+    Parameters
+    ----------
+    R : numpy.ndarray, shape (n, 16)
+        Result rows (:func:`mvds.engine.kernel.run_rows`).
+    duration : float
+        The horizon the runs were given, s.
+
+    Raises
+    ------
+    RunError
+        Naming the budget, the time reached and what to change.
+    """
+    steps = result_column(R, "n_steps")
+    t_end = result_column(R, "t_end")
+    bad = np.flatnonzero((steps >= STEP_BUDGET) & (t_end < duration))
+    if bad.size:
+        k = int(bad[0])
+        raise RunError(
+            f"{bad.size} run(s) stopped at the step budget of {STEP_BUDGET:.0e} steps (the "
+            f"first at t = {t_end[k]:.3g} s of {duration:g} s) instead of deciding an outcome: "
+            "the input or the model is too stiff for the explicit integrator (very high "
+            "vibration frequency, damping or friction slope); lower it or the duration")
+
 
 
 @dataclass(frozen=True)
@@ -301,6 +365,7 @@ def kernel_inputs(design: Design, operation: Operation, torsional=None, axial=No
 
     kp = KernelParams.from_design(design, alpha, friction, initial_angle, initial_speed)
     p = kp.pack()
+    _stiffness_check(kp, friction, solver.duration, f0)
 
     # early decision is exact only for constant inputs (docs/theory.md, "Outcome rules")
     constant = _exc.is_constant(sh) and int(fn[0]) == _contact.MODE_CONSTANT
@@ -315,7 +380,7 @@ def kernel_inputs(design: Design, operation: Operation, torsional=None, axial=No
         hmax = min(hmax, period / 16.0)
     s = KernelSettings(t_end=solver.duration, rtol=solver.rtol, atol=solver.atol,
                        max_step=hmax, settle_tolerance=solver.settle_tolerance,
-                       early_decision=early, record=record, max_steps=int(5e7),
+                       early_decision=early, record=record, max_steps=STEP_BUDGET,
                        stop_when_decided=solver.stop_when_decided, laps=solver.laps,
                        first_step=min(1e-4, hmax)).pack()
     info = {"early_decision": early, "max_step_s": hmax, **axial_info,
@@ -409,7 +474,14 @@ def simulate(design: Design | None = None, operation: Operation | None = None, *
             res = KernelResult.from_row(r)
             if not record or not res.overflow:
                 break
+            if res.n_recorded > RECORD_BUDGET:
+                raise RunError(
+                    f"the trajectory would keep {res.n_recorded:.3g} points "
+                    f"({res.n_recorded * 56 / 2**20:.0f} MiB), over the budget of "
+                    f"{RECORD_BUDGET:.0e} recorded points; shorten the duration, or run "
+                    "without recording (record=False; the CLI without --out)")
             cap = res.n_recorded + 16
+        check_budget(r[None, :], solver.duration)
     else:
         from .engine import reference
 
@@ -541,6 +613,7 @@ def simulate_many(design: Design, deviations, speed: float, *, torsional=None, a
     solver = SolverSettings(stop_when_decided=True) if solver is None else solver
     res = _kernel.run_rows(*batch_inputs(design, devs, speed, torsional, axial, profile,
                                          friction, contact, solver))
+    check_budget(res, solver.duration)
     return {"deviation": devs, "outcome": result_column(res, "outcome"),
             "settled_angle": result_column(res, "settled_angle"),
             "max_deflection": result_column(res, "max_deflection"),

@@ -32,7 +32,7 @@ from .parameters import (
 )
 from .presets import PAPER_HIGH_SPEED, SPEED_120_RPM
 from .search import DEFAULT_TOLERANCE, default_horizon, initial_bracket, widen
-from .simulation import kernel_inputs, pad_rows
+from .simulation import check_budget, kernel_inputs, pad_rows
 
 __all__ = [
     "PAPER_AXIAL_GRID",
@@ -162,6 +162,7 @@ def search_many(design: Design, speed: float, points: list[dict], *, friction=No
         P = P0[rows].copy()
         set_eccentric(P, te_unit[rows] * np.sin(devs))
         out = run_rows(P, S[rows], SH[rows], FN[rows])
+        check_budget(out, horizon)
         np.add.at(sims, rows, 1)
         return result_column(out, "outcome") == OutcomeKind.ROTATES
 
