@@ -86,10 +86,22 @@ def test_unreachable_scheduler_is_one_line_with_advice(capsys):
     assert len(err.strip().splitlines()) == 1 and "cannot reach the Dask scheduler" in err
 
 
-def test_scheduler_without_workers_times_out_with_advice():
+def _local_cluster(**kw):
+    """A LocalCluster; distributed gives its IO-loop thread 10 s to start and fails with a
+    bare AssertionError when a loaded machine starts it later, so try again."""
     from distributed import LocalCluster
 
-    with LocalCluster(n_workers=0, processes=False, dashboard_address=":0") as cluster:
+    for attempt in range(3):
+        try:
+            return LocalCluster(**kw)
+        except AssertionError:
+            if attempt == 2:
+                raise
+    raise AssertionError("unreachable")
+
+
+def test_scheduler_without_workers_times_out_with_advice():
+    with _local_cluster(n_workers=0, processes=False, dashboard_address=":0") as cluster:
         with pytest.raises(RunError, match=r"no worker joined the Dask scheduler .* within 1 s"):
             _tiny().run(scheduler=cluster.scheduler_address, worker_timeout=1.0)
 
