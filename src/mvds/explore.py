@@ -46,29 +46,13 @@ import numpy as np
 from . import analytic, curves, plotting, presets, units
 from .parameters import Design, Operation, ParameterError, RangeWarning
 
-__all__ = ["Explorer", "block_mass", "design_toml", "serve"]
+__all__ = ["Explorer", "design_toml", "serve"]
 
 #: How often the page polls the worker for progress and results, ms.
 POLL_MS = 200
 
 
 # ----------------------------------------------------------------------------- pure helpers
-
-
-def block_mass(design) -> float:
-    """Mass of the semicircular eccentric block, m = 2 J / r_E^2, kg (Eq. 15: J = m r_E^2 / 2).
-
-    Parameters
-    ----------
-    design : Design
-        The platform (SI).
-
-    Returns
-    -------
-    float
-        Block mass, kg.
-    """
-    return 2.0 * analytic.moment_of_inertia(design) / design.block_radius**2
 
 
 def _shown(value: float, spec) -> str:
@@ -317,7 +301,8 @@ def _readout_html(design) -> str:
         ("omega_c", "critical angular velocity ω_c", "Eq. (16)", res.omega_c, 4, "rad/s",
          False),
         ("n_c", "critical speed n_c", "Eq. (17)", res.n_c, 2, "r/min", False),
-        ("mass", "block mass m = 2J/r_E²", "Eq. (15)", block_mass(design), 4, "kg", False),
+        ("mass", "block mass m = (π/2) ρ l r_E²", "Eqs. (3), (15)", analytic.block_mass(design), 4,
+         "kg", False),
         ("inertia", "moment of inertia J", "Eq. (15)", J, 6, "kg·m²", False),
     ]
     cells = []

@@ -31,7 +31,7 @@ def _cli_line(argv, capsys, prefix="mvds: error: ") -> str:
 def test_block_mass_is_the_semicircle_of_eq15():
     d = Design(block_radius=0.045, block_length=0.8, block_density=8000.0)
     # a half cylinder of radius r_E and length l: m = rho l pi r_E^2 / 2
-    assert explore.block_mass(d) == pytest.approx(8000.0 * 0.8 * math.pi * 0.045**2 / 2,
+    assert analytic.block_mass(d) == pytest.approx(8000.0 * 0.8 * math.pi * 0.045**2 / 2,
                                                   rel=1e-14)
 
 
