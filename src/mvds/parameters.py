@@ -818,6 +818,8 @@ _SOLVER_SPECS = (
     _spec("settle_tolerance", "settle_tol", "rad", "deg", 0.0, True,
           "half peak-to-peak swing below which the block counts as settled"),
     _flag("stop_when_decided", "stop as soon as the outcome is decided (searches)"),
+    _flag("periodic_decision", "under a periodic input, decide 'cannot rotate' once the "
+          "stroboscopic section repeats (a periodic orbit)"),
     _spec("laps", "laps", "", "", 1.0, False, "laps to simulate when the block rotates",
           kind="int"),
     _spec("max_points", "max_points", "", "", 2.0, False,
@@ -846,6 +848,9 @@ class SolverSettings(_Params):
         Half swing below which the block counts as settled, rad (0.01 deg).
     stop_when_decided : bool
         Stop as soon as the outcome is decided (searches).
+    periodic_decision : bool
+        Under a periodic input (docs/theory.md, "Outcome rules"), sample the state once a
+        forcing period and decide "cannot rotate" once it repeats (default True).
     laps : float
         Laps to simulate when the block rotates (integer >= 1).
     max_points : float
@@ -860,6 +865,7 @@ class SolverSettings(_Params):
     max_step: float = 0.05
     settle_tolerance: float = math.radians(0.01)
     stop_when_decided: bool = False
+    periodic_decision: bool = True
     laps: float = 1.0
     max_points: float = 20000.0
 

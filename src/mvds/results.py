@@ -163,6 +163,12 @@ class Outcome:
         Stick phases.
     last_amplitude : float
         Last half swing, rad.
+    orbit_periods : int
+        Forcing periods of the periodic orbit that decided "oscillates" at the stroboscopic
+        section (0: not decided that way).
+    section_periods : int
+        Forcing periods simulated (section samples after t = 0; 0 when the input is not
+        periodic or the rule is off).
     """
 
     kind: str
@@ -178,6 +184,8 @@ class Outcome:
     n_events: int
     n_stick_phases: int
     last_amplitude: float
+    orbit_periods: int = 0
+    section_periods: int = 0
 
     @property
     def rotates(self) -> bool:
@@ -206,6 +214,8 @@ class Outcome:
             "steps": self.n_steps,
             "events": self.n_events,
             "stick_phases": self.n_stick_phases,
+            "orbit_periods": self.orbit_periods,
+            "section_periods": self.section_periods,
         }
 
 

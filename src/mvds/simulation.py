@@ -84,7 +84,7 @@ def check_budget(R, duration: float) -> None:
 
     Parameters
     ----------
-    R : numpy.ndarray, shape (n, 16)
+    R : numpy.ndarray, shape (n, 18)
         Result rows (:func:`mvds.engine.kernel.run_rows`).
     duration : float
         The horizon the runs were given, s.
@@ -372,6 +372,7 @@ def kernel_inputs(design: Design, operation: Operation, torsional=None, axial=No
     tp = design.valve_friction * kp.friction_radius * f0
     early = constant and design.damping * abs(operation.speed) < tp and operation.speed >= 0
 
+    section = input_period(sh, fn) if solver.periodic_decision and not early else 0.0
     hmax = solver.max_step
     period = _exc.min_period(sh)
     if int(fn[0]) != _contact.MODE_CONSTANT:
@@ -382,16 +383,74 @@ def kernel_inputs(design: Design, operation: Operation, torsional=None, axial=No
                        max_step=hmax, settle_tolerance=solver.settle_tolerance,
                        early_decision=early, record=record, max_steps=STEP_BUDGET,
                        stop_when_decided=solver.stop_when_decided, laps=solver.laps,
-                       first_step=min(1e-4, hmax)).pack()
-    info = {"early_decision": early, "max_step_s": hmax, **axial_info,
+                       first_step=min(1e-4, hmax), section_period=section).pack()
+    info = {"early_decision": early, "section_period_s": section, "max_step_s": hmax,
+            **axial_info,
             "axial_response": axial_resp}
     return p, s, sh, fn, info
+
+
+#: Largest denominator accepted in a frequency ratio of a commensurate input (B_i / B_min =
+#: n / q, q <= this), and the relative mismatch allowed.
+COMMENSURATE_DENOMINATOR = 12
+COMMENSURATE_RTOL = 1e-12
+
+
+def input_period(sh: np.ndarray, fn: np.ndarray) -> float:
+    """The period P of a periodic shell input and contact force, s (0 if not periodic).
+
+    Periodic: no speed profile, and the torsional frequencies B_i (Eq. 33) and the axial
+    frequency F (Eq. 35; constant contact force, rigid contact or the compliant contact's
+    periodic Fourier response) commensurate, B_i / B_min = n_i / q_i with q_i <=
+    :data:`COMMENSURATE_DENOMINATOR`; then P = lcm(q_i) 2 pi / B_min. A constant input has no
+    period (its own early rules apply, docs/theory.md "Outcome rules"); an axial response
+    with a transient (table mode) is not periodic from t = 0.
+
+    Parameters
+    ----------
+    sh : ndarray
+        Packed shell input (:func:`mvds.dynamics.excitation.pack_shell`).
+    fn : ndarray
+        Packed contact force (:mod:`mvds.dynamics.contact`).
+
+    Returns
+    -------
+    float
+        P in s, or 0.0.
+    """
+    from fractions import Fraction
+
+    m = int(sh[1])
+    if int(sh[2 + 3 * m]) != 0:
+        return 0.0
+    freqs = [abs(float(sh[3 + 3 * i])) for i in range(m) if sh[2 + 3 * i] != 0.0]
+    if any(f == 0.0 for f in freqs):
+        return 0.0
+    mode = int(fn[0])
+    if mode in (_contact.MODE_RIGID, _contact.MODE_FOURIER):
+        freqs.append(abs(float(fn[3])))
+    elif mode != _contact.MODE_CONSTANT:
+        return 0.0
+    if not freqs:
+        return 0.0
+    base = min(freqs)
+    q = 1
+    for f in freqs:
+        ratio = f / base
+        frac = Fraction(ratio).limit_denominator(COMMENSURATE_DENOMINATOR)
+        if abs(float(frac) - ratio) > COMMENSURATE_RTOL * ratio:
+            return 0.0
+        q = math.lcm(q, frac.denominator)
+    return q * 2.0 * math.pi / base
 
 
 def _outcome(r) -> Outcome:
     res = KernelResult.from_row(r)
     kind = res.outcome.label
-    if res.outcome == OutcomeKind.ROTATES:
+    if res.outcome == OutcomeKind.OSCILLATES and res.section_period > 0:
+        rule = (f"periodic orbit of {res.section_period} forcing period(s) at the "
+                f"stroboscopic section after {res.section_count} periods: cannot rotate")
+    elif res.outcome == OutcomeKind.ROTATES:
         rule = "passed the top (theta = pi) at constant input" if res.early else \
             "completed a lap"
     elif res.outcome == OutcomeKind.SETTLES:
@@ -414,6 +473,8 @@ def _outcome(r) -> Outcome:
         n_events=res.n_events,
         n_stick_phases=res.n_stick,
         last_amplitude=res.last_amplitude,
+        orbit_periods=res.section_period,
+        section_periods=res.section_count,
     )
 
 

@@ -15,7 +15,7 @@ from scipy.optimize import brentq
 
 from mvds import Design
 from mvds.engine import kernel, rules
-from mvds.engine.layout import new_ledger, unpack_params, unpack_settings
+from mvds.engine.layout import new_ledger, new_ring, unpack_params, unpack_settings
 from mvds.parameters import (
     AxialVibration,
     Operation,
@@ -139,7 +139,7 @@ def test_double_crossing_is_found_inside_one_step():
     rules.start(led, 0.0, om_t0)
     k1 = kernel.accel(t0, 0.0, om_t0, 1.0, m, sh, fn)
     out = kernel.slip_step(t0, 0.0, om_t0, k1, h, 0.0, False, 1.0, led, m,
-                           cfg._replace(max_step=1.0), sh, fn, np.zeros((0, 7)))
+                           cfg._replace(max_step=1.0), sh, fn, np.zeros((0, 7)), new_ring())
     t_event, stick = out[0], out[7]
     assert t_event == pytest.approx(t_first, abs=1e-9)
     assert stick  # the torque needed there is within the static limit

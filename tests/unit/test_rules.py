@@ -14,6 +14,7 @@ from mvds.engine.layout import (
     KernelSettings,
     OutcomeKind,
     new_ledger,
+    new_ring,
     unpack_params,
     unpack_settings,
 )
@@ -120,7 +121,8 @@ def test_stick_phase_of_a_stopped_shell_settles_the_block():
     sh = X.pack_shell(0.0)
     _ledger_array, led = _ledger(0.2)
     cfg = _cfg()
-    out = rules.stick_phase(0.0, 0.2, 0.0, 1.0, led, m, cfg, sh, fn, np.zeros((0, 7)))
+    out = rules.stick_phase(0.0, 0.2, 0.0, 1.0, led, m, cfg, sh, fn, np.zeros((0, 7)),
+                            new_ring())
     assert out[-1] == rules.STOP
     assert led["outcome"] == OutcomeKind.SETTLES and led["settled"] == pytest.approx(0.2)
     assert led["n_stick"] == 1

@@ -31,7 +31,7 @@ from numba import njit, prange
 
 from ..dynamics.excitation import shell_accel, shell_speed
 from . import rules
-from .layout import N_R, Law, new_ledger, pack_result, unpack_params, unpack_settings
+from .layout import N_R, Law, new_ledger, new_ring, pack_result, unpack_params, unpack_settings
 from .model import accel
 from .rules import EV_MIN, EV_REL, on_event, record_state
 
@@ -193,7 +193,7 @@ def _event_step(t, th, om, k1, h, h_resume, g, relmin, sgn, led, m, cfg, sh, fn,
 
 
 @njit(cache=True)
-def slip_step(t, th, om, k1, h, h_resume, at_min, sgn, led, m, cfg, sh, fn, buf):
+def slip_step(t, th, om, k1, h, h_resume, at_min, sgn, led, m, cfg, sh, fn, buf, ring):
     """One adaptive Dormand-Prince step in slip (or of the regularised ODE), with event
     location and the rules at the event or at a profile knot.
 
@@ -213,6 +213,8 @@ def slip_step(t, th, om, k1, h, h_resume, at_min, sgn, led, m, cfg, sh, fn, buf)
         Ledger, parameters and settings of the run (:mod:`mvds.engine.layout`).
     sh, fn, buf : ndarray
         Packed shell input, contact force, recording buffer.
+    ring : ndarray, shape (3, SECTION_RING)
+        Section samples (:func:`mvds.engine.layout.new_ring`).
 
     Returns
     -------
@@ -223,7 +225,8 @@ def slip_step(t, th, om, k1, h, h_resume, at_min, sgn, led, m, cfg, sh, fn, buf)
     sgn : float
     stop : bool
     """
-    bp = rules.next_mark(t, sh)
+    bp = rules.next_mark(t, sh, led)
+    knot = rules.next_breakpoint(t, sh) == bp
     h = min(h, cfg.max_step, cfg.t_end - t)
     to_bp = bp - t <= h
     if to_bp:
@@ -256,15 +259,19 @@ def slip_step(t, th, om, k1, h, h_resume, at_min, sgn, led, m, cfg, sh, fn, buf)
     if cfg.record:
         record_state(buf, led, t, th, om, False, sgn, m, sh, fn)
     stick = False
-    if to_bp and m.law == Law.COULOMB:
+    if to_bp and knot and m.law == Law.COULOMB:
         stick, sgn, flipped = rules.on_knot(t, th, om, sgn, m, sh, fn)
         if flipped:
             k1 = accel(t, th, om, sgn, m, sh, fn)
+    stop = False
+    if to_bp and t == led.t_sec:
+        rules.on_section(led, ring, t, th, om, stick, sgn, cfg)
+        stop = rules.finished(led, cfg)
     h = h * min(5.0, max(0.2, 0.9 * err ** -0.2)) if err > 0 else 5.0 * h
     if h_resume > 0.0:  # back to the step length used before the event
         h = max(h, h_resume)
         h_resume = 0.0
-    return t, th, om, k1, h, h_resume, False, stick, sgn, False
+    return t, th, om, k1, h, h_resume, False, stick, sgn, stop
 
 
 @njit(cache=True)
@@ -284,18 +291,20 @@ def run_kernel(p, s, sh, fn, buf):
 
     Returns
     -------
-    ndarray, shape (16,)
+    ndarray, shape (18,)
         The result vector (read it with :meth:`mvds.engine.layout.KernelResult.from_row`).
     """
     m = unpack_params(p)
     cfg = unpack_settings(s)
     ledger = new_ledger()
     led = ledger[0]
+    ring = new_ring()
     t = 0.0
     th = m.theta0
     om = m.omega0
     rules.start(led, th, om)
     stick, sgn = rules.initial_mode(th, om, m, sh, fn)
+    rules.start_section(led, ring, th, om, stick, sgn, cfg)
     if cfg.record:
         record_state(buf, led, 0.0, th, om, stick, sgn, m, sh, fn)
     h = cfg.first_step
@@ -305,7 +314,7 @@ def run_kernel(p, s, sh, fn, buf):
     while t < cfg.t_end and led.n_steps < cfg.max_steps:
         if stick:
             t, th, om, stick, sgn, status = rules.stick_phase(t, th, om, sgn, led, m, cfg, sh,
-                                                              fn, buf)
+                                                              fn, buf, ring)
             if status == rules.STOP:
                 break
             k1 = accel(t, th, om, sgn, m, sh, fn)
@@ -313,7 +322,7 @@ def run_kernel(p, s, sh, fn, buf):
             h = H_LEAVE  # leave the event surface with a short step (see H_LEAVE)
             continue
         t, th, om, k1, h, h_resume, at_min, stick, sgn, stop = slip_step(
-            t, th, om, k1, h, h_resume, at_min, sgn, led, m, cfg, sh, fn, buf)
+            t, th, om, k1, h, h_resume, at_min, sgn, led, m, cfg, sh, fn, buf, ring)
         if stop:
             break
     return pack_result(led, t, buf.shape[0])
@@ -328,14 +337,14 @@ def run_batch(P, S, sh, fn):
     ----------
     P : ndarray, shape (n, 13)
         Parameter rows.
-    S : ndarray, shape (n, 11)
+    S : ndarray, shape (n, 12)
         Settings rows.
     sh, fn : ndarray
         Packed shell input and contact force, shared by all rows.
 
     Returns
     -------
-    ndarray, shape (n, 16)
+    ndarray, shape (n, 18)
         Result rows.
     """
     n = P.shape[0]
@@ -360,7 +369,7 @@ def run_rows(P, S, SH, FN):
 
     Returns
     -------
-    ndarray, shape (n, 16)
+    ndarray, shape (n, 18)
         Result rows.
     """
     n = P.shape[0]

@@ -44,6 +44,7 @@ __all__ = [
     "OutcomeKind",
     "eccentric_amplitude",
     "new_ledger",
+    "new_ring",
     "pack_result",
     "record",
     "result_column",
@@ -78,12 +79,17 @@ class Law(enum.IntEnum):
 N_P = 13
 # --- settings vector s -----------------------------------------------------------------------
 (S_TEND, S_RTOL, S_ATOL, S_HMAX, S_SETTLE, S_EARLY, S_RECORD, S_MAXSTEPS, S_STOP_DECIDED,
- S_LAPS, S_H0) = range(11)
-N_S = 11
+ S_LAPS, S_H0, S_SECTION) = range(12)
+N_S = 12
 # --- result vector r -------------------------------------------------------------------------
 (R_OUTCOME, R_TDECIDED, R_SETTLED, R_STABLE, R_MAXDEFL, R_THMIN, R_THMAX, R_NSTEPS, R_NEVENTS,
- R_DIRECTION, R_TEND, R_LASTAMP, R_NREC, R_OVERFLOW, R_NSTICK, R_EARLY) = range(16)
-N_R = 16
+ R_DIRECTION, R_TEND, R_LASTAMP, R_NREC, R_OVERFLOW, R_NSTICK, R_EARLY, R_SECPERIOD,
+ R_SECCOUNT) = range(18)
+N_R = 18
+#: Longest orbit the stroboscopic-section rule looks for, in forcing periods
+#: (:func:`mvds.engine.rules.on_section`), and the ring of section samples it keeps.
+SECTION_MAX_PERIOD = 24
+SECTION_RING = 2 * SECTION_MAX_PERIOD + 1
 
 
 @dataclass(frozen=True)
@@ -273,6 +279,10 @@ class KernelSettings:
         Laps to simulate when the block rotates.
     first_step : float
         First step length, s.
+    section_period : float
+        Period of the (periodic) shell input and contact force, s: the state is sampled at
+        t = k * section_period and a periodic orbit decides "cannot rotate" early
+        (:func:`mvds.engine.rules.on_section`; docs/theory.md, "Outcome rules"). 0: off.
     """
 
     t_end: float
@@ -286,9 +296,10 @@ class KernelSettings:
     stop_when_decided: bool
     laps: float
     first_step: float
+    section_period: float = 0.0
 
     def pack(self) -> np.ndarray:
-        """The float64 vector ``s`` (length 11) the kernels take."""
+        """The float64 vector ``s`` (length 12) the kernels take."""
         return np.array([float(v) for v in astuple(self)], dtype=np.float64)
 
     @classmethod
@@ -303,7 +314,7 @@ class KernelSettings:
         v = [float(x) for x in np.asarray(s, dtype=float)[:N_S]]
         return cls(v[S_TEND], v[S_RTOL], v[S_ATOL], v[S_HMAX], v[S_SETTLE], v[S_EARLY] > 0.5,
                    v[S_RECORD] > 0.5, int(v[S_MAXSTEPS]), v[S_STOP_DECIDED] > 0.5, v[S_LAPS],
-                   v[S_H0])
+                   v[S_H0], v[S_SECTION])
 
 
 #: The settings vector as compiled code reads it (flags as booleans).
@@ -325,7 +336,7 @@ def unpack_settings(s):
     """
     return Config(s[S_TEND], s[S_RTOL], s[S_ATOL], s[S_HMAX], s[S_SETTLE], s[S_EARLY] > 0.5,
                   s[S_RECORD] > 0.5, int(s[S_MAXSTEPS]), s[S_STOP_DECIDED] > 0.5, s[S_LAPS],
-                  s[S_H0])
+                  s[S_H0], s[S_SECTION])
 
 
 @dataclass(frozen=True)
@@ -359,7 +370,11 @@ class KernelResult:
     overflow : bool
         The recording buffer was too small (rerun with ``n_recorded`` rows).
     early : bool
-        Decided by an early (constant-input) rule.
+        Decided by an early rule (constant input, or a periodic orbit at the section).
+    section_period : int
+        Forcing periods of the periodic orbit that decided the run (0: not decided so).
+    section_count : int
+        Stroboscopic-section samples taken after t = 0 (forcing periods simulated).
     """
 
     outcome: OutcomeKind
@@ -378,10 +393,12 @@ class KernelResult:
     overflow: bool
     n_stick: int
     early: bool
+    section_period: int = 0
+    section_count: int = 0
 
     @classmethod
     def from_row(cls, r) -> KernelResult:
-        """Read a result vector ``r`` (length 16).
+        """Read a result vector ``r`` (length 18).
 
         Parameters
         ----------
@@ -396,7 +413,8 @@ class KernelResult:
         return cls(OutcomeKind(int(v[R_OUTCOME])), v[R_TDECIDED], v[R_SETTLED], v[R_STABLE],
                    v[R_MAXDEFL], v[R_THMIN], v[R_THMAX], int(v[R_NSTEPS]), int(v[R_NEVENTS]),
                    v[R_DIRECTION], v[R_TEND], v[R_LASTAMP], int(v[R_NREC]),
-                   v[R_OVERFLOW] != 0.0, int(v[R_NSTICK]), bool(v[R_EARLY]))
+                   v[R_OVERFLOW] != 0.0, int(v[R_NSTICK]), bool(v[R_EARLY]),
+                   int(v[R_SECPERIOD]), int(v[R_SECCOUNT]))
 
 
 _COLUMNS = {f.name: i for i, f in enumerate(fields(KernelResult))}
@@ -434,7 +452,19 @@ LEDGER = np.dtype([
     ("laps", np.int64), ("th0", np.float64), ("th_top", np.float64), ("osign", np.float64),
     ("n_turns", np.int64), ("have_ext", np.bool_), ("ext_prev", np.float64),
     ("nrec", np.int64),
+    # stroboscopic section (rules.on_section): next sample time, samples taken, the period
+    # found (the samples themselves are in the run's section ring, new_ring)
+    ("t_sec", np.float64), ("sec_k", np.int64), ("sec_p", np.int64),
 ])
+
+
+@njit(cache=True)
+def new_ring():
+    """The ring of the last SECTION_RING stroboscopic-section samples of a run: rows theta
+    (rad), omega_E (rad/s), mode (0 stick, else the slip direction); see
+    :func:`mvds.engine.rules.on_section`. (A separate array: nested arrays in the ledger
+    record are miscompiled under numba ``prange``.)"""
+    return np.zeros((3, SECTION_RING))
 
 
 @njit(cache=True)
@@ -458,7 +488,7 @@ def pack_result(led, t, capacity):
 
     Returns
     -------
-    ndarray, shape (16,)
+    ndarray, shape (18,)
     """
     r = np.full(N_R, np.nan)
     r[R_OUTCOME] = led.outcome
@@ -477,6 +507,8 @@ def pack_result(led, t, capacity):
     r[R_OVERFLOW] = 1.0 if led.nrec > capacity else 0.0
     r[R_NSTICK] = led.n_stick
     r[R_EARLY] = led.early_flag
+    r[R_SECPERIOD] = led.sec_p
+    r[R_SECCOUNT] = led.sec_k
     return r
 
 

@@ -23,7 +23,7 @@ from scipy.optimize import brentq
 
 from ..dynamics.excitation import shell_accel, shell_speed
 from . import rules
-from .layout import Law, new_ledger, pack_result, unpack_params, unpack_settings
+from .layout import Law, new_ledger, new_ring, pack_result, unpack_params, unpack_settings
 from .model import accel
 
 __all__ = ["run_scipy"]
@@ -68,17 +68,19 @@ class _Recorder:
         return self.buf[:int(self.led["nrec"])].copy()
 
 
-def _stick(t, th, om, sgn, ledger, m, cfg, sh, fn, rec):
+def _stick(t, th, om, sgn, ledger, m, cfg, sh, fn, rec, ring):
     """The shared stick phase, rerun with a larger buffer if it wanted more rows."""
     led = ledger[0]
     saved = ledger.copy()
+    saved_ring = ring.copy()
     while True:
         buf = rec.room(64)
-        out = rules.stick_phase(t, th, om, sgn, led, m, cfg, sh, fn, buf)
+        out = rules.stick_phase(t, th, om, sgn, led, m, cfg, sh, fn, buf, ring)
         if led["nrec"] <= buf.shape[0]:
             return out
         need = int(led["nrec"]) - int(saved[0]["nrec"])
         ledger[:] = saved
+        ring[:] = saved_ring
         rec.room(need + 16)
 
 
@@ -115,11 +117,12 @@ def _first_crossing(sol, ev_rel, t):
     sol.y = np.c_[sol.y[:, keep], sol.sol(tr)]
 
 
-def _slip_leg(t, th, om, sgn, skip_min, ledger, m, p, cfg, sh, fn, rec):
+def _slip_leg(t, th, om, sgn, skip_min, ledger, m, p, cfg, sh, fn, rec, ring):
     """Integrate one slip leg to the first event, a knot or the end; apply the rules.
     Returns t, th, om, stick, sgn, skip_min, stop."""
     led = ledger[0]
-    bp = rules.next_mark(t, sh)
+    bp = rules.next_mark(t, sh, led)
+    knot = rules.next_breakpoint(t, sh) == bp
     t_stop = min(cfg.t_end, bp)
     if skip_min or led["osign"] == 0.0:
         # a short leg: past a minimum without that event, or until the turn event is armed
@@ -146,8 +149,12 @@ def _slip_leg(t, th, om, sgn, skip_min, ledger, m, p, cfg, sh, fn, rec):
         if t >= cfg.t_end:
             return t, th, om, False, sgn, False, True
         stick = False
-        if t == bp and m.law == Law.COULOMB:
+        if t == bp and knot and m.law == Law.COULOMB:
             stick, sgn, _flipped = rules.on_knot(t, th, om, sgn, m, sh, fn)
+        if t == led["t_sec"]:
+            rules.on_section(led, ring, t, th, om, stick, sgn, cfg)
+            if rules.finished(led, cfg):
+                return t, th, om, stick, sgn, False, True
         return t, th, om, stick, sgn, False, False
     if which == "min":  # a minimum without a crossing: restart from there without it
         return t, th, om, False, sgn, True, False
@@ -168,7 +175,7 @@ def run_scipy(p, s, sh, fn):
 
     Returns
     -------
-    r : ndarray, shape (16,)
+    r : ndarray, shape (18,)
         Result vector, as :func:`mvds.engine.kernel.run_kernel` returns it.
     rows : ndarray, shape (n, 7)
         The recorded trajectory (always recorded; see
@@ -180,19 +187,22 @@ def run_scipy(p, s, sh, fn):
     ledger = new_ledger()
     led = ledger[0]
     rec = _Recorder(led)
+    ring = new_ring()
     t, th, om = 0.0, float(m.theta0), float(m.omega0)
     rules.start(led, th, om)
     stick, sgn = rules.initial_mode(th, om, m, sh, fn)
+    rules.start_section(led, ring, th, om, stick, sgn, cfg)
     rules.record_state(rec.room(1), led, t, th, om, stick, sgn, m, sh, fn)
     skip_min = False
     while t < cfg.t_end:
         if stick:
-            t, th, om, stick, sgn, status = _stick(t, th, om, sgn, ledger, m, cfg, sh, fn, rec)
+            t, th, om, stick, sgn, status = _stick(t, th, om, sgn, ledger, m, cfg, sh, fn, rec,
+                                                  ring)
             if status == rules.STOP:
                 break
             continue
         t, th, om, stick, sgn, skip_min, stop = _slip_leg(t, th, om, sgn, skip_min, ledger, m,
-                                                          p, cfg, sh, fn, rec)
+                                                          p, cfg, sh, fn, rec, ring)
         if stop:
             break
     return pack_result(led, t, int(led["nrec"])), rec.rows()

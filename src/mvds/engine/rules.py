@@ -38,7 +38,7 @@ from numba import njit
 
 from ..dynamics.contact import fn_value
 from ..dynamics.excitation import next_breakpoint, shell_accel, shell_angle, shell_speed
-from .layout import Law, OutcomeKind, record
+from .layout import SECTION_MAX_PERIOD, SECTION_RING, Law, OutcomeKind, record
 from .model import capacity, friction_torque, t_need
 
 __all__ = [
@@ -53,18 +53,21 @@ __all__ = [
     "arm_turn",
     "finished",
     "initial_mode",
+    "next_breakpoint",
     "next_mark",
     "on_event",
     "on_knot",
     "on_lap",
     "on_relative_rest",
     "on_rest",
+    "on_section",
     "on_step",
     "on_top",
     "on_turn",
     "record_state",
     "shell_at_rest_for_good",
     "start",
+    "start_section",
     "stick_phase",
 ]
 
@@ -74,6 +77,14 @@ CONTINUE, STOP = 0, 1
 #: backward, top (theta = pi), minimum of the relative velocity (double-crossing guard).
 EV_REL, EV_TURN, EV_UP, EV_DOWN, EV_TOP, EV_MIN = range(6)
 TWO_PI = 2.0 * math.pi
+#: Section rule: two section samples p periods apart are "equal" when theta and omega_E
+#: differ by at most SECTION_TOL times the step tolerance (atol + rtol * abs(value)).
+SECTION_TOL = 10.0
+#: ... and the orbit keeps this many step tolerances clear of a lap (theta_0 +- 2 pi).
+SECTION_LAP_MARGIN = 1e6
+#: A difference below this many rounding units of the value counts as exact (no contraction
+#: asked; two samples of the same stick phase of a periodic input differ by rounding only).
+SECTION_ROUNDING = 64.0
 
 
 @njit(cache=True)
@@ -116,6 +127,9 @@ def start(led, th, om):
     led.n_turns = 0
     led.have_ext = False
     led.ext_prev = 0.0
+    led.t_sec = math.inf
+    led.sec_k = 0
+    led.sec_p = 0
 
 
 @njit(cache=True)
@@ -186,8 +200,9 @@ def on_step(led, t, th, om):
 
 
 @njit(cache=True)
-def next_mark(t, sh):
-    """Next time after ``t`` (s) that steps must land on (profile knots; inf if none).
+def next_mark(t, sh, led):
+    """Next time after ``t`` (s) that steps must land on: profile knots and the next
+    stroboscopic-section time (inf if none).
 
     Parameters
     ----------
@@ -195,8 +210,119 @@ def next_mark(t, sh):
         Time, s.
     sh : ndarray
         Packed shell input (:func:`mvds.dynamics.excitation.pack_shell`).
+    led : LEDGER record
+        The run's ledger (its ``t_sec``: the next section time).
     """
-    return next_breakpoint(t, sh)
+    return min(next_breakpoint(t, sh), led.t_sec)
+
+
+@njit(cache=True)
+def _mode(stick, sgn):
+    """Section mode code: 0 stick, else the slip direction (+1 / -1)."""
+    return 0.0 if stick else sgn
+
+
+@njit(cache=True)
+def start_section(led, ring, th, om, stick, sgn, cfg):
+    """Take the section sample at t = 0 and arm the next one at t = P (``cfg.section_period``;
+    0: the rule is off and no mark is set).
+
+    Parameters
+    ----------
+    led : LEDGER record
+        The run's ledger, updated in place.
+    ring : ndarray, shape (3, SECTION_RING)
+        The run's section samples (:func:`mvds.engine.layout.new_ring`).
+    th, om : float
+        Initial theta (rad) and omega_E (rad/s).
+    stick : bool
+        The block starts stuck.
+    sgn : float
+        Slip direction.
+    cfg : Config
+        Run settings.
+    """
+    led.sec_k = 0
+    led.sec_p = 0
+    if cfg.section_period > 0.0:
+        ring[0, 0] = th
+        ring[1, 0] = om
+        ring[2, 0] = _mode(stick, sgn)
+        led.t_sec = cfg.section_period
+    else:
+        led.t_sec = math.inf
+
+
+@njit(cache=True)
+def _same(a, b, tol_th, tol_om, ring):
+    """Distances (theta, omega_E) between ring samples a and b, scaled by the tolerances."""
+    return max(abs(ring[0, a] - ring[0, b]) / tol_th, abs(ring[1, a] - ring[1, b]) / tol_om)
+
+
+@njit(cache=True)
+def on_section(led, ring, t, th, om, stick, sgn, cfg):
+    """A step landed on the stroboscopic section t = k P (P = ``cfg.section_period``, the
+    period of the shell input and the contact force): store the sample and look for a
+    periodic orbit of p = 1 .. SECTION_MAX_PERIOD forcing periods.
+
+    The run is decided "cannot rotate" (it oscillates for ever) when the samples k, k - p and
+    k - 2p are in the same mode (stick, or slip of one direction) and agree in theta and
+    omega_E to SECTION_TOL step tolerances, the difference does not grow from the first repeat
+    to the second (contraction; waived when both are at rounding level, as in a stick phase,
+    which forgets the slip state), and theta stayed SECTION_LAP_MARGIN tolerances clear of a
+    lap. By forward uniqueness of the piecewise-smooth flow under a P-periodic input, equal
+    states p periods apart repeat for ever, and two full repeats were seen without a lap or a
+    settling swing pair (docs/theory.md, "Outcome rules": proof obligations and limits).
+
+    Parameters
+    ----------
+    led : LEDGER record
+        The run's ledger, updated in place.
+    ring : ndarray, shape (3, SECTION_RING)
+        The run's section samples (:func:`mvds.engine.layout.new_ring`), updated in place.
+    t : float
+        Time of the sample, s (= k P).
+    th, om : float
+        theta (rad) and omega_E (rad/s) there.
+    stick : bool
+        The block co-rotates with the shell.
+    sgn : float
+        Slip direction, sign(omega_shell - omega_E).
+    cfg : Config
+        Run settings.
+    """
+    k = led.sec_k + 1
+    i = k % SECTION_RING
+    ring[0, i] = th
+    ring[1, i] = om
+    ring[2, i] = _mode(stick, sgn)
+    led.sec_k = k
+    led.t_sec = (k + 1) * cfg.section_period
+    if led.decided:
+        return
+    tol_th = cfg.atol + cfg.rtol * abs(th)
+    tol_om = cfg.atol + cfg.rtol * abs(om)
+    margin = SECTION_LAP_MARGIN * tol_th
+    if led.th_max > led.th0 + TWO_PI - margin or led.th_min < led.th0 - TWO_PI + margin:
+        return
+    eps = 2.220446049250313e-16 * SECTION_ROUNDING
+    exact_th = eps * (1.0 + abs(th)) / tol_th
+    exact_om = eps * (1.0 + abs(om)) / tol_om
+    exact = max(exact_th, exact_om)
+    for p in range(1, SECTION_MAX_PERIOD + 1):
+        if k < 2 * p:
+            break
+        b = (k - p) % SECTION_RING
+        c = (k - 2 * p) % SECTION_RING
+        if ring[2, b] != ring[2, i] or ring[2, c] != ring[2, i]:
+            continue
+        d1 = _same(i, b, tol_th, tol_om, ring)
+        d2 = _same(b, c, tol_th, tol_om, ring)
+        if d1 <= SECTION_TOL and d2 <= SECTION_TOL and (d1 <= d2 or d1 <= exact):
+            _decide(led, t)
+            led.early_flag = 2.0
+            led.sec_p = p
+            return
 
 
 @njit(cache=True)
@@ -516,10 +642,10 @@ def _stick_locate(a, b, th_s, phi_s, led, m, sh, fn, early):
 
 
 @njit(cache=True)
-def _stick_scan_end(t, cfg, sh):
+def _stick_scan_end(t, cfg, sh, led):
     """End of the next scan interval from ``t``: 0.02 rad of shell turn, at most max_step,
-    landing on a profile knot. Returns (t1, at_knot)."""
-    bp = next_mark(t, sh)
+    landing on a mark (profile knot or section time). Returns (t1, at_mark)."""
+    bp = next_mark(t, sh, led)
     ws = shell_speed(t, sh)
     dt = cfg.max_step
     if abs(ws) > 1e-12:
@@ -553,7 +679,7 @@ def _stick_event(t, th_s, phi_s, sgn, led, m, cfg, sh, fn, buf):
 
 
 @njit(cache=True)
-def stick_phase(t, th, om, sgn, led, m, cfg, sh, fn, buf):
+def stick_phase(t, th, om, sgn, led, m, cfg, sh, fn, buf, ring):
     """The block co-rotates with the shell from ``t``: theta = theta_s + phi(t) - phi(t_s).
 
     The exit function abs(T_need) - mu_s r_f F_n is scanned on the closed form (steps of 0.02 rad
@@ -574,6 +700,8 @@ def stick_phase(t, th, om, sgn, led, m, cfg, sh, fn, buf):
         Packed shell input and contact force.
     buf : ndarray, shape (n, 7)
         Recording buffer (written if ``cfg.record``).
+    ring : ndarray, shape (3, SECTION_RING)
+        Section samples (:func:`mvds.engine.layout.new_ring`).
 
     Returns
     -------
@@ -590,7 +718,8 @@ def stick_phase(t, th, om, sgn, led, m, cfg, sh, fn, buf):
     exited = False
     at_rest = False
     while t < cfg.t_end and led.n_steps < cfg.max_steps:
-        t1, at_bp = _stick_scan_end(t, cfg, sh)
+        t1, at_bp = _stick_scan_end(t, cfg, sh, led)
+        at_knot = at_bp and next_breakpoint(t, sh) == t1
         th1 = th_s + shell_angle(t1, sh) - phi_s
         led.n_steps += 1
         if _stick_hit(t1, th1, led, m, sh, fn, cfg.early_decision):
@@ -604,11 +733,16 @@ def stick_phase(t, th, om, sgn, led, m, cfg, sh, fn, buf):
         t = t1
         th = th1
         # left limit of the shell speed (a profile step at t1 comes after)
-        om = shell_speed(t - 1e-13 * (1.0 + t), sh) if at_bp else shell_speed(t, sh)
+        om = shell_speed(t - 1e-13 * (1.0 + t), sh) if at_knot else shell_speed(t, sh)
         on_step(led, t, th, om)
         if cfg.record:
             record(buf, led, t, th, om, om, fn_value(t, fn), t_need(t, th, m, sh, fn), True)
-        if at_bp:
+        if t == led.t_sec:
+            on_section(led, ring, t, th, om, True, sgn, cfg)
+            if finished(led, cfg):
+                exited = True
+                break
+        if at_knot:
             # profile knot: a speed step breaks the stick (the block keeps its speed)
             ws_after = shell_speed(t, sh)
             if abs(ws_after - om) > 1e-9 * (1.0 + abs(om)):
