@@ -223,7 +223,11 @@ def _search_options(args):
         except ParameterError as exc:
             raise ParameterError(f"{flag}: {exc}") from None
 
-    horizon = None if args.duration is None else opt("--duration", "horizon", args.duration)
+    if args.duration is not None and args.duration.strip().lower() == "auto":
+        horizon = "auto"
+    else:
+        horizon = (None if args.duration is None
+                   else opt("--duration", "horizon", args.duration))
     tol = (DEFAULT_TOLERANCE if args.tolerance is None
            else opt("--tolerance", "tolerance", args.tolerance))
     return horizon, tol
@@ -233,7 +237,7 @@ def _cmd_critical(args) -> int:
     from .search import DEFAULT_HORIZON, critical_deviation
 
     design, op = _build(args)
-    tors, axial, profile, friction, contact, _solver = _vibration(args)
+    tors, axial, profile, friction, contact, _solver = _vibration(args, search=True)
     speed = _shell_speed(args, op, profile)
     horizon, tol = _search_options(args)
     if profile is not None and horizon is None:  # the default horizon after the file
@@ -257,12 +261,16 @@ def _cmd_critical(args) -> int:
               f"{res.horizon - profile.duration:g} s), tolerance "
               f"{math.degrees(res.tolerance):g} deg")
     else:
+        hz = (f"horizon auto (until decided, at most {res.horizon:g} s)"
+              if res.horizon_rule == "auto" else f"horizon {res.horizon:g} s")
         print(f"  shell speed {speed:.4g} rad/s ({speed * 30 / math.pi:.4g} r/min), friction "
-              f"{friction.law}, horizon {res.horizon:g} s, tolerance "
-              f"{math.degrees(res.tolerance):g} deg")
+              f"{friction.law}, {hz}, tolerance {math.degrees(res.tolerance):g} deg")
     print(f"  critical deviation angle {d['critical_deviation_deg']:.4f} deg "
           f"(rotates at {d['lower_deg']:.4f}, does not at {d['upper_deg']:.4f}; "
           f"{res.simulations} simulations)")
+    if res.section_decided or res.undecided:
+        print(f"  {res.section_decided} runs decided by a periodic orbit at the stroboscopic "
+              f"section, {res.undecided} reached the horizon undecided")
     if not res.monotonic:
         print("  NOT MONOTONIC in the deviation: transitions at "
               + ", ".join(f"{a:.4f}-{b:.4f} deg" for a, b in d["transitions_deg"]))

@@ -193,16 +193,20 @@ def add_vibration_options(p: argparse.ArgumentParser) -> None:
     m.add_argument("--duration", metavar="TIME",
                    help='simulated time (default: simulate "300 s"; critical 300 s at '
                         'constant input, 20 s under vibration; under --speed-file counted '
-                        'from the end of the file)')
+                        'from the end of the file; critical/map: "auto" = until decided, at '
+                        'most 200 s, periodic inputs)')
 
 
-def vibration(args):
+def vibration(args, search: bool = False):
     """Parse the vibration / model options into parameter objects.
 
     Parameters
     ----------
     args : argparse.Namespace
         Options added by :func:`add_vibration_options`.
+    search : bool
+        The command is a search: ``--duration auto`` is left to it (the solver keeps its
+        default duration); elsewhere "auto" is an error of the duration.
 
     Returns
     -------
@@ -238,7 +242,9 @@ def vibration(args):
         contact = ContactModel.from_mapping({"axial_mass": args.axial_mass}, base=contact)
     friction = FrictionModel(law=args.friction)
     solver = SolverSettings()
-    if args.duration is not None:
+    if search and args.duration is not None and args.duration.strip().lower() == "auto":
+        pass  # the search reads it (mvds.search.resolve_horizon)
+    elif args.duration is not None:
         solver = SolverSettings.from_mapping({"duration": args.duration})
     profile = None
     if args.speed_file is not None:

@@ -7,8 +7,11 @@ checks that the outcome changes once; under vibration it need not, and then ever
 is bisected and reported (``monotonic=False``) instead of a silent single number.
 
 "Does not rotate" is ``settles`` or ``oscillates`` within the horizon (the simulated
-duration): under vibration the answer depends on it, so it is an explicit option recorded in
-the result.
+duration): under vibration the answer can depend on it, so it is an explicit option recorded
+in the result. ``horizon="auto"`` (CLI ``--duration auto``) under a periodic input runs every
+simulation until it is decided, by a lap or by a periodic orbit at the stroboscopic section
+(docs/theory.md, "Outcome rules"), at most :data:`AUTO_HORIZON`: the answer at the long-time
+limit wherever the section converges.
 """
 
 from __future__ import annotations
@@ -20,7 +23,7 @@ import numpy as np
 
 from . import analytic
 from .engine.kernel import run_rows
-from .engine.layout import OutcomeKind, result_column
+from .engine.layout import KernelSettings, OutcomeKind, result_column
 from .parameters import (
     Design,
     Operation,
@@ -32,6 +35,7 @@ from .presets import PAPER_HIGH_SPEED
 from .simulation import batch_inputs, check_budget, simulate
 
 __all__ = [
+    "AUTO_HORIZON",
     "CONSTANT_INPUT_HORIZON",
     "DEFAULT_HORIZON",
     "DEFAULT_TOLERANCE",
@@ -39,6 +43,7 @@ __all__ = [
     "critical_deviation",
     "default_horizon",
     "initial_bracket",
+    "resolve_horizon",
     "widen",
 ]
 
@@ -51,6 +56,38 @@ CONSTANT_INPUT_HORIZON = 300.0
 #: Default bisection tolerance on the deviation: the paper brackets 7.02/7.04 deg, so mvds
 #: resolves a quarter of that.
 DEFAULT_TOLERANCE = math.radians(0.005)
+#: Cap of ``horizon="auto"``, s: a run not decided by then (no lap, no periodic orbit at the
+#: section, e.g. near the critical angle or a quasi-periodic response) counts as "does not
+#: rotate", as at a fixed horizon. 200 s = 573 periods of 18 rad/s, 64 of 2 rad/s.
+AUTO_HORIZON = 200.0
+
+
+def resolve_horizon(horizon, vibrating: bool) -> tuple[float, bool]:
+    """The simulated duration of each search run and whether it is ``"auto"``.
+
+    Parameters
+    ----------
+    horizon : float, "auto" or None
+        Duration in s (validated by :func:`mvds.parameters.check_search_option`), ``"auto"``
+        (run until decided, at most :data:`AUTO_HORIZON` s), or None (the default,
+        :func:`default_horizon`).
+    vibrating : bool
+        The input has vibration or a speed profile.
+
+    Returns
+    -------
+    (float, bool)
+        Duration in s, and True for ``"auto"``.
+    """
+    if isinstance(horizon, str):
+        if horizon.strip().lower() != "auto":
+            raise ParameterError(f"horizon = {horizon!r} is not allowed: give a time in s "
+                                 "or 'auto' (run until decided, at most "
+                                 f"{AUTO_HORIZON:g} s)")
+        return AUTO_HORIZON, True
+    if horizon is None:
+        horizon = default_horizon(vibrating)
+    return check_search_option("horizon", horizon), False
 
 
 def default_horizon(vibrating: bool) -> float:
@@ -138,11 +175,17 @@ class CriticalAngle:
     speed : float
         Shell speed, rad/s.
     horizon : float
-        Simulated duration per run, s.
+        Simulated duration per run, s (with ``horizon="auto"``: its cap).
     tolerance : float
         Bracket width, rad.
     vibration : dict
         The vibration inputs.
+    horizon_rule : str
+        ``"fixed"``, or ``"auto"``: every run went on until decided, at most ``horizon``.
+    section_decided : int
+        Simulations decided "cannot rotate" by a periodic orbit at the stroboscopic section.
+    undecided : int
+        Simulations that reached ``horizon`` undecided (counted as "does not rotate").
     """
 
     critical_deviation: float
@@ -156,6 +199,9 @@ class CriticalAngle:
     horizon: float
     tolerance: float
     vibration: dict = field(default_factory=dict)
+    horizon_rule: str = "fixed"
+    section_decided: int = 0
+    undecided: int = 0
 
     def to_dict(self) -> dict:
         """JSON-ready dict: angles in deg, speed in rad/s, horizon in s."""
@@ -174,6 +220,9 @@ class CriticalAngle:
             "speed_rad_s": self.speed,
             "horizon_s": self.horizon,
             "tolerance_deg": deg(self.tolerance),
+            "horizon_rule": self.horizon_rule,
+            "section_decided": self.section_decided,
+            "undecided": self.undecided,
             **self.vibration,
         }
 
@@ -181,7 +230,8 @@ class CriticalAngle:
 def critical_deviation(design: Design | None = None, speed: float = PAPER_HIGH_SPEED, *,
                        torsional=None,
                        axial=None, profile=None, friction=None, contact=None,
-                       horizon: float | None = None, tolerance: float = DEFAULT_TOLERANCE,
+                       horizon: float | str | None = None,
+                       tolerance: float = DEFAULT_TOLERANCE,
                        scan: int = 9, bracket: tuple[float, float] | None = None,
                        settle: bool = False, progress=None) -> CriticalAngle:
     """Find the critical deviation angle (rad) by simulation at shell ``speed`` (rad/s).
@@ -202,10 +252,12 @@ def critical_deviation(design: Design | None = None, speed: float = PAPER_HIGH_S
         Friction law and the optional bearing and mud torques (default: Coulomb).
     contact : ContactModel, optional
         Axial contact model (default: Eq. 30, compliant).
-    horizon : float, s
+    horizon : float (s) or "auto"
         Simulated duration of each run, 0 < horizon <= ``parameters.MAX_DURATION``.
         Default: :data:`DEFAULT_HORIZON` under vibration, 300 s (the engine decides
-        constant-input runs early) otherwise.
+        constant-input runs early) otherwise. ``"auto"``: under a constant or periodic input
+        (no speed profile, commensurate frequencies), every run goes on until decided, at most
+        :data:`AUTO_HORIZON` s (see :func:`resolve_horizon`).
     tolerance : float, rad
         Width of the final bracket, 0 < tolerance <= ``parameters.MAX_TOLERANCE`` (1 deg);
         the rule is :func:`mvds.parameters.check_search_option`, shared with maps and the
@@ -230,16 +282,23 @@ def critical_deviation(design: Design | None = None, speed: float = PAPER_HIGH_S
     if design.shape != ():
         raise ParameterError("critical_deviation takes a scalar design")
     tolerance = check_search_option("tolerance", tolerance)
-    if horizon is not None:
-        horizon = check_search_option("horizon", horizon)
+    vibrating = bool(torsional) or axial is not None or profile is not None
+    horizon, auto = resolve_horizon(horizon, vibrating)
     if int(scan) != scan or scan < 3:
         raise ParameterError(f"scan = {scan!r} is not allowed: must be an integer >= 3")
     Operation(speed=speed)  # 0 <= speed <= MAX_SPEED, finite
-    vibrating = bool(torsional) or axial is not None or profile is not None
-    if horizon is None:
-        horizon = default_horizon(vibrating)
     solver = SolverSettings(duration=float(horizon), stop_when_decided=True)
+    if auto and vibrating:
+        s0 = KernelSettings.from_row(batch_inputs(design, [math.radians(1.0)], speed, torsional,
+                                                  axial, profile, friction, contact,
+                                                  solver)[1][0])
+        if s0.section_period == 0.0:
+            raise ParameterError(
+                "horizon = 'auto' is not allowed for this input: it needs a periodic one "
+                "(constant speed plus torsional and axial vibration of commensurate "
+                "frequencies, no speed profile); give the horizon in s")
     count = [0]
+    tally = [0, 0]  # decided by the section, undecided at the horizon
     width = [math.nan]  # bracket being bisected, rad (for progress reports)
 
     def rotates_many(devs):
@@ -248,6 +307,8 @@ def critical_deviation(design: Design | None = None, speed: float = PAPER_HIGH_S
                                      contact, solver))
         check_budget(out, solver.duration)
         count[0] += devs.size
+        tally[0] += int(np.sum(result_column(out, "section_period") > 0))
+        tally[1] += int(np.sum(~np.isfinite(result_column(out, "decided_at"))))
         if progress is not None:
             progress(count[0], width[0])
         return result_column(out, "outcome") == OutcomeKind.ROTATES
@@ -308,4 +369,5 @@ def critical_deviation(design: Design | None = None, speed: float = PAPER_HIGH_S
     transitions = tuple(sorted((min(a, b), max(a, b)) for a, b in results))
     return CriticalAngle(0.5 * (lower + upper), lower, upper, settled, count[0],
                          len(results) == 1, transitions, float(speed), float(horizon),
-                         float(tolerance), vib)
+                         float(tolerance), vib, "auto" if auto else "fixed", tally[0],
+                         tally[1])

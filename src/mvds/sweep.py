@@ -31,7 +31,7 @@ from .parameters import (
     check_search_option,
 )
 from .presets import PAPER_HIGH_SPEED, SPEED_120_RPM
-from .search import DEFAULT_TOLERANCE, default_horizon, initial_bracket, widen
+from .search import DEFAULT_TOLERANCE, initial_bracket, resolve_horizon, widen
 from .simulation import check_budget, kernel_inputs, pad_rows
 
 __all__ = [
@@ -117,7 +117,7 @@ def _point_rows(design, speed, points, friction, contact, solver):
 
 
 def search_many(design: Design, speed: float, points: list[dict], *, friction=None,
-                contact=None, horizon: float | None = None,
+                contact=None, horizon: float | str | None = None,
                 tolerance: float = DEFAULT_TOLERANCE, scan: int = 5) -> dict:
     """Critical deviation angle at many excitation points at once.
 
@@ -138,8 +138,10 @@ def search_many(design: Design, speed: float, points: list[dict], *, friction=No
         Friction law and the optional bearing and mud torques (default: Coulomb).
     contact : ContactModel, optional
         Axial contact model (default: Eq. 30, compliant).
-    horizon : float, optional
-        Simulated duration of each run, s (default: :func:`mvds.search.default_horizon`).
+    horizon : float (s) or "auto", optional
+        Simulated duration of each run, s (default: :func:`mvds.search.default_horizon`;
+        "auto": until decided, at most :data:`mvds.search.AUTO_HORIZON`, see
+        :func:`mvds.search.resolve_horizon`).
     tolerance : float
         Width of the final bracket on the deviation, rad.
     scan : int
@@ -151,8 +153,7 @@ def search_many(design: Design, speed: float, points: list[dict], *, friction=No
     tolerance = check_search_option("tolerance", tolerance)
     vibrating = any(pt.get("torsional") is not None or pt.get("axial") is not None
                     for pt in points)
-    horizon = check_search_option("horizon", default_horizon(vibrating) if horizon is None
-                                  else horizon)
+    horizon, _auto = resolve_horizon(horizon, vibrating)
     solver = SolverSettings(duration=horizon, stop_when_decided=True)
     spd, designs, P0, S, SH, FN, te_unit = _point_rows(design, speed, points, friction,
                                                        contact, solver)
@@ -258,8 +259,9 @@ def torsional_map(design: Design | None = None, speed: float = SPEED_120_RPM,
         Friction law and the optional bearing and mud torques (default: Coulomb).
     contact : ContactModel, optional
         Axial contact model (default: Eq. 30, compliant).
-    horizon : float, optional
-        Simulated duration of each run, s (default: :func:`mvds.search.default_horizon`).
+    horizon : float (s) or "auto", optional
+        Simulated duration of each run, s (default: :func:`mvds.search.default_horizon`;
+        "auto": :func:`mvds.search.resolve_horizon`).
     tolerance : float
         Width of the final bracket on the deviation, rad.
     scan : int
@@ -292,8 +294,9 @@ def axial_map(design: Design | None = None, speed: float = SPEED_120_RPM, amplit
         Friction law and the optional bearing and mud torques (default: Coulomb).
     contact : ContactModel, optional
         Axial contact model (default: Eq. 30, compliant).
-    horizon : float, optional
-        Simulated duration of each run, s (default: :func:`mvds.search.default_horizon`).
+    horizon : float (s) or "auto", optional
+        Simulated duration of each run, s (default: :func:`mvds.search.default_horizon`;
+        "auto": :func:`mvds.search.resolve_horizon`).
     tolerance : float
         Width of the final bracket on the deviation, rad.
     scan : int
@@ -425,8 +428,9 @@ class MapRun:
         Friction law and the optional bearing and mud torques (default: Coulomb).
     contact : ContactModel, optional
         Axial contact model (default: Eq. 30, compliant).
-    horizon : float, optional
-        Simulated duration of each run, s (default: :func:`mvds.search.default_horizon`).
+    horizon : float (s) or "auto", optional
+        Simulated duration of each run, s (default: :func:`mvds.search.default_horizon`;
+        "auto": :func:`mvds.search.resolve_horizon`).
     tolerance : float
         Width of the final bracket on the deviation, rad.
     scan : int
@@ -450,13 +454,14 @@ class MapRun:
         self.contact = ContactModel() if contact is None else contact
         vibrating = any(p.get("torsional") is not None or p.get("axial") is not None
                         for p in points)
-        self.horizon = check_search_option(
-            "horizon", default_horizon(vibrating) if horizon is None else horizon)
+        self.horizon, auto = resolve_horizon(horizon, vibrating)
         self.tolerance = check_search_option("tolerance", tolerance)
         if isinstance(scan, bool) or int(scan) != scan or scan < 3:
             raise ParameterError(f"scan = {scan!r} is not allowed: must be an integer >= 3")
         self.scan = int(scan)
         self.attrs = dict(attrs or {})
+        if auto:  # every run until decided, capped at self.horizon
+            self.attrs["horizon_rule"] = "auto"
 
     def payload(self, threads: int | None = None) -> dict:
         """The map as plain, picklable data for a worker.
