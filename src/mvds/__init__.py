@@ -34,7 +34,22 @@ from .parameters import (
     TorsionalVibration,
     table1_sample,
 )
-from .simulation import SpeedProfile, simulate, simulate_many
+
+#: Names served lazily (PEP 562): the simulation layer loads the compiled engine (numba),
+#: which ``mvds analyze`` and the other closed-form paths never need.
+_LAZY = {"SpeedProfile": "simulation", "simulate": "simulation", "simulate_many": "simulation"}
+
+
+def __getattr__(name):
+    """Import the simulation layer on first use of one of its names (see ``_LAZY``)."""
+    if name in _LAZY:
+        import importlib
+
+        mod = importlib.import_module(f".{_LAZY[name]}", __name__)
+        value = getattr(mod, name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 try:
     __version__ = version("mvds")

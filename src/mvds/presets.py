@@ -114,3 +114,9 @@ def paper_values() -> dict[str, float]:
     out = dict(PAPER_TABLE2)
     out.update({k: v for k, (v, _why) in ASSUMPTIONS.items()})
     return out
+
+#: Default bisection tolerance of critical-angle searches, rad (0.005 deg: the paper brackets
+#: 7.02/7.04 deg, so mvds resolves a quarter of that). Re-exported as
+#: :data:`mvds.search.DEFAULT_TOLERANCE`; here so modules that only need the number do not
+#: load the compiled engine.
+SEARCH_TOLERANCE = math.radians(0.005)

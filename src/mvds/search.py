@@ -31,7 +31,7 @@ from .parameters import (
     SolverSettings,
     check_search_option,
 )
-from .presets import PAPER_HIGH_SPEED
+from .presets import PAPER_HIGH_SPEED, SEARCH_TOLERANCE
 from .simulation import batch_inputs, check_budget, simulate
 
 __all__ = [
@@ -55,7 +55,7 @@ DEFAULT_HORIZON = 20.0
 CONSTANT_INPUT_HORIZON = 300.0
 #: Default bisection tolerance on the deviation: the paper brackets 7.02/7.04 deg, so mvds
 #: resolves a quarter of that.
-DEFAULT_TOLERANCE = math.radians(0.005)
+DEFAULT_TOLERANCE = SEARCH_TOLERANCE
 #: Cap of ``horizon="auto"``, s: a run not decided by then (no lap, no periodic orbit at the
 #: section, e.g. near the critical angle or a quasi-periodic response) counts as "does not
 #: rotate", as at a fixed horizon. 200 s = 573 periods of 18 rad/s, 64 of 2 rad/s.

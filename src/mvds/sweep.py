@@ -139,9 +139,7 @@ def search_many(design: Design, speed: float, points: list[dict], *, friction=No
     contact : ContactModel, optional
         Axial contact model (default: Eq. 30, compliant).
     horizon : float (s) or "auto", optional
-        Simulated duration of each run, s (default: :func:`mvds.search.default_horizon`;
-        "auto": until decided, at most :data:`mvds.search.AUTO_HORIZON`, see
-        :func:`mvds.search.resolve_horizon`).
+        Duration of each run (:func:`mvds.search.resolve_horizon`).
     tolerance : float
         Width of the final bracket on the deviation, rad.
     scan : int

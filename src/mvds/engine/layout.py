@@ -461,10 +461,12 @@ LEDGER = np.dtype([
 @njit(cache=True)
 def new_ring():
     """The ring of the last SECTION_RING stroboscopic-section samples of a run: rows theta
-    (rad), omega_E (rad/s), mode (0 stick, else the slip direction); see
+    (rad), omega_E (rad/s), mode (0 stick, else the slip direction), and the rules' memory
+    that decides later outcomes: the armed turn sign, the last turning point (rad) and
+    whether there is one (1/0); see
     :func:`mvds.engine.rules.on_section`. (A separate array: nested arrays in the ledger
     record are miscompiled under numba ``prange``.)"""
-    return np.zeros((3, SECTION_RING))
+    return np.zeros((6, SECTION_RING))
 
 
 @njit(cache=True)

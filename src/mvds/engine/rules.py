@@ -223,6 +223,24 @@ def _mode(stick, sgn):
 
 
 @njit(cache=True)
+def _store(ring, i, led, th, om, stick, sgn):
+    """Section sample i: the state (theta, omega_E, mode) and the rules' memory (armed turn
+    sign, last turning point and whether there is one), all of which decide the future."""
+    ring[0, i] = th
+    ring[1, i] = om
+    ring[2, i] = _mode(stick, sgn)
+    ring[3, i] = led.osign
+    ring[4, i] = led.ext_prev if led.have_ext else 0.0
+    ring[5, i] = 1.0 if led.have_ext else 0.0
+
+
+@njit(cache=True)
+def _same_mode(a, b, ring):
+    """Samples a and b have the same mode, armed turn sign and turning-point memory flag."""
+    return ring[2, a] == ring[2, b] and ring[3, a] == ring[3, b] and ring[5, a] == ring[5, b]
+
+
+@njit(cache=True)
 def start_section(led, ring, th, om, stick, sgn, cfg):
     """Take the section sample at t = 0 and arm the next one at t = P (``cfg.section_period``;
     0: the rule is off and no mark is set).
@@ -245,9 +263,7 @@ def start_section(led, ring, th, om, stick, sgn, cfg):
     led.sec_k = 0
     led.sec_p = 0
     if cfg.section_period > 0.0:
-        ring[0, 0] = th
-        ring[1, 0] = om
-        ring[2, 0] = _mode(stick, sgn)
+        _store(ring, 0, led, th, om, stick, sgn)
         led.t_sec = cfg.section_period
     else:
         led.t_sec = math.inf
@@ -255,8 +271,10 @@ def start_section(led, ring, th, om, stick, sgn, cfg):
 
 @njit(cache=True)
 def _same(a, b, tol_th, tol_om, ring):
-    """Distances (theta, omega_E) between ring samples a and b, scaled by the tolerances."""
-    return max(abs(ring[0, a] - ring[0, b]) / tol_th, abs(ring[1, a] - ring[1, b]) / tol_om)
+    """Distances (theta, omega_E, last turning point) between ring samples a and b, scaled
+    by the tolerances."""
+    return max(abs(ring[0, a] - ring[0, b]) / tol_th, abs(ring[1, a] - ring[1, b]) / tol_om,
+               abs(ring[4, a] - ring[4, b]) / tol_th)
 
 
 @njit(cache=True)
@@ -266,13 +284,15 @@ def on_section(led, ring, t, th, om, stick, sgn, cfg):
     periodic orbit of p = 1 .. SECTION_MAX_PERIOD forcing periods.
 
     The run is decided "cannot rotate" (it oscillates for ever) when the samples k, k - p and
-    k - 2p are in the same mode (stick, or slip of one direction) and agree in theta and
-    omega_E to SECTION_TOL step tolerances, the difference does not grow from the first repeat
-    to the second (contraction; waived when both are at rounding level, as in a stick phase,
-    which forgets the slip state), and theta stayed SECTION_LAP_MARGIN tolerances clear of a
-    lap. By forward uniqueness of the piecewise-smooth flow under a P-periodic input, equal
-    states p periods apart repeat for ever, and two full repeats were seen without a lap or a
-    settling swing pair (docs/theory.md, "Outcome rules": proof obligations and limits).
+    k - 2p are in the same mode (stick, or slip of one direction), have the same rule memory
+    (armed turn sign; last turning point, which the settle rule compares with the next one)
+    and agree in theta, omega_E and that turning point to SECTION_TOL step tolerances, the
+    difference does not grow from the first repeat to the second (contraction; waived when
+    both are at rounding level, as in a stick phase, which forgets the slip state), and theta
+    stayed SECTION_LAP_MARGIN tolerances clear of a lap. By forward uniqueness of the
+    piecewise-smooth flow under a P-periodic input, equal states p periods apart repeat for
+    ever, and two full repeats were seen without a lap or a settling swing pair
+    (docs/theory.md, "Outcome rules": proof obligations and limits).
 
     Parameters
     ----------
@@ -293,9 +313,7 @@ def on_section(led, ring, t, th, om, stick, sgn, cfg):
     """
     k = led.sec_k + 1
     i = k % SECTION_RING
-    ring[0, i] = th
-    ring[1, i] = om
-    ring[2, i] = _mode(stick, sgn)
+    _store(ring, i, led, th, om, stick, sgn)
     led.sec_k = k
     led.t_sec = (k + 1) * cfg.section_period
     if led.decided:
@@ -314,7 +332,7 @@ def on_section(led, ring, t, th, om, stick, sgn, cfg):
             break
         b = (k - p) % SECTION_RING
         c = (k - 2 * p) % SECTION_RING
-        if ring[2, b] != ring[2, i] or ring[2, c] != ring[2, i]:
+        if not (_same_mode(i, b, ring) and _same_mode(i, c, ring)):
             continue
         d1 = _same(i, b, tol_th, tol_om, ring)
         d2 = _same(b, c, tol_th, tol_om, ring)

@@ -41,7 +41,7 @@ from ..parameters import (
     RangeWarning,
     TorsionalVibration,
 )
-from ..search import DEFAULT_TOLERANCE
+from ..presets import SEARCH_TOLERANCE as DEFAULT_TOLERANCE
 
 __all__ = ["QUANTITIES", "Conditions", "Evaluation", "evaluate"]
 

@@ -34,13 +34,16 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .. import analytic
 from ..parameters import ContactModel, Design, FrictionModel, ParameterError
-from ..search import DEFAULT_TOLERANCE, critical_deviation
-from ..simulation import SpeedProfile
+from ..presets import SEARCH_TOLERANCE as DEFAULT_TOLERANCE
+
+if TYPE_CHECKING:  # the simulation layer loads the compiled engine: imported where used
+    from ..simulation import SpeedProfile
 
 __all__ = ["DEFAULT_RAMP_TIMES", "RAMP_XTOL", "SETTLING_TIME", "StartupPlan",
            "breakaway_acceleration", "critical_startup", "plan_startup", "startup_profile"]
@@ -100,6 +103,8 @@ def startup_profile(speed: float, ramp_time: float, dwell_speed: float = 0.0,
     SpeedProfile or None
         None for a direct start (constant ``speed`` from t = 0: no profile needed).
     """
+    from ..simulation import SpeedProfile
+
     _check_schedule(speed, ramp_time, dwell_speed, dwell_time)
     if ramp_time == 0.0 and dwell_time == 0.0:
         return None
@@ -156,6 +161,8 @@ def critical_startup(design: Design, speed: float, ramp_time: float, *,
         The search result; a direct start runs at constant speed with the search's default
         horizon (decided early, exactly: docs/theory.md, "Outcome rules").
     """
+    from ..search import critical_deviation
+
     if not (math.isfinite(settling_time) and settling_time > 0):
         raise ParameterError(f"settling_time = {settling_time!r} s is not allowed: must be "
                              "finite and > 0")
