@@ -53,7 +53,6 @@ __all__ = [
     "arm_turn",
     "finished",
     "initial_mode",
-    "next_breakpoint",
     "next_mark",
     "on_event",
     "on_knot",
