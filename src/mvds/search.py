@@ -301,17 +301,23 @@ def critical_deviation(design: Design | None = None, speed: float = PAPER_HIGH_S
     tally = [0, 0]  # decided by the section, undecided at the horizon
     width = [math.nan]  # bracket being bisected, rad (for progress reports)
 
+    known: dict[float, bool] = {}  # deviation -> rotates: a run is never repeated
+
     def rotates_many(devs):
-        devs = np.atleast_1d(devs)
-        out = run_rows(*batch_inputs(design, devs, speed, torsional, axial, profile, friction,
-                                     contact, solver))
-        check_budget(out, solver.duration)
-        count[0] += devs.size
-        tally[0] += int(np.sum(result_column(out, "section_period") > 0))
-        tally[1] += int(np.sum(~np.isfinite(result_column(out, "decided_at"))))
-        if progress is not None:
-            progress(count[0], width[0])
-        return result_column(out, "outcome") == OutcomeKind.ROTATES
+        devs = np.atleast_1d(np.asarray(devs, dtype=float))
+        new = np.array(sorted({float(a) for a in devs} - known.keys()))
+        if new.size:
+            out = run_rows(*batch_inputs(design, new, speed, torsional, axial, profile,
+                                         friction, contact, solver))
+            check_budget(out, solver.duration)
+            count[0] += new.size
+            tally[0] += int(np.sum(result_column(out, "section_period") > 0))
+            tally[1] += int(np.sum(~np.isfinite(result_column(out, "decided_at"))))
+            known.update(zip(new.tolist(), (result_column(out, "outcome")
+                                            == OutcomeKind.ROTATES).tolist(), strict=True))
+            if progress is not None:
+                progress(count[0], width[0])
+        return np.array([known[float(a)] for a in devs])
 
     if bracket is None:
         lo, hi = initial_bracket(design, speed)

@@ -116,6 +116,36 @@ def _point_rows(design, speed, points, friction, contact, solver):
     return spd, designs, P0, S, SH, FN, te_unit
 
 
+def _end_scan(rotates, lo, hi, rows, size):
+    """Widen the top of the brackets (``lo``, ``hi``, rad, updated in place) until nothing
+    rotates there (at most 8 times), check the bottom (1e-6 rad where ``lo`` does not
+    rotate), and scan ``size`` evenly spaced points: returns rotates, shape (n, size).
+
+    The scan's end points reuse the runs at the final ``hi`` and ``lo`` when those were
+    already simulated (identical inputs give identical runs), so only the interior points
+    and the ends not yet known are run.
+    """
+    n = rows.size
+    rot_hi = np.full(n, -1)  # -1 unknown, else 0/1 at the current hi
+    for _ in range(8):  # widen the top until nothing rotates there
+        r = rotates(hi, rows)
+        rot_hi = np.where(r, -1, 0)
+        if not r.any():
+            break
+        hi[:] = np.where(r, widen(lo, hi), hi)
+    r_lo = rotates(lo, rows)
+    lo[:] = np.where(r_lo, lo, 1e-6)
+    frac = np.linspace(0.0, 1.0, size)
+    grid = lo[:, None] + (hi - lo)[:, None] * frac[None, :]
+    known = np.zeros((n, size), dtype=bool)
+    rot = np.zeros((n, size), dtype=bool)
+    known[:, 0], rot[:, 0] = r_lo, r_lo
+    known[:, -1], rot[:, -1] = rot_hi >= 0, rot_hi == 1
+    todo = np.flatnonzero(~known.ravel())
+    rot.ravel()[todo] = rotates(grid.ravel()[todo], np.repeat(rows, size)[todo])
+    return rot
+
+
 def search_many(design: Design, speed: float, points: list[dict], *, friction=None,
                 contact=None, horizon: float | str | None = None,
                 tolerance: float = DEFAULT_TOLERANCE, scan: int = 5) -> dict:
@@ -169,17 +199,9 @@ def search_many(design: Design, speed: float, points: list[dict], *, friction=No
                                           for dz, w in zip(designs, spd, strict=True)],
                                         strict=True))
     all_rows = np.arange(n)
-    for _ in range(8):  # widen the top until nothing rotates there
-        r = rotates(hi, all_rows)
-        if not r.any():
-            break
-        hi = np.where(r, widen(lo, hi), hi)
-    lo = np.where(rotates(lo, all_rows), lo, 1e-6)
-    # coarse scan: count transitions, keep the highest rotating -> not rotating bracket
     frac = np.linspace(0.0, 1.0, int(scan))
+    rot = _end_scan(rotates, lo, hi, all_rows, frac.size)
     grid = lo[:, None] + (hi - lo)[:, None] * frac[None, :]
-    rows = np.repeat(all_rows, frac.size)
-    rot = rotates(grid.ravel(), rows).reshape(n, frac.size)
     transitions = np.count_nonzero(rot[:, 1:] != rot[:, :-1], axis=1)
     down = rot[:, :-1] & ~rot[:, 1:]
     has = down.any(axis=1)
