@@ -3,7 +3,11 @@
 
 Prints, in one run: the map time in this process (numba threads) and on a local process pool
 with 1 and 2 workers (scaling), peak memory of a quarter and of the full grid, and the ratio
-against the same searches done by looping the scipy reference on a subsample of points.
+against the same searches done by looping the scipy reference on a subsample of points; then
+issue 11's targets, met or not: map compute <= 2 s, >= 5x faster than a plain numba bisection
+over the same points (11 simulations from the analytic bracket, every run the full 20 s
+horizon, no early decision, one thread) with the same answers within 0.01 deg, and memory
+flat in the grid size.
 
     python benchmarks/bench_maps.py
 """
@@ -62,6 +66,43 @@ def simulate_ref(d, op, tv, solver):
                          method="scipy").outcome.rotates
 
 
+def _plain_bisection(run, steps=11, horizon=20.0):
+    """Plain numba bisection over the map's points: ``steps`` simulations per point from
+    the analytic bracket (0.5 alpha_l, 1.2 alpha_crit), every run the full horizon (no
+    early decision, no stop when decided), one numba thread. Returns critical angles (rad)
+    shaped like the map, and the time."""
+    import numba
+
+    from mvds.engine.kernel import run_rows
+    from mvds.engine.layout import OutcomeKind, result_column, set_eccentric
+    from mvds.search import initial_bracket
+
+    solver = SolverSettings(duration=horizon, stop_when_decided=False, periodic_decision=False)
+    threads = numba.get_num_threads()
+    numba.set_num_threads(1)
+    try:
+        t0 = time.perf_counter()
+        spd, designs, P0, S, SH, FN, te_unit = sweep._point_rows(
+            run.design, run.speed, run.points, run.friction, run.contact, solver)
+        lo, hi = (np.array(b) for b in zip(*[initial_bracket(dz, float(w))
+                                              for dz, w in zip(designs, spd, strict=True)],
+                                            strict=True))
+        for _ in range(steps):
+            mid = 0.5 * (lo + hi)
+            P = P0.copy()
+            set_eccentric(P, te_unit * np.sin(mid))
+            rot = result_column(run_rows(P, S, SH, FN), "outcome") == OutcomeKind.ROTATES
+            lo, hi = np.where(rot, mid, lo), np.where(rot, hi, mid)
+        elapsed = time.perf_counter() - t0
+    finally:
+        numba.set_num_threads(threads)
+    return 0.5 * (lo + hi), elapsed
+
+
+def _met(ok):
+    return "met" if ok else "NOT met"
+
+
 def _memory(fraction):
     code = (
         "import resource, numpy as np, math; from mvds import sweep\n"
@@ -106,6 +147,20 @@ def main():
           f"(points agree within the tolerance: {all(agree)})")
     print(f"  mvds map torsional peak rss this process: "
           f"{resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MiB")
+    plain, t_plain = _plain_bisection(run)
+    crit = ds.critical_deviation.values.ravel()
+    diff = np.degrees(np.abs(plain - crit))
+    ok = np.isfinite(diff)
+    worst = float(diff[ok].max()) if ok.any() else math.nan
+    print(f"  plain numba bisection (11 sims, full 20 s, 1 thread): {t_plain:.2f} s for "
+          f"{plain.size} points; largest difference to the map {worst:.4f} deg "
+          f"({int(np.sum(diff[ok] > 0.01))} points beyond 0.01 deg)")
+    print("issue 11 targets:")
+    print(f"  Fig. 11 map compute {t0:.2f} s <= 2 s: {_met(t0 <= 2.0)}")
+    print(f"  vs plain numba bisection {t_plain / t0:.1f}x >= 5x: {_met(t_plain / t0 >= 5.0)}")
+    print(f"  same answers within 0.01 deg: {_met(ok.all() and worst <= 0.01)}")
+    print(f"  memory flat in grid size (full / quarter {m_f / m_q:.2f} <= 1.2): "
+          f"{_met(m_f / m_q <= 1.2)}")
 
 
 if __name__ == "__main__":

@@ -219,14 +219,24 @@ def main():
         ("Exudyn DOPRI5 + tanh friction", exudyn_dopri_rotates),
         ("Exudyn GenAlpha + bristle", exudyn_galpha_rotates),
     ]
+    targets = []
     for name, tv in CASES.items():
         t_m, (crit, sims) = timed(lambda tv=tv: mvds_search(tv), reps=5)
         print(f"{name:16s} {'mvds (compiled, event-driven)':30s} {t_m * 1e3:8.2f} ms "
               f"{sims:5d} {crit:9.4f} deg {'1x':>8s}")
+        best = math.inf
         for ename, make in engines:
             t_e, (c_e, n_e) = timed(lambda make=make, tv=tv: bisect(make(tv)))
             print(f"{'':16s} {ename:30s} {t_e * 1e3:8.1f} ms {n_e:5d} {c_e:9.4f} deg "
                   f"{t_e / t_m:7.0f}x")
+            if ename.startswith("Exudyn"):
+                best = min(best, t_e)
+        targets.append((name, t_m, best))
+    print("issue 11 targets (one search per case, mvds on one thread):")
+    for name, t_m, best in targets:
+        fast, ratio = t_m <= 3e-3, best / t_m
+        print(f"  {name:16s} {t_m * 1e3:6.2f} ms <= 3 ms: {'met' if fast else 'NOT met'}; "
+              f"{ratio:5.0f}x Exudyn's best model >= 20x: {'met' if ratio >= 20 else 'NOT met'}")
 
 
 if __name__ == "__main__":
