@@ -179,3 +179,21 @@ def test_early_decision_equals_the_long_run_random_designs(i):
     lo = float(np.degrees(devs[max(rot[-1] - 2, 0)])) if rot.size else 0.5
     check_scan(design, tv, lo, hi, 25)
 
+
+
+def test_a_stick_exit_exactly_on_the_section_time_does_not_stall_the_run():
+    """Regression: a stick phase ending exactly at t = 13 P (shell speed 0 there) left the
+    section mark unsampled and the slip steps stuck on it until the step budget."""
+    from mvds.engine.kernel import run_kernel
+    from mvds.engine.layout import KernelParams, KernelResult
+
+    p = KernelParams(0.01568283052672025, 0.4691748348322187, 0.008, 0.1, 0.1, 0.001, 0.0,
+                     0.0, 0, 0.00125, 0.0025, 0.0, 0.0).pack()
+    P = 2 * math.pi / 18
+    s = KernelSettings(5.0, 1e-10, 1e-12, P / 16, math.radians(0.01), False, False, 200000,
+                       True, 1.0, 1e-4, P).pack()
+    sh = X.pack_shell(W, [(W, 18.0, 0.0)])
+    res = KernelResult.from_row(run_kernel(p, s, sh, C.pack_constant(429.04176225),
+                                           np.zeros((0, 7))))
+    assert res.t_end == 5.0 and res.n_steps < 200000
+    assert res.section_count == int(5.0 / P)  # every section time was sampled

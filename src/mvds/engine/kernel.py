@@ -173,7 +173,7 @@ def _step_error(th, om, th1, om1, eth, eom, cfg):
 
 
 @njit(cache=True)
-def _event_step(t, th, om, k1, h, h_resume, g, relmin, sgn, led, m, cfg, sh, fn, buf):
+def _event_step(t, th, om, k1, h, h_resume, g, relmin, sgn, led, m, cfg, sh, fn, buf, ring):
     """An accepted step of length h with an event inside: step to the earliest event and
     apply the rules there. Returns the state tuple of :func:`slip_step`."""
     h_ev, which = _first_event(t, th, om, k1, h, g, relmin, sgn, led, m, sh, fn,
@@ -182,6 +182,8 @@ def _event_step(t, th, om, k1, h, h_resume, g, relmin, sgn, led, m, cfg, sh, fn,
     t = t + h_ev
     rules.on_step(led, t, th, om)
     om, stick, sgn, stop = on_event(which, t, th, om, sgn, led, m, cfg, sh, fn, buf)
+    rules.at_section(led, ring, t, th, om, stick, sgn, cfg)
+    stop = stop or rules.finished(led, cfg)
     if stop:
         return t, th, om, k1, h, h_resume, False, stick, sgn, True
     k1 = accel(t, th, om, sgn, m, sh, fn)
@@ -249,7 +251,7 @@ def slip_step(t, th, om, k1, h, h_resume, at_min, sgn, led, m, cfg, sh, fn, buf,
     relmin = g0_min > 0.0 and g[EV_MIN] <= 0.0 and not at_min
     if triggered or relmin:
         return _event_step(t, th, om, k1, h, h_resume, g, relmin, sgn, led, m, cfg, sh, fn,
-                           buf)
+                           buf, ring)
     t = bp if to_bp else t + h
     th = th1
     om = om1
@@ -264,8 +266,8 @@ def slip_step(t, th, om, k1, h, h_resume, at_min, sgn, led, m, cfg, sh, fn, buf,
         if flipped:
             k1 = accel(t, th, om, sgn, m, sh, fn)
     stop = False
-    if to_bp and t == led.t_sec:
-        rules.on_section(led, ring, t, th, om, stick, sgn, cfg)
+    if to_bp:
+        rules.at_section(led, ring, t, th, om, stick, sgn, cfg)
         stop = rules.finished(led, cfg)
     h = h * min(5.0, max(0.2, 0.9 * err ** -0.2)) if err > 0 else 5.0 * h
     if h_resume > 0.0:  # back to the step length used before the event

@@ -151,7 +151,7 @@ def _slip_leg(t, th, om, sgn, skip_min, ledger, m, p, cfg, sh, fn, rec, ring):
         stick = False
         if t == bp and knot and m.law == Law.COULOMB:
             stick, sgn, _flipped = rules.on_knot(t, th, om, sgn, m, sh, fn)
-        if t == led["t_sec"]:
+        if t >= led["t_sec"]:
             rules.on_section(led, ring, t, th, om, stick, sgn, cfg)
             if rules.finished(led, cfg):
                 return t, th, om, stick, sgn, False, True
@@ -160,7 +160,8 @@ def _slip_leg(t, th, om, sgn, skip_min, ledger, m, p, cfg, sh, fn, rec, ring):
         return t, th, om, False, sgn, True, False
     om, stick, sgn, stop = rules.on_event(_NAMES[which], t, th, om, sgn, led, m, cfg, sh, fn,
                                           rec.room(1))
-    return t, th, om, stick, sgn, False, stop
+    rules.at_section(led, ring, t, th, om, stick, sgn, cfg)
+    return t, th, om, stick, sgn, False, stop or rules.finished(led, cfg)
 
 
 def run_scipy(p, s, sh, fn):

@@ -51,6 +51,7 @@ __all__ = [
     "EV_UP",
     "STOP",
     "arm_turn",
+    "at_section",
     "finished",
     "initial_mode",
     "next_mark",
@@ -266,6 +267,30 @@ def start_section(led, ring, th, om, stick, sgn, cfg):
         led.t_sec = cfg.section_period
     else:
         led.t_sec = math.inf
+
+
+@njit(cache=True)
+def at_section(led, ring, t, th, om, stick, sgn, cfg):
+    """Take the section sample if ``t`` reached the next section time (after any step or
+    event of either integrator; an event can land exactly on it). See :func:`on_section`.
+
+    Parameters
+    ----------
+    led : LEDGER record
+        The run's ledger.
+    ring : ndarray, shape (6, SECTION_RING)
+        Section samples.
+    t, th, om : float
+        Time (s), theta (rad), omega_E (rad/s).
+    stick : bool
+        The block co-rotates with the shell.
+    sgn : float
+        Slip direction.
+    cfg : Config
+        Run settings.
+    """
+    if t >= led.t_sec:
+        on_section(led, ring, t, th, om, stick, sgn, cfg)
 
 
 @njit(cache=True)
@@ -743,6 +768,10 @@ def stick_phase(t, th, om, sgn, led, m, cfg, sh, fn, buf, ring):
             t = _stick_locate(t, t1, th_s, phi_s, led, m, sh, fn, cfg.early_decision)
             th, om, stick, sgn, leave = _stick_event(t, th_s, phi_s, sgn, led, m, cfg, sh, fn,
                                                      buf)
+            at_section(led, ring, t, th, om, stick, sgn, cfg)
+            if finished(led, cfg):
+                exited = True
+                break
             if leave:
                 exited = True
                 break
@@ -754,7 +783,7 @@ def stick_phase(t, th, om, sgn, led, m, cfg, sh, fn, buf, ring):
         on_step(led, t, th, om)
         if cfg.record:
             record(buf, led, t, th, om, om, fn_value(t, fn), t_need(t, th, m, sh, fn), True)
-        if t == led.t_sec:
+        if t >= led.t_sec:
             on_section(led, ring, t, th, om, True, sgn, cfg)
             if finished(led, cfg):
                 exited = True
