@@ -769,10 +769,7 @@ def stick_phase(t, th, om, sgn, led, m, cfg, sh, fn, buf, ring):
             th, om, stick, sgn, leave = _stick_event(t, th_s, phi_s, sgn, led, m, cfg, sh, fn,
                                                      buf)
             at_section(led, ring, t, th, om, stick, sgn, cfg)
-            if finished(led, cfg):
-                exited = True
-                break
-            if leave:
+            if leave or finished(led, cfg):
                 exited = True
                 break
             continue
@@ -783,11 +780,10 @@ def stick_phase(t, th, om, sgn, led, m, cfg, sh, fn, buf, ring):
         on_step(led, t, th, om)
         if cfg.record:
             record(buf, led, t, th, om, om, fn_value(t, fn), t_need(t, th, m, sh, fn), True)
-        if t >= led.t_sec:
-            on_section(led, ring, t, th, om, True, sgn, cfg)
-            if finished(led, cfg):
-                exited = True
-                break
+        at_section(led, ring, t, th, om, True, sgn, cfg)
+        if finished(led, cfg):
+            exited = True
+            break
         if at_knot:
             # profile knot: a speed step breaks the stick (the block keeps its speed)
             ws_after = shell_speed(t, sh)
