@@ -31,7 +31,7 @@ from .parameters import (
     check_search_option,
 )
 from .presets import PAPER_HIGH_SPEED, SPEED_120_RPM
-from .search import DEFAULT_TOLERANCE, default_horizon, initial_bracket, widen
+from .search import DEFAULT_TOLERANCE, initial_bracket, resolve_horizon, widen
 from .simulation import check_budget, kernel_inputs, pad_rows
 
 __all__ = [
@@ -116,8 +116,38 @@ def _point_rows(design, speed, points, friction, contact, solver):
     return spd, designs, P0, S, SH, FN, te_unit
 
 
+def _end_scan(rotates, lo, hi, rows, size):
+    """Widen the top of the brackets (``lo``, ``hi``, rad, updated in place) until nothing
+    rotates there (at most 8 times), check the bottom (1e-6 rad where ``lo`` does not
+    rotate), and scan ``size`` evenly spaced points: returns rotates, shape (n, size).
+
+    The scan's end points reuse the runs at the final ``hi`` and ``lo`` when those were
+    already simulated (identical inputs give identical runs), so only the interior points
+    and the ends not yet known are run.
+    """
+    n = rows.size
+    rot_hi = np.full(n, -1)  # -1 unknown, else 0/1 at the current hi
+    for _ in range(8):  # widen the top until nothing rotates there
+        r = rotates(hi, rows)
+        rot_hi = np.where(r, -1, 0)
+        if not r.any():
+            break
+        hi[:] = np.where(r, widen(lo, hi), hi)
+    r_lo = rotates(lo, rows)
+    lo[:] = np.where(r_lo, lo, 1e-6)
+    frac = np.linspace(0.0, 1.0, size)
+    grid = lo[:, None] + (hi - lo)[:, None] * frac[None, :]
+    known = np.zeros((n, size), dtype=bool)
+    rot = np.zeros((n, size), dtype=bool)
+    known[:, 0], rot[:, 0] = r_lo, r_lo
+    known[:, -1], rot[:, -1] = rot_hi >= 0, rot_hi == 1
+    todo = np.flatnonzero(~known.ravel())
+    rot.ravel()[todo] = rotates(grid.ravel()[todo], np.repeat(rows, size)[todo])
+    return rot
+
+
 def search_many(design: Design, speed: float, points: list[dict], *, friction=None,
-                contact=None, horizon: float | None = None,
+                contact=None, horizon: float | str | None = None,
                 tolerance: float = DEFAULT_TOLERANCE, scan: int = 5) -> dict:
     """Critical deviation angle at many excitation points at once.
 
@@ -138,8 +168,8 @@ def search_many(design: Design, speed: float, points: list[dict], *, friction=No
         Friction law and the optional bearing and mud torques (default: Coulomb).
     contact : ContactModel, optional
         Axial contact model (default: Eq. 30, compliant).
-    horizon : float, optional
-        Simulated duration of each run, s (default: :func:`mvds.search.default_horizon`).
+    horizon : float (s) or "auto", optional
+        Duration of each run (:func:`mvds.search.resolve_horizon`).
     tolerance : float
         Width of the final bracket on the deviation, rad.
     scan : int
@@ -151,8 +181,7 @@ def search_many(design: Design, speed: float, points: list[dict], *, friction=No
     tolerance = check_search_option("tolerance", tolerance)
     vibrating = any(pt.get("torsional") is not None or pt.get("axial") is not None
                     for pt in points)
-    horizon = check_search_option("horizon", default_horizon(vibrating) if horizon is None
-                                  else horizon)
+    horizon, _auto = resolve_horizon(horizon, vibrating)
     solver = SolverSettings(duration=horizon, stop_when_decided=True)
     spd, designs, P0, S, SH, FN, te_unit = _point_rows(design, speed, points, friction,
                                                        contact, solver)
@@ -170,17 +199,9 @@ def search_many(design: Design, speed: float, points: list[dict], *, friction=No
                                           for dz, w in zip(designs, spd, strict=True)],
                                         strict=True))
     all_rows = np.arange(n)
-    for _ in range(8):  # widen the top until nothing rotates there
-        r = rotates(hi, all_rows)
-        if not r.any():
-            break
-        hi = np.where(r, widen(lo, hi), hi)
-    lo = np.where(rotates(lo, all_rows), lo, 1e-6)
-    # coarse scan: count transitions, keep the highest rotating -> not rotating bracket
     frac = np.linspace(0.0, 1.0, int(scan))
+    rot = _end_scan(rotates, lo, hi, all_rows, frac.size)
     grid = lo[:, None] + (hi - lo)[:, None] * frac[None, :]
-    rows = np.repeat(all_rows, frac.size)
-    rot = rotates(grid.ravel(), rows).reshape(n, frac.size)
     transitions = np.count_nonzero(rot[:, 1:] != rot[:, :-1], axis=1)
     down = rot[:, :-1] & ~rot[:, 1:]
     has = down.any(axis=1)
@@ -258,8 +279,9 @@ def torsional_map(design: Design | None = None, speed: float = SPEED_120_RPM,
         Friction law and the optional bearing and mud torques (default: Coulomb).
     contact : ContactModel, optional
         Axial contact model (default: Eq. 30, compliant).
-    horizon : float, optional
-        Simulated duration of each run, s (default: :func:`mvds.search.default_horizon`).
+    horizon : float (s) or "auto", optional
+        Simulated duration of each run, s (default: :func:`mvds.search.default_horizon`;
+        "auto": :func:`mvds.search.resolve_horizon`).
     tolerance : float
         Width of the final bracket on the deviation, rad.
     scan : int
@@ -292,8 +314,9 @@ def axial_map(design: Design | None = None, speed: float = SPEED_120_RPM, amplit
         Friction law and the optional bearing and mud torques (default: Coulomb).
     contact : ContactModel, optional
         Axial contact model (default: Eq. 30, compliant).
-    horizon : float, optional
-        Simulated duration of each run, s (default: :func:`mvds.search.default_horizon`).
+    horizon : float (s) or "auto", optional
+        Simulated duration of each run, s (default: :func:`mvds.search.default_horizon`;
+        "auto": :func:`mvds.search.resolve_horizon`).
     tolerance : float
         Width of the final bracket on the deviation, rad.
     scan : int
@@ -425,8 +448,9 @@ class MapRun:
         Friction law and the optional bearing and mud torques (default: Coulomb).
     contact : ContactModel, optional
         Axial contact model (default: Eq. 30, compliant).
-    horizon : float, optional
-        Simulated duration of each run, s (default: :func:`mvds.search.default_horizon`).
+    horizon : float (s) or "auto", optional
+        Simulated duration of each run, s (default: :func:`mvds.search.default_horizon`;
+        "auto": :func:`mvds.search.resolve_horizon`).
     tolerance : float
         Width of the final bracket on the deviation, rad.
     scan : int
@@ -450,13 +474,14 @@ class MapRun:
         self.contact = ContactModel() if contact is None else contact
         vibrating = any(p.get("torsional") is not None or p.get("axial") is not None
                         for p in points)
-        self.horizon = check_search_option(
-            "horizon", default_horizon(vibrating) if horizon is None else horizon)
+        self.horizon, auto = resolve_horizon(horizon, vibrating)
         self.tolerance = check_search_option("tolerance", tolerance)
         if isinstance(scan, bool) or int(scan) != scan or scan < 3:
             raise ParameterError(f"scan = {scan!r} is not allowed: must be an integer >= 3")
         self.scan = int(scan)
         self.attrs = dict(attrs or {})
+        if auto:  # every run until decided, capped at self.horizon
+            self.attrs["horizon_rule"] = "auto"
 
     def payload(self, threads: int | None = None) -> dict:
         """The map as plain, picklable data for a worker.

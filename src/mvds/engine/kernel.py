@@ -31,7 +31,7 @@ from numba import njit, prange
 
 from ..dynamics.excitation import shell_accel, shell_speed
 from . import rules
-from .layout import N_R, Law, new_ledger, pack_result, unpack_params, unpack_settings
+from .layout import N_R, Law, new_ledger, new_ring, pack_result, unpack_params, unpack_settings
 from .model import accel
 from .rules import EV_MIN, EV_REL, on_event, record_state
 
@@ -173,7 +173,7 @@ def _step_error(th, om, th1, om1, eth, eom, cfg):
 
 
 @njit(cache=True)
-def _event_step(t, th, om, k1, h, h_resume, g, relmin, sgn, led, m, cfg, sh, fn, buf):
+def _event_step(t, th, om, k1, h, h_resume, g, relmin, sgn, led, m, cfg, sh, fn, buf, ring):
     """An accepted step of length h with an event inside: step to the earliest event and
     apply the rules there. Returns the state tuple of :func:`slip_step`."""
     h_ev, which = _first_event(t, th, om, k1, h, g, relmin, sgn, led, m, sh, fn,
@@ -182,6 +182,8 @@ def _event_step(t, th, om, k1, h, h_resume, g, relmin, sgn, led, m, cfg, sh, fn,
     t = t + h_ev
     rules.on_step(led, t, th, om)
     om, stick, sgn, stop = on_event(which, t, th, om, sgn, led, m, cfg, sh, fn, buf)
+    rules.at_section(led, ring, t, th, om, stick, sgn, cfg)
+    stop = stop or rules.finished(led, cfg)
     if stop:
         return t, th, om, k1, h, h_resume, False, stick, sgn, True
     k1 = accel(t, th, om, sgn, m, sh, fn)
@@ -193,7 +195,7 @@ def _event_step(t, th, om, k1, h, h_resume, g, relmin, sgn, led, m, cfg, sh, fn,
 
 
 @njit(cache=True)
-def slip_step(t, th, om, k1, h, h_resume, at_min, sgn, led, m, cfg, sh, fn, buf):
+def slip_step(t, th, om, k1, h, h_resume, at_min, sgn, led, m, cfg, sh, fn, buf, ring):
     """One adaptive Dormand-Prince step in slip (or of the regularised ODE), with event
     location and the rules at the event or at a profile knot.
 
@@ -213,6 +215,8 @@ def slip_step(t, th, om, k1, h, h_resume, at_min, sgn, led, m, cfg, sh, fn, buf)
         Ledger, parameters and settings of the run (:mod:`mvds.engine.layout`).
     sh, fn, buf : ndarray
         Packed shell input, contact force, recording buffer.
+    ring : ndarray, shape (3, SECTION_RING)
+        Section samples (:func:`mvds.engine.layout.new_ring`).
 
     Returns
     -------
@@ -223,7 +227,8 @@ def slip_step(t, th, om, k1, h, h_resume, at_min, sgn, led, m, cfg, sh, fn, buf)
     sgn : float
     stop : bool
     """
-    bp = rules.next_mark(t, sh)
+    bp = rules.next_mark(t, sh, led)
+    knot = rules.next_breakpoint(t, sh) == bp
     h = min(h, cfg.max_step, cfg.t_end - t)
     to_bp = bp - t <= h
     if to_bp:
@@ -246,7 +251,7 @@ def slip_step(t, th, om, k1, h, h_resume, at_min, sgn, led, m, cfg, sh, fn, buf)
     relmin = g0_min > 0.0 and g[EV_MIN] <= 0.0 and not at_min
     if triggered or relmin:
         return _event_step(t, th, om, k1, h, h_resume, g, relmin, sgn, led, m, cfg, sh, fn,
-                           buf)
+                           buf, ring)
     t = bp if to_bp else t + h
     th = th1
     om = om1
@@ -256,15 +261,19 @@ def slip_step(t, th, om, k1, h, h_resume, at_min, sgn, led, m, cfg, sh, fn, buf)
     if cfg.record:
         record_state(buf, led, t, th, om, False, sgn, m, sh, fn)
     stick = False
-    if to_bp and m.law == Law.COULOMB:
+    if to_bp and knot and m.law == Law.COULOMB:
         stick, sgn, flipped = rules.on_knot(t, th, om, sgn, m, sh, fn)
         if flipped:
             k1 = accel(t, th, om, sgn, m, sh, fn)
+    stop = False
+    if to_bp:
+        rules.at_section(led, ring, t, th, om, stick, sgn, cfg)
+        stop = rules.finished(led, cfg)
     h = h * min(5.0, max(0.2, 0.9 * err ** -0.2)) if err > 0 else 5.0 * h
     if h_resume > 0.0:  # back to the step length used before the event
         h = max(h, h_resume)
         h_resume = 0.0
-    return t, th, om, k1, h, h_resume, False, stick, sgn, False
+    return t, th, om, k1, h, h_resume, False, stick, sgn, stop
 
 
 @njit(cache=True)
@@ -284,18 +293,20 @@ def run_kernel(p, s, sh, fn, buf):
 
     Returns
     -------
-    ndarray, shape (16,)
+    ndarray, shape (18,)
         The result vector (read it with :meth:`mvds.engine.layout.KernelResult.from_row`).
     """
     m = unpack_params(p)
     cfg = unpack_settings(s)
     ledger = new_ledger()
     led = ledger[0]
+    ring = new_ring()
     t = 0.0
     th = m.theta0
     om = m.omega0
     rules.start(led, th, om)
     stick, sgn = rules.initial_mode(th, om, m, sh, fn)
+    rules.start_section(led, ring, th, om, stick, sgn, cfg)
     if cfg.record:
         record_state(buf, led, 0.0, th, om, stick, sgn, m, sh, fn)
     h = cfg.first_step
@@ -305,7 +316,7 @@ def run_kernel(p, s, sh, fn, buf):
     while t < cfg.t_end and led.n_steps < cfg.max_steps:
         if stick:
             t, th, om, stick, sgn, status = rules.stick_phase(t, th, om, sgn, led, m, cfg, sh,
-                                                              fn, buf)
+                                                              fn, buf, ring)
             if status == rules.STOP:
                 break
             k1 = accel(t, th, om, sgn, m, sh, fn)
@@ -313,7 +324,7 @@ def run_kernel(p, s, sh, fn, buf):
             h = H_LEAVE  # leave the event surface with a short step (see H_LEAVE)
             continue
         t, th, om, k1, h, h_resume, at_min, stick, sgn, stop = slip_step(
-            t, th, om, k1, h, h_resume, at_min, sgn, led, m, cfg, sh, fn, buf)
+            t, th, om, k1, h, h_resume, at_min, sgn, led, m, cfg, sh, fn, buf, ring)
         if stop:
             break
     return pack_result(led, t, buf.shape[0])
@@ -328,14 +339,14 @@ def run_batch(P, S, sh, fn):
     ----------
     P : ndarray, shape (n, 13)
         Parameter rows.
-    S : ndarray, shape (n, 11)
+    S : ndarray, shape (n, 12)
         Settings rows.
     sh, fn : ndarray
         Packed shell input and contact force, shared by all rows.
 
     Returns
     -------
-    ndarray, shape (n, 16)
+    ndarray, shape (n, 18)
         Result rows.
     """
     n = P.shape[0]
@@ -360,7 +371,7 @@ def run_rows(P, S, SH, FN):
 
     Returns
     -------
-    ndarray, shape (n, 16)
+    ndarray, shape (n, 18)
         Result rows.
     """
     n = P.shape[0]
