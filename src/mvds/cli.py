@@ -242,10 +242,18 @@ def _cmd_critical(args) -> int:
     horizon, tol = _search_options(args)
     if profile is not None and horizon is None:  # the default horizon after the file
         horizon = profile.duration + DEFAULT_HORIZON
+    theta0 = 0.0
+    if args.initial_angle is not None:
+        from .units import parse
+
+        theta0 = parse(args.initial_angle, "rad", "--initial-angle")
+        if not abs(theta0) <= 2 * math.pi:
+            raise CLIError(f"--initial-angle {args.initial_angle}: must be within +-360 deg")
     res = critical_deviation(design, speed, torsional=tors, axial=axial, profile=profile,
                              friction=friction, contact=contact, horizon=horizon,
-                             tolerance=tol, settle=args.settle)
+                             tolerance=tol, settle=args.settle, initial_angle=theta0)
     d = res.to_dict()
+    d["initial_angle_deg"] = math.degrees(theta0)
     d["friction"] = friction.law
     d["speed_profile"] = None if profile is None else profile.describe(speed)
     if args.json:
@@ -500,6 +508,9 @@ def _parser() -> argparse.ArgumentParser:
     cr.add_argument("--speed", metavar="SPEED", help='shell speed (default "120 rpm")')
     _add_vibration_options(cr)
     cr.add_argument("--tolerance", metavar="ANGLE", help='bracket width (default "0.005 deg")')
+    cr.add_argument("--initial-angle", metavar="ANGLE",
+                    help='deflection angle the block is released at (default "0 deg": the '
+                         'low side)')
     cr.add_argument("--settle", action="store_true",
                     help="also simulate the upper bound until it settles")
     cr.add_argument("--json", action="store_true", help="print one JSON object")

@@ -25,6 +25,7 @@ from . import analytic
 from .engine.kernel import run_rows
 from .engine.layout import KernelSettings, OutcomeKind, result_column
 from .parameters import (
+    MAX_DURATION,
     Design,
     Operation,
     ParameterError,
@@ -233,7 +234,8 @@ def critical_deviation(design: Design | None = None, speed: float = PAPER_HIGH_S
                        horizon: float | str | None = None,
                        tolerance: float = DEFAULT_TOLERANCE,
                        scan: int = 9, bracket: tuple[float, float] | None = None,
-                       settle: bool = False, progress=None) -> CriticalAngle:
+                       settle: bool = False, progress=None,
+                       initial_angle: float = 0.0) -> CriticalAngle:
     """Find the critical deviation angle (rad) by simulation at shell ``speed`` (rad/s).
 
     Parameters
@@ -255,7 +257,9 @@ def critical_deviation(design: Design | None = None, speed: float = PAPER_HIGH_S
     horizon : float (s) or "auto"
         Simulated duration of each run, 0 < horizon <= ``parameters.MAX_DURATION``.
         Default: :data:`DEFAULT_HORIZON` under vibration, 300 s (the engine decides
-        constant-input runs early) otherwise. ``"auto"``: under a constant or periodic input
+        constant-input runs early) otherwise; under a ``profile`` its duration plus
+        :data:`DEFAULT_HORIZON` (the settling time after it). ``"auto"``: under a constant
+        or periodic input
         (no speed profile, commensurate frequencies), every run goes on until decided, at most
         :data:`AUTO_HORIZON` s (see :func:`resolve_horizon`).
     tolerance : float, rad
@@ -277,12 +281,20 @@ def critical_deviation(design: Design | None = None, speed: float = PAPER_HIGH_S
     Returns
     -------
     CriticalAngle
+    initial_angle : float
+        Deflection angle the block is released at in every run, rad (default 0: the low
+        side).
     """
     design = Design() if design is None else design
     if design.shape != ():
         raise ParameterError("critical_deviation takes a scalar design")
     tolerance = check_search_option("tolerance", tolerance)
     vibrating = bool(torsional) or axial is not None or profile is not None
+    if horizon is None and profile is not None:  # the profile, then the default settling time
+        horizon = min(profile.duration + DEFAULT_HORIZON, MAX_DURATION)
+    if not (math.isfinite(initial_angle)):
+        raise ParameterError(f"initial_angle = {initial_angle!r} rad is not allowed: must be "
+                             "finite")
     horizon, auto = resolve_horizon(horizon, vibrating)
     if int(scan) != scan or scan < 3:
         raise ParameterError(f"scan = {scan!r} is not allowed: must be an integer >= 3")
@@ -308,7 +320,7 @@ def critical_deviation(design: Design | None = None, speed: float = PAPER_HIGH_S
         new = np.array(sorted({float(a) for a in devs} - known.keys()))
         if new.size:
             out = run_rows(*batch_inputs(design, new, speed, torsional, axial, profile,
-                                         friction, contact, solver))
+                                         friction, contact, solver, initial_angle))
             check_budget(out, solver.duration)
             count[0] += new.size
             tally[0] += int(np.sum(result_column(out, "section_period") > 0))
@@ -363,7 +375,7 @@ def critical_deviation(design: Design | None = None, speed: float = PAPER_HIGH_S
                        axial=axial, profile=profile, friction=friction, contact=contact,
                        solver=SolverSettings(duration=max(float(horizon),
                                                            CONSTANT_INPUT_HORIZON)),
-                       record=False)
+                       initial_angle=initial_angle, record=False)
         count[0] += 1
         settled = res.outcome.settled_angle
     vib = {}

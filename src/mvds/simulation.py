@@ -594,7 +594,8 @@ def pad_rows(rows) -> np.ndarray:
 
 
 def batch_inputs(design: Design, deviations, speed: float, torsional=None, axial=None,
-                 profile=None, friction=None, contact=None, solver=None):
+                 profile=None, friction=None, contact=None, solver=None,
+                 initial_angle: float = 0.0):
     """Kernel rows (P, S, SH, FN) for many deviations of one design and input.
 
     The inputs are built once (the axial contact response is the expensive part) and only the
@@ -621,13 +622,15 @@ def batch_inputs(design: Design, deviations, speed: float, torsional=None, axial
         Axial contact model (default: Eq. 30, compliant).
     solver : SolverSettings, optional
         Numerical settings (default: SolverSettings()).
+    initial_angle : float
+        Deflection angle the block is released at, rad (default 0: the low side).
     """
     devs = np.atleast_1d(np.asarray(deviations, dtype=float))
     contact = ContactModel() if contact is None else contact
     if contact.include_weight:
         rows = [kernel_inputs(design, Operation(deviation=float(a), speed=speed), torsional,
-                              axial, profile, friction, contact, solver, record=False)
-                for a in devs]
+                              axial, profile, friction, contact, solver,
+                              initial_angle=initial_angle, record=False) for a in devs]
         return (np.array([r[0] for r in rows]), np.array([r[1] for r in rows]),
                 pad_rows([r[2] for r in rows]), pad_rows([r[3] for r in rows]))
     for a in devs:  # validate every deviation as Operation does
@@ -635,7 +638,7 @@ def batch_inputs(design: Design, deviations, speed: float, torsional=None, axial
     p, s, sh, fn, _info = kernel_inputs(design, Operation(deviation=float(devs[0]),
                                                           speed=speed),
                                         torsional, axial, profile, friction, contact, solver,
-                                        record=False)
+                                        initial_angle=initial_angle, record=False)
     P = np.repeat(p[None, :], devs.size, axis=0)
     set_eccentric(P, eccentric_amplitude(design, devs))
     n = devs.size

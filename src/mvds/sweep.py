@@ -22,6 +22,7 @@ from .engine.kernel import run_rows
 from .engine.layout import OutcomeKind, eccentric_amplitude, result_column, set_eccentric
 from .errors import RunError
 from .parameters import (
+    MAX_DURATION,
     AxialVibration,
     Design,
     Operation,
@@ -31,7 +32,13 @@ from .parameters import (
     check_search_option,
 )
 from .presets import PAPER_HIGH_SPEED, SPEED_120_RPM
-from .search import DEFAULT_TOLERANCE, initial_bracket, resolve_horizon, widen
+from .search import (
+    DEFAULT_HORIZON,
+    DEFAULT_TOLERANCE,
+    initial_bracket,
+    resolve_horizon,
+    widen,
+)
 from .simulation import check_budget, kernel_inputs, pad_rows
 
 __all__ = [
@@ -99,6 +106,18 @@ PAPER_TORSIONAL_GRID = paper_grid("torsional")
 PAPER_AXIAL_GRID = paper_grid("axial")
 
 
+def _points_horizon(points, horizon):
+    """(duration s, auto) of the runs of a search over ``points``: as
+    :func:`mvds.search.resolve_horizon`, and by default under speed profiles the longest
+    profile plus :data:`mvds.search.DEFAULT_HORIZON` (the settling time after it)."""
+    vibrating = any(pt.get(k) is not None for pt in points
+                    for k in ("torsional", "axial", "profile"))
+    profiles = [pt["profile"].duration for pt in points if pt.get("profile") is not None]
+    if horizon is None and profiles:
+        horizon = min(max(profiles) + DEFAULT_HORIZON, MAX_DURATION)
+    return resolve_horizon(horizon, vibrating)
+
+
 def _point_rows(design, speed, points, friction, contact, solver):
     """Kernel rows of the points of a search (deviation set per round): speeds, designs,
     parameter, settings, shell and contact rows, and T_E at 90 deg per point (Eq. 1)."""
@@ -106,7 +125,8 @@ def _point_rows(design, speed, points, friction, contact, solver):
     designs = [design.replace(**pt["design"]) if pt.get("design") else design
                for pt in points]
     base = [kernel_inputs(dz, Operation(deviation=0.1, speed=float(w)), pt.get("torsional"),
-                          pt.get("axial"), None, friction, contact, solver, record=False)
+                          pt.get("axial"), pt.get("profile"), friction, contact, solver,
+                          initial_angle=float(pt.get("initial_angle", 0.0)), record=False)
             for pt, w, dz in zip(points, spd, designs, strict=True)]
     P0 = np.array([b[0] for b in base])
     S = np.array([b[1] for b in base])
@@ -152,9 +172,10 @@ def search_many(design: Design, speed: float, points: list[dict], *, friction=No
     """Critical deviation angle at many excitation points at once.
 
     ``points``: dicts with optional ``torsional`` / ``axial`` (TorsionalVibration /
-    AxialVibration), ``speed`` (rad/s, default ``speed``) and ``design`` (Design field
-    overrides, SI). Returns arrays (rad): ``lower`` (rotates), ``upper`` (does not),
-    ``critical`` (midpoint), ``transitions`` (1: monotonic), ``simulations``.
+    AxialVibration), ``speed`` (rad/s, default ``speed``), ``design`` (Design field
+    overrides, SI), ``profile`` (SpeedProfile) and ``initial_angle`` (rad). Returns arrays
+    (rad): ``lower`` (rotates), ``upper`` (does not), ``critical`` (midpoint),
+    ``transitions`` (1: monotonic), ``simulations``.
 
     Parameters
     ----------
@@ -179,9 +200,7 @@ def search_many(design: Design, speed: float, points: list[dict], *, friction=No
     if n == 0:
         raise ParameterError("search_many needs at least one point")
     tolerance = check_search_option("tolerance", tolerance)
-    vibrating = any(pt.get("torsional") is not None or pt.get("axial") is not None
-                    for pt in points)
-    horizon, _auto = resolve_horizon(horizon, vibrating)
+    horizon, _auto = _points_horizon(points, horizon)
     solver = SolverSettings(duration=horizon, stop_when_decided=True)
     spd, designs, P0, S, SH, FN, te_unit = _point_rows(design, speed, points, friction,
                                                        contact, solver)
@@ -391,6 +410,11 @@ def _vib_payload(pt) -> dict:
     for key in ("torsional", "axial"):
         v = pt.get(key)
         out[key] = None if v is None else [v.amplitude, v.frequency, v.phase]
+    prof = pt.get("profile")
+    if prof is not None:
+        out["profile"] = [prof.times.tolist(), prof.speeds.tolist(), prof.source]
+    if pt.get("initial_angle"):
+        out["initial_angle"] = float(pt["initial_angle"])
     return out
 
 
@@ -414,6 +438,12 @@ def _task(payload: dict, start: int, stop: int) -> dict:
             q["speed"] = pt["speed"]
         if pt.get("design"):
             q["design"] = pt["design"]
+        if pt.get("profile") is not None:
+            from .simulation import SpeedProfile
+
+            q["profile"] = SpeedProfile(*pt["profile"])
+        if pt.get("initial_angle"):
+            q["initial_angle"] = pt["initial_angle"]
         pts.append(q)
     res = search_many(design, payload["speed"], pts, friction=friction, contact=contact,
                       horizon=payload["horizon"], tolerance=payload["tolerance"],
@@ -472,9 +502,7 @@ class MapRun:
         self.speed = float(speed)
         self.friction = FrictionModel() if friction is None else friction
         self.contact = ContactModel() if contact is None else contact
-        vibrating = any(p.get("torsional") is not None or p.get("axial") is not None
-                        for p in points)
-        self.horizon, auto = resolve_horizon(horizon, vibrating)
+        self.horizon, auto = _points_horizon(points, horizon)
         self.tolerance = check_search_option("tolerance", tolerance)
         if isinstance(scan, bool) or int(scan) != scan or scan < 3:
             raise ParameterError(f"scan = {scan!r} is not allowed: must be an integer >= 3")
@@ -1126,6 +1154,39 @@ def map_summary(kind: str, results: dict) -> dict:
 MAX_STUDY_POINTS = 100_000
 
 
+def _study_start(table: dict, where: str, path, speed_given: bool) -> dict:
+    """The ``[start]`` table of a study: ``profile`` (SpeedProfile of ``speed_file``) and
+    ``initial_angle`` (rad), as point entries for :func:`search_many`."""
+    import pathlib
+
+    from .simulation import SpeedProfile
+
+    unknown = sorted(set(table) - {"speed_file", "initial_angle"})
+    if unknown:
+        raise ParameterError(f"{where}, [start]: unknown key(s) {unknown}; allowed: "
+                             "speed_file, initial_angle")
+    out = {}
+    if "speed_file" in table:
+        if speed_given:
+            raise ParameterError(f"{where}, [start]: speed_file defines the shell speed by "
+                                 "itself: drop the [operation] speed (or the swept speed)")
+        f = pathlib.Path(str(table["speed_file"]))
+        out["profile"] = SpeedProfile.from_csv(f if f.is_absolute()
+                                               else pathlib.Path(path).parent / f)
+    if "initial_angle" in table:
+        from . import units
+
+        try:
+            a = units.parse(table["initial_angle"], "rad", "initial_angle")
+        except units.UnitError as exc:
+            raise ParameterError(f"{where}, [start]: {exc}") from None
+        if not abs(a) <= 2 * math.pi:
+            raise ParameterError(f"{where}, [start]: initial_angle = "
+                                 f"{table['initial_angle']!r} is not allowed: within +-360 deg")
+        out["initial_angle"] = a
+    return out
+
+
 def study_run(path, design=None, **kw) -> MapRun:
     """A grid of design / operation parameters from a TOML study file.
 
@@ -1141,6 +1202,10 @@ def study_run(path, design=None, **kw) -> MapRun:
         [axial]                      # optional (Eq. 35)
         [design]                     # optional fixed design changes
         [operation]                  # optional: speed = "120 rpm"
+        [start]                      # optional start-up of every run
+        speed_file = "ramp.csv"      # the shell speed by itself (path relative to this file;
+                                     # not with [operation] speed or a swept speed)
+        initial_angle = "20 deg"     # the block released at this deflection angle
 
     Parameters
     ----------
@@ -1173,10 +1238,10 @@ def study_run(path, design=None, **kw) -> MapRun:
     path = pathlib.Path(path)
     where = f"study file {str(path)!r}"
     data = load_toml_file(path, "study file")
-    unknown = set(data) - {"grid", "torsional", "axial", "design", "operation"}
+    unknown = set(data) - {"grid", "torsional", "axial", "design", "operation", "start"}
     if unknown:
         raise ParameterError(f"{where}: unknown table(s) {sorted(unknown)}; allowed: grid, "
-                             "torsional, axial, design, operation")
+                             "torsional, axial, design, operation, start")
     for table in data:
         if not isinstance(data[table], dict):
             raise ParameterError(f"{where}: {table!r} must be a table ([{table}])")
@@ -1216,6 +1281,10 @@ def study_run(path, design=None, **kw) -> MapRun:
     with tagged("axial"):
         if "axial" in data:
             axial = AxialVibration.from_mapping(data["axial"])
+    start = _study_start(data.get("start", {}), where, path,
+                         "speed" in op or any(Operation.knows(k) for k in data["grid"]))
+    if start.get("profile") is not None:
+        speed = 0.0  # the file gives the whole shell speed
     fixed = {Design.spec(k).name for k in data.get("design", {})}
     dims, coords, axes = [], [], []
     total = 1
@@ -1265,7 +1334,7 @@ def study_run(path, design=None, **kw) -> MapRun:
         axes.append((cls, fs.name, vals))
     points = []
     for combo in itertools.product(*[a[2] for a in axes]):
-        pt = {"torsional": tors, "axial": axial, "design": {}}
+        pt = {"torsional": tors, "axial": axial, "design": {}, **start}
         for (cls, name, _vals), v in zip(axes, combo, strict=True):
             if cls is Design:
                 pt["design"][name] = float(v)
