@@ -442,7 +442,14 @@ def _cmd_plot(args) -> int:
         raise CLIError(f"plot {args.what!r}: allowed: theory")
     design, _op = _build(args)
     out = output_dir(args.out, "--out")
-    written = plotting.theory_figures(design, out)
+    target = None
+    if args.target is not None:
+        from .units import parse
+
+        target = math.degrees(parse(args.target, "rad", "--target"))
+        if not 0.0 < target <= 90.0:
+            raise CLIError(f"--target {args.target}: must be in (0, 90] deg")
+    written = plotting.theory_figures(design, out, target_deg=target)
     for path in written:
         print(path)
     return 0
@@ -598,6 +605,9 @@ def _add_output_parsers(sub) -> None:
     pl.add_argument("what", choices=["theory"], help="which figures")
     _add_design_options(pl)
     pl.add_argument("--out", metavar="DIR", default="theory", help="output folder")
+    pl.add_argument("--target", metavar="ANGLE",
+                    help='requirement on the critical deviation angle drawn on Fig. 5, e.g. '
+                         '"3 deg" (default: none)')
     pl.set_defaults(func=_cmd_plot)
 
 

@@ -21,10 +21,12 @@ __all__ = [
     "FIG5_PARAMETERS",
     "FIG7_DEVIATIONS_DEG",
     "axial_severity_lines",
+    "design_caption",
     "fig2_data",
     "fig3a_data",
     "fig4_data",
     "fig5_data",
+    "fig5_marker",
     "fig7_data",
     "first_swing_end",
     "theta_c_line",
@@ -130,6 +132,62 @@ def fig5_data(design, n: int = 101) -> pd.DataFrame:
         rows.append(pd.DataFrame({"parameter": name, "value_si": vals,
                                   "normalized": (vals - lo) / (hi - lo), "alpha_c_deg": ac}))
     return pd.concat(rows, ignore_index=True)
+
+
+def fig5_marker(design) -> pd.DataFrame:
+    """Where a design sits on each curve of Fig. 5: its own value of each Table 1 parameter
+    (position in the range; outside [0, 1] when the design is outside Table 1) and its alpha_c
+    (Eq. 11), the point every curve of :func:`fig5_data` passes through.
+
+    Parameters
+    ----------
+    design : Design
+        The platform (scalar).
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns ``parameter``, ``value_si``, ``normalized``, ``alpha_c_deg``.
+    """
+    ac = float(np.degrees(analytic.alpha_c(design)))
+    rows = []
+    for name in FIG5_PARAMETERS:
+        lo, hi = TABLE1_RANGES[name]
+        v = float(getattr(design, name))
+        rows.append({"parameter": name, "value_si": v, "normalized": (v - lo) / (hi - lo),
+                     "alpha_c_deg": ac})
+    return pd.DataFrame(rows)
+
+
+def design_caption(design_fields: dict, max_items: int = 4) -> str:
+    """A one-line description of a design for figure titles: the fields that differ from the
+    paper's Table 2 platform (SI values shown in the fields' display units), or "Table 2".
+
+    Parameters
+    ----------
+    design_fields : dict
+        Field name -> SI value (``Design.to_dict()``).
+    max_items : int
+        At most this many changed fields are listed.
+
+    Returns
+    -------
+    str
+    """
+    from .parameters import Design
+    from .units import factor
+
+    ref = Design().to_dict()
+    diffs = []
+    for spec in Design.SPECS:
+        v = design_fields.get(spec.name)
+        if isinstance(v, int | float) and not math.isclose(v, ref[spec.name], rel_tol=1e-9):
+            shown = v * factor(spec.unit, spec.display) if spec.unit else v
+            diffs.append(f"{spec.symbol} = {shown:.4g} {spec.display}".rstrip())
+    if not diffs:
+        return "Table 2 platform"
+    more = f" (+{len(diffs) - max_items} more)" if len(diffs) > max_items else ""
+    return "Table 2 with " + ", ".join(diffs[:max_items]) + more
 
 
 def fig7_data(design, deviations_deg=FIG7_DEVIATIONS_DEG, n: int = 721) -> pd.DataFrame:

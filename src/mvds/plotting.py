@@ -18,6 +18,7 @@ import pandas as pd
 from . import curves
 
 __all__ = [
+    "map_context",
     "map_figures",
     "plot_axial",
     "plot_fig2",
@@ -144,19 +145,34 @@ def plot_fig4(data: pd.DataFrame, ax=None):
     return ax
 
 
-def plot_fig5(data: pd.DataFrame, ax=None):
+def plot_fig5(data: pd.DataFrame, ax=None, marker: pd.DataFrame | None = None,
+              target_deg: float | None = None):
     """Fig. 5: one-at-a-time sensitivity of alpha_c over Table 1 (Eq. 11).
 
     Parameters
     ----------
     data : pandas.DataFrame
-        The figure's data, from the matching :mod:`mvds.curves` function.
+        The figure's data, from :func:`mvds.curves.fig5_data`.
     ax : matplotlib.axes.Axes, optional
         Axes to draw on (default: a new figure).
+    marker : pandas.DataFrame, optional
+        The design's point on each curve (:func:`mvds.curves.fig5_marker`), drawn as dots.
+    target_deg : float, optional
+        A requirement on the critical deviation angle, deg, drawn as a horizontal line.
     """
     ax = _axes(ax)
+    colors = {}
     for name, grp in data.groupby("parameter", sort=False):
-        ax.plot(grp.normalized, grp.alpha_c_deg, "--", label=_FIG5_LABELS.get(name, name))
+        (line,) = ax.plot(grp.normalized, grp.alpha_c_deg, "--",
+                          label=_FIG5_LABELS.get(name, name))
+        colors[name] = line.get_color()
+    if marker is not None:
+        for i, row in enumerate(marker.itertuples()):
+            ax.plot(row.normalized, row.alpha_c_deg, "o", color=colors.get(row.parameter, "k"),
+                    mec="k", label="this design" if i == 0 else None)
+    if target_deg is not None:
+        ax.axhline(target_deg, color="k", lw=1.2,
+                   label=f"requirement {target_deg:g} deg")
     ax.set_xlabel("position in the Table 1 range (0 = min, 1 = max)")
     ax.set_ylabel(r"critical deviation angle $\alpha_c$ (deg)")
     ax.set_title("Fig. 5: one-at-a-time sensitivity of alpha_c (Eq. 11)")
@@ -224,8 +240,11 @@ _THEORY = {
 }
 
 
-def theory_figures(design, out) -> list[pathlib.Path]:
+def theory_figures(design, out, target_deg: float | None = None) -> list[pathlib.Path]:
     """Write Figs. 2, 3A, 4, 5, 7 as PNG plus the CSV of each plotted dataset into ``out``.
+
+    Every title names the design (:func:`mvds.curves.design_caption`); Fig. 5 marks the
+    design on each curve and, with ``target_deg``, the requirement.
 
     Parameters
     ----------
@@ -233,6 +252,8 @@ def theory_figures(design, out) -> list[pathlib.Path]:
         The platform (scalar).
     out : str or pathlib.Path
         Output folder (created if needed).
+    target_deg : float, optional
+        Requirement on the critical deviation angle drawn on Fig. 5, deg.
     """
     import warnings
 
@@ -252,7 +273,12 @@ def theory_figures(design, out) -> list[pathlib.Path]:
             data = data_fn(design)
         csv = out / f"{stem}.csv"
         data.to_csv(csv, index=False)
-        ax = plot_fn(data)
+        if stem == "fig05_sensitivity":
+            ax = plot_fn(data, marker=curves.fig5_marker(design), target_deg=target_deg)
+        else:
+            ax = plot_fn(data)
+        ax.set_title(ax.get_title() + "\n" + curves.design_caption(design.to_dict()),
+                     fontsize=9)
         png = out / f"{stem}.png"
         ax.figure.savefig(png, dpi=130)
         plt.close(ax.figure)
@@ -592,6 +618,7 @@ def map_figures(ds, out, stem: str, title: str, severity: str | None = None,
     out = pathlib.Path(out)
     out.mkdir(parents=True, exist_ok=True)
     paths = []
+    title = f"{title}\n{map_context(ds)}"
     ax = plot_map_surface(ds, title=title)
     paths.append(out / f"{stem}_surface.png")
     ax.figure.savefig(paths[-1], dpi=130)
@@ -601,6 +628,33 @@ def map_figures(ds, out, stem: str, title: str, severity: str | None = None,
     ax.figure.savefig(paths[-1], dpi=130)
     plt.close(ax.figure)
     return paths
+
+
+def map_context(ds) -> str:
+    """One line for a map's title: the design (changes from Table 2), the mean shell speed and
+    the friction law with mu_p and mu_s, read from the dataset's attrs.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A map (:mod:`mvds.sweep`).
+
+    Returns
+    -------
+    str
+    """
+    import json
+
+    design = json.loads(ds.attrs.get("design", "{}"))
+    friction = json.loads(ds.attrs.get("friction", "{}"))
+    parts = [curves.design_caption(design)]
+    if "speed_rad_s" in ds.attrs:
+        parts.append(f"{float(ds.attrs['speed_rad_s']) * 30 / math.pi:.4g} r/min")
+    if design:
+        parts.append(f"{friction.get('law', 'coulomb')} friction, mu_p = "
+                     f"{design.get('valve_friction', float('nan')):g}, mu_s = "
+                     f"{design.get('valve_static_friction', float('nan')):g}")
+    return "; ".join(parts)
 
 
 def speed_map_figure(ds, path) -> list[pathlib.Path]:

@@ -151,3 +151,11 @@ def test_plot_theory_writes_figures_and_data(tmp_path):
         csv = tmp_path / f"{s}.csv"
         assert csv.stat().st_size > 100
         assert (tmp_path / f"{s}.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_plot_theory_target_line(tmp_path, capsys):
+    assert main(["plot", "theory", "--target", "3 deg", "--out", str(tmp_path / "t")]) == 0
+    assert (tmp_path / "t" / "fig05_sensitivity.png").exists()
+    assert main(["plot", "theory", "--target", "-3 deg", "--out", str(tmp_path / "u")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--target" in err[-1]

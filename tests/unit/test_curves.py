@@ -36,3 +36,36 @@ def test_first_swing_end_covers_the_first_lap():
     tr = res.trajectory
     assert tr.theta[end - 1] >= tr.theta[0] + 2 * math.pi - 1e-9
     assert end == pytest.approx(np.searchsorted(tr.theta, tr.theta[0] + 2 * math.pi) + 1)
+
+
+def test_fig5_marker_lies_on_every_curve():
+    import numpy as np
+
+    from mvds import curves
+    from mvds.parameters import Design
+
+    d = Design(block_radius=0.044, valve_pressure=1.2e6)
+    data, marker = curves.fig5_data(d), curves.fig5_marker(d)
+    for row in marker.itertuples():
+        grp = data[data.parameter == row.parameter]
+        on_curve = np.interp(row.normalized, grp.normalized, grp.alpha_c_deg)
+        assert abs(on_curve - row.alpha_c_deg) < 0.05  # linear interpolation on a 101-grid
+
+
+def test_titles_name_the_design_speed_and_friction():
+    import json
+    import math
+
+    import xarray as xr
+
+    from mvds import curves, plotting
+    from mvds.parameters import Design
+
+    assert curves.design_caption(Design().to_dict()) == "Table 2 platform"
+    cap = curves.design_caption(Design(block_radius=0.045, valve_friction=0.09).to_dict())
+    assert "r_E = 45 mm" in cap and "mu_p = 0.09" in cap
+    ds = xr.Dataset(attrs={"design": json.dumps(Design(valve_friction=0.09).to_dict()),
+                           "friction": json.dumps({"law": "coulomb"}),
+                           "speed_rad_s": 4 * math.pi})
+    line = plotting.map_context(ds)
+    assert "120 r/min" in line and "mu_p = 0.09" in line and "coulomb" in line
