@@ -138,3 +138,19 @@ def test_no_critical_angle_is_nan_flagged_and_null_in_json():
     assert s["recommended"]["critical_deviation_deg"] is None
     assert s["recommended"]["ramp_time_s"] is None
     assert s["no_solution_ramps_s"] == [0.0, 3.0] and len(s["notes"]) == 2
+
+
+def test_schedules_and_tolerances_out_of_bounds_are_refused():
+    import math
+
+    import pytest
+
+    from mvds.parameters import ParameterError
+    from mvds.studies.startup import plan_startup
+
+    with pytest.raises(ParameterError, match="MAX_DURATION"):
+        plan_startup(ramp_times=[1e9])
+    with pytest.raises(ParameterError, match="tolerance"):
+        plan_startup(ramp_times=[1.0], tolerance=0.0)
+    with pytest.raises(ParameterError, match="tolerance"):
+        plan_startup(ramp_times=[1.0], tolerance=math.nan)

@@ -39,7 +39,14 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from .. import analytic
-from ..parameters import ContactModel, Design, FrictionModel, ParameterError
+from ..parameters import (
+    MAX_DURATION,
+    ContactModel,
+    Design,
+    FrictionModel,
+    ParameterError,
+    check_search_option,
+)
 from ..presets import SEARCH_TOLERANCE as DEFAULT_TOLERANCE
 
 if TYPE_CHECKING:  # the simulation layer loads the compiled engine: imported where used
@@ -458,6 +465,14 @@ def plan_startup(design: Design | None = None, speed: float = 4.0 * math.pi,
         raise ParameterError("ramp_times: give at least one ramp time (s)")
     for t in times:
         _check_schedule(speed, float(t), dwell_speed, dwell_time)
+    tolerance = check_search_option("tolerance", tolerance)  # 0 < tolerance <= 1 deg
+    settling_time = check_search_option("horizon", settling_time)
+    longest = float(times.max()) + dwell_time + settling_time
+    if longest > MAX_DURATION:
+        raise ParameterError(
+            f"ramp_times: the longest schedule ({times.max():g} s ramp + {dwell_time:g} s dwell "
+            f"+ {settling_time:g} s settling) exceeds the longest simulated run, "
+            f"MAX_DURATION = {MAX_DURATION:g} s")
     if not (math.isfinite(xtol) and xtol > 0):
         raise ParameterError(f"xtol = {xtol!r} s is not allowed: must be finite and > 0")
     if static_friction_range is None:
