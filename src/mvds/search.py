@@ -277,13 +277,13 @@ def critical_deviation(design: Design | None = None, speed: float = PAPER_HIGH_S
         number of simulations so far and the width (rad) of the bracket being bisected (NaN
         while bracketing and scanning). An exception raised by it stops the search and
         propagates. ``mvds explore`` shows it as the search's progress.
+    initial_angle : float
+        Deflection angle the block is released at in every run, rad (default 0: the low
+        side).
 
     Returns
     -------
     CriticalAngle
-    initial_angle : float
-        Deflection angle the block is released at in every run, rad (default 0: the low
-        side).
     """
     design = Design() if design is None else design
     if design.shape != ():
