@@ -234,14 +234,12 @@ def _search_options(args):
 
 
 def _cmd_critical(args) -> int:
-    from .search import DEFAULT_HORIZON, critical_deviation
+    from .search import critical_deviation
 
     design, op = _build(args)
     tors, axial, profile, friction, contact, _solver = _vibration(args, search=True)
     speed = _shell_speed(args, op, profile)
-    horizon, tol = _search_options(args)
-    if profile is not None and horizon is None:  # the default horizon after the file
-        horizon = profile.duration + DEFAULT_HORIZON
+    horizon, tol = _search_options(args)  # None: the search's default (after a speed file)
     theta0 = 0.0
     if args.initial_angle is not None:
         from .units import parse

@@ -25,7 +25,6 @@ from . import analytic
 from .engine.kernel import run_rows
 from .engine.layout import KernelSettings, OutcomeKind, result_column
 from .parameters import (
-    MAX_DURATION,
     Design,
     Operation,
     ParameterError,
@@ -63,7 +62,8 @@ DEFAULT_TOLERANCE = SEARCH_TOLERANCE
 AUTO_HORIZON = 200.0
 
 
-def resolve_horizon(horizon, vibrating: bool) -> tuple[float, bool]:
+def resolve_horizon(horizon, vibrating: bool,
+                    profile_duration: float | None = None) -> tuple[float, bool]:
     """The simulated duration of each search run and whether it is ``"auto"``.
 
     Parameters
@@ -74,6 +74,10 @@ def resolve_horizon(horizon, vibrating: bool) -> tuple[float, bool]:
         :func:`default_horizon`).
     vibrating : bool
         The input has vibration or a speed profile.
+    profile_duration : float, optional
+        Duration of the (longest) speed profile, s: the default horizon is then that plus
+        :data:`DEFAULT_HORIZON`, the settling time after it (refused, not clipped, when it
+        exceeds ``parameters.MAX_DURATION``).
 
     Returns
     -------
@@ -87,7 +91,8 @@ def resolve_horizon(horizon, vibrating: bool) -> tuple[float, bool]:
                                  f"{AUTO_HORIZON:g} s)")
         return AUTO_HORIZON, True
     if horizon is None:
-        horizon = default_horizon(vibrating)
+        horizon = (default_horizon(vibrating) if profile_duration is None
+                   else profile_duration + DEFAULT_HORIZON)
     return check_search_option("horizon", horizon), False
 
 
@@ -290,12 +295,11 @@ def critical_deviation(design: Design | None = None, speed: float = PAPER_HIGH_S
         raise ParameterError("critical_deviation takes a scalar design")
     tolerance = check_search_option("tolerance", tolerance)
     vibrating = bool(torsional) or axial is not None or profile is not None
-    if horizon is None and profile is not None:  # the profile, then the default settling time
-        horizon = min(profile.duration + DEFAULT_HORIZON, MAX_DURATION)
     if not (math.isfinite(initial_angle)):
         raise ParameterError(f"initial_angle = {initial_angle!r} rad is not allowed: must be "
                              "finite")
-    horizon, auto = resolve_horizon(horizon, vibrating)
+    horizon, auto = resolve_horizon(horizon, vibrating,
+                                    None if profile is None else profile.duration)
     if int(scan) != scan or scan < 3:
         raise ParameterError(f"scan = {scan!r} is not allowed: must be an integer >= 3")
     Operation(speed=speed)  # 0 <= speed <= MAX_SPEED, finite

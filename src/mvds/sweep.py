@@ -22,7 +22,6 @@ from .engine.kernel import run_rows
 from .engine.layout import OutcomeKind, eccentric_amplitude, result_column, set_eccentric
 from .errors import RunError
 from .parameters import (
-    MAX_DURATION,
     AxialVibration,
     Design,
     Operation,
@@ -33,7 +32,6 @@ from .parameters import (
 )
 from .presets import PAPER_HIGH_SPEED, SPEED_120_RPM
 from .search import (
-    DEFAULT_HORIZON,
     DEFAULT_TOLERANCE,
     initial_bracket,
     resolve_horizon,
@@ -113,9 +111,7 @@ def _points_horizon(points, horizon):
     vibrating = any(pt.get(k) is not None for pt in points
                     for k in ("torsional", "axial", "profile"))
     profiles = [pt["profile"].duration for pt in points if pt.get("profile") is not None]
-    if horizon is None and profiles:
-        horizon = min(max(profiles) + DEFAULT_HORIZON, MAX_DURATION)
-    return resolve_horizon(horizon, vibrating)
+    return resolve_horizon(horizon, vibrating, max(profiles) if profiles else None)
 
 
 def _point_rows(design, speed, points, friction, contact, solver):
