@@ -242,11 +242,9 @@ def _cmd_critical(args) -> int:
     horizon, tol = _search_options(args)  # None: the search's default (after a speed file)
     theta0 = 0.0
     if args.initial_angle is not None:
-        from .units import parse
+        from .parameters import parse_initial_angle
 
-        theta0 = parse(args.initial_angle, "rad", "--initial-angle")
-        if not abs(theta0) <= 2 * math.pi:
-            raise CLIError(f"--initial-angle {args.initial_angle}: must be within +-360 deg")
+        theta0 = parse_initial_angle(args.initial_angle, "--initial-angle")
     res = critical_deviation(design, speed, torsional=tors, axial=axial, profile=profile,
                              friction=friction, contact=contact, horizon=horizon,
                              tolerance=tol, settle=args.settle, initial_angle=theta0)

@@ -44,6 +44,7 @@ __all__ = [
     "check_search_option",
     "load_toml",
     "paper",
+    "parse_initial_angle",
     "parse_search_option",
     "table1_sample",
 ]
@@ -222,6 +223,31 @@ def parse_search_option(name: str, text) -> float:
     except units.UnitError as exc:
         raise ParameterError(str(exc)) from None
     return check_search_option(name, si)
+
+
+def parse_initial_angle(text, name: str = "initial_angle") -> float:
+    """Read the deflection angle a block is released at (``"20 deg"``), rad, within +-360 deg.
+
+    Parameters
+    ----------
+    text : str
+        The angle with its unit.
+    name : str
+        What it was given as (``--initial-angle``, a study key), for the message.
+
+    Returns
+    -------
+    float
+        rad.
+    """
+    try:
+        a = units.parse(text, "rad", name)
+    except units.UnitError as exc:
+        raise ParameterError(str(exc)) from None
+    if not abs(a) <= 2 * math.pi:
+        raise ParameterError(f"{name} = {text!r} is not allowed: within +-360 deg of the low "
+                             "side")
+    return a
 
 
 def _as_field(value, spec: FieldSpec, owner: str):

@@ -1170,16 +1170,12 @@ def _study_start(table: dict, where: str, path, speed_given: bool) -> dict:
         out["profile"] = SpeedProfile.from_csv(f if f.is_absolute()
                                                else pathlib.Path(path).parent / f)
     if "initial_angle" in table:
-        from . import units
+        from .parameters import parse_initial_angle
 
         try:
-            a = units.parse(table["initial_angle"], "rad", "initial_angle")
-        except units.UnitError as exc:
+            out["initial_angle"] = parse_initial_angle(table["initial_angle"])
+        except ParameterError as exc:
             raise ParameterError(f"{where}, [start]: {exc}") from None
-        if not abs(a) <= 2 * math.pi:
-            raise ParameterError(f"{where}, [start]: initial_angle = "
-                                 f"{table['initial_angle']!r} is not allowed: within +-360 deg")
-        out["initial_angle"] = a
     return out
 
 
