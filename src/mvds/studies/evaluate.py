@@ -42,6 +42,7 @@ from ..parameters import (
     TorsionalVibration,
 )
 from ..presets import SEARCH_TOLERANCE as DEFAULT_TOLERANCE
+from ..presets import SPEED_120_RPM
 
 __all__ = ["QUANTITIES", "Conditions", "Evaluation", "evaluate"]
 
@@ -79,7 +80,7 @@ class Conditions:
         ``alpha_crit`` with the static-friction extension (mvds; the paper has none).
     """
 
-    speed: float = 4.0 * math.pi
+    speed: float = SPEED_120_RPM
     torsional: TorsionalVibration | None = None
     axial: AxialVibration | None = None
     friction: FrictionModel | None = None

@@ -48,6 +48,7 @@ from ..parameters import (
     check_search_option,
 )
 from ..presets import SEARCH_TOLERANCE as DEFAULT_TOLERANCE
+from ..presets import SPEED_120_RPM
 
 if TYPE_CHECKING:  # the simulation layer loads the compiled engine: imported where used
     from ..simulation import SpeedProfile
@@ -415,7 +416,7 @@ def plot_startup(plan: StartupPlan, ax=None):
     return ax
 
 
-def plan_startup(design: Design | None = None, speed: float = 4.0 * math.pi,
+def plan_startup(design: Design | None = None, speed: float = SPEED_120_RPM,
                  ramp_times=DEFAULT_RAMP_TIMES, *, dwell_speed: float = 0.0,
                  dwell_time: float = 0.0, static_friction_range=None,
                  static_friction_points: int = 5, friction: FrictionModel | None = None,
@@ -608,7 +609,7 @@ def run(args) -> int:
     from ..parameters import Operation
 
     design, op = _build(args)
-    speed = op.get("speed", 4.0 * math.pi)
+    speed = op.get("speed", SPEED_120_RPM)
     ramps = (DEFAULT_RAMP_TIMES if not args.ramp_time else
              [_parse(r, "s", "--ramp-time") for r in args.ramp_time])
     if (args.dwell_speed is None) != (args.dwell_time is None):
