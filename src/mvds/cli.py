@@ -437,7 +437,6 @@ def _cmd_plot(args) -> int:
     if args.what != "theory":  # pragma: no cover - argparse restricts choices
         raise CLIError(f"plot {args.what!r}: allowed: theory")
     design, _op = _build(args)
-    out = output_dir(args.out, "--out")
     target = None
     if args.target is not None:
         from .units import parse
@@ -445,6 +444,7 @@ def _cmd_plot(args) -> int:
         target = math.degrees(parse(args.target, "rad", "--target"))
         if not 0.0 < target <= 90.0:
             raise CLIError(f"--target {args.target}: must be in (0, 90] deg")
+    out = output_dir(args.out, "--out")  # after every option is checked: nothing half-made
     written = plotting.theory_figures(design, out, target_deg=target)
     for path in written:
         print(path)

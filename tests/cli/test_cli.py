@@ -159,3 +159,4 @@ def test_plot_theory_target_line(tmp_path, capsys):
     assert main(["plot", "theory", "--target", "-3 deg", "--out", str(tmp_path / "u")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "--target" in err[-1]
+    assert not (tmp_path / "u").exists()  # refused before anything is written
