@@ -77,7 +77,8 @@ def _plain_bisection(run, steps=11, horizon=20.0):
     from mvds.engine.layout import OutcomeKind, result_column, set_eccentric
     from mvds.search import initial_bracket
 
-    solver = SolverSettings(duration=horizon, stop_when_decided=False, periodic_decision=False)
+    solver = SolverSettings(duration=horizon, stop_when_decided=False, periodic_decision=False,
+                            energy_seal=False)
     threads = numba.get_num_threads()
     numba.set_num_threads(1)
     try:

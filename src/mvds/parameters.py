@@ -846,6 +846,8 @@ _SOLVER_SPECS = (
     _flag("stop_when_decided", "stop as soon as the outcome is decided (searches)"),
     _flag("periodic_decision", "under a periodic input, decide 'cannot rotate' once the "
           "stroboscopic section repeats (a periodic orbit)"),
+    _flag("energy_seal", "under vibration, decide 'cannot rotate' once the block is trapped "
+          "below the friction potential's barrier for good (the energy seal)"),
     _spec("laps", "laps", "", "", 1.0, False, "laps to simulate when the block rotates",
           kind="int"),
     _spec("max_points", "max_points", "", "", 2.0, False,
@@ -877,6 +879,10 @@ class SolverSettings(_Params):
     periodic_decision : bool
         Under a periodic input (docs/theory.md, "Outcome rules"), sample the state once a
         forcing period and decide "cannot rotate" once it repeats (default True).
+    energy_seal : bool
+        Under vibration or a speed profile, decide "cannot rotate" once the block's energy is
+        trapped below the friction potential's barrier for good (docs/theory.md, "Outcome
+        rules", the energy seal; default True).
     laps : float
         Laps to simulate when the block rotates (integer >= 1).
     max_points : float
@@ -892,6 +898,7 @@ class SolverSettings(_Params):
     settle_tolerance: float = math.radians(0.01)
     stop_when_decided: bool = False
     periodic_decision: bool = True
+    energy_seal: bool = True
     laps: float = 1.0
     max_points: float = 20000.0
 

@@ -16,8 +16,9 @@ limit wherever the section converges.
 
 from __future__ import annotations
 
+import functools
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 
 import numpy as np
 
@@ -130,6 +131,15 @@ def initial_bracket(design: Design, speed: float) -> tuple[float, float]:
     -------
     (float, float)
     """
+    key = tuple(float(getattr(design, f.name)) for f in fields(design))
+    return _bracket(key, float(speed))
+
+
+@functools.lru_cache(maxsize=4096)
+def _bracket(key: tuple, speed: float) -> tuple[float, float]:
+    """:func:`initial_bracket` of the design with field values ``key`` (cached: a map asks
+    the same design and speed at every point, and Eq. 11/21's root search costs ~1 ms)."""
+    design = Design(*key)
     al = analytic.alpha_l(design)
     lo = 0.5 * al if math.isfinite(al) else math.radians(1.0)
     guess = max(analytic.alpha_crit(design, speed), analytic.alpha_crit(design, speed,

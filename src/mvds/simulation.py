@@ -21,7 +21,9 @@ from .engine import kernel as _kernel
 from .engine.layout import (
     KernelParams,
     KernelResult,
+    EarlyRule,
     KernelSettings,
+    Law,
     OutcomeKind,
     eccentric_amplitude,
     result_column,
@@ -41,7 +43,7 @@ from .parameters import (
 from .results import Outcome, SimulationResult, Trajectory
 
 __all__ = ["RECORD_BUDGET", "STEP_BUDGET", "SpeedProfile", "batch_inputs", "check_budget",
-           "kernel_inputs", "pad_rows", "simulate",
+           "kernel_inputs", "pad_rows", "seal_floor", "simulate",
            "simulate_many"]
 
 #: Steps one run may take (every accepted or rejected step of the integrator, stick-phase
@@ -373,6 +375,7 @@ def kernel_inputs(design: Design, operation: Operation, torsional=None, axial=No
     early = constant and design.damping * abs(operation.speed) < tp and operation.speed >= 0
 
     section = input_period(sh, fn) if solver.periodic_decision and not early else 0.0
+    floor = seal_floor(sh, fn, kp, solver) if not constant else math.nan
     hmax = solver.max_step
     period = _exc.min_period(sh)
     if int(fn[0]) != _contact.MODE_CONSTANT:
@@ -383,11 +386,38 @@ def kernel_inputs(design: Design, operation: Operation, torsional=None, axial=No
                        max_step=hmax, settle_tolerance=solver.settle_tolerance,
                        early_decision=early, record=record, max_steps=STEP_BUDGET,
                        stop_when_decided=solver.stop_when_decided, laps=solver.laps,
-                       first_step=min(1e-4, hmax), section_period=section).pack()
+                       first_step=min(1e-4, hmax), section_period=section,
+                       speed_floor=floor).pack()
     info = {"early_decision": early, "section_period_s": section, "max_step_s": hmax,
+            "seal_speed_floor_rad_s": floor,
             **axial_info,
             "axial_response": axial_resp}
     return p, s, sh, fn, info
+
+
+def seal_floor(sh: np.ndarray, fn: np.ndarray, kp: KernelParams, solver) -> float:
+    """The shell-speed floor the energy seal uses (rad/s), or NaN where the seal does not
+    apply (:func:`mvds.engine.rules.on_seal`; docs/theory.md, "Outcome rules").
+
+    The seal needs Coulomb friction, a constant contact force, no bearing (Eq. 3) or mud
+    (Eq. 4) torque, and a shell that never turns backwards: the lower bound
+    :func:`mvds.dynamics.excitation.speed_floor` of the shell speed >= 0.
+
+    Parameters
+    ----------
+    sh, fn : ndarray
+        Packed shell input and contact force.
+    kp : KernelParams
+        The run's parameters.
+    solver : SolverSettings
+        ``energy_seal=False`` turns the rule off.
+    """
+    if not solver.energy_seal or kp.law != Law.COULOMB or kp.bearing != 0.0 or kp.mud != 0.0:
+        return math.nan
+    if int(fn[0]) != _contact.MODE_CONSTANT:
+        return math.nan
+    floor = _exc.speed_floor(sh)
+    return floor if floor >= 0.0 else math.nan
 
 
 #: Largest denominator accepted in a frequency ratio of a commensurate input (B_i / B_min =
@@ -447,7 +477,10 @@ def input_period(sh: np.ndarray, fn: np.ndarray) -> float:
 def _outcome(r) -> Outcome:
     res = KernelResult.from_row(r)
     kind = res.outcome.label
-    if res.outcome == OutcomeKind.OSCILLATES and res.section_period > 0:
+    if res.outcome == OutcomeKind.OSCILLATES and res.early == EarlyRule.SEAL:
+        rule = ("energy seal: trapped below the friction potential's barrier with the shell "
+                "speed never below the bound: cannot rotate")
+    elif res.outcome == OutcomeKind.OSCILLATES and res.section_period > 0:
         rule = (f"periodic orbit of {res.section_period} forcing period(s) at the "
                 f"stroboscopic section after {res.section_count} periods: cannot rotate")
     elif res.outcome == OutcomeKind.ROTATES:

@@ -452,6 +452,19 @@ def _task(payload: dict, start: int, stop: int) -> dict:
 _MAP_VARS = ("critical_deviation", "lower", "upper", "transitions", "simulations")
 
 
+class _MemoryStore(dict):
+    """The arrays of a map run without a store: the same item and ``attrs`` interface as the
+    Zarr group :meth:`MapRun.run` writes to."""
+
+    def __init__(self, n: int, chunk: int, attrs: dict):
+        super().__init__()
+        for name in _MAP_VARS:
+            self[name] = (np.full(n, -1, dtype=np.int64)
+                          if name in ("transitions", "simulations") else np.full(n, np.nan))
+        self["done"] = np.zeros(math.ceil(n / chunk), dtype=bool)
+        self.attrs = attrs
+
+
 class MapRun:
     """A map as a list of points plus its settings: executes in chunks, optionally into a
     resumable Zarr store, on a local process pool or a Dask cluster.
@@ -600,7 +613,11 @@ class MapRun:
                 raise RunError(f"store {str(path)!r} is damaged (array {bad[0]!r} has the wrong "
                                "shape); remove it or choose another --out")
             return g
-        g = zarr.open_group(str(path), mode="w") if path is not None else zarr.group()
+        if path is None:  # no store asked: plain arrays (a Zarr group in memory costs ~10 ms
+            return _MemoryStore(n, chunk, {"fingerprint": fp, "kind": self.kind,  # a chunk)
+                                           "points": n, "chunk": chunk,
+                                           "settings": self.settings()})
+        g = zarr.open_group(str(path), mode="w")
         # every chunk carries a CRC32C checksum (Zarr v3 codec): truncation and corruption are
         # detected on read; empty chunks are written too, so a missing chunk is damage
         codec = {"compressors": [ZstdCodec(), Crc32cCodec()],

@@ -27,6 +27,7 @@ __all__ = [
     "shell_accel",
     "shell_angle",
     "shell_speed",
+    "speed_floor",
     "torsional_severity",
 ]
 
@@ -48,6 +49,25 @@ def pack_shell(omega0: float = 0.0, cos_terms=(), knots_t=(), knots_w=()) -> np.
         cum[1:] = cum[0] + np.cumsum(0.5 * (kw[1:] + kw[:-1]) * np.diff(kt))
     return np.concatenate([[omega0, cos_terms.shape[0]], cos_terms.ravel(), [kt.size], kt, kw,
                            cum]).astype(np.float64)
+
+
+def speed_floor(sh: np.ndarray) -> float:
+    """A lower bound of the shell speed omega_shell(t) over all t >= 0, rad/s: omega_0 minus
+    the torsional amplitudes (Eq. 33) plus the lowest profile speed (the profile holds its end
+    values outside its knots).
+
+    Parameters
+    ----------
+    sh : ndarray
+        Packed shell input (:func:`pack_shell`).
+    """
+    m = int(sh[1])
+    w = float(sh[0]) - sum(abs(float(sh[2 + 3 * i])) for i in range(m))
+    o = 2 + 3 * m
+    n = int(sh[o])
+    if n:
+        w += float(np.min(sh[o + 1 + n:o + 1 + 2 * n]))
+    return w
 
 
 @njit(cache=True)

@@ -36,6 +36,7 @@ __all__ = [
     "LEDGER",
     "RECORD_COLUMNS",
     "Config",
+    "EarlyRule",
     "KernelParams",
     "KernelResult",
     "KernelSettings",
@@ -67,6 +68,19 @@ class OutcomeKind(enum.IntEnum):
         return self.name.lower()
 
 
+class EarlyRule(enum.IntEnum):
+    """Which rule decided a run before its horizon (``r`` field ``early``)."""
+
+    NONE = 0
+    #: constant input: passed the top, or turned back before it on the first swing
+    CONSTANT_INPUT = 1
+    #: a periodic orbit at the stroboscopic section (:func:`mvds.engine.rules.on_section`)
+    SECTION = 2
+    #: the energy seal: trapped below the friction potential's barrier for good
+    #: (:func:`mvds.engine.rules.on_seal`)
+    SEAL = 3
+
+
 class Law(enum.IntEnum):
     """Plate-valve friction law: exact Coulomb stick-slip, or Eq. (31) regularised."""
 
@@ -79,8 +93,8 @@ class Law(enum.IntEnum):
 N_P = 13
 # --- settings vector s -----------------------------------------------------------------------
 (S_TEND, S_RTOL, S_ATOL, S_HMAX, S_SETTLE, S_EARLY, S_RECORD, S_MAXSTEPS, S_STOP_DECIDED,
- S_LAPS, S_H0, S_SECTION) = range(12)
-N_S = 12
+ S_LAPS, S_H0, S_SECTION, S_FLOOR) = range(13)
+N_S = 13
 # --- result vector r -------------------------------------------------------------------------
 (R_OUTCOME, R_TDECIDED, R_SETTLED, R_STABLE, R_MAXDEFL, R_THMIN, R_THMAX, R_NSTEPS, R_NEVENTS,
  R_DIRECTION, R_TEND, R_LASTAMP, R_NREC, R_OVERFLOW, R_NSTICK, R_EARLY, R_SECPERIOD,
@@ -283,6 +297,10 @@ class KernelSettings:
         Period of the (periodic) shell input and contact force, s: the state is sampled at
         t = k * section_period and a periodic orbit decides "cannot rotate" early
         (:func:`mvds.engine.rules.on_section`; docs/theory.md, "Outcome rules"). 0: off.
+    speed_floor : float
+        A lower bound of the shell speed for all t >= 0, rad/s, when the energy seal applies
+        (Coulomb friction, constant contact force, no bearing or mud torque; see
+        :func:`mvds.engine.rules.on_seal`); NaN: the rule is off.
     """
 
     t_end: float
@@ -297,9 +315,10 @@ class KernelSettings:
     laps: float
     first_step: float
     section_period: float = 0.0
+    speed_floor: float = math.nan
 
     def pack(self) -> np.ndarray:
-        """The float64 vector ``s`` (length 12) the kernels take."""
+        """The float64 vector ``s`` (length 13) the kernels take."""
         return np.array([float(v) for v in astuple(self)], dtype=np.float64)
 
     @classmethod
@@ -314,7 +333,7 @@ class KernelSettings:
         v = [float(x) for x in np.asarray(s, dtype=float)[:N_S]]
         return cls(v[S_TEND], v[S_RTOL], v[S_ATOL], v[S_HMAX], v[S_SETTLE], v[S_EARLY] > 0.5,
                    v[S_RECORD] > 0.5, int(v[S_MAXSTEPS]), v[S_STOP_DECIDED] > 0.5, v[S_LAPS],
-                   v[S_H0], v[S_SECTION])
+                   v[S_H0], v[S_SECTION], v[S_FLOOR])
 
 
 #: The settings vector as compiled code reads it (flags as booleans).
@@ -336,7 +355,7 @@ def unpack_settings(s):
     """
     return Config(s[S_TEND], s[S_RTOL], s[S_ATOL], s[S_HMAX], s[S_SETTLE], s[S_EARLY] > 0.5,
                   s[S_RECORD] > 0.5, int(s[S_MAXSTEPS]), s[S_STOP_DECIDED] > 0.5, s[S_LAPS],
-                  s[S_H0], s[S_SECTION])
+                  s[S_H0], s[S_SECTION], s[S_FLOOR])
 
 
 @dataclass(frozen=True)
@@ -369,8 +388,8 @@ class KernelResult:
         Rows the run wanted to record.
     overflow : bool
         The recording buffer was too small (rerun with ``n_recorded`` rows).
-    early : bool
-        Decided by an early rule (constant input, or a periodic orbit at the section).
+    early : EarlyRule
+        The early rule that decided the run (``EarlyRule.NONE``: none; truthy otherwise).
     section_period : int
         Forcing periods of the periodic orbit that decided the run (0: not decided so).
     section_count : int
@@ -392,7 +411,7 @@ class KernelResult:
     n_recorded: int
     overflow: bool
     n_stick: int
-    early: bool
+    early: EarlyRule
     section_period: int = 0
     section_count: int = 0
 
@@ -413,7 +432,7 @@ class KernelResult:
         return cls(OutcomeKind(int(v[R_OUTCOME])), v[R_TDECIDED], v[R_SETTLED], v[R_STABLE],
                    v[R_MAXDEFL], v[R_THMIN], v[R_THMAX], int(v[R_NSTEPS]), int(v[R_NEVENTS]),
                    v[R_DIRECTION], v[R_TEND], v[R_LASTAMP], int(v[R_NREC]),
-                   v[R_OVERFLOW] != 0.0, int(v[R_NSTICK]), bool(v[R_EARLY]),
+                   v[R_OVERFLOW] != 0.0, int(v[R_NSTICK]), EarlyRule(int(v[R_EARLY])),
                    int(v[R_SECPERIOD]), int(v[R_SECCOUNT]))
 
 

@@ -38,7 +38,7 @@ from numba import njit
 
 from ..dynamics.contact import fn_value
 from ..dynamics.excitation import next_breakpoint, shell_accel, shell_angle, shell_speed
-from .layout import SECTION_MAX_PERIOD, SECTION_RING, Law, OutcomeKind, record
+from .layout import SECTION_MAX_PERIOD, SECTION_RING, EarlyRule, Law, OutcomeKind, record
 from .model import capacity, friction_torque, t_need
 
 __all__ = [
@@ -60,6 +60,7 @@ __all__ = [
     "on_lap",
     "on_relative_rest",
     "on_rest",
+    "on_seal",
     "on_section",
     "on_step",
     "on_top",
@@ -85,6 +86,14 @@ SECTION_LAP_MARGIN = 1e6
 #: A difference below this many rounding units of the value counts as exact (no contraction
 #: asked; two samples of the same stick phase of a periodic input differ by rounding only).
 SECTION_ROUNDING = 64.0
+#: Energy seal: the energy must stay this many step tolerances (in energy: (atol + rtol
+#: abs(theta)) (T_E + T_d), plus J omega times the omega tolerance) below the barrier and the
+#: speed bound, so integration error cannot decide it.
+SEAL_MARGIN = 1e3
+# early-rule codes as the ledger stores them (plain floats for compiled code)
+_BY_CONSTANT = float(EarlyRule.CONSTANT_INPUT)
+_BY_SECTION = float(EarlyRule.SECTION)
+_BY_SEAL = float(EarlyRule.SEAL)
 
 
 @njit(cache=True)
@@ -362,9 +371,79 @@ def on_section(led, ring, t, th, om, stick, sgn, cfg):
         d2 = _same(b, c, tol_th, tol_om, ring)
         if d1 <= SECTION_TOL and d2 <= SECTION_TOL and (d1 <= d2 or d1 <= exact):
             _decide(led, t)
-            led.early_flag = 2.0
+            led.early_flag = _BY_SECTION
             led.sec_p = p
             return
+
+
+@njit(cache=True)
+def on_seal(led, t, th, om, m, cfg, fn):
+    """The energy seal: decide "cannot rotate" when the block is trapped for good below the
+    barrier of the friction potential (docs/theory.md, "Outcome rules", the energy seal).
+
+    Applies when ``cfg.speed_floor`` is finite: Coulomb friction, constant contact force, no
+    bearing or mud torque, and the shell speed never below ``speed_floor`` >= 0 (set by
+    :func:`mvds.simulation.kernel_inputs`). With T_d = mu_d r_f F_n and
+    V(theta) = -T_E cos(theta) - T_d theta, the energy W = J omega_E^2 / 2 + V(theta) obeys
+    dW/dt = omega_E (T_f - T_d) - C_d omega_E^2. Sealed when W is below V at the next
+    barrier theta_b = pi - asin(T_d / T_E) (mod 2 pi) and either
+
+    * mu_s <= mu_d: every friction torque the block can see is <= T_d, and backwards
+      (omega_E < 0 <= omega_shell) it is T_d exactly, so W never grows; or
+    * the speed bound sqrt(2 (W - V(theta_e)) / J) of the well stays below ``speed_floor``:
+      the block cannot catch the shell, so it slips forwards for ever (T_f = T_d) and W
+      never grows.
+
+    Either way the block stays in the well (theta below theta_b, above the left branch),
+    which lies within one lap of the lap reference: it never completes a lap.
+
+    Parameters
+    ----------
+    led : LEDGER record
+        The run's ledger, updated in place.
+    t, th, om : float
+        Time (s), theta (rad), omega_E (rad/s).
+    m : Model
+        Kernel parameters.
+    cfg : Config
+        Run settings.
+    fn : ndarray
+        Packed contact force (constant here).
+
+    Returns
+    -------
+    bool
+        True if the run was sealed now.
+    """
+    floor = cfg.speed_floor
+    if led.decided or not floor >= 0.0 or m.eccentric <= 0.0:
+        return False
+    fnv = fn_value(t, fn)
+    td = m.mu_dynamic * m.friction_radius * fnv
+    ratio = td / m.eccentric
+    if not 0.0 <= ratio < 1.0:
+        return False
+    a = math.asin(ratio)
+    k = math.ceil((th - (math.pi - a)) / TWO_PI)
+    th_b = math.pi - a + TWO_PI * k
+    if not th_b - TWO_PI <= led.th0 <= th_b:
+        return False  # a lap from the lap reference could still end inside the well
+    w = 0.5 * m.inertia * om * om - m.eccentric * math.cos(th) - td * th
+    tol_th = cfg.atol + cfg.rtol * abs(th)
+    tol_om = cfg.atol + cfg.rtol * abs(om)
+    margin = SEAL_MARGIN * (tol_th * (m.eccentric + td) + m.inertia * abs(om) * tol_om)
+    v_b = -m.eccentric * math.cos(th_b) - td * th_b
+    if not w < v_b - margin:
+        return False
+    if m.mu_static > m.mu_dynamic:
+        th_e = a + TWO_PI * k
+        v_e = -m.eccentric * math.cos(th_e) - td * th_e
+        speed_sq = 2.0 * (w - v_e + margin) / m.inertia
+        if not speed_sq < floor * floor:
+            return False
+    _decide(led, t)
+    led.early_flag = _BY_SEAL
+    return True
 
 
 @njit(cache=True)
@@ -459,7 +538,7 @@ def on_turn(led, t, th, cfg):
         led.max_defl = th
         if cfg.early_decision and not led.decided:
             _decide(led, t)
-            led.early_flag = 1.0
+            led.early_flag = _BY_CONSTANT
     if led.have_ext:
         led.last_amp = 0.5 * abs(th - led.ext_prev)
         if led.last_amp < cfg.settle_tolerance:
@@ -512,7 +591,7 @@ def on_top(led, t):
         led.decided = True
         led.t_decided = t
         led.outcome = OutcomeKind.ROTATES
-        led.early_flag = 1.0
+        led.early_flag = _BY_CONSTANT
         led.direction = 1.0
 
 
@@ -644,6 +723,8 @@ def on_event(which, t, th, om, sgn, led, m, cfg, sh, fn, buf):
         stick, sgn = on_relative_rest(t, th, sgn, m, sh, fn)
     elif which == EV_TURN:
         settled = on_turn(led, t, th, cfg)
+        if not settled:
+            on_seal(led, t, th, om, m, cfg, fn)
     elif which == EV_UP or which == EV_DOWN:
         on_lap(led, t, th)
     elif which == EV_TOP:
