@@ -74,7 +74,7 @@ def _plain_bisection(run, steps=11, horizon=20.0):
     import numba
 
     from mvds.engine.kernel import run_rows
-    from mvds.engine.layout import OutcomeKind, result_column, set_eccentric
+    from mvds.engine.layout import OutcomeKind, result_column
     from mvds.search import initial_bracket
 
     solver = SolverSettings(duration=horizon, stop_when_decided=False, periodic_decision=False,
@@ -83,16 +83,14 @@ def _plain_bisection(run, steps=11, horizon=20.0):
     numba.set_num_threads(1)
     try:
         t0 = time.perf_counter()
-        spd, designs, P0, S, SH, FN, te_unit = sweep._point_rows(
-            run.design, run.speed, run.points, run.friction, run.contact, solver)
+        spd, designs, inputs = sweep._point_rows(run.design, run.speed, run.points,
+                                                 run.friction, run.contact, solver)
         lo, hi = (np.array(b) for b in zip(*[initial_bracket(dz, float(w))
                                               for dz, w in zip(designs, spd, strict=True)],
                                             strict=True))
         for _ in range(steps):
             mid = 0.5 * (lo + hi)
-            P = P0.copy()
-            set_eccentric(P, te_unit * np.sin(mid))
-            rot = result_column(run_rows(P, S, SH, FN), "outcome") == OutcomeKind.ROTATES
+            rot = result_column(run_rows(*inputs.at(mid)), "outcome") == OutcomeKind.ROTATES
             lo, hi = np.where(rot, mid, lo), np.where(rot, hi, mid)
         elapsed = time.perf_counter() - t0
     finally:

@@ -33,7 +33,7 @@ from .parameters import (
     check_search_option,
 )
 from .presets import PAPER_HIGH_SPEED, SEARCH_TOLERANCE
-from .simulation import batch_inputs, check_budget, simulate
+from .simulation import DeviationRows, check_budget, simulate
 
 __all__ = [
     "AUTO_HORIZON",
@@ -314,11 +314,11 @@ def critical_deviation(design: Design | None = None, speed: float = PAPER_HIGH_S
         raise ParameterError(f"scan = {scan!r} is not allowed: must be an integer >= 3")
     Operation(speed=speed)  # 0 <= speed <= MAX_SPEED, finite
     solver = SolverSettings(duration=float(horizon), stop_when_decided=True)
+    inputs = DeviationRows([{"design": design, "speed": speed, "torsional": torsional,
+                             "axial": axial, "profile": profile,
+                             "initial_angle": initial_angle}], friction, contact, solver)
     if auto and vibrating:
-        s0 = KernelSettings.from_row(batch_inputs(design, [math.radians(1.0)], speed, torsional,
-                                                  axial, profile, friction, contact,
-                                                  solver)[1][0])
-        if s0.section_period == 0.0:
+        if KernelSettings.from_row(inputs.S[0]).section_period == 0.0:
             raise ParameterError(
                 "horizon = 'auto' is not allowed for this input: it needs a periodic one "
                 "(constant speed plus torsional and axial vibration of commensurate "
@@ -333,8 +333,7 @@ def critical_deviation(design: Design | None = None, speed: float = PAPER_HIGH_S
         devs = np.atleast_1d(np.asarray(devs, dtype=float))
         new = np.array(sorted({float(a) for a in devs} - known.keys()))
         if new.size:
-            out = run_rows(*batch_inputs(design, new, speed, torsional, axial, profile,
-                                         friction, contact, solver, initial_angle))
+            out = run_rows(*inputs.at(new, np.zeros(new.size, dtype=int)))
             check_budget(out, solver.duration)
             count[0] += new.size
             tally[0] += int(np.sum(result_column(out, "section_period") > 0))

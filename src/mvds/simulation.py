@@ -19,15 +19,14 @@ from .dynamics import contact as _contact
 from .dynamics import excitation as _exc
 from .engine import kernel as _kernel
 from .engine.layout import (
+    EarlyRule,
     KernelParams,
     KernelResult,
-    EarlyRule,
     KernelSettings,
     Law,
     OutcomeKind,
-    eccentric_amplitude,
     result_column,
-    set_eccentric,
+    set_deviation,
 )
 from .errors import RunError
 from .parameters import (
@@ -42,9 +41,19 @@ from .parameters import (
 )
 from .results import Outcome, SimulationResult, Trajectory
 
-__all__ = ["RECORD_BUDGET", "STEP_BUDGET", "SpeedProfile", "batch_inputs", "check_budget",
-           "kernel_inputs", "pad_rows", "seal_floor", "simulate",
-           "simulate_many"]
+__all__ = [
+    "RECORD_BUDGET",
+    "STEP_BUDGET",
+    "DeviationRows",
+    "SpeedProfile",
+    "batch_inputs",
+    "check_budget",
+    "kernel_inputs",
+    "pad_rows",
+    "seal_floor",
+    "simulate",
+    "simulate_many",
+]
 
 #: Steps one run may take (every accepted or rejected step of the integrator, stick-phase
 #: scan steps included). A run that reaches it is an error, never an outcome.
@@ -626,14 +635,78 @@ def pad_rows(rows) -> np.ndarray:
     return out
 
 
+class DeviationRows:
+    """Kernel rows of one or many search points, built once, at any deviations.
+
+    A search runs the same design and input at many deviations. Only the torques
+    proportional to sin(alpha) change with it (the eccentric moment, Eq. 1, and the bearing
+    friction, Eq. 3): the rows are built once at alpha = 90 deg and scaled
+    (:func:`mvds.engine.layout.set_deviation`). With ``contact.include_weight`` the contact
+    force depends on the deviation too (cos alpha), and every row is built in full.
+
+    Parameters
+    ----------
+    points : list of dict
+        One dict per point: ``design`` (scalar Design), ``speed`` (rad/s), and optional
+        ``torsional``, ``axial``, ``profile`` and ``initial_angle`` (as for
+        :func:`kernel_inputs`).
+    friction : FrictionModel, optional
+        Friction law and the optional bearing and mud torques (default: Coulomb).
+    contact : ContactModel, optional
+        Axial contact model (default: Eq. 30, compliant).
+    solver : SolverSettings, optional
+        Numerical settings (default: SolverSettings()).
+    """
+
+    def __init__(self, points: list, friction=None, contact=None, solver=None):
+        self.points = points
+        self.friction = FrictionModel() if friction is None else friction
+        self.contact = ContactModel() if contact is None else contact
+        self.solver = SolverSettings() if solver is None else solver
+        base = [self._inputs(pt, math.pi / 2) for pt in points]
+        self.P90 = np.array([b[0] for b in base])
+        self.S = np.array([b[1] for b in base])
+        self.SH = pad_rows([b[2] for b in base])
+        self.FN = pad_rows([b[3] for b in base])
+
+    def _inputs(self, pt: dict, deviation: float):
+        return kernel_inputs(pt["design"], Operation(deviation=deviation,
+                                                     speed=float(pt["speed"])),
+                             pt.get("torsional"), pt.get("axial"), pt.get("profile"),
+                             self.friction, self.contact, self.solver,
+                             initial_angle=float(pt.get("initial_angle", 0.0)), record=False)
+
+    def at(self, deviations, rows=None):
+        """(P, S, SH, FN) of the points ``rows`` (default: all, in order) at ``deviations``.
+
+        Parameters
+        ----------
+        deviations : array_like
+            Deviation per row, rad, 0 <= alpha <= 90 deg.
+        rows : array_like of int, optional
+            Point indices, one per deviation.
+        """
+        devs = np.atleast_1d(np.asarray(deviations, dtype=float))
+        rows = np.arange(devs.size) if rows is None else np.asarray(rows, dtype=int)
+        if not np.all((devs >= 0.0) & (devs <= math.pi / 2)):
+            bad = devs[~((devs >= 0.0) & (devs <= math.pi / 2))][0]
+            raise ParameterError(f"deviation = {math.degrees(bad)!r} deg is not allowed: "
+                                 "must be within 0 .. 90 deg")
+        if self.contact.include_weight:
+            built = [self._inputs(self.points[i], float(a)) for i, a in zip(rows, devs,
+                                                                            strict=True)]
+            return (np.array([b[0] for b in built]), np.array([b[1] for b in built]),
+                    pad_rows([b[2] for b in built]), pad_rows([b[3] for b in built]))
+        P = self.P90[rows].copy()
+        set_deviation(P, self.P90[rows], devs)
+        return P, self.S[rows], self.SH[rows], self.FN[rows]
+
+
 def batch_inputs(design: Design, deviations, speed: float, torsional=None, axial=None,
                  profile=None, friction=None, contact=None, solver=None,
                  initial_angle: float = 0.0):
-    """Kernel rows (P, S, SH, FN) for many deviations of one design and input.
-
-    The inputs are built once (the axial contact response is the expensive part) and only the
-    deviation-dependent eccentric moment is set per row; with ``contact.include_weight`` the
-    static contact force depends on the deviation too, and every row is built in full.
+    """Kernel rows (P, S, SH, FN) for many deviations of one design and input
+    (:class:`DeviationRows` of one point).
 
     Parameters
     ----------
@@ -659,24 +732,12 @@ def batch_inputs(design: Design, deviations, speed: float, torsional=None, axial
         Deflection angle the block is released at, rad (default 0: the low side).
     """
     devs = np.atleast_1d(np.asarray(deviations, dtype=float))
-    contact = ContactModel() if contact is None else contact
-    if contact.include_weight:
-        rows = [kernel_inputs(design, Operation(deviation=float(a), speed=speed), torsional,
-                              axial, profile, friction, contact, solver,
-                              initial_angle=initial_angle, record=False) for a in devs]
-        return (np.array([r[0] for r in rows]), np.array([r[1] for r in rows]),
-                pad_rows([r[2] for r in rows]), pad_rows([r[3] for r in rows]))
     for a in devs:  # validate every deviation as Operation does
         Operation(deviation=float(a), speed=speed)
-    p, s, sh, fn, _info = kernel_inputs(design, Operation(deviation=float(devs[0]),
-                                                          speed=speed),
-                                        torsional, axial, profile, friction, contact, solver,
-                                        initial_angle=initial_angle, record=False)
-    P = np.repeat(p[None, :], devs.size, axis=0)
-    set_eccentric(P, eccentric_amplitude(design, devs))
-    n = devs.size
-    return (P, np.repeat(s[None, :], n, axis=0), np.repeat(sh[None, :], n, axis=0),
-            np.repeat(fn[None, :], n, axis=0))
+    rows = DeviationRows([{"design": design, "speed": speed, "torsional": torsional,
+                           "axial": axial, "profile": profile,
+                           "initial_angle": initial_angle}], friction, contact, solver)
+    return rows.at(devs, np.zeros(devs.size, dtype=int))
 
 
 def simulate_many(design: Design, deviations, speed: float, *, torsional=None, axial=None,

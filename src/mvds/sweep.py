@@ -19,7 +19,7 @@ import numpy as np
 
 from . import analytic
 from .engine.kernel import run_rows
-from .engine.layout import OutcomeKind, eccentric_amplitude, result_column, set_eccentric
+from .engine.layout import OutcomeKind, result_column
 from .errors import RunError
 from .parameters import (
     AxialVibration,
@@ -37,7 +37,7 @@ from .search import (
     resolve_horizon,
     widen,
 )
-from .simulation import check_budget, kernel_inputs, pad_rows
+from .simulation import DeviationRows, check_budget
 
 __all__ = [
     "PAPER_AXIAL_GRID",
@@ -115,21 +115,15 @@ def _points_horizon(points, horizon):
 
 
 def _point_rows(design, speed, points, friction, contact, solver):
-    """Kernel rows of the points of a search (deviation set per round): speeds, designs,
-    parameter, settings, shell and contact rows, and T_E at 90 deg per point (Eq. 1)."""
+    """Speeds, designs and the :class:`mvds.simulation.DeviationRows` of the points of a
+    search (the deviation is set per round)."""
     spd = np.array([float(pt.get("speed", speed)) for pt in points])
     designs = [design.replace(**pt["design"]) if pt.get("design") else design
                for pt in points]
-    base = [kernel_inputs(dz, Operation(deviation=0.1, speed=float(w)), pt.get("torsional"),
-                          pt.get("axial"), pt.get("profile"), friction, contact, solver,
-                          initial_angle=float(pt.get("initial_angle", 0.0)), record=False)
-            for pt, w, dz in zip(points, spd, designs, strict=True)]
-    P0 = np.array([b[0] for b in base])
-    S = np.array([b[1] for b in base])
-    SH = pad_rows([b[2] for b in base])
-    FN = pad_rows([b[3] for b in base])
-    te_unit = np.array([eccentric_amplitude(dz, math.pi / 2) for dz in designs])
-    return spd, designs, P0, S, SH, FN, te_unit
+    rows = DeviationRows([{**pt, "design": dz, "speed": float(w)}
+                          for pt, w, dz in zip(points, spd, designs, strict=True)],
+                         friction, contact, solver)
+    return spd, designs, rows
 
 
 def _end_scan(rotates, lo, hi, rows, size):
@@ -198,14 +192,11 @@ def search_many(design: Design, speed: float, points: list[dict], *, friction=No
     tolerance = check_search_option("tolerance", tolerance)
     horizon, _auto = _points_horizon(points, horizon)
     solver = SolverSettings(duration=horizon, stop_when_decided=True)
-    spd, designs, P0, S, SH, FN, te_unit = _point_rows(design, speed, points, friction,
-                                                       contact, solver)
+    spd, designs, inputs = _point_rows(design, speed, points, friction, contact, solver)
     sims = np.zeros(n, dtype=int)
 
     def rotates(devs, rows):
-        P = P0[rows].copy()
-        set_eccentric(P, te_unit[rows] * np.sin(devs))
-        out = run_rows(P, S[rows], SH[rows], FN[rows])
+        out = run_rows(*inputs.at(devs, rows))
         check_budget(out, horizon)
         np.add.at(sims, rows, 1)
         return result_column(out, "outcome") == OutcomeKind.ROTATES

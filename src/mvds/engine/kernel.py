@@ -177,7 +177,7 @@ def _event_step(t, th, om, k1, h, h_resume, g, relmin, sgn, led, m, cfg, sh, fn,
     """An accepted step of length h with an event inside: step to the earliest event and
     apply the rules there. Returns the state tuple of :func:`slip_step`."""
     h_ev, which = _first_event(t, th, om, k1, h, g, relmin, sgn, led, m, sh, fn,
-                               cfg.early_decision)
+                               led.top_rule)
     th, om, _e1, _e2, _k = _dp_step(t, th, om, h_ev, k1, sgn, m, sh, fn)
     t = t + h_ev
     rules.on_step(led, t, th, om)
@@ -241,7 +241,7 @@ def slip_step(t, th, om, k1, h, h_resume, at_min, sgn, led, m, cfg, sh, fn, buf,
     if err > 1.0:  # rejected
         return t, th, om, k1, h * max(0.2, 0.9 * err ** -0.2), h_resume, at_min, False, sgn, \
             False
-    early = cfg.early_decision
+    early = led.top_rule
     g = _events(t + h, th1, om1, k7, sgn, led, m, sh, early)
     g0_min = _events(t, th, om, k1, sgn, led, m, sh, early)[EV_MIN]
     triggered = False
@@ -307,7 +307,7 @@ def run_kernel(p, s, sh, fn, buf):
     rules.start(led, th, om)
     stick, sgn = rules.initial_mode(th, om, m, sh, fn)
     rules.start_section(led, ring, th, om, stick, sgn, cfg)
-    rules.on_seal(led, t, th, om, m, cfg, fn)
+    rules.arm_rules(led, t, th, om, m, cfg, fn)
     if cfg.record:
         record_state(buf, led, 0.0, th, om, stick, sgn, m, sh, fn)
     h = cfg.first_step

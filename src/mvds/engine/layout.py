@@ -49,6 +49,7 @@ __all__ = [
     "pack_result",
     "record",
     "result_column",
+    "set_deviation",
     "set_eccentric",
     "unpack_params",
     "unpack_settings",
@@ -79,6 +80,9 @@ class EarlyRule(enum.IntEnum):
     #: the energy seal: trapped below the friction potential's barrier for good
     #: (:func:`mvds.engine.rules.on_seal`)
     SEAL = 3
+    #: passed the top under vibration with the shell never turning backwards
+    #: (:func:`mvds.engine.rules.arm_rules`): a lap must follow
+    PASS = 4
 
 
 class Law(enum.IntEnum):
@@ -264,6 +268,25 @@ def set_eccentric(P: np.ndarray, eccentric) -> None:
         T_E amplitude per row, N*m.
     """
     P[:, P_TE] = eccentric
+
+
+def set_deviation(P: np.ndarray, P90: np.ndarray, deviation) -> None:
+    """Write the deviation-dependent torques into the rows of ``P`` (in place): the eccentric
+    moment (Eq. 1) and the bearing friction (Eq. 3) are both proportional to sin(alpha), so
+    they are the rows ``P90`` built at alpha = 90 deg times sin(deviation).
+
+    Parameters
+    ----------
+    P : ndarray, shape (n, 13)
+        Parameter rows (any deviation).
+    P90 : ndarray, shape (n, 13)
+        The same rows built at alpha = 90 deg.
+    deviation : float or ndarray, shape (n,)
+        Well deviation per row, rad.
+    """
+    s = np.sin(deviation)
+    P[:, P_TE] = P90[:, P_TE] * s
+    P[:, P_TB] = P90[:, P_TB] * s
 
 
 @dataclass(frozen=True)
@@ -474,6 +497,8 @@ LEDGER = np.dtype([
     # stroboscopic section (rules.on_section): next sample time, samples taken, the period
     # found (the samples themselves are in the run's section ring, new_ring)
     ("t_sec", np.float64), ("sec_k", np.int64), ("sec_p", np.int64),
+    # the top rule (passing theta = pi decides "rotates"): armed, and the code it records
+    ("top_rule", np.bool_), ("top_code", np.float64),
 ])
 
 

@@ -128,7 +128,7 @@ def _slip_leg(t, th, om, sgn, skip_min, ledger, m, p, cfg, sh, fn, rec, ring):
         # a short leg: past a minimum without that event, or until the turn event is armed
         # (as the kernel arms it after its first step)
         t_stop = min(t_stop, t + min(cfg.max_step / 4, 1e-4))
-    named = _event_functions(sgn, led, m, p, sh, fn, skip_min, cfg.early_decision)
+    named = _event_functions(sgn, led, m, p, sh, fn, skip_min, bool(led["top_rule"]))
     # a first step long enough that an event surface we restart on (relative velocity or
     # omega_E = 0, exactly zero at t) is not re-detected by rounding at t
     first = min(cfg.max_step / 4, 1e-5, max(t_stop - t, 1e-12))
@@ -193,7 +193,7 @@ def run_scipy(p, s, sh, fn):
     rules.start(led, th, om)
     stick, sgn = rules.initial_mode(th, om, m, sh, fn)
     rules.start_section(led, ring, th, om, stick, sgn, cfg)
-    rules.on_seal(led, t, th, om, m, cfg, fn)
+    rules.arm_rules(led, t, th, om, m, cfg, fn)
     rules.record_state(rec.room(1), led, t, th, om, stick, sgn, m, sh, fn)
     skip_min = False
     while t < cfg.t_end:

@@ -50,6 +50,7 @@ __all__ = [
     "EV_TURN",
     "EV_UP",
     "STOP",
+    "arm_rules",
     "arm_turn",
     "at_section",
     "finished",
@@ -94,6 +95,7 @@ SEAL_MARGIN = 1e3
 _BY_CONSTANT = float(EarlyRule.CONSTANT_INPUT)
 _BY_SECTION = float(EarlyRule.SECTION)
 _BY_SEAL = float(EarlyRule.SEAL)
+_BY_PASS = float(EarlyRule.PASS)
 
 
 @njit(cache=True)
@@ -139,6 +141,48 @@ def start(led, th, om):
     led.t_sec = math.inf
     led.sec_k = 0
     led.sec_p = 0
+    led.top_rule = False
+    led.top_code = _BY_CONSTANT
+
+
+@njit(cache=True)
+def arm_rules(led, t, th, om, m, cfg, fn):
+    """Arm the rules that need the model, after :func:`start`: the top rule and the energy
+    seal (checked at once: a run can be sealed from its start).
+
+    The **top rule** (:func:`on_top`: passing theta = pi forwards decides "rotates") holds at
+    constant input (``cfg.early_decision``) and, under vibration, wherever the energy seal's
+    conditions hold (``cfg.speed_floor`` >= 0: Coulomb friction, constant contact force, no
+    bearing or mud torque, the shell never turning backwards) and the lap lies before the
+    next well: theta_0 + 2 pi < theta_top + pi + asin(T_d / T_E). Between the barrier
+    pi - asin(T_d / T_E) and that well, T_d - T_E sin(theta) > 0, so at omega_E = 0 the block
+    (slipping forwards, or stuck to a shell that does not turn back) accelerates forwards:
+    omega_E cannot change sign there, theta increases until the lap (docs/theory.md,
+    "Outcome rules").
+
+    Parameters
+    ----------
+    led : LEDGER record
+        The run's ledger, updated in place.
+    t, th, om : float
+        Start time (s), theta (rad), omega_E (rad/s).
+    m : Model
+        Kernel parameters.
+    cfg : Config
+        Run settings.
+    fn : ndarray
+        Packed contact force.
+    """
+    if cfg.early_decision:
+        led.top_rule = True
+        led.top_code = _BY_CONSTANT
+    elif cfg.speed_floor >= 0.0 and m.eccentric > 0.0:
+        ratio = m.mu_dynamic * m.friction_radius * fn_value(t, fn) / m.eccentric
+        a = math.asin(min(max(ratio, 0.0), 1.0))
+        if ratio > 0.0 and led.th0 + TWO_PI < led.th_top + math.pi + a:
+            led.top_rule = True
+            led.top_code = _BY_PASS
+    on_seal(led, t, th, om, m, cfg, fn)
 
 
 @njit(cache=True)
@@ -591,7 +635,7 @@ def on_top(led, t):
         led.decided = True
         led.t_decided = t
         led.outcome = OutcomeKind.ROTATES
-        led.early_flag = _BY_CONSTANT
+        led.early_flag = led.top_code
         led.direction = 1.0
 
 
@@ -794,7 +838,7 @@ def _stick_event(t, th_s, phi_s, sgn, led, m, cfg, sh, fn, buf):
     if _lap_passed(led, th):
         on_lap(led, t, th)
         return th, om, True, sgn, led.laps >= cfg.laps
-    if cfg.early_decision and led.th_top - th <= 0.0:
+    if led.top_rule and led.th_top - th <= 0.0:
         on_top(led, t)
         return th, om, True, sgn, cfg.stop_when_decided
     tn = t_need(t, th, m, sh, fn)  # stick -> slip, in the direction the torque needs
@@ -845,8 +889,8 @@ def stick_phase(t, th, om, sgn, led, m, cfg, sh, fn, buf, ring):
         at_knot = at_bp and next_breakpoint(t, sh) == t1
         th1 = th_s + shell_angle(t1, sh) - phi_s
         led.n_steps += 1
-        if _stick_hit(t1, th1, led, m, sh, fn, cfg.early_decision):
-            t = _stick_locate(t, t1, th_s, phi_s, led, m, sh, fn, cfg.early_decision)
+        if _stick_hit(t1, th1, led, m, sh, fn, led.top_rule):
+            t = _stick_locate(t, t1, th_s, phi_s, led, m, sh, fn, led.top_rule)
             th, om, stick, sgn, leave = _stick_event(t, th_s, phi_s, sgn, led, m, cfg, sh, fn,
                                                      buf)
             at_section(led, ring, t, th, om, stick, sgn, cfg)
