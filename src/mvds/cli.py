@@ -572,7 +572,8 @@ def _add_map_parser(sub) -> None:
     mp.add_argument("--tolerance", metavar="ANGLE", help='bracket width (default "0.005 deg")')
     mp.add_argument("--quick", action="store_true", help="coarse grid (same figures)")
     mp.add_argument("--workers", type=int, metavar="N",
-                    help="local worker processes (default: all cores; 0: in this process)")
+                    help="local worker processes (default 0: in this process, on all cores "
+                    "with numba threads)")
     mp.add_argument("--scheduler", metavar="ADDRESS",
                     help="run on an existing Dask distributed scheduler, e.g. tcp://host:8786")
     mp.add_argument("--chunk", type=int, default=32, metavar="N",

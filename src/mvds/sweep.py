@@ -678,8 +678,9 @@ class MapRun:
             Continue an existing store written with the same settings (else refused, naming
             the setting that differs).
         workers : int, optional
-            0: in this process (numba threads); N: a local pool of N spawned processes, one
-            numba thread each, which exit when this process dies (default: all cores).
+            0 or None (default): in this process, on all cores (numba threads); N: a local
+            pool of N spawned processes, one numba thread each, which exit when this process
+            dies (worth it for long maps: each process starts in about a second).
         scheduler : str or distributed.Client, optional
             An existing Dask distributed scheduler address (or client).
         chunk : int
@@ -746,7 +747,7 @@ class MapRun:
     def _execute(self, bounds, write, failures, workers, scheduler, retries, timeouts):
         """Run the chunks ``bounds`` (index -> point range) on the chosen executor."""
         if workers is None:
-            workers = os.cpu_count() or 1
+            workers = 0
         if scheduler is not None:
             self._run_dask(scheduler, bounds, write, failures, retries, *timeouts)
         elif workers == 0 or len(bounds) <= 1:
