@@ -272,9 +272,10 @@ def _cmd_critical(args) -> int:
     print(f"  critical deviation angle {d['critical_deviation_deg']:.4f} deg "
           f"(rotates at {d['lower_deg']:.4f}, does not at {d['upper_deg']:.4f}; "
           f"{res.simulations} simulations)")
-    if res.section_decided or res.undecided:
-        print(f"  {res.section_decided} runs decided by a periodic orbit at the stroboscopic "
-              f"section, {res.undecided} reached the horizon undecided")
+    if res.section_decided or res.undecided or res.sealed:
+        print(f"  {res.sealed} runs sealed below the energy barrier, {res.section_decided} "
+              f"decided by a periodic orbit at the stroboscopic section, {res.undecided} "
+              "reached the horizon undecided")
     if not res.monotonic:
         print("  NOT MONOTONIC in the deviation: transitions at "
               + ", ".join(f"{a:.4f}-{b:.4f} deg" for a, b in d["transitions_deg"]))

@@ -24,7 +24,7 @@ import numpy as np
 
 from . import analytic
 from .engine.kernel import run_rows
-from .engine.layout import KernelSettings, OutcomeKind, result_column
+from .engine.layout import EarlyRule, KernelSettings, OutcomeKind, result_column
 from .parameters import (
     Design,
     Operation,
@@ -202,6 +202,9 @@ class CriticalAngle:
         Simulations decided "cannot rotate" by a periodic orbit at the stroboscopic section.
     undecided : int
         Simulations that reached ``horizon`` undecided (counted as "does not rotate").
+    sealed : int
+        Simulations decided "cannot rotate" by the energy seal (docs/theory.md, "Outcome
+        rules").
     """
 
     critical_deviation: float
@@ -218,6 +221,7 @@ class CriticalAngle:
     horizon_rule: str = "fixed"
     section_decided: int = 0
     undecided: int = 0
+    sealed: int = 0
 
     def to_dict(self) -> dict:
         """JSON-ready dict: angles in deg, speed in rad/s, horizon in s."""
@@ -239,6 +243,7 @@ class CriticalAngle:
             "horizon_rule": self.horizon_rule,
             "section_decided": self.section_decided,
             "undecided": self.undecided,
+            "sealed": self.sealed,
             **self.vibration,
         }
 
@@ -324,7 +329,7 @@ def critical_deviation(design: Design | None = None, speed: float = PAPER_HIGH_S
                 "(constant speed plus torsional and axial vibration of commensurate "
                 "frequencies, no speed profile); give the horizon in s")
     count = [0]
-    tally = [0, 0]  # decided by the section, undecided at the horizon
+    tally = [0, 0, 0]  # decided by the section, undecided at the horizon, sealed
     width = [math.nan]  # bracket being bisected, rad (for progress reports)
 
     known: dict[float, bool] = {}  # deviation -> rotates: a run is never repeated
@@ -338,6 +343,7 @@ def critical_deviation(design: Design | None = None, speed: float = PAPER_HIGH_S
             count[0] += new.size
             tally[0] += int(np.sum(result_column(out, "section_period") > 0))
             tally[1] += int(np.sum(~np.isfinite(result_column(out, "decided_at"))))
+            tally[2] += int(np.sum(result_column(out, "early") == EarlyRule.SEAL))
             known.update(zip(new.tolist(), (result_column(out, "outcome")
                                             == OutcomeKind.ROTATES).tolist(), strict=True))
             if progress is not None:
@@ -401,4 +407,4 @@ def critical_deviation(design: Design | None = None, speed: float = PAPER_HIGH_S
     return CriticalAngle(0.5 * (lower + upper), lower, upper, settled, count[0],
                          len(results) == 1, transitions, float(speed), float(horizon),
                          float(tolerance), vib, "auto" if auto else "fixed", tally[0],
-                         tally[1])
+                         tally[1], tally[2])

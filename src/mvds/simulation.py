@@ -493,8 +493,9 @@ def _outcome(r) -> Outcome:
         rule = (f"periodic orbit of {res.section_period} forcing period(s) at the "
                 f"stroboscopic section after {res.section_count} periods: cannot rotate")
     elif res.outcome == OutcomeKind.ROTATES:
-        rule = "passed the top (theta = pi) at constant input" if res.early else \
-            "completed a lap"
+        rule = {EarlyRule.CONSTANT_INPUT: "passed the top (theta = pi) at constant input",
+                EarlyRule.PASS: "passed the top (theta = pi) with the shell never turning "
+                                "backwards: a lap follows"}.get(res.early, "completed a lap")
     elif res.outcome == OutcomeKind.SETTLES:
         rule = "swing amplitude below the settle tolerance"
     elif res.early:
