@@ -217,3 +217,16 @@ def test_search_many_and_critical_deviation_agree_with_bearing_friction():
     one = critical_deviation(Design(), W, torsional=tv, friction=fr, horizon=20.0)
     many = search_many(Design(), W, [{"torsional": tv}], friction=fr, horizon=20.0)
     assert many["lower"][0] == one.lower and many["upper"][0] == one.upper
+
+
+def test_no_top_rule_when_the_shell_comes_to_rest_for_good():
+    # a speed pulse 0 -> 4 -> 0 rad/s: the block is carried past theta = pi in stick and held
+    # there when the shell stops (found by an independent review): no lap follows, so the top
+    # rule must not fire; the rules and a 200 s run without them agree
+    pulse = SpeedProfile([0.0, 1.0, 2.0], [0.0, 4.0, 0.0])
+    op = Operation(deviation=math.radians(3.0), speed=0.0)
+    a = simulate(Design(), op, profile=pulse, record=False,
+                 solver=SolverSettings(duration=20.0, stop_when_decided=True))
+    b = simulate(Design(), op, profile=pulse, record=False, solver=LONG)
+    assert a.outcome.kind == b.outcome.kind == "settles"
+    assert a.outcome.settled_angle == b.outcome.settled_angle > math.pi

@@ -20,6 +20,7 @@ import numpy as np
 from numba import njit
 
 __all__ = [
+    "final_mean_speed",
     "is_constant",
     "min_period",
     "next_breakpoint",
@@ -165,6 +166,15 @@ def next_breakpoint(t, sh):
     if n == 0 or j >= n:
         return np.inf
     return sh[base + j]
+
+
+@njit(cache=True)
+def final_mean_speed(sh):
+    """Mean shell speed after the last profile knot, rad/s: omega_0 plus the profile's last
+    speed (the torsional terms have zero mean)."""
+    o = _pwl_offset(sh)
+    n = int(sh[o])
+    return sh[0] + (sh[o + n + n] if n > 0 else 0.0)
 
 
 @njit(cache=True)

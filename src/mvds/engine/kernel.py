@@ -307,7 +307,7 @@ def run_kernel(p, s, sh, fn, buf):
     rules.start(led, th, om)
     stick, sgn = rules.initial_mode(th, om, m, sh, fn)
     rules.start_section(led, ring, th, om, stick, sgn, cfg)
-    rules.arm_rules(led, t, th, om, m, cfg, fn)
+    rules.arm_rules(led, t, th, om, m, cfg, sh, fn)
     if cfg.record:
         record_state(buf, led, 0.0, th, om, stick, sgn, m, sh, fn)
     h = cfg.first_step

@@ -193,7 +193,7 @@ def run_scipy(p, s, sh, fn):
     rules.start(led, th, om)
     stick, sgn = rules.initial_mode(th, om, m, sh, fn)
     rules.start_section(led, ring, th, om, stick, sgn, cfg)
-    rules.arm_rules(led, t, th, om, m, cfg, fn)
+    rules.arm_rules(led, t, th, om, m, cfg, sh, fn)
     rules.record_state(rec.room(1), led, t, th, om, stick, sgn, m, sh, fn)
     skip_min = False
     while t < cfg.t_end:

@@ -37,7 +37,13 @@ import math
 from numba import njit
 
 from ..dynamics.contact import fn_value
-from ..dynamics.excitation import next_breakpoint, shell_accel, shell_angle, shell_speed
+from ..dynamics.excitation import (
+    final_mean_speed,
+    next_breakpoint,
+    shell_accel,
+    shell_angle,
+    shell_speed,
+)
 from .layout import SECTION_MAX_PERIOD, SECTION_RING, EarlyRule, Law, OutcomeKind, record
 from .model import capacity, friction_torque, t_need
 
@@ -146,19 +152,20 @@ def start(led, th, om):
 
 
 @njit(cache=True)
-def arm_rules(led, t, th, om, m, cfg, fn):
+def arm_rules(led, t, th, om, m, cfg, sh, fn):
     """Arm the rules that need the model, after :func:`start`: the top rule and the energy
     seal (checked at once: a run can be sealed from its start).
 
     The **top rule** (:func:`on_top`: passing theta = pi forwards decides "rotates") holds at
     constant input (``cfg.early_decision``) and, under vibration, wherever the energy seal's
     conditions hold (``cfg.speed_floor`` >= 0: Coulomb friction, constant contact force, no
-    bearing or mud torque, the shell never turning backwards) and the lap lies before the
-    next well: theta_0 + 2 pi < theta_top + pi + asin(T_d / T_E). Between the barrier
+    bearing or mud torque, the shell never turning backwards), the shell keeps turning (its
+    mean speed after the last profile knot is positive) and the lap lies before the next
+    well: theta_0 + 2 pi < theta_top + pi + asin(T_d / T_E). Between the barrier
     pi - asin(T_d / T_E) and that well, T_d - T_E sin(theta) > 0, so at omega_E = 0 the block
     (slipping forwards, or stuck to a shell that does not turn back) accelerates forwards:
-    omega_E cannot change sign there, theta increases until the lap (docs/theory.md,
-    "Outcome rules").
+    omega_E cannot change sign there, and the shell, which keeps turning, carries theta on to
+    the lap (docs/theory.md, "Outcome rules").
 
     Parameters
     ----------
@@ -170,13 +177,15 @@ def arm_rules(led, t, th, om, m, cfg, fn):
         Kernel parameters.
     cfg : Config
         Run settings.
+    sh : ndarray
+        Packed shell input.
     fn : ndarray
         Packed contact force.
     """
     if cfg.early_decision:
         led.top_rule = True
         led.top_code = _BY_CONSTANT
-    elif cfg.speed_floor >= 0.0 and m.eccentric > 0.0:
+    elif cfg.speed_floor >= 0.0 and m.eccentric > 0.0 and final_mean_speed(sh) > 0.0:
         ratio = m.mu_dynamic * m.friction_radius * fn_value(t, fn) / m.eccentric
         a = math.asin(min(max(ratio, 0.0), 1.0))
         if ratio > 0.0 and led.th0 + TWO_PI < led.th_top + math.pi + a:
