@@ -107,6 +107,14 @@ def _events(t, th, om, a, sgn, led, m, sh, early):
 
 
 @njit(cache=True)
+def _g_min(t, a, sgn, m, sh):
+    """Event function (5) of :func:`_events` alone (the step start needs only it)."""
+    if m.law == Law.COULOMB:
+        return -sgn * (shell_accel(t, sh) - a)
+    return 1.0
+
+
+@njit(cache=True)
 def _locate(ev, t, th, om, k1, h, fb, sgn, led, m, sh, fn, early):
     """Step length in (0, h] to the first zero of event function ``ev`` (Illinois on the
     step length; every evaluation is one Dormand-Prince step from t, so the event state has
@@ -243,7 +251,7 @@ def slip_step(t, th, om, k1, h, h_resume, at_min, sgn, led, m, cfg, sh, fn, buf,
             False
     early = led.top_rule
     g = _events(t + h, th1, om1, k7, sgn, led, m, sh, early)
-    g0_min = _events(t, th, om, k1, sgn, led, m, sh, early)[EV_MIN]
+    g0_min = _g_min(t, k1, sgn, m, sh)
     triggered = False
     for ev in range(EV_MIN):
         if g[ev] <= 0.0:

@@ -57,6 +57,8 @@ def friction_core(th, om, ws, fnv, sgn, m):
         mu = regularized_mu(om - ws, m.mu_dynamic, m.mu_static, m.w_stiction, m.w_dynamic)
         return (mu * m.friction_radius * fnv
                 + m.bearing * abs(math.cos(th)) * smooth_sign(ws - om, m.w_dynamic))
+    if m.bearing == 0.0:  # no Eq. 3 term: skip its cosine (the hot path of every step)
+        return sgn * (m.mu_dynamic * m.friction_radius * fnv)
     return sgn * (m.mu_dynamic * m.friction_radius * fnv + m.bearing * abs(math.cos(th)))
 
 
