@@ -114,6 +114,20 @@ def _memory(fraction):
     return int(out.stdout.split()[-1]) / 1024
 
 
+def _cli_wall():
+    """Wall time of ``mvds map torsional`` (start, compute, NetCDF, CSV, figures) in a fresh
+    process, and the compute time it reports."""
+    import json
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as tmp:
+        t0 = time.perf_counter()
+        out = subprocess.run([sys.executable, "-m", "mvds", "map", "torsional", "--out", tmp,
+                              "--json"], capture_output=True, text=True, check=True)
+        wall = time.perf_counter() - t0
+    return wall, float(json.loads(out.stdout)["elapsed_s"])
+
+
 def main():
     run = sweep.torsional_run()
     n = len(run.points)
@@ -154,10 +168,15 @@ def main():
     print(f"  plain numba bisection (11 sims, full 20 s, 1 thread): {t_plain:.2f} s for "
           f"{plain.size} points; largest difference to the map {worst:.4f} deg "
           f"({int(np.sum(diff[ok] > 0.01))} points beyond 0.01 deg)")
+    wall, compute = _cli_wall()
+    print(f"  mvds map torsional from the shell: wall {wall:.2f} s, compute {compute:.2f} s "
+          f"(start, NetCDF, CSV and figures {wall - compute:.2f} s)")
     print("issue 11 targets:")
     print(f"  Fig. 11 map compute {t0:.2f} s <= 2 s: {_met(t0 <= 2.0)}")
     print(f"  vs plain numba bisection {t_plain / t0:.1f}x >= 5x: {_met(t_plain / t0 >= 5.0)}")
     print(f"  same answers within 0.01 deg: {_met(ok.all() and worst <= 0.01)}")
+    print(f"  CLI wall within about 1 s of compute ({wall - compute:.2f} s): "
+          f"{_met(wall - compute <= 1.0)}")
     print(f"  memory flat in grid size (full / quarter {m_f / m_q:.2f} <= 1.2): "
           f"{_met(m_f / m_q <= 1.2)}")
 

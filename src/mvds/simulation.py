@@ -381,7 +381,7 @@ def kernel_inputs(design: Design, operation: Operation, torsional=None, axial=No
     # early decision is exact only for constant inputs (docs/theory.md, "Outcome rules")
     constant = _exc.is_constant(sh) and int(fn[0]) == _contact.MODE_CONSTANT
     tp = design.valve_friction * kp.friction_radius * f0
-    early = constant and design.damping * abs(operation.speed) < tp and operation.speed >= 0
+    early = constant and design.damping * abs(operation.speed) < tp and operation.speed > 0
 
     section = input_period(sh, fn) if solver.periodic_decision and not early else 0.0
     floor = seal_floor(sh, fn, kp, solver) if not constant else math.nan

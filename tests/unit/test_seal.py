@@ -230,3 +230,17 @@ def test_no_top_rule_when_the_shell_comes_to_rest_for_good():
     b = simulate(Design(), op, profile=pulse, record=False, solver=LONG)
     assert a.outcome.kind == b.outcome.kind == "settles"
     assert a.outcome.settled_angle == b.outcome.settled_angle > math.pi
+
+
+def test_no_top_rule_at_constant_input_when_the_shell_stands_still():
+    # a shell at rest and a block released forwards at 5 rad/s from 2.8 rad: it passes
+    # theta = pi and is held (found by an independent review of the older constant-input
+    # top rule, which assumed a turning shell); the early rules now need a turning shell
+    op = Operation(deviation=math.radians(3.0), speed=0.0)
+    kw = {"initial_angle": 2.8, "initial_speed": 5.0, "record": False}
+    a = simulate(Design(), op, solver=SolverSettings(duration=20.0, stop_when_decided=True),
+                 **kw)
+    b = simulate(Design(), op, solver=LONG, **kw)
+    assert a.outcome.kind == b.outcome.kind == "settles"
+    assert a.outcome.settled_angle == pytest.approx(b.outcome.settled_angle, abs=1e-9)
+    assert a.outcome.settled_angle > math.pi
