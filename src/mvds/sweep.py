@@ -678,9 +678,8 @@ class MapRun:
             Continue an existing store written with the same settings (else refused, naming
             the setting that differs).
         workers : int, optional
-            0 or None (default): in this process, on all cores (numba threads); N: a local
-            pool of N spawned processes, one numba thread each, which exit when this process
-            dies (worth it for long maps: each process starts in about a second).
+            0 or None (default): in this process, numba threads on all cores; N: a pool of N
+            spawned processes (one thread each; they exit when this process dies).
         scheduler : str or distributed.Client, optional
             An existing Dask distributed scheduler address (or client).
         chunk : int
