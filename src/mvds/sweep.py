@@ -573,11 +573,15 @@ class MapRun:
         return "the settings differ"
 
     def _open_store(self, path, chunk, resume):
+        n = len(self.points)
+        fp = self.fingerprint()
+        if path is None:  # no store asked: plain arrays (a Zarr group in memory costs ~10 ms
+            return _MemoryStore(n, chunk, {"fingerprint": fp, "kind": self.kind,  # a chunk)
+                                           "points": n, "chunk": chunk,
+                                           "settings": self.settings()})
         import zarr
         from zarr.codecs import Crc32cCodec, ZstdCodec
 
-        n = len(self.points)
-        fp = self.fingerprint()
         root = None if path is None else __import__("pathlib").Path(path)
         exists = root is not None and root.exists() and (not root.is_dir()
                                                          or any(root.iterdir()))
@@ -604,10 +608,6 @@ class MapRun:
                 raise RunError(f"store {str(path)!r} is damaged (array {bad[0]!r} has the wrong "
                                "shape); remove it or choose another --out")
             return g
-        if path is None:  # no store asked: plain arrays (a Zarr group in memory costs ~10 ms
-            return _MemoryStore(n, chunk, {"fingerprint": fp, "kind": self.kind,  # a chunk)
-                                           "points": n, "chunk": chunk,
-                                           "settings": self.settings()})
         g = zarr.open_group(str(path), mode="w")
         # every chunk carries a CRC32C checksum (Zarr v3 codec): truncation and corruption are
         # detected on read; empty chunks are written too, so a missing chunk is damage
@@ -707,7 +707,8 @@ class MapRun:
         damaged = []
         if store is not None and resume:
             _done, damaged = self._verify(g, chunk, n)
-        todo = [i for i in range(math.ceil(n / chunk)) if not bool(g["done"][i])]
+        done = np.asarray(g["done"][:], dtype=bool)  # one read, not one per chunk
+        todo = [i for i in range(math.ceil(n / chunk)) if not done[i]]
         t0 = time.perf_counter()
         bar = None
         if progress:

@@ -339,7 +339,7 @@ def run_kernel(p, s, sh, fn, buf):
     return pack_result(led, t, buf.shape[0])
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, nogil=True)
 def run_batch(P, S, sh, fn):
     """Run many parameter sets (rows of ``P``, settings rows ``S``) without recording, in
     parallel over the rows (numba ``prange``); ``sh`` and ``fn`` are shared.
@@ -366,7 +366,7 @@ def run_batch(P, S, sh, fn):
     return out
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, nogil=True)
 def run_rows(P, S, SH, FN):
     """Like :func:`run_batch` but every row has its own shell input and contact force.
 
