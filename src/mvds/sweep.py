@@ -704,11 +704,7 @@ class MapRun:
         g = self._open_store(store, int(chunk), resume)
         chunk = int(g.attrs["chunk"])
         n = len(self.points)
-        damaged = []
-        if store is not None and resume:
-            _done, damaged = self._verify(g, chunk, n)
-        done = np.asarray(g["done"][:], dtype=bool)  # one read, not one per chunk
-        todo = [i for i in range(math.ceil(n / chunk)) if not done[i]]
+        todo, damaged = self._todo(g, chunk, n, store is not None and resume)
         t0 = time.perf_counter()
         bar = None
         if progress:
@@ -743,6 +739,12 @@ class MapRun:
         ds.attrs["elapsed_s"] = time.perf_counter() - t0
         ds.attrs["damaged_chunks_recomputed"] = len(damaged)
         return ds
+
+    def _todo(self, g, chunk: int, n: int, resume: bool):
+        """Chunks still to compute, and those found damaged on resume (recomputed)."""
+        damaged = self._verify(g, chunk, n)[1] if resume else []
+        done = np.asarray(g["done"][:], dtype=bool)  # one read, not one per chunk
+        return [i for i in range(math.ceil(n / chunk)) if not done[i]], damaged
 
     def _execute(self, bounds, write, failures, workers, scheduler, retries, timeouts):
         """Run the chunks ``bounds`` (index -> point range) on the chosen executor."""
