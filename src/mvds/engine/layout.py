@@ -27,7 +27,7 @@ from __future__ import annotations
 import enum
 import math
 from collections import namedtuple
-from dataclasses import astuple, dataclass, fields
+from dataclasses import dataclass, fields
 
 import numpy as np
 from numba import njit
@@ -199,7 +199,7 @@ class KernelParams:
 
     def pack(self) -> np.ndarray:
         """The float64 vector ``p`` (length 13) the kernels take."""
-        return np.array([float(v) for v in astuple(self)], dtype=np.float64)
+        return np.array([float(getattr(self, f.name)) for f in fields(self)], dtype=np.float64)
 
     @classmethod
     def from_row(cls, p) -> KernelParams:
@@ -342,7 +342,7 @@ class KernelSettings:
 
     def pack(self) -> np.ndarray:
         """The float64 vector ``s`` (length 13) the kernels take."""
-        return np.array([float(v) for v in astuple(self)], dtype=np.float64)
+        return np.array([float(getattr(self, f.name)) for f in fields(self)], dtype=np.float64)
 
     @classmethod
     def from_row(cls, s) -> KernelSettings:
