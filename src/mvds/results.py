@@ -169,6 +169,10 @@ class Outcome:
     section_periods : int
         Forcing periods simulated (section samples after t = 0; 0 when the input is not
         periodic or the rule is off).
+    rule : str
+        ``decided_by`` as a code: ``"lap"``, ``"settled"``, ``"constant_input"``,
+        ``"section"``, ``"seal"``, ``"pass"`` (the top rule under vibration) or ``"horizon"``
+        (not decided within the duration).
     """
 
     kind: str
@@ -186,6 +190,7 @@ class Outcome:
     last_amplitude: float
     orbit_periods: int = 0
     section_periods: int = 0
+    rule: str = "horizon"
 
     @property
     def rotates(self) -> bool:
@@ -203,6 +208,7 @@ class Outcome:
         return {
             "outcome": self.kind,
             "decided_by": self.decided_by,
+            "rule": self.rule,
             "decided_at_s": num(self.decided_at),
             "settled_angle_deg": deg(self.settled_angle) if self.kind == "settles" else None,
             "stable_time_s": num(self.stable_time) if self.kind == "settles" else None,

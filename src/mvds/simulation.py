@@ -487,21 +487,26 @@ def _outcome(r) -> Outcome:
     res = KernelResult.from_row(r)
     kind = res.outcome.label
     if res.outcome == OutcomeKind.OSCILLATES and res.early == EarlyRule.SEAL:
-        rule = ("energy seal: trapped below the friction potential's barrier with the shell "
-                "speed never below the bound: cannot rotate")
+        code, rule = "seal", ("energy seal: trapped below the friction potential's barrier "
+                              "with the shell speed never below the bound: cannot rotate")
     elif res.outcome == OutcomeKind.OSCILLATES and res.section_period > 0:
-        rule = (f"periodic orbit of {res.section_period} forcing period(s) at the "
-                f"stroboscopic section after {res.section_count} periods: cannot rotate")
+        code, rule = "section", (f"periodic orbit of {res.section_period} forcing period(s) "
+                                 f"at the stroboscopic section after {res.section_count} "
+                                 "periods: cannot rotate")
+    elif res.outcome == OutcomeKind.ROTATES and res.early == EarlyRule.CONSTANT_INPUT:
+        code, rule = "constant_input", "passed the top (theta = pi) at constant input"
+    elif res.outcome == OutcomeKind.ROTATES and res.early == EarlyRule.PASS:
+        code, rule = "pass", ("passed the top (theta = pi) with the shell never turning "
+                              "backwards: a lap follows")
     elif res.outcome == OutcomeKind.ROTATES:
-        rule = {EarlyRule.CONSTANT_INPUT: "passed the top (theta = pi) at constant input",
-                EarlyRule.PASS: "passed the top (theta = pi) with the shell never turning "
-                                "backwards: a lap follows"}.get(res.early, "completed a lap")
+        code, rule = "lap", "completed a lap"
     elif res.outcome == OutcomeKind.SETTLES:
-        rule = "swing amplitude below the settle tolerance"
+        code, rule = "settled", "swing amplitude below the settle tolerance"
     elif res.early:
-        rule = "turned back before the top at constant input: bounded, cannot rotate"
+        code, rule = ("constant_input",
+                      "turned back before the top at constant input: bounded, cannot rotate")
     else:
-        rule = "neither rotated nor settled within the duration"
+        code, rule = "horizon", "neither rotated nor settled within the duration"
     return Outcome(
         kind=kind,
         decided_at=res.decided_at,
@@ -518,6 +523,7 @@ def _outcome(r) -> Outcome:
         last_amplitude=res.last_amplitude,
         orbit_periods=res.section_period,
         section_periods=res.section_count,
+        rule=code,
     )
 
 

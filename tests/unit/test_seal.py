@@ -128,6 +128,8 @@ def test_the_scipy_reference_makes_the_same_early_decisions():
         assert a.outcome.kind == b.outcome.kind
         assert a.outcome.decided_by == b.outcome.decided_by
         assert ("energy seal" in a.outcome.decided_by) == (rule == EarlyRule.SEAL)
+        assert a.outcome.rule == b.outcome.rule == rule.name.lower()
+        assert a.outcome.to_dict()["rule"] == a.outcome.rule
         assert a.outcome.decided_at == pytest.approx(b.outcome.decided_at, abs=1e-6)
 
 
