@@ -246,3 +246,27 @@ def test_no_top_rule_at_constant_input_when_the_shell_stands_still():
     assert a.outcome.kind == b.outcome.kind == "settles"
     assert a.outcome.settled_angle == pytest.approx(b.outcome.settled_angle, abs=1e-9)
     assert a.outcome.settled_angle > math.pi
+
+
+def test_early_rules_do_not_change_a_map():
+    # a 3 x 3 corner of Fig. 11 by the map engine (every early rule on) and by a plain
+    # bisection of full 20 s runs with every early rule off, from the same analytic bracket:
+    # the same critical angles within the tolerance (bench_maps.py does the whole map)
+    from mvds.search import DEFAULT_TOLERANCE, initial_bracket
+    from mvds.sweep import torsional_run
+
+    run = torsional_run(amplitudes=np.radians([0.0, 360.0, 720.0]), frequencies=[2.0, 10.0,
+                                                                                18.0])
+    ds = run.run(workers=0)
+    plain = SolverSettings(duration=20.0, stop_when_decided=False, periodic_decision=False,
+                           energy_seal=False)
+    rows = DeviationRows([{**pt, "design": Design(), "speed": W} for pt in run.points],
+                         solver=plain)
+    lo, hi = (np.full(len(run.points), b) for b in initial_bracket(Design(), W))
+    for _ in range(11):
+        mid = 0.5 * (lo + hi)
+        rot = result_column(run_rows(*rows.at(mid)), "outcome") == OutcomeKind.ROTATES
+        lo, hi = np.where(rot, mid, lo), np.where(rot, hi, mid)
+    diff = np.abs(0.5 * (lo + hi) - ds.critical_deviation.values.ravel())
+    assert np.all(diff <= DEFAULT_TOLERANCE), np.degrees(diff)
+    assert int(ds.simulations.sum()) > 0
