@@ -488,7 +488,7 @@ def _outcome(r) -> Outcome:
     kind = res.outcome.label
     if res.outcome == OutcomeKind.OSCILLATES and res.early == EarlyRule.SEAL:
         code, rule = "seal", ("energy seal: trapped below the friction potential's barrier "
-                              "with the shell speed never below the bound: cannot rotate")
+                              "for good: cannot rotate")
     elif res.outcome == OutcomeKind.OSCILLATES and res.section_period > 0:
         code, rule = "section", (f"periodic orbit of {res.section_period} forcing period(s) "
                                  f"at the stroboscopic section after {res.section_count} "
@@ -691,14 +691,22 @@ class DeviationRows:
         deviations : array_like
             Deviation per row, rad, 0 <= alpha <= 90 deg.
         rows : array_like of int, optional
-            Point indices, one per deviation.
+            Point indices, one per deviation (default: every deviation of the one point, or
+            one deviation per point, in order).
         """
         devs = np.atleast_1d(np.asarray(deviations, dtype=float))
-        rows = np.arange(devs.size) if rows is None else np.asarray(rows, dtype=int)
-        if not np.all((devs >= 0.0) & (devs <= math.pi / 2)):
-            bad = devs[~((devs >= 0.0) & (devs <= math.pi / 2))][0]
-            raise ParameterError(f"deviation = {math.degrees(bad)!r} deg is not allowed: "
-                                 "must be within 0 .. 90 deg")
+        if rows is None:
+            rows = (np.zeros(devs.size, dtype=int) if len(self.points) == 1
+                    else np.arange(len(self.points)))
+        rows = np.atleast_1d(np.asarray(rows, dtype=int))
+        if rows.size != devs.size:
+            raise ParameterError(f"deviations: {devs.size} given for {rows.size} rows; give "
+                                 "one deviation per row")
+        ok = np.isfinite(devs) & (devs >= 0.0) & (devs <= math.pi / 2)
+        if not ok.all():
+            bad = float(devs[~ok][0])
+            raise ParameterError(f"deviation = {bad:.6g} rad ({math.degrees(bad):.6g} deg) is "
+                                 "not allowed: must be finite and within 0 .. 90 deg")
         if self.contact.include_weight:
             built = [self._inputs(self.points[i], float(a)) for i, a in zip(rows, devs,
                                                                             strict=True)]

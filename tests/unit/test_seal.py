@@ -270,3 +270,17 @@ def test_early_rules_do_not_change_a_map():
     diff = np.abs(0.5 * (lo + hi) - ds.critical_deviation.values.ravel())
     assert np.all(diff <= DEFAULT_TOLERANCE), np.degrees(diff)
     assert int(ds.simulations.sum()) > 0
+
+
+def test_deviation_rows_take_one_deviation_per_row():
+    from mvds.errors import ParameterError
+
+    one = DeviationRows([{"design": Design(), "speed": W}])
+    assert one.at([0.05, 0.1, 0.2])[0].shape[0] == 3  # several deviations of the one point
+    two = DeviationRows([{"design": Design(), "speed": W}] * 2)
+    with pytest.raises(ParameterError, match="3 given for 2 rows"):
+        two.at([0.05, 0.1, 0.2])
+    with pytest.raises(ParameterError, match="deviation = nan rad .* must be finite"):
+        one.at([math.nan])
+    with pytest.raises(ParameterError, match="within 0 .. 90 deg"):
+        one.at([2.0])

@@ -926,7 +926,7 @@ def solve(spec_or_path, *, workers: int | None = 0, scheduler=None,
         A parsed spec, a TOML document as a dict (text values with units) or a TOML file.
     workers : int or None
         Simulations: 0 in this process on all numba threads (default), N a local process
-        pool, None all cores.
+        pool (None: as 0).
     scheduler : str or distributed.Client, optional
         A Dask scheduler to run the simulations on.
     verify : bool

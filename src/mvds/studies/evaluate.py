@@ -189,7 +189,7 @@ def evaluate(quantity: str, base: Design | None = None, changes: dict | None = N
         Speed, vibration, models and search settings (default: 120 r/min, no vibration).
     workers : int or None
         ``critical_deviation`` only: 0 runs in this process on all numba threads (default),
-        N a local process pool of N workers, None all cores.
+        N a local process pool of N workers (None: as 0).
     scheduler : str or distributed.Client, optional
         ``critical_deviation`` only: a Dask scheduler address to run the searches on.
     chunk : int, optional
@@ -227,7 +227,7 @@ def _simulated(base, arrays, n, cond, workers, scheduler, chunk, progress, t0) -
     points = [{"design": {k: float(a[i]) for k, a in arrays.items()}, "speed": cond.speed,
                "torsional": cond.torsional, "axial": cond.axial} for i in range(n)]
     if chunk is None:
-        if scheduler is None and workers == 0:
+        if scheduler is None and not workers:  # in this process: one parallel batch
             chunk = n
         else:
             w = workers if workers else 2
