@@ -280,7 +280,7 @@ def test_deviation_rows_take_one_deviation_per_row():
     two = DeviationRows([{"design": Design(), "speed": W}] * 2)
     with pytest.raises(ParameterError, match="3 given for 2 rows"):
         two.at([0.05, 0.1, 0.2])
-    with pytest.raises(ParameterError, match="deviation = nan rad .* must be finite"):
+    with pytest.raises(ParameterError, match=r"deviation = nan rad .* must be finite"):
         one.at([math.nan])
-    with pytest.raises(ParameterError, match="within 0 .. 90 deg"):
+    with pytest.raises(ParameterError, match=r"within 0 \.\. 90 deg"):
         one.at([2.0])
