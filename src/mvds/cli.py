@@ -11,6 +11,7 @@ them. The package itself is imported first, and it loads the compiled engine (nu
 from __future__ import annotations
 
 import argparse
+import gc
 import math
 import sys
 import warnings
@@ -659,7 +660,11 @@ def main(argv=None) -> int:
 
 def app() -> None:
     """Console-script entry point."""
-    sys.exit(main())
+    code = main()
+    # every output is written and closed by now: skip the interpreter's final garbage
+    # collection of everything the run imported (0.3-0.4 s after a map)
+    gc.freeze()
+    sys.exit(code)
 
 
 if __name__ == "__main__":  # pragma: no cover
