@@ -192,6 +192,31 @@ def mvds_search(tv):
     return math.degrees(r.critical_deviation), r.simulations
 
 
+def kernel_share(tv):
+    """Where one mvds search spends its time: (kernel s, runs, integrator steps), measured
+    in a separate run by wrapping the compiled batch call."""
+    from mvds import search
+    from mvds.engine.layout import result_column
+
+    spent = [0.0, 0, 0]
+    inner = search.run_rows
+
+    def wrapped(*rows):
+        t0 = time.perf_counter()
+        out = inner(*rows)
+        spent[0] += time.perf_counter() - t0
+        spent[1] += out.shape[0]
+        spent[2] += int(result_column(out, "n_steps").sum())
+        return out
+
+    search.run_rows = wrapped
+    try:
+        mvds_search(tv)
+    finally:
+        search.run_rows = inner
+    return spent
+
+
 def timed(fn, reps=1):
     best = math.inf
     out = None
@@ -232,6 +257,9 @@ def main():
             if ename.startswith("Exudyn"):
                 best = min(best, t_e)
         targets.append((name, t_m, best))
+        k_s, runs, steps = kernel_share(tv)
+        print(f"{'':16s} (mvds: compiled kernel {k_s * 1e3:.2f} ms for {runs} runs, "
+              f"{steps:,} steps; the rest is Python around it)")
     print("issue 11 targets (one search per case, mvds on one thread):")
     for name, t_m, best in targets:
         fast, ratio = t_m <= 3e-3, best / t_m
