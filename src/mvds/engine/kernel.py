@@ -84,7 +84,7 @@ def _dp_step(t, th, om, h, k1, sgn, m, sh, fn):
 
 
 @njit(cache=True)
-def _events(t, th, om, a, sgn, led, m, sh, early):
+def _events(t, th, om, a, sgn, led, m, sh):
     """Event functions, positive before the event: (0) relative velocity, (1) turn,
     (2) lap forward, (3) lap backward, (4) top, (5) minimum of the relative velocity.
 
@@ -102,7 +102,7 @@ def _events(t, th, om, a, sgn, led, m, sh, early):
     g_turn = led.osign * om if led.osign != 0.0 else 1.0
     g_up = led.th0 + 2.0 * math.pi - th
     g_dn = th - (led.th0 - 2.0 * math.pi)
-    g_top = led.th_top - th if early else 1.0
+    g_top = led.th_top - th if led.top_rule else 1.0
     return g_rel, g_turn, g_up, g_dn, g_top, g_min
 
 
@@ -115,11 +115,11 @@ def _g_min(t, a, sgn, m, sh):
 
 
 @njit(cache=True)
-def _locate(ev, t, th, om, k1, h, fb, sgn, led, m, sh, fn, early):
+def _locate(ev, t, th, om, k1, h, fb, sgn, led, m, sh, fn):
     """Step length in (0, h] to the first zero of event function ``ev`` (Illinois on the
     step length; every evaluation is one Dormand-Prince step from t, so the event state has
     the method's full accuracy). Returns the end of the final bracket (g <= 0 there)."""
-    fa = _events(t, th, om, k1, sgn, led, m, sh, early)[ev]
+    fa = _events(t, th, om, k1, sgn, led, m, sh)[ev]
     if fa <= 0.0:
         fa = 1e-300  # starts on the event surface
     a = 0.0
@@ -130,7 +130,7 @@ def _locate(ev, t, th, om, k1, h, fb, sgn, led, m, sh, fn, early):
         if not (a < c < b):
             c = 0.5 * (a + b)
         thc, omc, _e1, _e2, kc = _dp_step(t, th, om, c, k1, sgn, m, sh, fn)
-        fc = _events(t + c, thc, omc, kc, sgn, led, m, sh, early)[ev]
+        fc = _events(t + c, thc, omc, kc, sgn, led, m, sh)[ev]
         if fc <= 0.0:
             b = c
             fb = fc
@@ -149,7 +149,7 @@ def _locate(ev, t, th, om, k1, h, fb, sgn, led, m, sh, fn, early):
 
 
 @njit(cache=True)
-def _first_event(t, th, om, k1, h, g, relmin, sgn, led, m, sh, fn, early):
+def _first_event(t, th, om, k1, h, g, relmin, sgn, led, m, sh, fn):
     """The earliest event inside an accepted step of length h whose end values are ``g``.
     Returns (step length to it, its index). At a minimum of the relative velocity that lies
     below zero the relative velocity crossed zero and back: the first crossing is returned."""
@@ -160,15 +160,15 @@ def _first_event(t, th, om, k1, h, g, relmin, sgn, led, m, sh, fn, early):
             continue
         if ev == EV_MIN and not relmin:
             continue
-        b = _locate(ev, t, th, om, k1, h, g[ev], sgn, led, m, sh, fn, early)
+        b = _locate(ev, t, th, om, k1, h, g[ev], sgn, led, m, sh, fn)
         if which < 0 or b < h_ev:
             h_ev = b
             which = ev
     if which == EV_MIN:
         thm, omm, _e1, _e2, km = _dp_step(t, th, om, h_ev, k1, sgn, m, sh, fn)
-        g_rel_m = _events(t + h_ev, thm, omm, km, sgn, led, m, sh, early)[EV_REL]
+        g_rel_m = _events(t + h_ev, thm, omm, km, sgn, led, m, sh)[EV_REL]
         if g_rel_m <= 0.0:
-            h_ev = _locate(EV_REL, t, th, om, k1, h_ev, g_rel_m, sgn, led, m, sh, fn, early)
+            h_ev = _locate(EV_REL, t, th, om, k1, h_ev, g_rel_m, sgn, led, m, sh, fn)
             which = EV_REL
     return h_ev, which
 
@@ -184,8 +184,7 @@ def _step_error(th, om, th1, om1, eth, eom, cfg):
 def _event_step(t, th, om, k1, h, h_resume, g, relmin, sgn, led, m, cfg, sh, fn, buf, ring):
     """An accepted step of length h with an event inside: step to the earliest event and
     apply the rules there. Returns the state tuple of :func:`slip_step`."""
-    h_ev, which = _first_event(t, th, om, k1, h, g, relmin, sgn, led, m, sh, fn,
-                               led.top_rule)
+    h_ev, which = _first_event(t, th, om, k1, h, g, relmin, sgn, led, m, sh, fn)
     th, om, _e1, _e2, _k = _dp_step(t, th, om, h_ev, k1, sgn, m, sh, fn)
     t = t + h_ev
     rules.on_step(led, t, th, om)
@@ -249,8 +248,7 @@ def slip_step(t, th, om, k1, h, h_resume, at_min, sgn, led, m, cfg, sh, fn, buf,
     if err > 1.0:  # rejected
         return t, th, om, k1, h * max(0.2, 0.9 * err ** -0.2), h_resume, at_min, False, sgn, \
             False
-    early = led.top_rule
-    g = _events(t + h, th1, om1, k7, sgn, led, m, sh, early)
+    g = _events(t + h, th1, om1, k7, sgn, led, m, sh)
     g0_min = _g_min(t, k1, sgn, m, sh)
     triggered = False
     for ev in range(EV_MIN):

@@ -84,7 +84,7 @@ def _stick(t, th, om, sgn, ledger, m, cfg, sh, fn, rec, ring):
         rec.room(need + 16)
 
 
-def _event_functions(sgn, led, m, p, sh, fn, skip_min, early):
+def _event_functions(sgn, led, m, p, sh, fn, skip_min):
     """Terminal event functions of one slip leg (positive before the event)."""
     twopi = 2 * math.pi
     coulomb = m.law == Law.COULOMB
@@ -100,7 +100,7 @@ def _event_functions(sgn, led, m, p, sh, fn, skip_min, early):
         named.append(("turn", lambda tt, y: osign * y[1]))
     named.append(("up", lambda tt, y: th0 + twopi - y[0]))
     named.append(("dn", lambda tt, y: y[0] - (th0 - twopi)))
-    if early:
+    if led["top_rule"]:
         named.append(("top", lambda tt, y: th_top - y[0]))
     for _name, f in named:
         f.terminal, f.direction = True, -1
@@ -128,7 +128,7 @@ def _slip_leg(t, th, om, sgn, skip_min, ledger, m, p, cfg, sh, fn, rec, ring):
         # a short leg: past a minimum without that event, or until the turn event is armed
         # (as the kernel arms it after its first step)
         t_stop = min(t_stop, t + min(cfg.max_step / 4, 1e-4))
-    named = _event_functions(sgn, led, m, p, sh, fn, skip_min, bool(led["top_rule"]))
+    named = _event_functions(sgn, led, m, p, sh, fn, skip_min)
     # a first step long enough that an event surface we restart on (relative velocity or
     # omega_E = 0, exactly zero at t) is not re-detected by rounding at t
     first = min(cfg.max_step / 4, 1e-5, max(t_stop - t, 1e-12))

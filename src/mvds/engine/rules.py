@@ -152,6 +152,18 @@ def start(led, th, om):
 
 
 @njit(cache=True)
+def _slip_torque(t, m, fn):
+    """T_d = mu_d r_f F_n(t), N*m: the plate-valve torque in slip (Eq. 2)."""
+    return m.mu_dynamic * m.friction_radius * fn_value(t, fn)
+
+
+@njit(cache=True)
+def _potential(th, m, td):
+    """The friction potential V(theta) = -T_E cos(theta) - T_d theta, J (see :func:`on_seal`)."""
+    return -m.eccentric * math.cos(th) - td * th
+
+
+@njit(cache=True)
 def arm_rules(led, t, th, om, m, cfg, sh, fn):
     """Arm the rules that need the model, after :func:`start`: the top rule and the energy
     seal (checked at once: a run can be sealed from its start).
@@ -186,7 +198,7 @@ def arm_rules(led, t, th, om, m, cfg, sh, fn):
         led.top_rule = True
         led.top_code = _BY_CONSTANT
     elif cfg.speed_floor >= 0.0 and m.eccentric > 0.0 and final_mean_speed(sh) > 0.0:
-        ratio = m.mu_dynamic * m.friction_radius * fn_value(t, fn) / m.eccentric
+        ratio = _slip_torque(t, m, fn) / m.eccentric
         a = math.asin(min(max(ratio, 0.0), 1.0))
         if ratio > 0.0 and led.th0 + TWO_PI < led.th_top + math.pi + a:
             led.top_rule = True
@@ -471,8 +483,7 @@ def on_seal(led, t, th, om, m, cfg, fn):
     floor = cfg.speed_floor
     if led.decided or not floor >= 0.0 or m.eccentric <= 0.0:
         return False
-    fnv = fn_value(t, fn)
-    td = m.mu_dynamic * m.friction_radius * fnv
+    td = _slip_torque(t, m, fn)
     ratio = td / m.eccentric
     if not 0.0 <= ratio < 1.0:
         return False
@@ -481,16 +492,16 @@ def on_seal(led, t, th, om, m, cfg, fn):
     th_b = math.pi - a + TWO_PI * k
     if not th_b - TWO_PI <= led.th0 <= th_b:
         return False  # a lap from the lap reference could still end inside the well
-    w = 0.5 * m.inertia * om * om - m.eccentric * math.cos(th) - td * th
+    w = 0.5 * m.inertia * om * om + _potential(th, m, td)
     tol_th = cfg.atol + cfg.rtol * abs(th)
     tol_om = cfg.atol + cfg.rtol * abs(om)
     margin = SEAL_MARGIN * (tol_th * (m.eccentric + td) + m.inertia * abs(om) * tol_om)
-    v_b = -m.eccentric * math.cos(th_b) - td * th_b
+    v_b = _potential(th_b, m, td)
     if not w < v_b - margin:
         return False
     if m.mu_static > m.mu_dynamic:
         th_e = a + TWO_PI * k
-        v_e = -m.eccentric * math.cos(th_e) - td * th_e
+        v_e = _potential(th_e, m, td)
         speed_sq = 2.0 * (w - v_e + margin) / m.inertia
         if not speed_sq < floor * floor:
             return False
@@ -630,7 +641,8 @@ def on_lap(led, t, th):
 
 @njit(cache=True)
 def on_top(led, t):
-    """theta passed the next top (constant input) at ``t`` (s): decides "rotates" early.
+    """theta passed the next top at ``t`` (s): decides "rotates" early (where the top rule is
+    armed, :func:`arm_rules`).
 
     Parameters
     ----------
@@ -641,8 +653,7 @@ def on_top(led, t):
     """
     led.th_top = led.th_top + TWO_PI
     if not led.decided:
-        led.decided = True
-        led.t_decided = t
+        _decide(led, t)
         led.outcome = OutcomeKind.ROTATES
         led.early_flag = led.top_code
         led.direction = 1.0
@@ -796,19 +807,19 @@ def _lap_passed(led, th):
 
 
 @njit(cache=True)
-def _stick_hit(tt, tht, led, m, sh, fn, early):
+def _stick_hit(tt, tht, led, m, sh, fn):
     """Any stick-phase event at (tt, tht): exit (torque needed beyond the limit), lap, top."""
     x = abs(t_need(tt, tht, m, sh, fn)) - capacity(tt, tht, m, fn)
-    return x > 0.0 or _lap_passed(led, tht) or (early and led.th_top - tht <= 0.0)
+    return x > 0.0 or _lap_passed(led, tht) or (led.top_rule and led.th_top - tht <= 0.0)
 
 
 @njit(cache=True)
-def _stick_locate(a, b, th_s, phi_s, led, m, sh, fn, early):
+def _stick_locate(a, b, th_s, phi_s, led, m, sh, fn):
     """First stick-phase event in (a, b] by bisection on the closed form; returns a time
     just past it (the right end of the final bracket)."""
     for _ in range(200):
         mid = 0.5 * (a + b)
-        if _stick_hit(mid, th_s + shell_angle(mid, sh) - phi_s, led, m, sh, fn, early):
+        if _stick_hit(mid, th_s + shell_angle(mid, sh) - phi_s, led, m, sh, fn):
             b = mid
         else:
             a = mid
@@ -898,8 +909,8 @@ def stick_phase(t, th, om, sgn, led, m, cfg, sh, fn, buf, ring):
         at_knot = at_bp and next_breakpoint(t, sh) == t1
         th1 = th_s + shell_angle(t1, sh) - phi_s
         led.n_steps += 1
-        if _stick_hit(t1, th1, led, m, sh, fn, led.top_rule):
-            t = _stick_locate(t, t1, th_s, phi_s, led, m, sh, fn, led.top_rule)
+        if _stick_hit(t1, th1, led, m, sh, fn):
+            t = _stick_locate(t, t1, th_s, phi_s, led, m, sh, fn)
             th, om, stick, sgn, leave = _stick_event(t, th_s, phi_s, sgn, led, m, cfg, sh, fn,
                                                      buf)
             at_section(led, ring, t, th, om, stick, sgn, cfg)
