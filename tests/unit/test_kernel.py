@@ -98,3 +98,89 @@ def test_results_converge_as_tolerances_tighten():
     errs = np.abs(np.array(vals[:-1]) - vals[-1])
     assert errs[0] > errs[1] > errs[2]
     assert errs[2] < 1e-8
+
+
+# --------------------------------------------------------------- event location (issue 11)
+
+
+def _slip_case(theta=0.3, omega=2.0):
+    """A Table 2 block in forward slip at 120 r/min: packed parameters, shell and contact."""
+    from mvds.dynamics import contact, excitation
+    from mvds.engine.layout import KernelParams
+
+    d = Design()
+    p = KernelParams.from_design(d, math.radians(20.0), FrictionModel()).pack()
+    sh = excitation.pack_shell(4 * math.pi, [])
+    fn = contact.pack_constant(analytic.valve_contact_force(d))
+    return p, sh, fn, theta, omega
+
+
+def _accepted_step(K, th, om, k1, m, sh, fn, rtol=1e-10, atol=1e-12):
+    """The longest step (halving from 0.1 s) the kernel's error control would accept."""
+    h = 0.1
+    while True:
+        th1, om1, e_th, e_om, k7, st = K._dp_full(0.0, th, om, h, k1, 1.0, m, sh, fn)
+        sc_th = atol + rtol * max(abs(th), abs(th1))
+        sc_om = atol + rtol * max(abs(om), abs(om1))
+        if math.sqrt(0.5 * ((e_th / sc_th) ** 2 + (e_om / sc_om) ** 2)) <= 1.0:
+            return h, th1, om1, k7, st, sc_th, sc_om
+        h *= 0.5
+
+
+def test_the_dense_output_matches_real_steps_inside_the_step():
+    """The quartic interpolant (Dormand-Prince dense output) against independent
+    Dormand-Prince steps of length x h from the same start, on a step the error control
+    accepts: equal at x = 1 (to rounding), within 10 step tolerances inside."""
+    from mvds.engine import kernel as K
+    from mvds.engine.layout import unpack_params
+    from mvds.engine.model import accel
+
+    p, sh, fn, th, om = _slip_case()
+    m = unpack_params(p)
+    k1 = accel(0.0, th, om, 1.0, m, sh, fn)
+    h, th1, om1, _k7, st, sc_th, sc_om = _accepted_step(K, th, om, k1, m, sh, fn)
+    assert K._dense(1.0, th, om, h, k1, st) == pytest.approx((th1, om1), rel=1e-14)
+    for x in (0.1, 0.37, 0.5, 0.83):
+        thx, omx, *_ = K._dp_step(0.0, th, om, x * h, k1, 1.0, m, sh, fn)
+        dth, dom = K._dense(x, th, om, h, k1, st)
+        assert abs(dth - thx) < 10 * sc_th and abs(dom - omx) < 10 * sc_om
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_newton_event_location_agrees_with_illinois_from_the_whole_step(seed):
+    """The block turning (omega_E = 0) inside an accepted step: the interpolant-seeded
+    Newton polish and Illinois iterations from the whole step (two methods) find the same
+    time, to the 1e-13 s tolerance, with g <= 0 at the returned state."""
+    from mvds.engine import kernel as K
+    from mvds.engine import rules
+    from mvds.engine.layout import new_ledger, unpack_params
+    from mvds.engine.model import accel
+
+    rng = np.random.default_rng(seed)
+    p, sh, fn, th, _om = _slip_case(theta=rng.uniform(1.0, 2.0))
+    m = unpack_params(p)
+    k1 = accel(0.0, th, 0.0, 1.0, m, sh, fn)
+    assert k1 < 0.0  # the eccentric torque beats the friction: a forward swing turns
+    h, *_ = _accepted_step(K, th, 1.0, k1, m, sh, fn)
+    om = -k1 * rng.uniform(0.2, 0.8) * h  # turns inside a step of about that length
+    k1 = accel(0.0, th, om, 1.0, m, sh, fn)
+    h, th1, om1, k7, st, _s1, _s2 = _accepted_step(K, th, om, k1, m, sh, fn)
+    while om1 > 0.0:  # lengthen to a step with the turn inside
+        h *= 1.2
+        th1, om1, _e1, _e2, k7, st = K._dp_full(0.0, th, om, h, k1, 1.0, m, sh, fn)
+    ledger = new_ledger()
+    ledger["osign"] = 1.0
+    ledger["th0"] = th
+    ledger["th_top"] = math.pi
+    led = ledger[0]
+    fb = K._event_value(rules.EV_TURN, h, th1, om1, k7, 1.0, led, m, sh)
+    x = K._dense_root(rules.EV_TURN, 0.0, th, om, k1, h, st, om, 1.0, fb, 1.0, led, m, sh,
+                      fn)
+    end = (th1, om1, k7)
+    b_newton, _th, om_n, _k = K._polish(rules.EV_TURN, 0.0, th, om, k1, x * h, om, h, fb,
+                                        end, 1.0, led, m, sh, fn)
+    b_ill, _th2, om_i, _k2 = K._locate(rules.EV_TURN, 0.0, th, om, k1, 0.0, om, h, fb, end,
+                                       1.0, led, m, sh, fn)
+    assert om_n <= 0.0 and om_i <= 0.0
+    assert abs(b_newton - b_ill) <= 2e-13
+    assert 0.0 < b_ill < h

@@ -181,19 +181,46 @@ def test_early_decision_equals_the_long_run_random_designs(i):
 
 
 
-def test_a_stick_exit_exactly_on_the_section_time_does_not_stall_the_run():
-    """Regression: a stick phase ending exactly at t = 13 P (shell speed 0 there) left the
-    section mark unsampled and the slip steps stuck on it until the step budget."""
-    from mvds.engine.kernel import run_kernel
-    from mvds.engine.layout import KernelParams, KernelResult
+def _balance_case(duration):
+    """A block whose friction balances its eccentric torque under 720-720cos18t (the shell
+    stops once a period, on the section times): packed inputs for ``duration`` s."""
+    from mvds.engine.layout import KernelParams
 
     p = KernelParams(0.01568283052672025, 0.4691748348322187, 0.008, 0.1, 0.1, 0.001, 0.0,
                      0.0, 0, 0.00125, 0.0025, 0.0, 0.0).pack()
     P = 2 * math.pi / 18
-    s = KernelSettings(5.0, 1e-10, 1e-12, P / 16, math.radians(0.01), False, False, 200000,
-                       True, 1.0, 1e-4, P).pack()
-    sh = X.pack_shell(W, [(W, 18.0, 0.0)])
-    res = KernelResult.from_row(run_kernel(p, s, sh, C.pack_constant(429.04176225),
-                                           np.zeros((0, 7))))
-    assert res.t_end == 5.0 and res.n_steps < 200000
-    assert res.section_count == int(5.0 / P)  # every section time was sampled
+    s = KernelSettings(duration, 1e-10, 1e-12, P / 16, math.radians(0.01), False, False,
+                       200000, True, 1.0, 1e-4, P).pack()
+    return p, s, X.pack_shell(W, [(W, 18.0, 0.0)]), C.pack_constant(429.04176225)
+
+
+def test_a_stick_exit_exactly_on_the_section_time_does_not_stall_the_run():
+    """Regression: a stick phase ending exactly at t = 13 P (shell speed 0 there) left the
+    section mark unsampled and the slip steps stuck on it until the step budget."""
+    from mvds.engine.kernel import run_kernel
+    from mvds.engine.layout import KernelResult
+
+    P = 2 * math.pi / 18
+    p, s, sh, fn = _balance_case(5.0)
+    res = KernelResult.from_row(run_kernel(p, s, sh, fn, np.zeros((0, 7))))
+    # the block rests at the balance T_E sin(theta) = T_d (omega_E ~ 1e-14 rad/s): whether
+    # rounding lets it settle before 5 s or not, the run must end without stalling
+    assert res.n_steps < 200000
+    assert res.t_end == 5.0 or (res.outcome == OutcomeKind.SETTLES and res.t_end < 5.0)
+    assert res.section_count == int(res.t_end / P)  # every section time was sampled
+
+
+def test_the_reference_takes_a_leg_that_starts_on_a_section_time():
+    """Regression: the scipy reference failed ("first_step exceeds bounds") when a slip leg
+    started exactly on an unsampled section time (the case above, run for 20 s). It now
+    samples it; both integrators settle at the same balance angle (the time they settle at
+    is rounding noise at that equilibrium)."""
+    from mvds.engine.kernel import run_kernel
+    from mvds.engine.layout import KernelResult
+    from mvds.engine.reference import run_scipy
+
+    p, s, sh, fn = _balance_case(20.0)
+    ref = KernelResult.from_row(run_scipy(p, s, sh, fn)[0])
+    ker = KernelResult.from_row(run_kernel(p, s, sh, fn, np.zeros((0, 7))))
+    assert ref.outcome == ker.outcome == OutcomeKind.SETTLES
+    assert ref.settled_angle == pytest.approx(ker.settled_angle, abs=1e-9)

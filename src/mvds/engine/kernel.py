@@ -9,13 +9,16 @@
   (:func:`mvds.engine.rules.stick_phase`, shared with the scipy reference); nothing is
   integrated.
 
-Switches are events located inside a step by re-stepping from the step start (Illinois
-iterations on the step length, each one Dormand-Prince step, so an event is located at the
-method's full accuracy): the relative velocity crossing zero (slip -> stick test), the block
-turning (omega_E = 0), laps, the top, and the minimum of the relative velocity (a double
-crossing inside one step). Steps land on profile knots. Steps are bounded by a fraction of
-the shortest forcing period. What an event *means* is decided by the shared outcome rules
-(:func:`mvds.engine.rules.on_event`).
+Switches are events located inside a step: the relative velocity crossing zero (slip ->
+stick test), the block turning (omega_E = 0), laps, the top, and the minimum of the relative
+velocity (a double crossing inside one step). An event is first found on the step's quartic
+interpolant (the Dormand-Prince dense output, free: it reuses the step's stages), then
+polished by Newton iterations on the step length, each one Dormand-Prince step from the step
+start, so the event state has the method's full accuracy (|g / g'| <= 1e-13 (1 + t) s, as a
+bracket of that width would give) at about two steps an event instead of about ten (Illinois
+from the whole step, still the fallback and the rule for the minimum). Steps land on profile
+knots and are bounded by a fraction of the shortest forcing period. What an event *means* is
+decided by the shared outcome rules (:func:`mvds.engine.rules.on_event`).
 
 ``regularized`` friction (Eq. 31) is integrated as one smooth, stiff ODE by the same method.
 
@@ -33,7 +36,7 @@ from ..dynamics.excitation import shell_accel, shell_speed
 from . import rules
 from .layout import N_R, Law, new_ledger, new_ring, pack_result, unpack_params, unpack_settings
 from .model import accel
-from .rules import EV_MIN, EV_REL, on_event, record_state
+from .rules import EV_DOWN, EV_MIN, EV_REL, EV_TOP, EV_TURN, EV_UP, on_event, record_state
 
 __all__ = ["run_batch", "run_kernel", "run_rows", "slip_step"]
 
@@ -53,11 +56,32 @@ B1, B3, B4, B5, B6 = 35 / 384, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84
 E1, E3, E4, E5, E6, E7 = (71 / 57600, -71 / 16695, 71 / 1920, -17253 / 339200, 22 / 525,
                           -1 / 40)
 C2, C3, C4, C5 = 1 / 5, 3 / 10, 4 / 5, 8 / 9
+# its dense output (Hairer, Norsett & Wanner; scipy's RK45.P): the weight of stage j at x in
+# [0, 1] is sum_i D[j][i] x^(i+1); stage 2 has none
+D1 = (1.0, -8048581381 / 2820520608, 8663915743 / 2820520608, -12715105075 / 11282082432)
+D3 = (0.0, 131558114200 / 32700410799, -68118460800 / 10900136933, 87487479700 / 32700410799)
+D4 = (0.0, -1754552775 / 470086768, 14199869525 / 1410260304, -10690763975 / 1880347072)
+D5 = (0.0, 127303824393 / 49829197408, -318862633887 / 49829197408,
+      701980252875 / 199316789632)
+D6 = (0.0, -282668133 / 205662961, 2019193451 / 616988883, -1453857185 / 822651844)
+D7 = (0.0, 40617522 / 29380423, -110615467 / 29380423, 69997945 / 29380423)
+#: Event location: time tolerance 1e-13 (1 + t) s; interpolant iterations; Newton steps.
+EVENT_TOL = 1e-13
+DENSE_ITER = 60
+NEWTON_ITER = 6
 
 
 @njit(cache=True)
 def _dp_step(t, th, om, h, k1, sgn, m, sh, fn):
     """One Dormand-Prince step. Returns th1, om1, error estimates, k7 (= accel at end)."""
+    th7, om7, e_th, e_om, a7, _st = _dp_full(t, th, om, h, k1, sgn, m, sh, fn)
+    return th7, om7, e_th, e_om, a7
+
+
+@njit(cache=True)
+def _dp_full(t, th, om, h, k1, sgn, m, sh, fn):
+    """:func:`_dp_step` that also returns the stages its dense output needs (:func:`_dense`):
+    (om3, om4, om5, om6, om7, a3, a4, a5, a6, a7)."""
     # y = (th, om), f = (om, a)
     a1 = k1
     th2 = th + h * A21 * om
@@ -80,7 +104,7 @@ def _dp_step(t, th, om, h, k1, sgn, m, sh, fn):
     a7 = accel(t + h, th7, om7, sgn, m, sh, fn)
     e_th = h * (E1 * om + E3 * om3 + E4 * om4 + E5 * om5 + E6 * om6 + E7 * om7)
     e_om = h * (E1 * a1 + E3 * a3 + E4 * a4 + E5 * a5 + E6 * a6 + E7 * a7)
-    return th7, om7, e_th, e_om, a7
+    return th7, om7, e_th, e_om, a7, (om3, om4, om5, om6, om7, a3, a4, a5, a6, a7)
 
 
 @njit(cache=True)
@@ -115,62 +139,188 @@ def _g_min(t, a, sgn, m, sh):
 
 
 @njit(cache=True)
-def _locate(ev, t, th, om, k1, h, fb, sgn, led, m, sh, fn):
-    """Step length in (0, h] to the first zero of event function ``ev`` (Illinois on the
-    step length; every evaluation is one Dormand-Prince step from t, so the event state has
-    the method's full accuracy). Returns the end of the final bracket (g <= 0 there)."""
-    fa = _events(t, th, om, k1, sgn, led, m, sh)[ev]
-    if fa <= 0.0:
-        fa = 1e-300  # starts on the event surface
+def _event_value(ev, t, th, om, a, sgn, led, m, sh):
+    """Event function ``ev`` of :func:`_events` alone (``a``: omega_E' at the state)."""
+    if ev == EV_REL:
+        return sgn * (shell_speed(t, sh) - om) if m.law == Law.COULOMB else 1.0
+    if ev == EV_TURN:
+        return led.osign * om if led.osign != 0.0 else 1.0
+    if ev == EV_UP:
+        return led.th0 + 2.0 * math.pi - th
+    if ev == EV_DOWN:
+        return th - (led.th0 - 2.0 * math.pi)
+    if ev == EV_TOP:
+        return led.th_top - th if led.top_rule else 1.0
+    return _g_min(t, a, sgn, m, sh)
+
+
+@njit(cache=True)
+def _event_slope(ev, t, om, a, sgn, led, sh):
+    """d/dt of event function ``ev`` along the solution (not for :data:`EV_MIN`)."""
+    if ev == EV_REL:
+        return sgn * (shell_accel(t, sh) - a)
+    if ev == EV_TURN:
+        return led.osign * a
+    if ev == EV_DOWN:
+        return om
+    return -om  # lap forward, top
+
+
+@njit(cache=True)
+def _dense(x, th, om, h, k1, st):
+    """(theta, omega_E) at t + x h, x in [0, 1], from the quartic dense output of the
+    Dormand-Prince step from (th, om) of length h with stages ``st`` (:func:`_dp_full`)."""
+    om3, om4, om5, om6, om7, a3, a4, a5, a6, a7 = st
+    x2 = x * x
+    x3 = x2 * x
+    x4 = x3 * x
+    b1 = D1[0] * x + D1[1] * x2 + D1[2] * x3 + D1[3] * x4
+    b3 = D3[1] * x2 + D3[2] * x3 + D3[3] * x4
+    b4 = D4[1] * x2 + D4[2] * x3 + D4[3] * x4
+    b5 = D5[1] * x2 + D5[2] * x3 + D5[3] * x4
+    b6 = D6[1] * x2 + D6[2] * x3 + D6[3] * x4
+    b7 = D7[1] * x2 + D7[2] * x3 + D7[3] * x4
+    th_x = th + h * (b1 * om + b3 * om3 + b4 * om4 + b5 * om5 + b6 * om6 + b7 * om7)
+    om_x = om + h * (b1 * k1 + b3 * a3 + b4 * a4 + b5 * a5 + b6 * a6 + b7 * a7)
+    return th_x, om_x
+
+
+@njit(cache=True, inline="always")
+def _illinois_point(a, b, fa, fb):
+    """Next Illinois (regula falsi) point in the bracket (a, b); bisection if it falls out."""
+    c = (a * fb - b * fa) / (fb - fa) if fb != fa else 0.5 * (a + b)
+    return c if a < c < b else 0.5 * (a + b)
+
+
+@njit(cache=True, inline="always")
+def _illinois_update(a, b, fa, fb, side, c, fc):
+    """The bracket after evaluating g(c) = fc: (a, b, fa, fb, side). The end that stays
+    twice in a row has its value halved (the Illinois modification)."""
+    if fc <= 0.0:
+        if side == -1:
+            fa *= 0.5
+        return a, c, fa, fc, -1
+    if side == 1:
+        fb *= 0.5
+    return c, b, fc, fb, 1
+
+
+@njit(cache=True)
+def _dense_root(ev, t, th, om, k1, h, st, fa, x_hi, fb, sgn, led, m, sh, fn):
+    """First zero of event function ``ev`` on the step's interpolant in (0, x_hi], x = step
+    fraction (Illinois; g(0) = fa > 0 >= g(x_hi) = fb). Returns the bracket's end with g <= 0
+    (costs no right-hand side, except omega_E' for :data:`EV_MIN`)."""
     a = 0.0
-    b = h
+    b = x_hi
     side = 0
-    for _ in range(100):
-        c = (a * fb - b * fa) / (fb - fa) if fb != fa else 0.5 * (a + b)
-        if not (a < c < b):
-            c = 0.5 * (a + b)
-        thc, omc, _e1, _e2, kc = _dp_step(t, th, om, c, k1, sgn, m, sh, fn)
-        fc = _events(t + c, thc, omc, kc, sgn, led, m, sh)[ev]
-        if fc <= 0.0:
-            b = c
-            fb = fc
-            if side == -1:
-                fa *= 0.5
-            side = -1
-        else:
-            a = c
-            fa = fc
-            if side == 1:
-                fb *= 0.5
-            side = 1
-        if b - a <= 1e-13 * (1.0 + t) or fb == 0.0:
+    tol = 0.01 * EVENT_TOL * (1.0 + t) / h
+    for _ in range(DENSE_ITER):
+        c = _illinois_point(a, b, fa, fb)
+        thc, omc = _dense(c, th, om, h, k1, st)
+        ac = accel(t + c * h, thc, omc, sgn, m, sh, fn) if ev == EV_MIN else 0.0
+        fc = _event_value(ev, t + c * h, thc, omc, ac, sgn, led, m, sh)
+        a, b, fa, fb, side = _illinois_update(a, b, fa, fb, side, c, fc)
+        if b - a <= tol or fb == 0.0:
             break
     return b
 
 
 @njit(cache=True)
-def _first_event(t, th, om, k1, h, g, relmin, sgn, led, m, sh, fn):
-    """The earliest event inside an accepted step of length h whose end values are ``g``.
-    Returns (step length to it, its index). At a minimum of the relative velocity that lies
-    below zero the relative velocity crossed zero and back: the first crossing is returned."""
-    h_ev = h
-    which = -1
+def _locate(ev, t, th, om, k1, a, fa, b, fb, end, sgn, led, m, sh, fn):
+    """Step length in (a, b] to the first zero of event function ``ev`` (g(a) = fa > 0 >=
+    g(b) = fb) by Illinois iterations on the step length, every one a Dormand-Prince step
+    from t. Returns (length, theta, omega_E, omega_E') at the end of the final bracket
+    (g <= 0 there); ``end`` is that state at b."""
+    side = 0
+    thb, omb, kb = end
+    for _ in range(100):
+        if b - a <= EVENT_TOL * (1.0 + t) or fb == 0.0:
+            break
+        c = _illinois_point(a, b, fa, fb)
+        thc, omc, _e1, _e2, kc = _dp_step(t, th, om, c, k1, sgn, m, sh, fn)
+        fc = _event_value(ev, t + c, thc, omc, kc, sgn, led, m, sh)
+        if fc <= 0.0:
+            thb, omb, kb = thc, omc, kc
+        a, b, fa, fb, side = _illinois_update(a, b, fa, fb, side, c, fc)
+    return b, thb, omb, kb
+
+
+@njit(cache=True)
+def _polish(ev, t, th, om, k1, c, fa, h, fb, end, sgn, led, m, sh, fn):
+    """Event ``ev`` from the interpolant's estimate ``c`` (step length): Newton iterations on
+    the step length, every one a Dormand-Prince step from t, inside the bracket (0, h] the
+    real steps keep (g(0) = fa > 0 >= g(h) = fb, state ``end`` at h). Done when g <= 0 and
+    the Newton distance |g / g'| is within the time tolerance; falls back to :func:`_locate`.
+    Returns as :func:`_locate`."""
+    tol = EVENT_TOL * (1.0 + t)
+    a = 0.0
+    b = h
+    for _ in range(NEWTON_ITER):
+        thc, omc, _e1, _e2, kc = _dp_step(t, th, om, c, k1, sgn, m, sh, fn)
+        gc = _event_value(ev, t + c, thc, omc, kc, sgn, led, m, sh)
+        d = _event_slope(ev, t + c, omc, kc, sgn, led, sh)
+        if gc <= 0.0:
+            b = c
+            fb = gc
+            end = (thc, omc, kc)
+            if gc == 0.0 or (d < 0.0 and -gc <= -d * tol):
+                return b, thc, omc, kc
+        else:
+            a = c
+            fa = gc
+        if b - a <= tol:
+            break
+        c = c - gc / d + 0.5 * tol if d < 0.0 else 0.5 * (a + b)
+        if not (a < c < b):
+            c = 0.5 * (a + b)
+    return _locate(ev, t, th, om, k1, a, fa, b, fb, end, sgn, led, m, sh, fn)
+
+
+@njit(cache=True)
+def _first_event(t, th, om, k1, h, g, relmin, st, end, sgn, led, m, sh, fn):
+    """The earliest event inside an accepted step of length h whose end values are ``g``
+    and end state ``end`` (theta, omega_E, omega_E'). Every candidate is found on the
+    interpolant; the earliest (and any within 1e-6 of the step of it) is polished. Returns
+    (step length to it, its index, theta, omega_E, omega_E' there). At a minimum of the
+    relative velocity that lies below zero the relative velocity crossed zero and back: the
+    first crossing is returned."""
+    g0 = _events(t, th, om, k1, sgn, led, m, sh)
+    xs = np.full(6, 2.0)
     for ev in range(6):
-        if ev < EV_MIN and g[ev] > 0.0:
+        if (ev < EV_MIN and g[ev] <= 0.0) or (ev == EV_MIN and relmin):
+            fa = g0[ev] if g0[ev] > 0.0 else 1e-300  # starts on the event surface
+            xs[ev] = _dense_root(ev, t, th, om, k1, h, st, fa, 1.0, g[ev], sgn, led, m, sh,
+                                 fn)
+    first = xs.min()
+    h_ev = 2.0 * h
+    which = -1
+    state = end
+    for ev in range(6):
+        if xs[ev] > first + 1e-6:
             continue
-        if ev == EV_MIN and not relmin:
-            continue
-        b = _locate(ev, t, th, om, k1, h, g[ev], sgn, led, m, sh, fn)
-        if which < 0 or b < h_ev:
+        fa = g0[ev] if g0[ev] > 0.0 else 1e-300
+        if ev == EV_MIN:  # no Newton slope for it: Illinois from the whole step
+            b, thb, omb, kb = _locate(ev, t, th, om, k1, 0.0, fa, h, g[ev], end, sgn, led, m,
+                                      sh, fn)
+        else:
+            b, thb, omb, kb = _polish(ev, t, th, om, k1, xs[ev] * h, fa, h, g[ev], end, sgn,
+                                      led, m, sh, fn)
+        if b < h_ev:
             h_ev = b
             which = ev
+            state = (thb, omb, kb)
     if which == EV_MIN:
-        thm, omm, _e1, _e2, km = _dp_step(t, th, om, h_ev, k1, sgn, m, sh, fn)
-        g_rel_m = _events(t + h_ev, thm, omm, km, sgn, led, m, sh)[EV_REL]
+        thm, omm, km = state
+        g_rel_m = _event_value(EV_REL, t + h_ev, thm, omm, km, sgn, led, m, sh)
         if g_rel_m <= 0.0:
-            h_ev = _locate(EV_REL, t, th, om, k1, h_ev, g_rel_m, sgn, led, m, sh, fn)
+            fa = g0[EV_REL] if g0[EV_REL] > 0.0 else 1e-300
+            x = _dense_root(EV_REL, t, th, om, k1, h, st, fa, h_ev / h, g_rel_m, sgn, led, m,
+                            sh, fn)
+            h_ev, thb, omb, kb = _polish(EV_REL, t, th, om, k1, x * h, fa, h_ev, g_rel_m,
+                                         state, sgn, led, m, sh, fn)
             which = EV_REL
-    return h_ev, which
+            state = (thb, omb, kb)
+    return h_ev, which, state[0], state[1], state[2]
 
 
 @njit(cache=True)
@@ -181,11 +331,13 @@ def _step_error(th, om, th1, om1, eth, eom, cfg):
 
 
 @njit(cache=True)
-def _event_step(t, th, om, k1, h, h_resume, g, relmin, sgn, led, m, cfg, sh, fn, buf, ring):
-    """An accepted step of length h with an event inside: step to the earliest event and
-    apply the rules there. Returns the state tuple of :func:`slip_step`."""
-    h_ev, which = _first_event(t, th, om, k1, h, g, relmin, sgn, led, m, sh, fn)
-    th, om, _e1, _e2, _k = _dp_step(t, th, om, h_ev, k1, sgn, m, sh, fn)
+def _event_step(t, th, om, k1, h, h_resume, g, relmin, st, end, sgn, led, m, cfg, sh, fn,
+                buf, ring):
+    """An accepted step of length h (stages ``st``, end state ``end``) with an event inside:
+    step to the earliest event and apply the rules there. Returns the state tuple of
+    :func:`slip_step`."""
+    h_ev, which, th, om, _k = _first_event(t, th, om, k1, h, g, relmin, st, end, sgn, led, m,
+                                           sh, fn)
     t = t + h_ev
     rules.on_step(led, t, th, om)
     om, stick, sgn, stop = on_event(which, t, th, om, sgn, led, m, cfg, sh, fn, buf)
@@ -242,7 +394,7 @@ def slip_step(t, th, om, k1, h, h_resume, at_min, sgn, led, m, cfg, sh, fn, buf,
         h = bp - t
     if h <= 0.0:
         h = 1e-12
-    th1, om1, eth, eom, k7 = _dp_step(t, th, om, h, k1, sgn, m, sh, fn)
+    th1, om1, eth, eom, k7, st = _dp_full(t, th, om, h, k1, sgn, m, sh, fn)
     err = _step_error(th, om, th1, om1, eth, eom, cfg)
     led.n_steps += 1
     if err > 1.0:  # rejected
@@ -256,8 +408,8 @@ def slip_step(t, th, om, k1, h, h_resume, at_min, sgn, led, m, cfg, sh, fn, buf,
             triggered = True
     relmin = g0_min > 0.0 and g[EV_MIN] <= 0.0 and not at_min
     if triggered or relmin:
-        return _event_step(t, th, om, k1, h, h_resume, g, relmin, sgn, led, m, cfg, sh, fn,
-                           buf, ring)
+        return _event_step(t, th, om, k1, h, h_resume, g, relmin, st, (th1, om1, k7), sgn,
+                           led, m, cfg, sh, fn, buf, ring)
     t = bp if to_bp else t + h
     th = th1
     om = om1

@@ -87,12 +87,17 @@ def friction_torque(t, th, om, sgn, m, sh, fn):
     return friction_core(th, om, shell_speed(t, sh), fn_value(t, fn), sgn, m)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def accel(t, th, om, sgn, m, sh, fn):
     """omega_E', rad/s^2, in slip of direction ``sgn`` (or by the regularised law).
 
     J omega_E' = T_f - T_E sin(theta) - C_d omega_E + c_M (omega_shell - omega_E)
     (Eqs. 1-4, 32). A new torque term goes here (and into the parameter layout).
+
+    In Coulomb slip without mud torque the shell speed enters no torque and is not
+    evaluated. The function is inlined into its callers (numba ``inline="always"``): as a
+    call it cost about twice as much per integrator step (measured, docs/theory.md,
+    "Numerical method").
 
     Parameters
     ----------
@@ -111,6 +116,9 @@ def accel(t, th, om, sgn, m, sh, fn):
     -------
     float
     """
+    if m.law == Law.COULOMB and m.mud == 0.0:
+        tf = friction_core(th, om, 0.0, fn_value(t, fn), sgn, m)
+        return (tf - m.eccentric * math.sin(th) - m.damping * om) / m.inertia
     ws = shell_speed(t, sh)
     tf = friction_core(th, om, ws, fn_value(t, fn), sgn, m)
     tq = tf - m.eccentric * math.sin(th) - m.damping * om + m.mud * (ws - om)

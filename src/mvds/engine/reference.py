@@ -131,7 +131,10 @@ def _slip_leg(t, th, om, sgn, skip_min, ledger, m, p, cfg, sh, fn, rec, ring):
     named = _event_functions(sgn, led, m, p, sh, fn, skip_min)
     # a first step long enough that an event surface we restart on (relative velocity or
     # omega_E = 0, exactly zero at t) is not re-detected by rounding at t
-    first = min(cfg.max_step / 4, 1e-5, max(t_stop - t, 1e-12))
+    if t_stop <= t:  # a leg starting on a section time (a stick phase ended on it): sample
+        rules.at_section(led, ring, t, th, om, False, sgn, cfg)
+        return t, th, om, False, sgn, skip_min, t >= cfg.t_end or rules.finished(led, cfg)
+    first = min(cfg.max_step / 4, 1e-5, t_stop - t)
     sol = solve_ivp(lambda tt, y: (y[1], _accel_p(tt, y[0], y[1], sgn, p, sh, fn)), (t, t_stop),
                     [th, om], method="DOP853", rtol=cfg.rtol, atol=cfg.atol,
                     max_step=cfg.max_step, events=[f for _n, f in named], first_step=first,
