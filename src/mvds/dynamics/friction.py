@@ -18,8 +18,7 @@ Velocities here are angular (rad/s): v / r_eff, with the effective radius chosen
 
 from __future__ import annotations
 
-from numba import njit
-
+from .._jit import njit
 from .contact import step
 
 __all__ = ["regularized_mu", "smooth_sign"]

@@ -30,8 +30,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import prange
 
+from .._jit import njit
 from ..dynamics.excitation import shell_accel, shell_speed
 from . import rules
 from .layout import N_R, Law, new_ledger, new_ring, pack_result, unpack_params, unpack_settings

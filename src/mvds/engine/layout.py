@@ -30,7 +30,8 @@ from collections import namedtuple
 from dataclasses import dataclass, fields
 
 import numpy as np
-from numba import njit
+
+from .._jit import njit
 
 __all__ = [
     "LEDGER",

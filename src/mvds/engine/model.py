@@ -21,8 +21,7 @@ from __future__ import annotations
 
 import math
 
-from numba import njit
-
+from .._jit import njit
 from ..dynamics.contact import fn_value
 from ..dynamics.excitation import shell_accel, shell_speed
 from ..dynamics.friction import regularized_mu, smooth_sign

@@ -17,10 +17,10 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
+from .._jit import njit
 from ..dynamics.excitation import shell_accel, shell_speed
 from . import rules
 from .layout import Law, new_ledger, new_ring, pack_result, unpack_params, unpack_settings

@@ -34,8 +34,7 @@ from __future__ import annotations
 
 import math
 
-from numba import njit
-
+from .._jit import njit
 from ..dynamics.contact import fn_value
 from ..dynamics.excitation import (
     final_mean_speed,

@@ -1,0 +1,77 @@
+"""The compiled engine's on-disk cache follows every compiled module (mvds._jit).
+
+numba keys a cached function on its own source file only; the engine inlines across
+modules, so without mvds._jit an edit of model.py alone would leave a stale kernel."""
+
+import re
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from mvds import _jit
+
+PACKAGE = Path(_jit.__file__).resolve().parent
+
+
+def test_every_compiled_module_is_stamped_with_the_package_hash():
+    from mvds.dynamics import excitation
+    from mvds.engine import kernel, model, rules
+
+    assert _jit.installed()
+    for disp in (kernel.run_kernel, kernel.run_rows, model.accel, rules.stick_phase,
+                 excitation.shell_speed):
+        locator = disp._cache._impl.locator
+        assert type(locator).__name__.startswith("Mvds")
+        assert locator.get_source_stamp() == ("mvds", _jit.source_stamp())
+    # a new compiled module must be listed (else its cache could go stale)
+    compiled = sorted(p.relative_to(PACKAGE).as_posix() for p in PACKAGE.rglob("*.py")
+                      if re.search(r"^@njit", p.read_text(), re.M))
+    assert compiled == sorted(_jit.JIT_MODULES)
+
+
+def test_the_stamp_changes_when_any_compiled_module_changes(tmp_path, monkeypatch):
+    root = tmp_path / "mvds"
+    shutil.copytree(PACKAGE, root, ignore=shutil.ignore_patterns("__pycache__"))
+    monkeypatch.setattr(_jit, "_ROOT", root)
+    _jit.source_stamp.cache_clear()
+    try:
+        before = _jit.source_stamp()
+        model = root / "engine" / "model.py"
+        model.write_text(model.read_text() + "\n# edited\n")
+        _jit.source_stamp.cache_clear()
+        assert _jit.source_stamp() != before
+    finally:
+        _jit.source_stamp.cache_clear()
+
+
+_RUN = """
+import math
+from mvds import Operation, simulate
+r = simulate(operation=Operation(deviation=math.radians(20.0), speed=12.56), record=False)
+print(r.outcome.kind)
+"""
+
+
+@pytest.mark.slow
+def test_an_edit_of_the_torques_alone_reaches_the_cached_kernel(tmp_path):
+    """End to end on a copy of the package: run (compiles and caches), remove the eccentric
+    torque in model.py only, run again: the kernel, whose own file did not change, must
+    see the new torque (the block now turns with the shell)."""
+    src = tmp_path / "src"
+    shutil.copytree(PACKAGE, src / "mvds", ignore=shutil.ignore_patterns("__pycache__"))
+    env = {"PYTHONPATH": str(src), "PATH": "/usr/bin:/bin"}
+
+    def run():
+        out = subprocess.run([sys.executable, "-c", _RUN], env=env, capture_output=True,
+                             text=True, check=True, cwd=tmp_path)
+        return out.stdout.strip()
+
+    assert run() != "rotates"
+    model = src / "mvds" / "engine" / "model.py"
+    text = model.read_text()
+    assert text.count("m.eccentric * math.sin(th)") >= 2  # both branches of accel, t_need
+    model.write_text(text.replace("m.eccentric * math.sin(th)", "0.0 * math.sin(th)"))
+    assert run() == "rotates"
