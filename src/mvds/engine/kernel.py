@@ -14,7 +14,7 @@ stick test), the block turning (omega_E = 0), laps, the top, and the minimum of 
 velocity (a double crossing inside one step). An event is first found on the step's quartic
 interpolant (the Dormand-Prince dense output, free: it reuses the step's stages), then
 polished by Newton iterations on the step length, each one Dormand-Prince step from the step
-start, so the event state has the method's full accuracy (|g / g'| <= 1e-13 (1 + t) s, as a
+start, so the event state has the method's full accuracy (abs(g / g') <= 1e-13 (1 + t) s, as a
 bracket of that width would give) at about two steps an event instead of about ten (Illinois
 from the whole step, still the fallback and the rule for the minimum). Steps land on profile
 knots and are bounded by a fraction of the shortest forcing period. What an event *means* is
@@ -251,7 +251,7 @@ def _polish(ev, t, th, om, k1, c, fa, h, fb, end, sgn, led, m, sh, fn):
     """Event ``ev`` from the interpolant's estimate ``c`` (step length): Newton iterations on
     the step length, every one a Dormand-Prince step from t, inside the bracket (0, h] the
     real steps keep (g(0) = fa > 0 >= g(h) = fb, state ``end`` at h). Done when g <= 0 and
-    the Newton distance |g / g'| is within the time tolerance; falls back to :func:`_locate`.
+    the Newton distance abs(g / g') is within the time tolerance; falls back to :func:`_locate`.
     Returns as :func:`_locate`."""
     tol = EVENT_TOL * (1.0 + t)
     a = 0.0
