@@ -24,7 +24,7 @@ import numpy as np
 
 from . import analytic
 from .engine.kernel import run_rows
-from .engine.layout import EarlyRule, KernelSettings, OutcomeKind, result_column
+from .engine.layout import EarlyRule, KernelSettings, OutcomeKind, result_index
 from .parameters import (
     Design,
     Operation,
@@ -57,6 +57,11 @@ CONSTANT_INPUT_HORIZON = 300.0
 #: Default bisection tolerance on the deviation: the paper brackets 7.02/7.04 deg, so mvds
 #: resolves a quarter of that.
 DEFAULT_TOLERANCE = SEARCH_TOLERANCE
+# result columns and codes a search reads (plain ints: an enum lookup costs more than a
+# bisection step's bookkeeping)
+_C_SECTION, _C_DECIDED, _C_EARLY, _C_OUTCOME = (result_index(n) for n in (
+    "section_period", "decided_at", "early", "outcome"))
+_SEAL, _ROTATES = int(EarlyRule.SEAL), int(OutcomeKind.ROTATES)
 #: Cap of ``horizon="auto"``, s: a run not decided by then (no lap, no periodic orbit at the
 #: section, e.g. near the critical angle or a quasi-periodic response) counts as "does not
 #: rotate", as at a fixed horizon. 200 s = 573 periods of 18 rad/s, 64 of 2 rad/s.
@@ -335,20 +340,19 @@ def critical_deviation(design: Design | None = None, speed: float = PAPER_HIGH_S
     known: dict[float, bool] = {}  # deviation -> rotates: a run is never repeated
 
     def rotates_many(devs):
-        devs = np.atleast_1d(np.asarray(devs, dtype=float))
-        new = np.array(sorted({float(a) for a in devs} - known.keys()))
-        if new.size:
-            out = run_rows(*inputs.at(new, np.zeros(new.size, dtype=int)))
+        devs = [float(a) for a in np.atleast_1d(devs)]
+        new = sorted(set(devs) - known.keys())
+        if new:
+            out = run_rows(*inputs.at(new, np.zeros(len(new), dtype=int)))
             check_budget(out, solver.duration)
-            count[0] += new.size
-            tally[0] += int(np.sum(result_column(out, "section_period") > 0))
-            tally[1] += int(np.sum(~np.isfinite(result_column(out, "decided_at"))))
-            tally[2] += int(np.sum(result_column(out, "early") == EarlyRule.SEAL))
-            known.update(zip(new.tolist(), (result_column(out, "outcome")
-                                            == OutcomeKind.ROTATES).tolist(), strict=True))
+            count[0] += len(new)
+            tally[0] += int((out[:, _C_SECTION] > 0).sum())
+            tally[1] += int((~np.isfinite(out[:, _C_DECIDED])).sum())
+            tally[2] += int((out[:, _C_EARLY] == _SEAL).sum())
+            known.update(zip(new, (out[:, _C_OUTCOME] == _ROTATES).tolist(), strict=True))
             if progress is not None:
                 progress(count[0], width[0])
-        return np.array([known[float(a)] for a in devs])
+        return np.array([known[a] for a in devs])
 
     if bracket is None:
         lo, hi = initial_bracket(design, speed)

@@ -106,6 +106,8 @@ def check_budget(R, duration: float) -> None:
         Naming the budget, the time reached and what to change.
     """
     steps = result_column(R, "n_steps")
+    if steps.max(initial=0.0) < STEP_BUDGET:  # the usual case, decided at once
+        return
     t_end = result_column(R, "t_end")
     bad = np.flatnonzero((steps >= STEP_BUDGET) & (t_end < duration))
     if bad.size:
@@ -702,7 +704,7 @@ class DeviationRows:
         if rows.size != devs.size:
             raise ParameterError(f"deviations: {devs.size} given for {rows.size} rows; give "
                                  "one deviation per row")
-        ok = np.isfinite(devs) & (devs >= 0.0) & (devs <= math.pi / 2)
+        ok = (devs >= 0.0) & (devs <= math.pi / 2)  # False for NaN
         if not ok.all():
             bad = float(devs[~ok][0])
             raise ParameterError(f"deviation = {bad:.6g} rad ({math.degrees(bad):.6g} deg) is "

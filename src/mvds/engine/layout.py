@@ -50,6 +50,7 @@ __all__ = [
     "pack_result",
     "record",
     "result_column",
+    "result_index",
     "set_deviation",
     "set_eccentric",
     "unpack_params",
@@ -463,6 +464,23 @@ class KernelResult:
 _COLUMNS = {f.name: i for i, f in enumerate(fields(KernelResult))}
 
 
+def result_index(name: str) -> int:
+    """Column of the :class:`KernelResult` field ``name`` in a result row.
+
+    Parameters
+    ----------
+    name : str
+        A :class:`KernelResult` field name.
+
+    Returns
+    -------
+    int
+    """
+    if name not in _COLUMNS:
+        raise KeyError(f"result field {name!r} is unknown; allowed: {sorted(_COLUMNS)}")
+    return _COLUMNS[name]
+
+
 def result_column(R: np.ndarray, name: str) -> np.ndarray:
     """One field of a batch of result rows (``R`` of shape (n, 16)), by its
     :class:`KernelResult` name; ``outcome`` comes back as integer codes (:class:`OutcomeKind`).
@@ -478,9 +496,7 @@ def result_column(R: np.ndarray, name: str) -> np.ndarray:
     -------
     ndarray, shape (n,)
     """
-    if name not in _COLUMNS:
-        raise KeyError(f"result field {name!r} is unknown; allowed: {sorted(_COLUMNS)}")
-    col = np.asarray(R)[:, _COLUMNS[name]]
+    col = np.asarray(R)[:, result_index(name)]
     return col.astype(int) if name == "outcome" else col
 
 
