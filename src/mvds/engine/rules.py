@@ -806,24 +806,54 @@ def _lap_passed(led, th):
 
 
 @njit(cache=True)
+def _stick_test(tt, tht, led, m, sh, fn):
+    """Stick-phase events at (tt, tht): (hit, margin). ``hit``: any of exit (torque needed
+    beyond the limit), lap, top. ``margin``: the smallest of the limit's margin (N*m) and the
+    distances to the lap and top references (rad), a continuous function that crosses zero
+    where ``hit`` turns true (it steers the regula falsi of :func:`_stick_locate`)."""
+    x = capacity(tt, tht, m, fn) - abs(t_need(tt, tht, m, sh, fn))
+    g = min(x, led.th0 + TWO_PI - tht, tht - (led.th0 - TWO_PI))
+    if led.top_rule:
+        g = min(g, led.th_top - tht)
+    hit = x < 0.0 or _lap_passed(led, tht) or (led.top_rule and led.th_top - tht <= 0.0)
+    return hit, g
+
+
+@njit(cache=True)
 def _stick_hit(tt, tht, led, m, sh, fn):
     """Any stick-phase event at (tt, tht): exit (torque needed beyond the limit), lap, top."""
-    x = abs(t_need(tt, tht, m, sh, fn)) - capacity(tt, tht, m, fn)
-    return x > 0.0 or _lap_passed(led, tht) or (led.top_rule and led.th_top - tht <= 0.0)
+    return _stick_test(tt, tht, led, m, sh, fn)[0]
 
 
 @njit(cache=True)
 def _stick_locate(a, b, th_s, phi_s, led, m, sh, fn):
-    """First stick-phase event in (a, b] by bisection on the closed form; returns a time
-    just past it (the right end of the final bracket)."""
+    """First stick-phase event in (a, b] on the closed form; returns a time just past it
+    (the right end of the final bracket, width 1e-14 (1 + t) s). The bracket is kept by the
+    event test; its next point is the Illinois (regula falsi) point of the margin of
+    :func:`_stick_test`, so it converges in about ten closed-form evaluations instead of
+    the 45 of a bisection."""
+    fa = max(_stick_test(a, th_s + shell_angle(a, sh) - phi_s, led, m, sh, fn)[1], 1e-300)
+    fb = min(_stick_test(b, th_s + shell_angle(b, sh) - phi_s, led, m, sh, fn)[1], -1e-300)
+    side = 0
     for _ in range(200):
-        mid = 0.5 * (a + b)
-        if _stick_hit(mid, th_s + shell_angle(mid, sh) - phi_s, led, m, sh, fn):
-            b = mid
-        else:
-            a = mid
         if b - a <= 1e-14 * (1.0 + abs(b)):
             break
+        c = (a * fb - b * fa) / (fb - fa)
+        if not (a < c < b):
+            c = 0.5 * (a + b)
+        hit, g = _stick_test(c, th_s + shell_angle(c, sh) - phi_s, led, m, sh, fn)
+        if hit:
+            b = c
+            fb = min(g, -1e-300)
+            if side == -1:
+                fa *= 0.5
+            side = -1
+        else:
+            a = c
+            fa = max(g, 1e-300)
+            if side == 1:
+                fb *= 0.5
+            side = 1
     return b
 
 
