@@ -192,29 +192,33 @@ def mvds_search(tv):
     return math.degrees(r.critical_deviation), r.simulations
 
 
-def kernel_share(tv):
+def kernel_share(tv, reps=5):
     """Where one mvds search spends its time: (kernel s, runs, integrator steps), measured
-    in a separate run by wrapping the compiled batch call."""
+    in separate runs (the best of ``reps``, as the search time is) by wrapping the compiled
+    batch call."""
     from mvds import search
     from mvds.engine.layout import result_column
 
-    spent = [0.0, 0, 0]
     inner = search.run_rows
+    best = None
+    for _ in range(reps):
+        spent = [0.0, 0, 0]
 
-    def wrapped(*rows):
-        t0 = time.perf_counter()
-        out = inner(*rows)
-        spent[0] += time.perf_counter() - t0
-        spent[1] += out.shape[0]
-        spent[2] += int(result_column(out, "n_steps").sum())
-        return out
+        def wrapped(*rows, spent=spent):
+            t0 = time.perf_counter()
+            out = inner(*rows)
+            spent[0] += time.perf_counter() - t0
+            spent[1] += out.shape[0]
+            spent[2] += int(result_column(out, "n_steps").sum())
+            return out
 
-    search.run_rows = wrapped
-    try:
-        mvds_search(tv)
-    finally:
-        search.run_rows = inner
-    return spent
+        search.run_rows = wrapped
+        try:
+            mvds_search(tv)
+        finally:
+            search.run_rows = inner
+        best = spent if best is None or spent[0] < best[0] else best
+    return best
 
 
 def timed(fn, reps=1):

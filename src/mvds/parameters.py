@@ -266,6 +266,8 @@ def _as_field(value, spec: FieldSpec, owner: str):
     if spec.kind == "int":
         if isinstance(value, bool) or not float(value).is_integer():
             raise ParameterError(f"{spec.name} = {value!r} is not allowed: must be an integer")
+    if isinstance(value, float | int) and not isinstance(value, bool):
+        return _check_scalar(float(value), spec)  # the common case, without numpy
     if isinstance(value, str):
         raise ParameterError(
             f"{spec.name}: got the string {value!r}; the Python API takes SI floats "
@@ -279,21 +281,33 @@ def _as_field(value, spec: FieldSpec, owner: str):
     if bad.any():
         v = arr[bad].flat[0] if arr.ndim else arr
         raise ParameterError(f"{spec.name} = {v} is not allowed: must be a finite number")
+    if arr.ndim == 0:
+        return _check_scalar(float(arr), spec)
     low_bad = arr <= spec.lower if spec.strict else arr < spec.lower
     high_bad = arr > spec.upper
-    for mask, rule in ((low_bad, f"{'>' if spec.strict else '>='} {spec.lower:g}"),
-                       (high_bad, f"<= {spec.upper:g}")):
+    for mask, low in ((low_bad, True), (high_bad, False)):
         if mask.any():
-            v = float(arr[mask].flat[0]) if arr.ndim else float(arr)
-            raise ParameterError(
-                f"{spec.name} = {_show(v, spec)} is not allowed: {spec.description} must be "
-                f"{rule} {spec.unit}".rstrip()
-            )
-    if arr.ndim == 0:
-        return float(arr)
+            _bound_error(float(arr[mask].flat[0]), spec, low)
     arr = arr.copy()
     arr.setflags(write=False)
     return arr
+
+
+def _check_scalar(v: float, spec: FieldSpec) -> float:
+    """A scalar field value checked as :func:`_as_field` checks arrays."""
+    if not math.isfinite(v):
+        raise ParameterError(f"{spec.name} = {v} is not allowed: must be a finite number")
+    if v <= spec.lower if spec.strict else v < spec.lower:
+        _bound_error(v, spec, True)
+    if v > spec.upper:
+        _bound_error(v, spec, False)
+    return v
+
+
+def _bound_error(v: float, spec: FieldSpec, low: bool):
+    rule = f"{'>' if spec.strict else '>='} {spec.lower:g}" if low else f"<= {spec.upper:g}"
+    raise ParameterError(f"{spec.name} = {_show(v, spec)} is not allowed: {spec.description} "
+                         f"must be {rule} {spec.unit}".rstrip())
 
 
 def _first_where(test, a, b):
@@ -324,7 +338,7 @@ class _Params:
             )
         shapes = [np.shape(getattr(self, s.name)) for s in self.SPECS]
         try:
-            np.broadcast_shapes(*shapes)
+            object.__setattr__(self, "_shape", np.broadcast_shapes(*shapes))
         except ValueError:
             raise ParameterError(
                 f"{type(self).__name__}: array fields have incompatible shapes "
@@ -431,7 +445,7 @@ class _Params:
     @property
     def shape(self) -> tuple[int, ...]:
         """Broadcast shape of the array fields (``()`` for a scalar set)."""
-        return np.broadcast_shapes(*(np.shape(getattr(self, s.name)) for s in self.SPECS))
+        return self._shape  # the fields are frozen: computed once, in __post_init__
 
 
 _P = presets.paper_values()
