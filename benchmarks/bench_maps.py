@@ -29,10 +29,15 @@ from mvds.search import DEFAULT_TOLERANCE
 W = SPEED_120_RPM  # 120 r/min
 
 
-def _timed(run, **kw):
-    t0 = time.perf_counter()
-    ds = run.run(**kw)
-    return time.perf_counter() - t0, ds
+def _timed(run, reps=1, **kw):
+    """Best wall time of ``reps`` runs of the map (this machine's timings vary run to run by
+    up to 1.5x), and its dataset."""
+    best = math.inf
+    for _ in range(reps):
+        t0 = time.perf_counter()
+        ds = run.run(**kw)
+        best = min(best, time.perf_counter() - t0)
+    return best, ds
 
 
 def _scipy_search(a, b, tol=DEFAULT_TOLERANCE, horizon=20.0):
@@ -132,7 +137,7 @@ def main():
     run = sweep.torsional_run()
     n = len(run.points)
     sweep.torsional_run(amplitudes=[0.0], frequencies=[2.0]).run(workers=0)  # warm caches
-    t0, ds = _timed(run, workers=0)
+    t0, ds = _timed(run, reps=3, workers=0)
     t1, ds1 = _timed(run, workers=1)
     t2, ds2 = _timed(run, workers=2)
     same = all(np.array_equal(ds[v].values, ds1[v].values) and
@@ -160,7 +165,8 @@ def main():
           f"(points agree within the tolerance: {all(agree)})")
     print(f"  mvds map torsional peak rss this process: "
           f"{resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MiB")
-    plain, t_plain = _plain_bisection(run)
+    (plain, t_plain), (_p, t_plain2) = _plain_bisection(run), _plain_bisection(run)
+    t_plain = min(t_plain, t_plain2)  # the best of two, as the map's time is the best of 3
     crit = ds.critical_deviation.values.ravel()
     diff = np.degrees(np.abs(plain - crit))
     ok = np.isfinite(diff)
@@ -168,7 +174,7 @@ def main():
     print(f"  plain numba bisection (11 sims, full 20 s, 1 thread): {t_plain:.2f} s for "
           f"{plain.size} points; largest difference to the map {worst:.4f} deg "
           f"({int(np.sum(diff[ok] > 0.01))} points beyond 0.01 deg)")
-    wall, compute = _cli_wall()
+    wall, compute = min(_cli_wall(), _cli_wall())  # the run with the smaller wall time
     print(f"  mvds map torsional from the shell: wall {wall:.2f} s, compute {compute:.2f} s "
           f"(start, NetCDF, CSV and figures {wall - compute:.2f} s)")
     print("issue 11 targets:")
