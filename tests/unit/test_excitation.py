@@ -58,3 +58,25 @@ def test_torsional_severity_classes():
     assert TorsionalVibration(0.2 * w, 10, 0).severity(w) == "mild"
     assert TorsionalVibration(0.5 * w, 10, 0).severity(w) == "moderate"
     assert TorsionalVibration(1.0 * w, 10, 0).severity(w) == "severe"
+
+
+def test_shell_rates_against_eq33_and_the_profile_by_numpy():
+    """omega_shell and its derivative in one pass, against an independent evaluation: Eq. 33
+    summed by numpy plus np.interp of the profile, and the derivative of both in closed form
+    (between knots) or the right-hand slope (at a knot)."""
+    rng = np.random.default_rng(3)
+    terms = [(1.0, 5.0, 0.2), (0.4, 13.0, -1.1)]
+    kt, kw = [0.0, 1.0, 1.0, 3.0], [0.0, 6.0, 8.0, 4.0]
+    sh = X.pack_shell(2.0, terms, kt, kw)
+    for t in [0.5, 1.0, 2.0, 3.0, 4.0, *rng.uniform(0.0, 5.0, 40)]:
+        w, a = X.shell_rates(t, sh)
+        w_ref = 2.0 - sum(A * math.cos(B * t + C) for A, B, C in terms)
+        a_ref = sum(A * B * math.sin(B * t + C) for A, B, C in terms)
+        if t < 1.0:
+            w_ref, a_ref = w_ref + np.interp(t, kt[:2], kw[:2]), a_ref + 6.0
+        elif t < 3.0:  # right of the step at t = 1: the ramp 8 -> 4
+            w_ref, a_ref = w_ref + 8.0 - 2.0 * (t - 1.0), a_ref - 2.0
+        else:
+            w_ref += 4.0
+        assert w == pytest.approx(w_ref, abs=1e-12) and a == pytest.approx(a_ref, abs=1e-12)
+        assert (X.shell_speed(t, sh), X.shell_accel(t, sh)) == (w, a)

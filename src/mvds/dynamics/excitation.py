@@ -28,6 +28,7 @@ __all__ = [
     "pack_shell",
     "shell_accel",
     "shell_angle",
+    "shell_rates",
     "shell_speed",
     "speed_floor",
     "torsional_severity",
@@ -91,15 +92,19 @@ def _pwl_index(t, sh):
 
 
 @njit(cache=True)
-def shell_speed(t, sh):
-    """Shell angular velocity omega_shell(t), rad/s (Eq. 33 plus profile)."""
+def shell_rates(t, sh):
+    """Shell angular velocity omega_shell(t) (rad/s, Eq. 33 plus profile) and its time
+    derivative (rad/s^2, the right derivative at a knot), in one pass over the input (the
+    integrator needs both at every step end)."""
     w = sh[0]
+    a = 0.0
     m = int(sh[1])
     for i in range(m):
         A = sh[2 + 3 * i]
         B = sh[3 + 3 * i]
-        C = sh[4 + 3 * i]
-        w -= A * math.cos(B * t + C)
+        x = B * t + sh[4 + 3 * i]
+        w -= A * math.cos(x)
+        a += A * B * math.sin(x)
     n, base, j = _pwl_index(t, sh)
     if n > 0:
         kt = sh[base:base + n]
@@ -110,25 +115,20 @@ def shell_speed(t, sh):
             w += kw[n - 1]
         else:
             w += kw[j - 1] + (kw[j] - kw[j - 1]) * (t - kt[j - 1]) / (kt[j] - kt[j - 1])
-    return w
+            a += (kw[j] - kw[j - 1]) / (kt[j] - kt[j - 1])
+    return w, a
+
+
+@njit(cache=True)
+def shell_speed(t, sh):
+    """Shell angular velocity omega_shell(t), rad/s (Eq. 33 plus profile)."""
+    return shell_rates(t, sh)[0]
 
 
 @njit(cache=True)
 def shell_accel(t, sh):
     """d omega_shell / dt, rad/s^2 (right derivative at a knot)."""
-    a = 0.0
-    m = int(sh[1])
-    for i in range(m):
-        A = sh[2 + 3 * i]
-        B = sh[3 + 3 * i]
-        C = sh[4 + 3 * i]
-        a += A * B * math.sin(B * t + C)
-    n, base, j = _pwl_index(t, sh)
-    if n > 0 and 0 < j < n:
-        kt = sh[base:base + n]
-        kw = sh[base + n:base + 2 * n]
-        a += (kw[j] - kw[j - 1]) / (kt[j] - kt[j - 1])
-    return a
+    return shell_rates(t, sh)[1]
 
 
 @njit(cache=True)

@@ -33,7 +33,7 @@ import numpy as np
 from numba import prange
 
 from .._jit import njit
-from ..dynamics.excitation import shell_accel, shell_speed
+from ..dynamics.excitation import shell_accel, shell_rates, shell_speed
 from . import rules
 from .layout import N_R, Law, new_ledger, new_ring, pack_result, unpack_params, unpack_settings
 from .model import accel
@@ -122,8 +122,9 @@ def _events(t, th, om, a, sgn, led, m, sh):
     g_rel = 1.0
     g_min = 1.0
     if m.law == Law.COULOMB:
-        g_rel = sgn * (shell_speed(t, sh) - om)
-        g_min = -sgn * (shell_accel(t, sh) - a)
+        ws, wa = shell_rates(t, sh)
+        g_rel = sgn * (ws - om)
+        g_min = -sgn * (wa - a)
     g_turn = led.osign * om if led.osign != 0.0 else 1.0
     g_up = led.th0 + 2.0 * math.pi - th
     g_dn = th - (led.th0 - 2.0 * math.pi)
@@ -402,12 +403,13 @@ def slip_step(t, th, om, k1, h, h_resume, at_min, sgn, led, m, cfg, sh, fn, buf,
         return t, th, om, k1, h * max(0.2, 0.9 * err ** -0.2), h_resume, at_min, False, sgn, \
             False
     g = _events(t + h, th1, om1, k7, sgn, led, m, sh)
-    g0_min = _g_min(t, k1, sgn, m, sh)
     triggered = False
     for ev in range(EV_MIN):
         if g[ev] <= 0.0:
             triggered = True
-    relmin = g0_min > 0.0 and g[EV_MIN] <= 0.0 and not at_min
+    # a minimum of the relative velocity inside the step: g_min > 0 at the start, <= 0 at the
+    # end (the start value only when the end value asks for it)
+    relmin = not at_min and g[EV_MIN] <= 0.0 and _g_min(t, k1, sgn, m, sh) > 0.0
     if triggered or relmin:
         return _event_step(t, th, om, k1, h, h_resume, g, relmin, st, (th1, om1, k7), sgn,
                            led, m, cfg, sh, fn, buf, ring)
