@@ -360,20 +360,9 @@ def _write_map(ds, out, pm, kind: str, speed: float) -> list:
     df = ds.to_dataframe()
     df["critical_deviation_deg"] = np.degrees(df["critical_deviation"])
     df.to_csv(out / f"{pm.stem}.csv")
-    written = [out / f"{pm.stem}.nc", out / f"{pm.stem}.csv"]
-    if kind == "speed":
-        written += plotting.speed_map_figure(ds, out / f"{pm.stem}.png")
-    elif kind == "study":
-        written += plotting.study_figure(ds, out / f"{pm.stem}.png")
-    else:
-        written += plotting.map_figures(ds, out, pm.stem, pm.title, severity=pm.severity,
-                                        speed=speed)
-        if "difference" in ds:
-            ax = plotting.plot_map_heat(ds, var="difference", title=pm.title +
-                                        ": difference to torsional only")
-            written.append(out / f"{pm.stem}_difference.png")
-            ax.figure.savefig(written[-1], dpi=130)
-    return written
+    return [out / f"{pm.stem}.nc", out / f"{pm.stem}.csv",
+            *plotting.map_outputs(kind, ds, out, pm.stem, pm.title, severity=pm.severity,
+                                  speed=speed)]
 
 
 def _print_map_summary(kind: str, summary: dict, elapsed: float, written) -> None:

@@ -630,6 +630,49 @@ def map_figures(ds, out, stem: str, title: str, severity: str | None = None,
     return paths
 
 
+def map_outputs(kind: str, ds, out, stem: str, title: str, severity: str | None = None,
+                speed: float | None = None) -> list[pathlib.Path]:
+    """The figures ``mvds map KIND --out DIR`` writes for one map (what
+    :func:`map_figures` writes, or the speed or study map's figure, and the difference map of
+    a coupled map).
+
+    Parameters
+    ----------
+    kind : str
+        The CLI's map kind (``torsional``, ``axial``, ``coupled``, ``speed``, ``study``).
+    ds : xarray.Dataset
+        The map.
+    out : str or pathlib.Path
+        Output folder.
+    stem : str
+        File name stem.
+    title : str
+        Title.
+    severity : {"torsional", "axial"}, optional
+        Severity classes to draw.
+    speed : float, optional
+        Mean shell speed, rad/s.
+
+    Returns
+    -------
+    list of pathlib.Path
+    """
+    out = pathlib.Path(out)
+    if kind == "speed":
+        return speed_map_figure(ds, out / f"{stem}.png")
+    if kind == "study":
+        return study_figure(ds, out / f"{stem}.png")
+    written = map_figures(ds, out, stem, title, severity=severity, speed=speed)
+    if "difference" in ds:
+        import matplotlib.pyplot as plt
+
+        ax = plot_map_heat(ds, var="difference", title=title + ": difference to torsional only")
+        written.append(out / f"{stem}_difference.png")
+        ax.figure.savefig(written[-1], dpi=130)
+        plt.close(ax.figure)
+    return written
+
+
 def map_context(ds) -> str:
     """One line for a map's title: the design (changes from Table 2), the mean shell speed and
     the friction law with mu_p and mu_s, read from the dataset's attrs.
