@@ -122,7 +122,9 @@ def test_lost_scheduler_is_one_line_and_a_local_resume_finishes(tmp_path):
                                "1", "--no-dashboard"], stdout=subprocess.DEVNULL,
                               stderr=subprocess.DEVNULL, start_new_session=True)
     out = tmp_path / "run"
-    cmd = [str(EXE), "map", "torsional", "--quick", "--out", str(out), "--chunk", "2",
+    # the full grid in chunks of 2 (315 tasks on one worker thread): the quick grid could
+    # finish on the cluster between two polls, before the scheduler is killed
+    cmd = [str(EXE), "map", "torsional", "--out", str(out), "--chunk", "2",
            "--duration", "20 s", "--json"]
     try:
         run = subprocess.Popen([*cmd, "--scheduler", addr], stdout=subprocess.DEVNULL,
@@ -130,7 +132,7 @@ def test_lost_scheduler_is_one_line_and_a_local_resume_finishes(tmp_path):
         flags = out / "fig11_torsional.zarr" / "done" / "c"
         deadline = time.monotonic() + 180
         while time.monotonic() < deadline and not (flags.is_dir() and any(flags.iterdir())):
-            time.sleep(0.5)
+            time.sleep(0.05)
         assert flags.is_dir() and any(flags.iterdir()), "no chunk finished on the cluster"
         sched.kill()
         run.wait(timeout=180)
