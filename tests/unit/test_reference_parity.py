@@ -156,3 +156,26 @@ def test_double_crossing_agrees_with_scipy():
         first_stick = tr.t[np.argmax(tr.stick)]
         assert tr.stick.any()
         assert first_stick == pytest.approx(t_first, abs=1e-8)
+
+
+def test_a_shell_that_reverses_inside_a_stick_phase_turns_the_block_there():
+    """The shell (23.96 rad/s of torsion on 22.32 rad/s) turns backwards while the block is
+    stuck to it: theta peaks inside the stick phase, where omega_shell = 0. Both integrators
+    take that turning point (the first forward turn, the maximum deflection) from the shared
+    stick phase; it is the first maximum of the recorded trajectory, exactly. (Before, the
+    kernel took the stick exit, 2.2838 rad, and the reference a later turn, 2.1831 rad.)"""
+    d = Design(block_density=10023.27087391917, block_length=1.0014309387424687,
+               block_radius=0.025149819392341198, valve_radius=0.01624532384856759,
+               valve_pressure=1456206.6733476082, valve_friction=0.0540820068279977,
+               valve_static_friction=0.0540820068279977, damping=0.0)
+    op = Operation(deviation=1.0608277391713756, speed=22.32280118148027)
+    tv = TorsionalVibration(23.96172382720715, 1.913958783508087, 4.974480562096404)
+    solver = SolverSettings(duration=10.0)
+    ker = simulate(d, op, torsional=tv, solver=solver)
+    ref = simulate(d, op, torsional=tv, solver=solver, method="scipy", record=False)
+    tr = ker.trajectory
+    k = int(np.flatnonzero(np.diff(tr.theta) < -1e-9)[0])  # the first maximum recorded
+    assert tr.stick[k] and abs(tr.omega_shell[k]) < 1e-9
+    assert ker.outcome.max_deflection == tr.theta[k]
+    assert ref.outcome.max_deflection == pytest.approx(ker.outcome.max_deflection, abs=1e-7)
+    assert ref.outcome.kind == ker.outcome.kind

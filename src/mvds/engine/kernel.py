@@ -37,7 +37,18 @@ from ..dynamics.excitation import shell_accel, shell_rates, shell_speed
 from . import rules
 from .layout import N_R, Law, new_ledger, new_ring, pack_result, unpack_params, unpack_settings
 from .model import accel
-from .rules import EV_DOWN, EV_MIN, EV_REL, EV_TOP, EV_TURN, EV_UP, on_event, record_state
+from .rules import (
+    EV_DOWN,
+    EV_MIN,
+    EV_REL,
+    EV_TOP,
+    EV_TURN,
+    EV_UP,
+    illinois_point,
+    illinois_update,
+    on_event,
+    record_state,
+)
 
 __all__ = ["run_batch", "run_kernel", "run_rows", "slip_step"]
 
@@ -187,26 +198,6 @@ def _dense(x, th, om, h, k1, st):
     return th_x, om_x
 
 
-@njit(cache=True, inline="always")
-def _illinois_point(a, b, fa, fb):
-    """Next Illinois (regula falsi) point in the bracket (a, b); bisection if it falls out."""
-    c = (a * fb - b * fa) / (fb - fa) if fb != fa else 0.5 * (a + b)
-    return c if a < c < b else 0.5 * (a + b)
-
-
-@njit(cache=True, inline="always")
-def _illinois_update(a, b, fa, fb, side, c, fc):
-    """The bracket after evaluating g(c) = fc: (a, b, fa, fb, side). The end that stays
-    twice in a row has its value halved (the Illinois modification)."""
-    if fc <= 0.0:
-        if side == -1:
-            fa *= 0.5
-        return a, c, fa, fc, -1
-    if side == 1:
-        fb *= 0.5
-    return c, b, fc, fb, 1
-
-
 @njit(cache=True)
 def _dense_root(ev, t, th, om, k1, h, st, fa, x_hi, fb, sgn, led, m, sh, fn):
     """First zero of event function ``ev`` on the step's interpolant in (0, x_hi], x = step
@@ -217,11 +208,11 @@ def _dense_root(ev, t, th, om, k1, h, st, fa, x_hi, fb, sgn, led, m, sh, fn):
     side = 0
     tol = 0.01 * EVENT_TOL * (1.0 + t) / h
     for _ in range(DENSE_ITER):
-        c = _illinois_point(a, b, fa, fb)
+        c = illinois_point(a, b, fa, fb)
         thc, omc = _dense(c, th, om, h, k1, st)
         ac = accel(t + c * h, thc, omc, sgn, m, sh, fn) if ev == EV_MIN else 0.0
         fc = _event_value(ev, t + c * h, thc, omc, ac, sgn, led, m, sh)
-        a, b, fa, fb, side = _illinois_update(a, b, fa, fb, side, c, fc)
+        a, b, fa, fb, side = illinois_update(a, b, fa, fb, side, c, fc)
         if b - a <= tol or fb == 0.0:
             break
     return b
@@ -238,12 +229,12 @@ def _locate(ev, t, th, om, k1, a, fa, b, fb, end, sgn, led, m, sh, fn):
     for _ in range(100):
         if b - a <= EVENT_TOL * (1.0 + t) or fb == 0.0:
             break
-        c = _illinois_point(a, b, fa, fb)
+        c = illinois_point(a, b, fa, fb)
         thc, omc, _e1, _e2, kc = _dp_step(t, th, om, c, k1, sgn, m, sh, fn)
         fc = _event_value(ev, t + c, thc, omc, kc, sgn, led, m, sh)
         if fc <= 0.0:
             thb, omb, kb = thc, omc, kc
-        a, b, fa, fb, side = _illinois_update(a, b, fa, fb, side, c, fc)
+        a, b, fa, fb, side = illinois_update(a, b, fa, fb, side, c, fc)
     return b, thb, omb, kb
 
 

@@ -59,6 +59,8 @@ __all__ = [
     "arm_turn",
     "at_section",
     "finished",
+    "illinois_point",
+    "illinois_update",
     "initial_mode",
     "next_mark",
     "on_event",
@@ -805,6 +807,45 @@ def _lap_passed(led, th):
     return led.th0 + TWO_PI - th <= 0.0 or th - (led.th0 - TWO_PI) <= 0.0
 
 
+@njit(cache=True, inline="always")
+def illinois_point(a, b, fa, fb):
+    """Next Illinois (regula falsi) point in the bracket (a, b) with g(a) = fa > 0 >= g(b) =
+    fb; bisection if it falls out (shared by every event location of both integrators).
+
+    Parameters
+    ----------
+    a, b : float
+        Bracket.
+    fa, fb : float
+        Function values there (the Illinois-scaled ones).
+    """
+    c = (a * fb - b * fa) / (fb - fa) if fb != fa else 0.5 * (a + b)
+    return c if a < c < b else 0.5 * (a + b)
+
+
+@njit(cache=True, inline="always")
+def illinois_update(a, b, fa, fb, side, c, fc):
+    """The bracket after evaluating g(c) = fc: (a, b, fa, fb, side). The end that stays
+    twice in a row has its value halved (the Illinois modification).
+
+    Parameters
+    ----------
+    a, b, fa, fb : float
+        Bracket and values.
+    side : int
+        Which end moved last (-1 the right, 1 the left, 0 none yet).
+    c, fc : float
+        The new point and its value.
+    """
+    if fc <= 0.0:
+        if side == -1:
+            fa *= 0.5
+        return a, c, fa, fc, -1
+    if side == 1:
+        fb *= 0.5
+    return c, b, fc, fb, 1
+
+
 @njit(cache=True)
 def _stick_test(tt, tht, led, m, sh, fn):
     """Stick-phase events at (tt, tht): (hit, margin). ``hit``: any of exit (torque needed
@@ -838,23 +879,64 @@ def _stick_locate(a, b, th_s, phi_s, led, m, sh, fn):
     for _ in range(200):
         if b - a <= 1e-14 * (1.0 + abs(b)):
             break
-        c = (a * fb - b * fa) / (fb - fa)
-        if not (a < c < b):
-            c = 0.5 * (a + b)
+        c = illinois_point(a, b, fa, fb)
         hit, g = _stick_test(c, th_s + shell_angle(c, sh) - phi_s, led, m, sh, fn)
-        if hit:
-            b = c
-            fb = min(g, -1e-300)
-            if side == -1:
-                fa *= 0.5
-            side = -1
-        else:
-            a = c
-            fa = max(g, 1e-300)
-            if side == 1:
-                fb *= 0.5
-            side = 1
+        a, b, fa, fb, side = illinois_update(a, b, fa, fb, side, c,
+                                             min(g, -1e-300) if hit else max(g, 1e-300))
     return b
+
+
+@njit(cache=True)
+def _shell_reversal(t, t1, th_s, phi_s, led, m, sh, fn):
+    """The time in (t, t1] at which the shell, carrying the stuck block, turns against the
+    armed turn sign (osign omega_shell from > 0 to < 0): the block's turning point inside
+    the stick phase. NaN if there is none, or if another stick-phase event comes first (a
+    scan interval is at most 1/16 period: one reversal at most)."""
+    if led.osign == 0.0:
+        return math.nan
+    a = t
+    b = t1
+    fa = led.osign * shell_speed(a, sh)
+    fb = led.osign * shell_speed(b, sh)
+    if not (fa > 0.0 and fb < 0.0):
+        return math.nan
+    side = 0
+    for _ in range(200):
+        if b - a <= 1e-14 * (1.0 + abs(b)):
+            break
+        c = illinois_point(a, b, fa, fb)
+        a, b, fa, fb, side = illinois_update(a, b, fa, fb, side, c,
+                                             led.osign * shell_speed(c, sh))
+    if _stick_hit(b, th_s + shell_angle(b, sh) - phi_s, led, m, sh, fn):
+        return math.nan
+    return b
+
+
+@njit(cache=True)
+def _stick_turn(led, t, th_s, phi_s, m, cfg, sh, fn, buf):
+    """The stuck block turns with the shell at ``t`` (:func:`_shell_reversal`): a turning
+    point as in slip (:func:`on_turn`: the first forward one is the maximum deflection; the
+    settle rule; then the energy seal). Returns (t, th, om, settled)."""
+    th = th_s + shell_angle(t, sh) - phi_s
+    om = shell_speed(t, sh)
+    led.n_events += 1
+    on_step(led, t, th, om)
+    settled = on_turn(led, t, th, cfg)
+    if not settled:
+        on_seal(led, t, th, om, m, cfg, fn)
+    if cfg.record:
+        record(buf, led, t, th, om, om, fn_value(t, fn), t_need(t, th, m, sh, fn), True)
+    return t, th, om, settled
+
+
+@njit(cache=True)
+def _knot_in_stick(t, om, sgn, sh):
+    """A profile knot reached in stick: a speed step breaks the stick (the block keeps its
+    speed ``om``). Returns (broken, sgn, omega_E after the knot)."""
+    ws_after = shell_speed(t, sh)
+    if abs(ws_after - om) > 1e-9 * (1.0 + abs(om)):
+        return True, (1.0 if ws_after > om else -1.0), om
+    return False, sgn, ws_after
 
 
 @njit(cache=True)
@@ -899,9 +981,10 @@ def stick_phase(t, th, om, sgn, led, m, cfg, sh, fn, buf, ring):
     """The block co-rotates with the shell from ``t``: theta = theta_s + phi(t) - phi(t_s).
 
     The exit function abs(T_need) - mu_s r_f F_n is scanned on the closed form (steps of 0.02 rad
-    of shell turn) with the lap and top events; the first one is located by bisection. A
-    profile step breaks the stick (the block keeps its speed); a shell at rest for good
-    holding the block settles it.
+    of shell turn) with the lap and top events; the first one is located by regula falsi
+    (:func:`_stick_locate`). A shell turning back turns the block with it (a turning point,
+    :func:`_shell_reversal`). A profile step breaks the stick (the block keeps its speed); a
+    shell at rest for good holding the block settles it.
 
     Parameters
     ----------
@@ -931,20 +1014,25 @@ def stick_phase(t, th, om, sgn, led, m, cfg, sh, fn, buf, ring):
     th_s = th
     phi_s = shell_angle(t, sh)
     stick = True
-    exited = False
-    at_rest = False
+    status = STOP  # unless the phase ends in slip with the run going on
     while t < cfg.t_end and led.n_steps < cfg.max_steps:
         t1, at_bp = _stick_scan_end(t, cfg, sh, led)
         at_knot = at_bp and next_breakpoint(t, sh) == t1
         th1 = th_s + shell_angle(t1, sh) - phi_s
         led.n_steps += 1
+        tz = _shell_reversal(t, t1, th_s, phi_s, led, m, sh, fn)
+        if tz == tz:  # the shell turns the stuck block back before any other event
+            t, th, om, settled = _stick_turn(led, tz, th_s, phi_s, m, cfg, sh, fn, buf)
+            if settled or finished(led, cfg):
+                break
+            continue
         if _stick_hit(t1, th1, led, m, sh, fn):
             t = _stick_locate(t, t1, th_s, phi_s, led, m, sh, fn)
             th, om, stick, sgn, leave = _stick_event(t, th_s, phi_s, sgn, led, m, cfg, sh, fn,
                                                      buf)
             at_section(led, ring, t, th, om, stick, sgn, cfg)
             if leave or finished(led, cfg):
-                exited = True
+                status = STOP if finished(led, cfg) else CONTINUE
                 break
             continue
         t = t1
@@ -956,22 +1044,14 @@ def stick_phase(t, th, om, sgn, led, m, cfg, sh, fn, buf, ring):
             record(buf, led, t, th, om, om, fn_value(t, fn), t_need(t, th, m, sh, fn), True)
         at_section(led, ring, t, th, om, True, sgn, cfg)
         if finished(led, cfg):
-            exited = True
             break
         if at_knot:
-            # profile knot: a speed step breaks the stick (the block keeps its speed)
-            ws_after = shell_speed(t, sh)
-            if abs(ws_after - om) > 1e-9 * (1.0 + abs(om)):
-                sgn = 1.0 if ws_after > om else -1.0
+            broken, sgn, om = _knot_in_stick(t, om, sgn, sh)
+            if broken:
                 stick = False
-                exited = True
+                status = CONTINUE
                 break
-            om = ws_after
         if shell_at_rest_for_good(t, om, sh):
             on_rest(led, t, th)
-            exited = True
-            at_rest = True
             break
-    if finished(led, cfg) or at_rest or not exited:
-        return t, th, om, stick, sgn, STOP
-    return t, th, om, stick, sgn, CONTINUE
+    return t, th, om, stick, sgn, status
