@@ -119,6 +119,23 @@ def _dp_full(t, th, om, h, k1, sgn, m, sh, fn):
     return th7, om7, e_th, e_om, a7, (om3, om4, om5, om6, om7, a3, a4, a5, a6, a7)
 
 
+@njit(cache=True, inline="always")
+def _event_of(ev, th, om, a, sgn, led, m, ws, wa):
+    """Event function ``ev`` of :func:`_events` from the state, ``a`` = omega_E' there and the
+    shell's speed ``ws`` and acceleration ``wa`` (read only by the Coulomb law's (0), (5))."""
+    if ev == EV_REL:
+        return sgn * (ws - om) if m.law == Law.COULOMB else 1.0
+    if ev == EV_TURN:
+        return led.osign * om if led.osign != 0.0 else 1.0
+    if ev == EV_UP:
+        return led.th0 + 2.0 * math.pi - th
+    if ev == EV_DOWN:
+        return th - (led.th0 - 2.0 * math.pi)
+    if ev == EV_TOP:
+        return led.th_top - th if led.top_rule else 1.0
+    return -sgn * (wa - a) if m.law == Law.COULOMB else 1.0
+
+
 @njit(cache=True)
 def _events(t, th, om, a, sgn, led, m, sh):
     """Event functions, positive before the event: (0) relative velocity, (1) turn,
@@ -128,43 +145,26 @@ def _events(t, th, om, a, sgn, led, m, sh):
     omega_E) has a local minimum. Between two zero crossings of the relative velocity lies
     such a minimum (Rolle), so a double crossing inside one step is caught there even when
     the step's end points show no sign change (the failure of plain end-point tests,
-    scipy #9228). ``a`` is omega_E' at (t, th, om).
+    scipy #9228). ``a`` is omega_E' at (t, th, om). The shell input is read once
+    (:func:`mvds.dynamics.excitation.shell_rates`).
     """
-    g_rel = 1.0
-    g_min = 1.0
-    if m.law == Law.COULOMB:
-        ws, wa = shell_rates(t, sh)
-        g_rel = sgn * (ws - om)
-        g_min = -sgn * (wa - a)
-    g_turn = led.osign * om if led.osign != 0.0 else 1.0
-    g_up = led.th0 + 2.0 * math.pi - th
-    g_dn = th - (led.th0 - 2.0 * math.pi)
-    g_top = led.th_top - th if led.top_rule else 1.0
-    return g_rel, g_turn, g_up, g_dn, g_top, g_min
-
-
-@njit(cache=True)
-def _g_min(t, a, sgn, m, sh):
-    """Event function (5) of :func:`_events` alone (the step start needs only it)."""
-    if m.law == Law.COULOMB:
-        return -sgn * (shell_accel(t, sh) - a)
-    return 1.0
+    ws, wa = shell_rates(t, sh) if m.law == Law.COULOMB else (0.0, 0.0)
+    return (_event_of(EV_REL, th, om, a, sgn, led, m, ws, wa),
+            _event_of(EV_TURN, th, om, a, sgn, led, m, ws, wa),
+            _event_of(EV_UP, th, om, a, sgn, led, m, ws, wa),
+            _event_of(EV_DOWN, th, om, a, sgn, led, m, ws, wa),
+            _event_of(EV_TOP, th, om, a, sgn, led, m, ws, wa),
+            _event_of(EV_MIN, th, om, a, sgn, led, m, ws, wa))
 
 
 @njit(cache=True)
 def _event_value(ev, t, th, om, a, sgn, led, m, sh):
-    """Event function ``ev`` of :func:`_events` alone (``a``: omega_E' at the state)."""
-    if ev == EV_REL:
-        return sgn * (shell_speed(t, sh) - om) if m.law == Law.COULOMB else 1.0
-    if ev == EV_TURN:
-        return led.osign * om if led.osign != 0.0 else 1.0
-    if ev == EV_UP:
-        return led.th0 + 2.0 * math.pi - th
-    if ev == EV_DOWN:
-        return th - (led.th0 - 2.0 * math.pi)
-    if ev == EV_TOP:
-        return led.th_top - th if led.top_rule else 1.0
-    return _g_min(t, a, sgn, m, sh)
+    """Event function ``ev`` of :func:`_events` alone, reading only the shell value it needs
+    (``a``: omega_E' at the state)."""
+    coulomb = m.law == Law.COULOMB
+    ws = shell_speed(t, sh) if coulomb and ev == EV_REL else 0.0
+    wa = shell_accel(t, sh) if coulomb and ev == EV_MIN else 0.0
+    return _event_of(ev, th, om, a, sgn, led, m, ws, wa)
 
 
 @njit(cache=True)
@@ -278,12 +278,13 @@ def _first_event(t, th, om, k1, h, g, relmin, st, end, sgn, led, m, sh, fn):
     relative velocity that lies below zero the relative velocity crossed zero and back: the
     first crossing is returned."""
     g0 = _events(t, th, om, k1, sgn, led, m, sh)
+    fa = np.empty(6)  # start values, > 0 (1e-300: the step starts on the event surface)
     xs = np.full(6, 2.0)
     for ev in range(6):
+        fa[ev] = g0[ev] if g0[ev] > 0.0 else 1e-300
         if (ev < EV_MIN and g[ev] <= 0.0) or (ev == EV_MIN and relmin):
-            fa = g0[ev] if g0[ev] > 0.0 else 1e-300  # starts on the event surface
-            xs[ev] = _dense_root(ev, t, th, om, k1, h, st, fa, 1.0, g[ev], sgn, led, m, sh,
-                                 fn)
+            xs[ev] = _dense_root(ev, t, th, om, k1, h, st, fa[ev], 1.0, g[ev], sgn, led, m,
+                                 sh, fn)
     first = xs.min()
     h_ev = 2.0 * h
     which = -1
@@ -291,13 +292,12 @@ def _first_event(t, th, om, k1, h, g, relmin, st, end, sgn, led, m, sh, fn):
     for ev in range(6):
         if xs[ev] > first + 1e-6:
             continue
-        fa = g0[ev] if g0[ev] > 0.0 else 1e-300
         if ev == EV_MIN:  # no Newton slope for it: Illinois from the whole step
-            b, thb, omb, kb = _locate(ev, t, th, om, k1, 0.0, fa, h, g[ev], end, sgn, led, m,
-                                      sh, fn)
+            b, thb, omb, kb = _locate(ev, t, th, om, k1, 0.0, fa[ev], h, g[ev], end, sgn, led,
+                                      m, sh, fn)
         else:
-            b, thb, omb, kb = _polish(ev, t, th, om, k1, xs[ev] * h, fa, h, g[ev], end, sgn,
-                                      led, m, sh, fn)
+            b, thb, omb, kb = _polish(ev, t, th, om, k1, xs[ev] * h, fa[ev], h, g[ev], end,
+                                      sgn, led, m, sh, fn)
         if b < h_ev:
             h_ev = b
             which = ev
@@ -306,11 +306,10 @@ def _first_event(t, th, om, k1, h, g, relmin, st, end, sgn, led, m, sh, fn):
         thm, omm, km = state
         g_rel_m = _event_value(EV_REL, t + h_ev, thm, omm, km, sgn, led, m, sh)
         if g_rel_m <= 0.0:
-            fa = g0[EV_REL] if g0[EV_REL] > 0.0 else 1e-300
-            x = _dense_root(EV_REL, t, th, om, k1, h, st, fa, h_ev / h, g_rel_m, sgn, led, m,
-                            sh, fn)
-            h_ev, thb, omb, kb = _polish(EV_REL, t, th, om, k1, x * h, fa, h_ev, g_rel_m,
-                                         state, sgn, led, m, sh, fn)
+            x = _dense_root(EV_REL, t, th, om, k1, h, st, fa[EV_REL], h_ev / h, g_rel_m, sgn,
+                            led, m, sh, fn)
+            h_ev, thb, omb, kb = _polish(EV_REL, t, th, om, k1, x * h, fa[EV_REL], h_ev,
+                                         g_rel_m, state, sgn, led, m, sh, fn)
             which = EV_REL
             state = (thb, omb, kb)
     return h_ev, which, state[0], state[1], state[2]
@@ -400,7 +399,8 @@ def slip_step(t, th, om, k1, h, h_resume, at_min, sgn, led, m, cfg, sh, fn, buf,
             triggered = True
     # a minimum of the relative velocity inside the step: g_min > 0 at the start, <= 0 at the
     # end (the start value only when the end value asks for it)
-    relmin = not at_min and g[EV_MIN] <= 0.0 and _g_min(t, k1, sgn, m, sh) > 0.0
+    relmin = (not at_min and g[EV_MIN] <= 0.0
+              and _event_value(EV_MIN, t, th, om, k1, sgn, led, m, sh) > 0.0)
     if triggered or relmin:
         return _event_step(t, th, om, k1, h, h_resume, g, relmin, st, (th1, om1, k7), sgn,
                            led, m, cfg, sh, fn, buf, ring)
