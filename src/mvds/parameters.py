@@ -277,12 +277,12 @@ def _as_field(value, spec: FieldSpec, owner: str):
         arr = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
         raise ParameterError(f"{spec.name}: {value!r} is not a number") from None
+    if arr.ndim == 0:  # a numpy scalar or 0-d array
+        return _check_scalar(float(arr), spec)
     bad = ~np.isfinite(arr)
     if bad.any():
-        v = arr[bad].flat[0] if arr.ndim else arr
-        raise ParameterError(f"{spec.name} = {v} is not allowed: must be a finite number")
-    if arr.ndim == 0:
-        return _check_scalar(float(arr), spec)
+        raise ParameterError(f"{spec.name} = {arr[bad].flat[0]} is not allowed: must be a "
+                             "finite number")
     low_bad = arr <= spec.lower if spec.strict else arr < spec.lower
     high_bad = arr > spec.upper
     for mask, low in ((low_bad, True), (high_bad, False)):

@@ -57,8 +57,8 @@ CONSTANT_INPUT_HORIZON = 300.0
 #: Default bisection tolerance on the deviation: the paper brackets 7.02/7.04 deg, so mvds
 #: resolves a quarter of that.
 DEFAULT_TOLERANCE = SEARCH_TOLERANCE
-# result columns and codes a search reads (plain ints: an enum lookup costs more than a
-# bisection step's bookkeeping)
+# result columns and codes a search reads after every bisection step (plain ints, looked up
+# once)
 _C_SECTION, _C_DECIDED, _C_EARLY, _C_OUTCOME = (result_index(n) for n in (
     "section_period", "decided_at", "early", "outcome"))
 _SEAL, _ROTATES = int(EarlyRule.SEAL), int(OutcomeKind.ROTATES)

@@ -887,18 +887,19 @@ def _stick_locate(a, b, th_s, phi_s, led, m, sh, fn):
 
 
 @njit(cache=True)
-def _shell_reversal(t, t1, th_s, phi_s, led, m, sh, fn):
+def _shell_reversal(t, t1, w1, th_s, phi_s, led, m, sh, fn):
     """The time in (t, t1] at which the shell, carrying the stuck block, turns against the
-    armed turn sign (osign omega_shell from > 0 to < 0): the block's turning point inside
-    the stick phase. NaN if there is none, or if another stick-phase event comes first (a
-    scan interval is at most 1/16 period: one reversal at most)."""
-    if led.osign == 0.0:
+    armed turn sign (osign omega_shell from > 0 to < 0; ``w1`` = omega_shell(t1)): the
+    block's turning point inside the stick phase. NaN if there is none, or if another
+    stick-phase event comes first (a scan interval is at most 1/16 period: one reversal at
+    most)."""
+    fb = led.osign * w1
+    if not fb < 0.0:  # no reversal at t1 (nor an armed turn sign)
         return math.nan
     a = t
     b = t1
     fa = led.osign * shell_speed(a, sh)
-    fb = led.osign * shell_speed(b, sh)
-    if not (fa > 0.0 and fb < 0.0):
+    if not fa > 0.0:
         return math.nan
     side = 0
     for _ in range(200):
@@ -1019,8 +1020,9 @@ def stick_phase(t, th, om, sgn, led, m, cfg, sh, fn, buf, ring):
         t1, at_bp = _stick_scan_end(t, cfg, sh, led)
         at_knot = at_bp and next_breakpoint(t, sh) == t1
         th1 = th_s + shell_angle(t1, sh) - phi_s
+        w1 = shell_speed(t1, sh)
         led.n_steps += 1
-        tz = _shell_reversal(t, t1, th_s, phi_s, led, m, sh, fn)
+        tz = _shell_reversal(t, t1, w1, th_s, phi_s, led, m, sh, fn)
         if tz == tz:  # the shell turns the stuck block back before any other event
             t, th, om, settled = _stick_turn(led, tz, th_s, phi_s, m, cfg, sh, fn, buf)
             if settled or finished(led, cfg):
@@ -1038,7 +1040,7 @@ def stick_phase(t, th, om, sgn, led, m, cfg, sh, fn, buf, ring):
         t = t1
         th = th1
         # left limit of the shell speed (a profile step at t1 comes after)
-        om = shell_speed(t - 1e-13 * (1.0 + t), sh) if at_knot else shell_speed(t, sh)
+        om = shell_speed(t - 1e-13 * (1.0 + t), sh) if at_knot else w1
         on_step(led, t, th, om)
         if cfg.record:
             record(buf, led, t, th, om, om, fn_value(t, fn), t_need(t, th, m, sh, fn), True)
