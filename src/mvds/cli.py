@@ -21,9 +21,11 @@ import numpy as np
 from .errors import CLIError
 from .options import DEFAULT_SPEED
 from .options import add_design_options as _add_design_options
+from .options import add_friction_option as _add_friction_option
 from .options import add_vibration_options as _add_vibration_options
 from .options import build as _build
 from .options import dumps as _dumps
+from .options import friction_model as _friction_model
 from .options import shell_speed as _shell_speed
 from .options import vibration as _vibration
 
@@ -190,7 +192,7 @@ def _print_simulation(res, d, design, operation, inputs, friction, contact, solv
         print(f"  + speed file {pr['source']}: {pr['points']} points over {pr['duration_s']:g} s,"
               f" shell {pr['min_rpm']:.4g}-{pr['max_rpm']:.4g} r/min; simulated up to "
               f"{solver.duration:g} s")
-    print(f"  friction {friction.law}, contact {contact.model}")
+    print(f"  friction {friction.label()}, contact {contact.model}")
     print(f"  outcome: {o.kind} ({o.decided_by})")
     if o.kind == "settles":
         print(f"  settled angle {math.degrees(o.settled_angle):.4f} deg after "
@@ -252,6 +254,7 @@ def _cmd_critical(args) -> int:
     d = res.to_dict()
     d["initial_angle_deg"] = math.degrees(theta0)
     d["friction"] = friction.law
+    d["friction_parameters"] = friction.law_parameters()
     d["speed_profile"] = None if profile is None else profile.describe(speed)
     if args.json:
         print(_dumps(d))
@@ -262,14 +265,14 @@ def _cmd_critical(args) -> int:
         print(f"  shell speed from {pr['source']}: {pr['points']} points over "
               f"{pr['duration_s']:g} s, {pr['min_rpm']:.4g}-{pr['max_rpm']:.4g} r/min"
               f" (offset {speed:.4g} rad/s)")
-        print(f"  friction {friction.law}, horizon {res.horizon:g} s (file + "
+        print(f"  friction {friction.label()}, horizon {res.horizon:g} s (file + "
               f"{res.horizon - profile.duration:g} s), tolerance "
               f"{math.degrees(res.tolerance):g} deg")
     else:
         hz = (f"horizon auto (until decided, at most {res.horizon:g} s)"
               if res.horizon_rule == "auto" else f"horizon {res.horizon:g} s")
         print(f"  shell speed {speed:.4g} rad/s ({speed * 30 / math.pi:.4g} r/min), friction "
-              f"{friction.law}, {hz}, tolerance {math.degrees(res.tolerance):g} deg")
+              f"{friction.label()}, {hz}, tolerance {math.degrees(res.tolerance):g} deg")
     print(f"  critical deviation angle {d['critical_deviation_deg']:.4f} deg "
           f"(rotates at {d['lower_deg']:.4f}, does not at {d['upper_deg']:.4f}; "
           f"{res.simulations} simulations)")
@@ -297,7 +300,6 @@ def _cmd_map(args) -> int:
 
     from . import sweep
     from .files import output_dir, read_text
-    from .parameters import FrictionModel
 
     design, op = _build(args)
     speed = op.get("speed", DEFAULT_SPEED)
@@ -322,7 +324,7 @@ def _cmd_map(args) -> int:
     elif args.study is not None:
         raise CLIError("--study is only for 'mvds map study'")
     maps = sweep.paper_maps(args.kind, design, speed, quick=args.quick, study=args.study,
-                            friction=FrictionModel(law=args.friction), horizon=horizon,
+                            friction=_friction_model(args), horizon=horizon,
                             tolerance=tol)
     out = None if args.out is None else output_dir(args.out, "--out")
     progress = sys.stderr.isatty() and not args.json
@@ -558,7 +560,7 @@ def _add_map_parser(sub) -> None:
                     help="TOML study file (grid of design / speed values) for 'map study'")
     _add_design_options(mp)
     mp.add_argument("--speed", metavar="SPEED", help='mean shell speed (default "120 rpm")')
-    mp.add_argument("--friction", choices=["coulomb", "regularized"], default="coulomb")
+    _add_friction_option(mp)
     mp.add_argument("--duration", metavar="TIME", help='horizon per simulation (default 20 s)')
     mp.add_argument("--tolerance", metavar="ANGLE", help='bracket width (default "0.005 deg")')
     mp.add_argument("--quick", action="store_true", help="coarse grid (same figures)")

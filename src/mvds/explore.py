@@ -44,6 +44,7 @@ from argparse import Namespace
 import numpy as np
 
 from . import analytic, curves, plotting, presets, units
+from .dynamics import laws
 from .parameters import Design, Operation, ParameterError, RangeWarning
 
 __all__ = ["Explorer", "design_toml", "serve"]
@@ -581,8 +582,7 @@ class Explorer:
                            for k, label, v in _RUN_FIELDS}
         for k in ("deviation", "speed"):
             self.run_inputs[k].param.watch(lambda _e: self.update_design(), "value")
-        self.friction = pn.widgets.Select(label="friction law", options=["coulomb",
-                                                                        "regularized"],
+        self.friction = pn.widgets.Select(label="friction law", options=list(laws.names()),
                                           width=260, css_classes=["mvds-in-friction"])
         self.contact = pn.widgets.Select(label="axial contact", options=["compliant", "rigid"],
                                          width=260, css_classes=["mvds-in-contact"])

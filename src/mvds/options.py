@@ -18,8 +18,9 @@ import numpy as np
 from .errors import CLIError
 from .presets import SPEED_120_RPM
 
-__all__ = ["DEFAULT_SPEED", "OPERATION_USE", "add_design_options", "add_vibration_options",
-           "build", "dumps", "shell_speed", "vibration"]
+__all__ = ["DEFAULT_SPEED", "OPERATION_USE", "add_design_options", "add_friction_option",
+           "add_vibration_options", "build", "dumps", "friction_model", "shell_speed",
+           "vibration"]
 
 
 def add_design_options(p: argparse.ArgumentParser) -> None:
@@ -73,7 +74,7 @@ def build(args):
     op : dict
         Operation fields given (``deviation`` rad, ``speed`` rad/s).
     """
-    from .parameters import Design, Operation, ParameterError, load_toml
+    from .parameters import Design, FrictionModel, Operation, ParameterError, load_toml
 
     allowed = OPERATION_USE[args.command]
     if args.config is not None:
@@ -98,9 +99,12 @@ def build(args):
             op_map[name] = value
 
     for item in args.set:
-        if "=" not in item:
-            raise CLIError(f"--set {item!r}: expected NAME=VALUE, e.g. block_radius=\"45 mm\"")
-        key, value = (t.strip() for t in item.split("=", 1))
+        key, value = _split_set(item)
+        if FrictionModel.knows(key) and not Design.knows(key) and not Operation.knows(key):
+            if getattr(args, "friction", None) is None:
+                raise ParameterError(f"--set {key}: a friction-law parameter does not apply to "
+                                     f"'mvds {args.command}' (it has no --friction option)")
+            continue  # read by friction_model()
         if Design.knows(key):
             put(Design.spec(key).name, value, f"--set {key}")
         elif Operation.knows(key):
@@ -128,6 +132,59 @@ def build(args):
         op[name] = si
     Operation(**op)  # validate the ranges (deviation 0..90 deg, speed 0..MAX_SPEED)
     return design, op
+
+
+def _split_set(item: str) -> tuple[str, str]:
+    if "=" not in item:
+        raise CLIError(f"--set {item!r}: expected NAME=VALUE, e.g. block_radius=\"45 mm\"")
+    key, value = (t.strip() for t in item.split("=", 1))
+    return key, value
+
+
+def add_friction_option(p) -> None:
+    """Add ``--friction LAW`` with the laws of the registry (:mod:`mvds.dynamics.laws`).
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser or argument group
+        Where to add it.
+    """
+    from .dynamics import laws
+
+    p.add_argument("--friction", choices=laws.names(), default=laws.names()[0],
+                   help="plate-valve friction law (default: " + laws.names()[0] + "): "
+                   + "; ".join(f"{law.name}: {law.summary}" for law in laws.LAWS.values())
+                   + '; a law\'s parameters by --set, e.g. --set stribeck_velocity="20 mm/s"')
+
+
+def friction_model(args):
+    """The :class:`mvds.FrictionModel` of ``--friction`` and the friction-law parameters
+    among ``--set`` (e.g. ``--set stribeck_velocity="20 mm/s"``).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        With ``friction`` and optionally ``set``.
+
+    Returns
+    -------
+    FrictionModel
+    """
+    from .parameters import Design, FrictionModel, Operation, ParameterError
+
+    given, where = {}, {}
+    for item in getattr(args, "set", None) or []:
+        key, value = _split_set(item)
+        if FrictionModel.knows(key) and not Design.knows(key) and not Operation.knows(key):
+            if FrictionModel.spec(key).name == "law":
+                raise ParameterError(f"--set {key}: choose the law with --friction")
+            name = FrictionModel.spec(key).name
+            if name in where:
+                raise ParameterError(f"{name} given twice on the command line ({where[name]} "
+                                     f"and --set {key}); keep one")
+            where[name] = f"--set {key}"
+            given[key] = value
+    return FrictionModel.from_mapping(given, base=FrictionModel(law=args.friction))
 
 
 def _clean(obj):
@@ -184,8 +241,7 @@ def add_vibration_options(p: argparse.ArgumentParser) -> None:
     g.add_argument("--speed-offset", metavar="SPEED",
                    help="constant added to the --speed-file speed (default 0)")
     m = p.add_argument_group("model")
-    m.add_argument("--friction", choices=["coulomb", "regularized"], default="coulomb",
-                   help="plate-valve friction law (default: exact Coulomb with stiction)")
+    add_friction_option(m)
     m.add_argument("--contact", choices=["compliant", "rigid"], default="compliant",
                    help="axial contact model (default: Eq. 30 impact function)")
     m.add_argument("--axial-mass", metavar="MASS",
@@ -218,7 +274,6 @@ def vibration(args, search: bool = False):
     from .parameters import (
         AxialVibration,
         ContactModel,
-        FrictionModel,
         SolverSettings,
         TorsionalVibration,
     )
@@ -240,7 +295,7 @@ def vibration(args, search: bool = False):
     contact = ContactModel(model=args.contact)
     if args.axial_mass is not None:
         contact = ContactModel.from_mapping({"axial_mass": args.axial_mass}, base=contact)
-    friction = FrictionModel(law=args.friction)
+    friction = friction_model(args)
     solver = SolverSettings()
     if search and args.duration is not None and args.duration.strip().lower() == "auto":
         pass  # the search reads it (mvds.search.resolve_horizon)

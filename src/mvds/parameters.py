@@ -24,6 +24,7 @@ from typing import Any, ClassVar
 import numpy as np
 
 from . import presets, units
+from .dynamics import laws as _laws
 from .errors import ParameterError
 
 __all__ = [
@@ -688,41 +689,60 @@ class AxialVibration(_Params):
         return axial_severity(self.peak_acceleration, gravity)
 
 
+def _law_spec(lp) -> FieldSpec:
+    return _spec(lp.name, lp.symbol, lp.unit, lp.display, lp.lower, lp.strict, lp.description,
+                 upper=lp.upper)
+
+
 _FRICTION_SPECS = (
-    _choice("law", "plate-valve friction law: exact Coulomb with stiction, or Eq. (31)",
-            ("coulomb", "regularized")),
-    _spec("stiction_velocity", "v_s", "m/s", "mm/s", 0.0, True,
-          "static friction transition velocity v_s of Eq. (31)"),
-    _spec("dynamic_velocity", "v_d", "m/s", "mm/s", 0.0, True,
-          "dynamic friction transition velocity v_d of Eq. (31)"),
+    _choice("law", "plate-valve friction law: " + "; ".join(
+        f"{law.name}: {law.summary}" for law in _laws.LAWS.values()), _laws.names()),
+    *(_law_spec(lp) for law in _laws.LAWS.values() for lp in law.parameters),
     _spec("effective_radius_factor", "r_eff/r_p", "", "", 0.0, True,
-          "radius at which Eq. (31)'s sliding velocity is taken, as a fraction of r_p",
-          upper=1.0),
+          "radius at which the sliding velocity of Eq. (31) and of the Stribeck law is "
+          "taken, as a fraction of r_p", upper=1.0),
     _flag("bearing", "include the bearing friction torque of Eq. (3)"),
     _flag("mud", "include the viscous mud torque of Eq. (4)"),
 )
+#: Default (SI) of every law-specific parameter, from the registry.
+_LAW_DEFAULTS = {lp.name: lp.default for law in _laws.LAWS.values() for lp in law.parameters}
 
 
 @dataclass(frozen=True, eq=False)
 class FrictionModel(_Params):
     """How the plate-valve friction (and the optional bearing and mud torques) act.
 
-    ``law="coulomb"`` (default): exact stick-slip with mu_s, mu_d of the Design.
-    ``law="regularized"``: the paper's Eq. (31), with the sliding velocity taken at
-    ``effective_radius_factor * r_p`` (default 2/3: the torque radius of a uniformly loaded
-    disc, the radius at which Eq. (2) puts the whole friction force).
-    Table 2: v_s = 0.01 mm/s, v_d = 0.02 mm/s.
+    The laws and their parameters are those of the registry :mod:`mvds.dynamics.laws`:
+
+    * ``law="coulomb"`` (default): exact stick-slip with mu_s, mu_d of the Design;
+    * ``law="regularized"``: the paper's Eq. (31), with the sliding velocity taken at
+      ``effective_radius_factor * r_p`` (default 2/3: the torque radius of a uniformly loaded
+      disc, the radius at which Eq. (2) puts the whole friction force). Table 2:
+      v_s = 0.01 mm/s, v_d = 0.02 mm/s;
+    * ``law="stribeck"``: stick-slip like Coulomb, but the slip coefficient falls from mu_s
+      to mu_d with the sliding speed v at ``effective_radius_factor * r_p``,
+      mu(v) = mu_d + (mu_s - mu_d) exp(-(v / v_S)^delta), plus a viscous torque
+      c_v (omega_shell - omega_E) (docs/theory.md, section 9).
+
+    A law-specific parameter set away from its default under a law that does not read it is
+    an error, not ignored.
 
     Parameters
     ----------
-    law : {"coulomb", "regularized"}
+    law : {"coulomb", "regularized", "stribeck"}
         Plate-valve friction law.
     stiction_velocity : float
-        v_s of Eq. (31), m/s (Table 2: 0.01 mm/s).
+        v_s of Eq. (31), m/s (Table 2: 0.01 mm/s); regularized only.
     dynamic_velocity : float
-        v_d of Eq. (31), m/s (0.02 mm/s), > v_s.
+        v_d of Eq. (31), m/s (0.02 mm/s), > v_s; regularized only.
+    stribeck_velocity : float
+        v_S, m/s of sliding at r_eff (default 0.01 m/s); stribeck only.
+    stribeck_exponent : float
+        delta, 1 to 10 (default 2); stribeck only.
+    viscous_friction : float
+        c_v, N*m*s/rad (default 0); stribeck only.
     effective_radius_factor : float
-        r_eff / r_p, where Eq. (31)'s sliding velocity is taken (default 2/3).
+        r_eff / r_p, where the sliding velocity is taken (default 2/3).
     bearing : bool
         Include the bearing torque of Eq. (3).
     mud : bool
@@ -731,9 +751,12 @@ class FrictionModel(_Params):
 
     SPECS: ClassVar[tuple[FieldSpec, ...]] = _FRICTION_SPECS
 
-    law: str = "coulomb"
+    law: str = _laws.names()[0]
     stiction_velocity: float = presets.PAPER_SIMULATION["stiction_velocity"]
     dynamic_velocity: float = presets.PAPER_SIMULATION["dynamic_velocity"]
+    stribeck_velocity: float = _LAW_DEFAULTS["stribeck_velocity"]
+    stribeck_exponent: float = _LAW_DEFAULTS["stribeck_exponent"]
+    viscous_friction: float = _LAW_DEFAULTS["viscous_friction"]
     effective_radius_factor: float = 2.0 / 3.0
     bearing: bool = False
     mud: bool = False
@@ -744,6 +767,34 @@ class FrictionModel(_Params):
                 f"dynamic_velocity = {self.dynamic_velocity * 1e3:g} mm/s is not allowed: "
                 f"Eq. (31) needs v_d > v_s = {self.stiction_velocity * 1e3:g} mm/s"
             )
+        own = {lp.name for lp in self.descriptor.parameters}
+        for law in _laws.LAWS.values():
+            for lp in law.parameters:
+                v = getattr(self, lp.name)
+                if lp.name not in own and np.any(np.asarray(v) != lp.default):
+                    raise ParameterError(
+                        f"{lp.name} = {_show(float(np.ravel(v)[0]), self.spec(lp.name))} "
+                        f"does not apply to the {self.law!r} friction law (only "
+                        f"{law.name!r} reads it); choose law={law.name!r} or drop it")
+
+    def law_parameters(self) -> dict[str, float]:
+        """The parameters only this law reads, name -> SI value (empty for Coulomb)."""
+        return {lp.name: getattr(self, lp.name) for lp in self.descriptor.parameters}
+
+    def label(self) -> str:
+        """The law and its own parameters for people, e.g.
+        ``stribeck (v_st 50 mm/s, delta_st 2, c_v 0 N*m*s/rad)``."""
+        shown = []
+        for lp in self.descriptor.parameters:
+            v = getattr(self, lp.name) * units.factor(lp.unit, lp.display) if lp.display \
+                else getattr(self, lp.name)
+            shown.append(f"{lp.symbol} {v:.4g} {lp.display}".rstrip())
+        return f"{self.law} ({', '.join(shown)})" if shown else self.law
+
+    @property
+    def descriptor(self) -> _laws.FrictionLaw:
+        """The law's registry entry (:class:`mvds.dynamics.laws.FrictionLaw`)."""
+        return _laws.get(self.law)
 
 
 _CONTACT_SPECS = (

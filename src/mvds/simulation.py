@@ -17,13 +17,13 @@ import numpy as np
 from . import analytic
 from .dynamics import contact as _contact
 from .dynamics import excitation as _exc
+from .dynamics import laws as _laws
 from .engine import kernel as _kernel
 from .engine.layout import (
     EarlyRule,
     KernelParams,
     KernelResult,
     KernelSettings,
-    Law,
     OutcomeKind,
     result_column,
     set_deviation,
@@ -69,10 +69,14 @@ _DP5_STABILITY = 3.3
 def _stiffness_check(kp, friction, duration: float, contact_force: float) -> None:
     """Refuse, before running, a run the explicit integrator cannot finish within
     :data:`STEP_BUDGET`: the linear decay rate of the block's equation in slip,
-    lambda = (C_d + c_M) / J (Eqs. 32, 4), plus the slope of the regularised law (Eq. 31) at
-    zero slip, bounds the stable step to 3.3 / lambda."""
-    rate = (kp.damping + kp.mud) / kp.inertia
+    lambda = (C_d + c_M + c_v) / J (Eqs. 32, 4; c_v: the Stribeck law's viscous drag), plus
+    the slope of the regularised law (Eq. 31) at zero slip, bounds the stable step to
+    3.3 / lambda. (The Stribeck curve's own slope is negative: it feeds the motion rather than
+    damping it, and limits no step.)"""
+    rate = (kp.damping + kp.mud + kp.viscous) / kp.inertia
     cause = f"damping C_d = {kp.damping:.3g} N*m*s/rad"
+    if kp.viscous:
+        cause += f" with the Stribeck law's viscous drag c_v = {kp.viscous:.3g} N*m*s/rad"
     if friction.law == "regularized":
         slope = 1.5 * kp.mu_static * kp.friction_radius * contact_force / kp.w_stiction
         rate += slope / kp.inertia
@@ -95,7 +99,7 @@ def check_budget(R, duration: float) -> None:
 
     Parameters
     ----------
-    R : numpy.ndarray, shape (n, 18)
+    R : numpy.ndarray, shape (n, N_R)
         Result rows (:func:`mvds.engine.kernel.run_rows`).
     duration : float
         The horizon the runs were given, s.
@@ -383,7 +387,8 @@ def kernel_inputs(design: Design, operation: Operation, torsional=None, axial=No
     # early decision is exact only for constant inputs (docs/theory.md, "Outcome rules")
     constant = _exc.is_constant(sh) and int(fn[0]) == _contact.MODE_CONSTANT
     tp = design.valve_friction * kp.friction_radius * f0
-    early = constant and design.damping * abs(operation.speed) < tp and operation.speed > 0
+    early = (constant and design.damping * abs(operation.speed) < tp and operation.speed > 0
+             and friction.descriptor.constant_input_rule)
 
     section = input_period(sh, fn) if solver.periodic_decision and not early else 0.0
     floor = seal_floor(sh, fn, kp, solver) if not constant else math.nan
@@ -410,7 +415,8 @@ def seal_floor(sh: np.ndarray, fn: np.ndarray, kp: KernelParams, solver) -> floa
     """The shell-speed floor the energy seal uses (rad/s), or NaN where the seal does not
     apply (:func:`mvds.engine.rules.on_seal`; docs/theory.md, "Outcome rules").
 
-    The seal needs Coulomb friction, a constant contact force, no bearing (Eq. 3) or mud
+    The seal needs a law whose registry entry allows the energy rules (``energy_rules``:
+    Coulomb friction), a constant contact force, no bearing (Eq. 3) or mud
     (Eq. 4) torque, and a shell that never turns backwards: the lower bound
     :func:`mvds.dynamics.excitation.speed_floor` of the shell speed >= 0.
 
@@ -423,7 +429,8 @@ def seal_floor(sh: np.ndarray, fn: np.ndarray, kp: KernelParams, solver) -> floa
     solver : SolverSettings
         ``energy_seal=False`` turns the rule off.
     """
-    if not solver.energy_seal or kp.law != Law.COULOMB or kp.bearing != 0.0 or kp.mud != 0.0:
+    law = _laws.get(kp.law)
+    if not solver.energy_seal or not law.energy_rules or kp.bearing != 0.0 or kp.mud != 0.0:
         return math.nan
     if int(fn[0]) != _contact.MODE_CONSTANT:
         return math.nan

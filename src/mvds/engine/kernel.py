@@ -1,8 +1,10 @@
 """The compiled event-driven integrator of the platform (numba).
 
-``coulomb`` friction is integrated as a piecewise-smooth system:
+Friction laws with stick and slip modes (``coulomb``, ``stribeck``: the registry entry's
+``modes``, :mod:`mvds.dynamics.laws`) are integrated as a piecewise-smooth system:
 
-* *slip*: T_f = s mu_d r_f F_n(t), s = sign(omega_shell - omega_E) fixed during the phase;
+* *slip*: T_f = s mu_d r_f F_n(t) (Coulomb; Stribeck: mu(abs(omega_shell - omega_E)) and its
+  viscous drag), s = sign(omega_shell - omega_E) fixed during the phase;
   a smooth 2-state ODE (:func:`mvds.engine.model.accel`), integrated by Dormand-Prince 5(4)
   with adaptive steps (:func:`slip_step`);
 * *stick*: omega_E = omega_shell(t), theta = theta_s + phi(t) - phi(t_s) in closed form
@@ -20,7 +22,8 @@ from the whole step, still the fallback and the rule for the minimum). Steps lan
 knots and are bounded by a fraction of the shortest forcing period. What an event *means* is
 decided by the shared outcome rules (:func:`mvds.engine.rules.on_event`).
 
-``regularized`` friction (Eq. 31) is integrated as one smooth, stiff ODE by the same method.
+A law without modes (``regularized``, Eq. 31) is integrated as one smooth, stiff ODE by the
+same method.
 
 Inputs and outputs are the packed arrays of :mod:`mvds.engine.layout`.
 """
@@ -35,7 +38,7 @@ from numba import prange
 from .._jit import njit
 from ..dynamics.excitation import shell_accel, shell_rates, shell_speed
 from . import rules
-from .layout import N_R, Law, new_ledger, new_ring, pack_result, unpack_params, unpack_settings
+from .layout import N_R, new_ledger, new_ring, pack_result, unpack_params, unpack_settings
 from .model import accel
 from .rules import (
     EV_DOWN,
@@ -122,9 +125,9 @@ def _dp_full(t, th, om, h, k1, sgn, m, sh, fn):
 @njit(cache=True, inline="always")
 def _event_of(ev, th, om, a, sgn, led, m, ws, wa):
     """Event function ``ev`` of :func:`_events` from the state, ``a`` = omega_E' there and the
-    shell's speed ``ws`` and acceleration ``wa`` (read only by the Coulomb law's (0), (5))."""
+    shell's speed ``ws`` and acceleration ``wa`` (read only by laws with modes: (0), (5))."""
     if ev == EV_REL:
-        return sgn * (ws - om) if m.law == Law.COULOMB else 1.0
+        return sgn * (ws - om) if m.modes else 1.0
     if ev == EV_TURN:
         return led.osign * om if led.osign != 0.0 else 1.0
     if ev == EV_UP:
@@ -133,7 +136,7 @@ def _event_of(ev, th, om, a, sgn, led, m, ws, wa):
         return th - (led.th0 - 2.0 * math.pi)
     if ev == EV_TOP:
         return led.th_top - th if led.top_rule else 1.0
-    return -sgn * (wa - a) if m.law == Law.COULOMB else 1.0
+    return -sgn * (wa - a) if m.modes else 1.0
 
 
 @njit(cache=True)
@@ -148,7 +151,7 @@ def _events(t, th, om, a, sgn, led, m, sh):
     scipy #9228). ``a`` is omega_E' at (t, th, om). The shell input is read once
     (:func:`mvds.dynamics.excitation.shell_rates`).
     """
-    ws, wa = shell_rates(t, sh) if m.law == Law.COULOMB else (0.0, 0.0)
+    ws, wa = shell_rates(t, sh) if m.modes else (0.0, 0.0)
     return (_event_of(EV_REL, th, om, a, sgn, led, m, ws, wa),
             _event_of(EV_TURN, th, om, a, sgn, led, m, ws, wa),
             _event_of(EV_UP, th, om, a, sgn, led, m, ws, wa),
@@ -161,9 +164,9 @@ def _events(t, th, om, a, sgn, led, m, sh):
 def _event_value(ev, t, th, om, a, sgn, led, m, sh):
     """Event function ``ev`` of :func:`_events` alone, reading only the shell value it needs
     (``a``: omega_E' at the state)."""
-    coulomb = m.law == Law.COULOMB
-    ws = shell_speed(t, sh) if coulomb and ev == EV_REL else 0.0
-    wa = shell_accel(t, sh) if coulomb and ev == EV_MIN else 0.0
+    modes = m.modes
+    ws = shell_speed(t, sh) if modes and ev == EV_REL else 0.0
+    wa = shell_accel(t, sh) if modes and ev == EV_MIN else 0.0
     return _event_of(ev, th, om, a, sgn, led, m, ws, wa)
 
 
@@ -366,7 +369,7 @@ def slip_step(t, th, om, k1, h, h_resume, at_min, sgn, led, m, cfg, sh, fn, buf,
         Ledger, parameters and settings of the run (:mod:`mvds.engine.layout`).
     sh, fn, buf : ndarray
         Packed shell input, contact force, recording buffer.
-    ring : ndarray, shape (3, SECTION_RING)
+    ring : ndarray, shape (RING_ROWS, SECTION_RING)
         Section samples (:func:`mvds.engine.layout.new_ring`).
 
     Returns
@@ -413,7 +416,7 @@ def slip_step(t, th, om, k1, h, h_resume, at_min, sgn, led, m, cfg, sh, fn, buf,
     if cfg.record:
         record_state(buf, led, t, th, om, False, sgn, m, sh, fn)
     stick = False
-    if to_bp and knot and m.law == Law.COULOMB:
+    if to_bp and knot and m.modes:
         stick, sgn, flipped = rules.on_knot(t, th, om, sgn, m, sh, fn)
         if flipped:
             k1 = accel(t, th, om, sgn, m, sh, fn)
@@ -439,13 +442,13 @@ def run_kernel(p, s, sh, fn, buf):
     sh, fn : ndarray
         Packed shell input (:func:`mvds.dynamics.excitation.pack_shell`) and contact force
         (:mod:`mvds.dynamics.contact`).
-    buf : ndarray, shape (n, 7)
+    buf : ndarray, shape (n, N_REC)
         Recording buffer (see :data:`mvds.engine.layout.RECORD_COLUMNS`), filled when the
         settings ask to record; rows beyond its length are counted, not written.
 
     Returns
     -------
-    ndarray, shape (18,)
+    ndarray, shape (N_R,)
         The result vector (read it with :meth:`mvds.engine.layout.KernelResult.from_row`).
     """
     m = unpack_params(p)
@@ -490,16 +493,16 @@ def run_batch(P, S, sh, fn):
 
     Parameters
     ----------
-    P : ndarray, shape (n, 13)
+    P : ndarray, shape (n, N_P)
         Parameter rows.
-    S : ndarray, shape (n, 12)
+    S : ndarray, shape (n, N_S)
         Settings rows.
     sh, fn : ndarray
         Packed shell input and contact force, shared by all rows.
 
     Returns
     -------
-    ndarray, shape (n, 18)
+    ndarray, shape (n, N_R)
         Result rows.
     """
     n = P.shape[0]
@@ -524,7 +527,7 @@ def run_rows(P, S, SH, FN):
 
     Returns
     -------
-    ndarray, shape (n, 18)
+    ndarray, shape (n, N_R)
         Result rows.
     """
     n = P.shape[0]

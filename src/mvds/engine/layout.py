@@ -32,10 +32,17 @@ from dataclasses import dataclass, fields
 import numpy as np
 
 from .._jit import njit
+from ..dynamics.laws import Law
 
 __all__ = [
     "LEDGER",
+    "N_P",
+    "N_R",
+    "N_REC",
+    "N_S",
     "RECORD_COLUMNS",
+    "RING_ROWS",
+    "SECTION_RING",
     "Config",
     "EarlyRule",
     "KernelParams",
@@ -87,16 +94,10 @@ class EarlyRule(enum.IntEnum):
     PASS = 4
 
 
-class Law(enum.IntEnum):
-    """Plate-valve friction law: exact Coulomb stick-slip, or Eq. (31) regularised."""
-
-    COULOMB = 0
-    REGULARIZED = 1
-
-
 # --- parameter vector p ----------------------------------------------------------------------
-(P_J, P_TE, P_RF, P_MUD, P_MUS, P_CD, P_TB, P_CM, P_LAW, P_WS, P_WD, P_TH0, P_OM0) = range(13)
-N_P = 13
+(P_J, P_TE, P_RF, P_MUD, P_MUS, P_CD, P_TB, P_CM, P_LAW, P_WS, P_WD, P_TH0, P_OM0, P_MODES,
+ P_CSLIP, P_WSTR, P_DSTR, P_CV) = range(18)
+N_P = 18
 # --- settings vector s -----------------------------------------------------------------------
 (S_TEND, S_RTOL, S_ATOL, S_HMAX, S_SETTLE, S_EARLY, S_RECORD, S_MAXSTEPS, S_STOP_DECIDED,
  S_LAPS, S_H0, S_SECTION, S_FLOOR) = range(13)
@@ -110,6 +111,8 @@ N_R = 18
 #: (:func:`mvds.engine.rules.on_section`), and the ring of section samples it keeps.
 SECTION_MAX_PERIOD = 24
 SECTION_RING = 2 * SECTION_MAX_PERIOD + 1
+#: Rows of the section ring (:func:`new_ring`).
+RING_ROWS = 6
 
 
 @dataclass(frozen=True)
@@ -134,13 +137,23 @@ class KernelParams:
     mud : float
         Mud torque per rad/s of slip, N*m*s/rad (Eq. 4), 0 if off.
     law : Law
-        Friction law.
+        Friction law (kernel code, :mod:`mvds.dynamics.laws`).
     w_stiction, w_dynamic : float
         v_s / r_eff and v_d / r_eff of Eq. (31), rad/s.
     theta0 : float
         Initial deflection angle, rad.
     omega0 : float
         Initial angular velocity of the block, rad/s.
+    modes : bool
+        The law has stick and slip modes (its registry entry's ``modes``).
+    constant_slip : bool
+        Its slip torque does not depend on the relative speed (``constant_slip``).
+    w_stribeck : float
+        v_S / r_eff of the Stribeck law, rad/s of relative speed (0: other laws).
+    stribeck_exponent : float
+        delta of the Stribeck law (0: other laws).
+    viscous : float
+        c_v of the Stribeck law, N*m*s/rad (0: other laws).
     """
 
     inertia: float
@@ -156,6 +169,11 @@ class KernelParams:
     w_dynamic: float
     theta0: float
     omega0: float
+    modes: bool = True
+    constant_slip: bool = True
+    w_stribeck: float = 0.0
+    stribeck_exponent: float = 0.0
+    viscous: float = 0.0
 
     @classmethod
     def from_design(cls, design, deviation: float, friction, initial_angle: float = 0.0,
@@ -182,6 +200,7 @@ class KernelParams:
         from .. import analytic
 
         r_eff = friction.effective_radius_factor * design.valve_radius
+        law = friction.descriptor
         return cls(
             inertia=analytic.moment_of_inertia(design),
             eccentric=eccentric_amplitude(design, deviation),
@@ -192,15 +211,16 @@ class KernelParams:
             bearing=abs(analytic.bearing_torque(design, deviation, 0.0)) if friction.bearing
             else 0.0,
             mud=analytic.mud_torque(design, 1.0) if friction.mud else 0.0,
-            law=Law.COULOMB if friction.law == "coulomb" else Law.REGULARIZED,
-            w_stiction=friction.stiction_velocity / r_eff,
-            w_dynamic=friction.dynamic_velocity / r_eff,
+            law=law.code,
             theta0=initial_angle,
             omega0=initial_speed,
+            modes=law.modes,
+            constant_slip=law.constant_slip,
+            **law.kernel_values(friction, r_eff),
         )
 
     def pack(self) -> np.ndarray:
-        """The float64 vector ``p`` (length 13) the kernels take."""
+        """The float64 vector ``p`` (length :data:`N_P`) the kernels take."""
         return np.array([float(getattr(self, f.name)) for f in fields(self)], dtype=np.float64)
 
     @classmethod
@@ -214,6 +234,8 @@ class KernelParams:
         """
         vals = [float(v) for v in np.asarray(p, dtype=float)[:N_P]]
         vals[P_LAW] = Law(int(vals[P_LAW]))
+        vals[P_MODES] = vals[P_MODES] != 0.0
+        vals[P_CSLIP] = vals[P_CSLIP] != 0.0
         return cls(*vals)
 
 
@@ -235,7 +257,8 @@ def unpack_params(p):
     Model
     """
     return Model(p[P_J], p[P_TE], p[P_RF], p[P_MUD], p[P_MUS], p[P_CD], p[P_TB], p[P_CM],
-                 int(p[P_LAW]), p[P_WS], p[P_WD], p[P_TH0], p[P_OM0])
+                 int(p[P_LAW]), p[P_WS], p[P_WD], p[P_TH0], p[P_OM0], p[P_MODES] != 0.0,
+                 p[P_CSLIP] != 0.0, p[P_WSTR], p[P_DSTR], p[P_CV])
 
 
 def eccentric_amplitude(design, deviation):
@@ -264,7 +287,7 @@ def set_eccentric(P: np.ndarray, eccentric) -> None:
 
     Parameters
     ----------
-    P : ndarray, shape (n, 13)
+    P : ndarray, shape (n, N_P)
         Parameter rows.
     eccentric : float or ndarray, shape (n,)
         T_E amplitude per row, N*m.
@@ -279,9 +302,9 @@ def set_deviation(P: np.ndarray, P90: np.ndarray, deviation) -> None:
 
     Parameters
     ----------
-    P : ndarray, shape (n, 13)
+    P : ndarray, shape (n, N_P)
         Parameter rows (any deviation).
-    P90 : ndarray, shape (n, 13)
+    P90 : ndarray, shape (n, N_P)
         The same rows built at alpha = 90 deg.
     deviation : float or ndarray, shape (n,)
         Well deviation per row, rad.
@@ -343,7 +366,7 @@ class KernelSettings:
     speed_floor: float = math.nan
 
     def pack(self) -> np.ndarray:
-        """The float64 vector ``s`` (length 13) the kernels take."""
+        """The float64 vector ``s`` (length :data:`N_S`) the kernels take."""
         return np.array([float(getattr(self, f.name)) for f in fields(self)], dtype=np.float64)
 
     @classmethod
@@ -442,7 +465,7 @@ class KernelResult:
 
     @classmethod
     def from_row(cls, r) -> KernelResult:
-        """Read a result vector ``r`` (length 18).
+        """Read a result vector ``r`` (length :data:`N_R`).
 
         Parameters
         ----------
@@ -482,12 +505,12 @@ def result_index(name: str) -> int:
 
 
 def result_column(R: np.ndarray, name: str) -> np.ndarray:
-    """One field of a batch of result rows (``R`` of shape (n, 16)), by its
+    """One field of a batch of result rows (``R`` of shape (n, N_R)), by its
     :class:`KernelResult` name; ``outcome`` comes back as integer codes (:class:`OutcomeKind`).
 
     Parameters
     ----------
-    R : ndarray, shape (n, 16)
+    R : ndarray, shape (n, N_R)
         Result rows of :func:`mvds.engine.kernel.run_rows` or ``run_batch``.
     name : str
         A :class:`KernelResult` field name.
@@ -527,7 +550,7 @@ def new_ring():
     whether there is one (1/0); see
     :func:`mvds.engine.rules.on_section`. (A separate array: nested arrays in the ledger
     record are miscompiled under numba ``prange``.)"""
-    return np.zeros((6, SECTION_RING))
+    return np.zeros((RING_ROWS, SECTION_RING))
 
 
 @njit(cache=True)
@@ -551,7 +574,7 @@ def pack_result(led, t, capacity):
 
     Returns
     -------
-    ndarray, shape (18,)
+    ndarray, shape (N_R,)
     """
     r = np.full(N_R, np.nan)
     r[R_OUTCOME] = led.outcome
@@ -579,6 +602,8 @@ def pack_result(led, t, capacity):
 #: torque, stick flag.
 RECORD_COLUMNS = ("t", "theta", "omega", "omega_shell", "contact_force", "friction_torque",
                   "stick")
+#: Columns of the recording buffer.
+N_REC = len(RECORD_COLUMNS)
 
 
 @njit(cache=True)
@@ -588,7 +613,7 @@ def record(buf, led, t, th, om, ws, fnv, tf, stick):
 
     Parameters
     ----------
-    buf : ndarray, shape (n, 7)
+    buf : ndarray, shape (n, N_REC)
         Recording buffer (see :data:`RECORD_COLUMNS`).
     led : LEDGER record
         The run's ledger (its ``nrec`` counts the rows).

@@ -24,7 +24,7 @@ import math
 from .._jit import njit
 from ..dynamics.contact import fn_value
 from ..dynamics.excitation import shell_accel, shell_speed
-from ..dynamics.friction import regularized_mu, smooth_sign
+from ..dynamics.friction import regularized_mu, smooth_sign, stribeck_mu
 from .layout import Law
 
 __all__ = ["accel", "capacity", "friction_core", "friction_torque", "t_need"]
@@ -32,8 +32,10 @@ __all__ = ["accel", "capacity", "friction_core", "friction_torque", "t_need"]
 
 @njit(cache=True)
 def friction_core(th, om, ws, fnv, sgn, m):
-    """Friction torque on the block, N*m: valve (Eq. 2) plus bearing (Eq. 3), in Coulomb slip
-    of direction ``sgn`` or by the regularised law (Eq. 31).
+    """Friction torque on the block, N*m: valve (Eq. 2) plus bearing (Eq. 3), in slip of
+    direction ``sgn`` (Coulomb: mu_d; Stribeck: mu(abs(omega_shell - omega_E)) plus its viscous
+    drag c_v (omega_shell - omega_E)) or by the regularised law (Eq. 31). A new law's slip
+    torque goes here (its descriptor: :mod:`mvds.dynamics.laws`).
 
     Parameters
     ----------
@@ -44,7 +46,7 @@ def friction_core(th, om, ws, fnv, sgn, m):
     fnv : float
         Contact normal force F_n, N.
     sgn : float
-        Slip direction sign(omega_shell - omega_E) (Coulomb only).
+        Slip direction sign(omega_shell - omega_E) (laws with modes).
     m : Model
         Kernel parameters.
 
@@ -56,6 +58,10 @@ def friction_core(th, om, ws, fnv, sgn, m):
         mu = regularized_mu(om - ws, m.mu_dynamic, m.mu_static, m.w_stiction, m.w_dynamic)
         return (mu * m.friction_radius * fnv
                 + m.bearing * abs(math.cos(th)) * smooth_sign(ws - om, m.w_dynamic))
+    if m.law == Law.STRIBECK:
+        mu = stribeck_mu(ws - om, m.mu_dynamic, m.mu_static, m.w_stribeck, m.stribeck_exponent)
+        return (sgn * (mu * m.friction_radius * fnv + m.bearing * abs(math.cos(th)))
+                + m.viscous * (ws - om))
     if m.bearing == 0.0:  # no Eq. 3 term: skip its cosine (the hot path of every step)
         return sgn * (m.mu_dynamic * m.friction_radius * fnv)
     return sgn * (m.mu_dynamic * m.friction_radius * fnv + m.bearing * abs(math.cos(th)))
@@ -93,8 +99,8 @@ def accel(t, th, om, sgn, m, sh, fn):
     J omega_E' = T_f - T_E sin(theta) - C_d omega_E + c_M (omega_shell - omega_E)
     (Eqs. 1-4, 32). A new torque term goes here (and into the parameter layout).
 
-    In Coulomb slip without mud torque the shell speed enters no torque and is not
-    evaluated. The function is inlined into its callers (numba ``inline="always"``): as a
+    With a constant slip torque (Coulomb) and no mud torque the shell speed enters no torque
+    and is not evaluated. The function is inlined into its callers (numba ``inline="always"``): as a
     call it cost about twice as much per integrator step (measured, docs/theory.md,
     "Numerical method").
 
@@ -115,7 +121,7 @@ def accel(t, th, om, sgn, m, sh, fn):
     -------
     float
     """
-    if m.law == Law.COULOMB and m.mud == 0.0:
+    if m.constant_slip and m.mud == 0.0:
         tf = friction_core(th, om, 0.0, fn_value(t, fn), sgn, m)
         return (tf - m.eccentric * math.sin(th) - m.damping * om) / m.inertia
     ws = shell_speed(t, sh)

@@ -23,7 +23,7 @@ from scipy.optimize import brentq
 from .._jit import njit
 from ..dynamics.excitation import shell_accel, shell_speed
 from . import rules
-from .layout import Law, new_ledger, new_ring, pack_result, unpack_params, unpack_settings
+from .layout import new_ledger, new_ring, pack_result, unpack_params, unpack_settings
 from .model import accel
 
 __all__ = ["run_scipy"]
@@ -87,10 +87,10 @@ def _stick(t, th, om, sgn, ledger, m, cfg, sh, fn, rec, ring):
 def _event_functions(sgn, led, m, p, sh, fn, skip_min):
     """Terminal event functions of one slip leg (positive before the event)."""
     twopi = 2 * math.pi
-    coulomb = m.law == Law.COULOMB
+    modes = m.modes
     th0, th_top, osign = float(led["th0"]), float(led["th_top"]), float(led["osign"])
     named = []
-    if coulomb:
+    if modes:
         named.append(("rel", lambda tt, y: sgn * (shell_speed(tt, sh) - y[1])))
         if not skip_min:  # minimum of the relative velocity (double crossings)
             named.append(("min", lambda tt, y: -sgn * (shell_accel(tt, sh)
@@ -138,7 +138,7 @@ def _slip_leg(t, th, om, sgn, skip_min, ledger, m, p, cfg, sh, fn, rec, ring):
     sol = solve_ivp(lambda tt, y: (y[1], _accel_p(tt, y[0], y[1], sgn, p, sh, fn)), (t, t_stop),
                     [th, om], method="DOP853", rtol=cfg.rtol, atol=cfg.atol,
                     max_step=cfg.max_step, events=[f for _n, f in named], first_step=first,
-                    dense_output=m.law == Law.COULOMB)
+                    dense_output=m.modes)
     which = next((named[i][0] for i, te in enumerate(sol.t_events) if te.size), None)
     if which == "min" and named[0][1](float(sol.t[-1]), sol.y[:, -1]) <= 0:
         _first_crossing(sol, named[0][1], t)
@@ -152,7 +152,7 @@ def _slip_leg(t, th, om, sgn, skip_min, ledger, m, p, cfg, sh, fn, rec, ring):
         if t >= cfg.t_end:
             return t, th, om, False, sgn, False, True
         stick = False
-        if t == bp and knot and m.law == Law.COULOMB:
+        if t == bp and knot and m.modes:
             stick, sgn, _flipped = rules.on_knot(t, th, om, sgn, m, sh, fn)
         if t >= led["t_sec"]:
             rules.on_section(led, ring, t, th, om, stick, sgn, cfg)
@@ -179,9 +179,9 @@ def run_scipy(p, s, sh, fn):
 
     Returns
     -------
-    r : ndarray, shape (18,)
+    r : ndarray, shape (N_R,)
         Result vector, as :func:`mvds.engine.kernel.run_kernel` returns it.
-    rows : ndarray, shape (n, 7)
+    rows : ndarray, shape (n, N_REC)
         The recorded trajectory (always recorded; see
         :data:`mvds.engine.layout.RECORD_COLUMNS`).
     """

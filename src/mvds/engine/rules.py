@@ -43,7 +43,7 @@ from ..dynamics.excitation import (
     shell_angle,
     shell_speed,
 )
-from .layout import SECTION_MAX_PERIOD, SECTION_RING, EarlyRule, Law, OutcomeKind, record
+from .layout import SECTION_MAX_PERIOD, SECTION_RING, EarlyRule, OutcomeKind, record
 from .model import capacity, friction_torque, t_need
 
 __all__ = [
@@ -225,7 +225,7 @@ def initial_mode(th, om, m, sh, fn):
     stick : bool
     sgn : float
     """
-    if m.law != Law.COULOMB:  # regularised: one smooth ODE, no modes
+    if not m.modes:  # a law without modes (regularised): one smooth ODE
         return False, 1.0
     dw = shell_speed(0.0, sh) - om
     if dw > 0:
@@ -324,7 +324,7 @@ def start_section(led, ring, th, om, stick, sgn, cfg):
     ----------
     led : LEDGER record
         The run's ledger, updated in place.
-    ring : ndarray, shape (3, SECTION_RING)
+    ring : ndarray, shape (RING_ROWS, SECTION_RING)
         The run's section samples (:func:`mvds.engine.layout.new_ring`).
     th, om : float
         Initial theta (rad) and omega_E (rad/s).
@@ -353,7 +353,7 @@ def at_section(led, ring, t, th, om, stick, sgn, cfg):
     ----------
     led : LEDGER record
         The run's ledger.
-    ring : ndarray, shape (6, SECTION_RING)
+    ring : ndarray, shape (RING_ROWS, SECTION_RING)
         Section samples.
     t, th, om : float
         Time (s), theta (rad), omega_E (rad/s).
@@ -397,7 +397,7 @@ def on_section(led, ring, t, th, om, stick, sgn, cfg):
     ----------
     led : LEDGER record
         The run's ledger, updated in place.
-    ring : ndarray, shape (3, SECTION_RING)
+    ring : ndarray, shape (RING_ROWS, SECTION_RING)
         The run's section samples (:func:`mvds.engine.layout.new_ring`), updated in place.
     t : float
         Time of the sample, s (= k P).
@@ -724,7 +724,7 @@ def record_state(buf, led, t, th, om, stick, sgn, m, sh, fn):
 
     Parameters
     ----------
-    buf : ndarray, shape (n, 7)
+    buf : ndarray, shape (n, N_REC)
         Recording buffer (:data:`mvds.engine.layout.RECORD_COLUMNS`).
     led : LEDGER record
         The run's ledger (:data:`mvds.engine.layout.LEDGER`), updated in place.
@@ -998,9 +998,9 @@ def stick_phase(t, th, om, sgn, led, m, cfg, sh, fn, buf, ring):
     cfg : Config
     sh, fn : ndarray
         Packed shell input and contact force.
-    buf : ndarray, shape (n, 7)
+    buf : ndarray, shape (n, N_REC)
         Recording buffer (written if ``cfg.record``).
-    ring : ndarray, shape (3, SECTION_RING)
+    ring : ndarray, shape (RING_ROWS, SECTION_RING)
         Section samples (:func:`mvds.engine.layout.new_ring`).
 
     Returns

@@ -39,6 +39,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from .. import analytic
+from ..options import add_friction_option
 from ..parameters import (
     MAX_DURATION,
     ContactModel,
@@ -581,8 +582,7 @@ def register(subparsers) -> None:
                    help="worst case over mu_s in [LO, HI] (default: the design's mu_s only)")
     p.add_argument("--static-friction-points", type=int, default=5, metavar="N",
                    help="mu_s values in the range, ends included (default 5)")
-    p.add_argument("--friction", choices=["coulomb", "regularized"], default="coulomb",
-                   help="plate-valve friction law (default: exact Coulomb with stiction)")
+    add_friction_option(p)
     p.add_argument("--tolerance", metavar="ANGLE",
                    help='bisection bracket width (default "0.005 deg")')
     p.add_argument("--settling-time", metavar="TIME",
@@ -606,6 +606,7 @@ def run(args) -> int:
     import json
 
     from ..options import build as _build
+    from ..options import friction_model
     from ..parameters import Operation
 
     design, op = _build(args)
@@ -624,7 +625,7 @@ def run(args) -> int:
                          for v in args.static_friction_range)
     kw = dict(static_friction_range=mu_range,
               static_friction_points=args.static_friction_points,
-              friction=FrictionModel(law=args.friction), tolerance=tol, settling_time=settling)
+              friction=friction_model(args), tolerance=tol, settling_time=settling)
     plan = plan_startup(design, speed, ramps, **kw)
     summary = plan.summary()
     dwell = None
