@@ -24,13 +24,13 @@ RPM = math.pi / 30
 def main() -> None:
     design = Design()  # Table 2
     rpm = np.linspace(20.0, 200.0, 37)
-    laws = {"Coulomb (mu_s 0.1, mu_d 0.08)": FrictionModel()}
+    laws = {("coulomb_deg", "Coulomb (mu_s 0.1, mu_d 0.08)"): FrictionModel()}
     for v in (0.02, 0.05):
-        laws[f"Stribeck, v_st = {v * 1e3:g} mm/s, delta = 2"] = FrictionModel(
-            law="stribeck", stribeck_velocity=v)
+        laws[(f"stribeck_{v * 1e3:g}mm_s_deg", f"Stribeck, v_st = {v * 1e3:g} mm/s, delta = 2")] \
+            = FrictionModel(law="stribeck", stribeck_velocity=v)
     fig, ax = plt.subplots(figsize=(6.4, 4.0))
     rows = [rpm]
-    for label, fm in laws.items():
+    for (_column, label), fm in laws.items():
         res = search_many(design, rpm[0] * RPM, [{"speed": s * RPM} for s in rpm],
                           friction=fm, horizon=300.0)
         crit = np.degrees(res["critical"])
@@ -44,7 +44,7 @@ def main() -> None:
     fig.tight_layout()
     fig.savefig(HERE / "stribeck_speed.png", dpi=120)
     np.savetxt(HERE / "stribeck_speed.csv", np.column_stack(rows), delimiter=",",
-               header="rpm," + ",".join(laws), fmt="%.6g", comments="")
+               header="rpm," + ",".join(c for c, _label in laws), fmt="%.6g", comments="")
 
 
 if __name__ == "__main__":

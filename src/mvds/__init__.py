@@ -22,6 +22,7 @@ from .analytic import (
     theta_c,
     torque_budget,
 )
+from .drive import ConstantSpeed, Drive
 from .parameters import (
     AxialVibration,
     ContactModel,
@@ -37,7 +38,7 @@ from .parameters import (
 
 #: Names served lazily (PEP 562): the simulation layer loads the compiled engine (numba),
 #: which ``mvds analyze`` and the other closed-form paths never need.
-_LAZY = {"SpeedProfile": "simulation", "simulate": "simulation", "simulate_many": "simulation"}
+_LAZY = {"SpeedProfile": "drive", "simulate": "simulation", "simulate_many": "simulation"}
 
 
 def __getattr__(name):
@@ -60,8 +61,10 @@ __all__ = [
     "THETA_STAR",
     "Analysis",
     "AxialVibration",
+    "ConstantSpeed",
     "ContactModel",
     "Design",
+    "Drive",
     "FrictionModel",
     "MotionState",
     "Operation",

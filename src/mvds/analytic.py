@@ -67,6 +67,7 @@ __all__ = [
     "omega_c",
     "phase_portrait",
     "resultant_moment",
+    "slip_damping",
     "theta_c",
     "torque_budget",
     "valve_friction_torque",
@@ -214,6 +215,59 @@ def mud_torque(design, speed):
     n_s = _f(speed) / (2.0 * math.pi)
     return _out(2.0 / 15.0 * math.pi**2 * _f(design.block_length) * _f(design.mud_viscosity)
                 * rS2 * rE2 / (rS2 - rE2) * n_s)
+
+
+def slip_damping(design, speed, friction=None):
+    """Linear damping of the block's swing about its slip equilibrium, N*m*s/rad (mvds;
+    docs/theory.md, section 9, "the onset of self-excited swing").
+
+    A block held off the low side while the shell slides beneath it at ``speed`` (omega_E = 0,
+    slip v_0 = r_eff omega) swings about that equilibrium as J x'' + c x' + k x = 0 with
+
+        c = C_d + c_M + c_v - r_eff r_f F_n abs(dmu/dv)(v_0),
+
+    from Eqs. (2), (4), (32) and the slope of the friction law (the torque on a block swinging
+    forwards sees less slip, so a falling mu(v) feeds the swing). Negative: the swing grows
+    by itself (a Hopf-type onset), and a falling law can rotate a block that Coulomb friction
+    would hold. Coulomb's slope is 0; Eq. (31)'s is 0 beyond v_d.
+
+    Parameters
+    ----------
+    design : Design
+        The platform (fields may be numpy arrays; the result broadcasts).
+    speed : float or ndarray
+        Shell angular velocity omega, rad/s (> 0).
+    friction : FrictionModel, optional
+        Friction law (default Coulomb); c_M counts when ``friction.mud``.
+
+    Returns
+    -------
+    float or ndarray
+        c, N*m*s/rad.
+    """
+    from .parameters import FrictionModel
+
+    friction = FrictionModel() if friction is None else friction
+    w = np.abs(_f(speed))
+    c = _f(design.damping) + (mud_torque(design, 1.0) if friction.mud else 0.0)
+    r_eff = friction.effective_radius_factor * _f(design.valve_radius)
+    slope = np.zeros_like(w * r_eff)
+    if friction.law == "stribeck":
+        c = c + friction.viscous_friction
+        x = w * r_eff / friction.stribeck_velocity
+        d = friction.stribeck_exponent
+        slope = ((_f(design.valve_static_friction) - _f(design.valve_friction)) * d
+                 / friction.stribeck_velocity * x ** (d - 1.0) * np.exp(-(x**d)))
+    elif friction.law == "regularized":
+        v = w * r_eff
+        vs, vd = friction.stiction_velocity, friction.dynamic_velocity
+        u = np.clip((v - vs) / (vd - vs), 0.0, 1.0)
+        # the cubic STEP from mu_s at v_s to mu_d at v_d: slope 6 u (1 - u) (mu_s - mu_d) / dv
+        slope = np.where((v > vs) & (v < vd), 6.0 * u * (1.0 - u)
+                         * (_f(design.valve_static_friction) - _f(design.valve_friction))
+                         / (vd - vs), 0.0)
+    force = valve_contact_force(design)
+    return _out(c - r_eff * (2.0 / 3.0) * _f(design.valve_radius) * force * slope)
 
 
 @dataclass(frozen=True)

@@ -26,8 +26,7 @@ from .options import add_vibration_options as _add_vibration_options
 from .options import build as _build
 from .options import dumps as _dumps
 from .options import friction_model as _friction_model
-from .options import shell_speed as _shell_speed
-from .options import vibration as _vibration
+from .options import run_options as _run_options
 
 __all__ = ["app", "main"]
 
@@ -128,8 +127,9 @@ def _cmd_simulate(args) -> int:
     from .simulation import simulate
 
     design, op = _build(args)
-    tors, axial, profile, friction, contact, solver = _vibration(args)
-    op["speed"] = _shell_speed(args, op, profile)
+    drive, friction, contact, solver = _run_options(args, op)
+    profile = drive.profile
+    op["speed"] = drive.speed
     operation = Operation(**op)
     if profile is not None and args.duration is None:  # the default duration after the file
         solver = dataclasses.replace(solver, duration=profile.duration
@@ -138,8 +138,8 @@ def _cmd_simulate(args) -> int:
         solver = SolverSettings.from_mapping({"settle_tolerance": args.settle_tolerance},
                                              base=solver)
     out = None if args.out is None else output_dir(args.out, "--out")
-    res = simulate(design, operation, torsional=tors, axial=axial, profile=profile,
-                   friction=friction, contact=contact, solver=solver)
+    res = simulate(design, operation, drive=drive, friction=friction, contact=contact,
+                   solver=solver)
     d = res.to_dict()
     d["speed_profile"] = None if profile is None else profile.describe(operation.speed)
     from .units import parse
@@ -163,15 +163,15 @@ def _cmd_simulate(args) -> int:
         d["files"] = [str(w) for w in written]
         print(_dumps(d))
         return 0
-    _print_simulation(res, d, design, operation, (tors, axial, profile), friction, contact,
-                      solver, written)
+    _print_simulation(res, d, design, operation, drive, friction, contact, solver, written)
     return 0
 
 
-def _print_simulation(res, d, design, operation, inputs, friction, contact, solver,
+def _print_simulation(res, d, design, operation, drive, friction, contact, solver,
                       written) -> None:
     """The text report of ``mvds simulate``."""
-    tors, axial, profile = inputs
+    tors = drive.torsional[0] if drive.torsional else None
+    axial, profile = drive.axial, drive.profile
     o = res.outcome
     if profile is not None:
         shell = (f"shell speed from {profile.source} ({profile.speeds.min():.4g} .. "
@@ -240,22 +240,27 @@ def _cmd_critical(args) -> int:
     from .search import critical_deviation
 
     design, op = _build(args)
-    tors, axial, profile, friction, contact, _solver = _vibration(args, search=True)
-    speed = _shell_speed(args, op, profile)
+    drive, friction, contact, _solver = _run_options(args, op, search=True)
+    speed, profile = drive.speed, drive.profile
     horizon, tol = _search_options(args)  # None: the search's default (after a speed file)
     theta0 = 0.0
     if args.initial_angle is not None:
         from .parameters import parse_initial_angle
 
         theta0 = parse_initial_angle(args.initial_angle, "--initial-angle")
-    res = critical_deviation(design, speed, torsional=tors, axial=axial, profile=profile,
-                             friction=friction, contact=contact, horizon=horizon,
+    res = critical_deviation(design, drive=drive, friction=friction, contact=contact,
+                             horizon=horizon,
                              tolerance=tol, settle=args.settle, initial_angle=theta0)
     d = res.to_dict()
     d["initial_angle_deg"] = math.degrees(theta0)
     d["friction"] = friction.law
     d["friction_parameters"] = friction.law_parameters()
     d["speed_profile"] = None if profile is None else profile.describe(speed)
+    from . import analytic
+
+    slip_c = (float(analytic.slip_damping(design, speed, friction))
+              if profile is None and speed > 0 else None)
+    d["slip_damping_N_m_s_rad"] = slip_c
     if args.json:
         print(_dumps(d))
         return 0
@@ -285,7 +290,10 @@ def _cmd_critical(args) -> int:
               + ", ".join(f"{a:.4f}-{b:.4f} deg" for a, b in d["transitions_deg"]))
     if args.settle and d["settled_angle_deg"] is not None:
         print(f"  settled angle at the upper bound {d['settled_angle_deg']:.4f} deg")
-    from . import analytic
+    if slip_c is not None and slip_c < 0:
+        print(f"  slip damping {slip_c:.3g} N*m*s/rad < 0 at this speed: the falling friction "
+              "law feeds the swing about the slip equilibrium, which grows by itself "
+              "(docs/theory.md, section 9)")
 
     final = speed if profile is None else speed + float(profile.speeds[-1])
     a0 = math.degrees(analytic.alpha_crit(design, final))

@@ -44,6 +44,7 @@ from argparse import Namespace
 import numpy as np
 
 from . import analytic, curves, plotting, presets, units
+from .drive import Drive
 from .dynamics import laws
 from .parameters import Design, Operation, ParameterError, RangeWarning
 
@@ -738,9 +739,9 @@ class Explorer:
         except self._errors() as exc:
             self.sim_status.object = f'<span id="mvds-sim-error">error: {_esc(exc)}</span>'
             return
-        self._start("simulate", design=self.design, operation=op, torsional=s["torsional"],
-                    axial=s["axial"], profile=s["profile"], friction=s["friction"],
-                    contact=s["contact"], solver=s["solver"])
+        self._start("simulate", design=self.design, operation=op,
+                    drive=Drive.of(op.speed, s["torsional"], s["profile"], s["axial"]),
+                    friction=s["friction"], contact=s["contact"], solver=s["solver"])
         self._sim_design = self.design
         self.sim_run.disabled, self.sim_cancel.disabled = True, False
         self.sim_progress.active, self.sim_progress.value = True, -1
@@ -760,9 +761,10 @@ class Explorer:
         speed = 12.56 if s["speed"] is None else s["speed"]
         horizon = None if _blank(self.run_inputs["duration"].value) is None \
             else s["solver"].duration
-        self._start("critical", design=self.design, speed=speed, torsional=s["torsional"],
-                    axial=s["axial"], profile=s["profile"], friction=s["friction"],
-                    contact=s["contact"], horizon=horizon, tolerance=tol)
+        self._start("critical", design=self.design,
+                    drive=Drive.of(speed, s["torsional"], s["profile"], s["axial"]),
+                    friction=s["friction"], contact=s["contact"], horizon=horizon,
+                    tolerance=tol)
         self._crit_args = (self.design, speed, tol)
         self._crit_w0 = math.nan
         self.crit_run.disabled, self.crit_cancel.disabled = True, False

@@ -12,15 +12,16 @@ from __future__ import annotations
 import argparse
 import json
 import math
+from typing import NamedTuple
 
 import numpy as np
 
 from .errors import CLIError
 from .presets import SPEED_120_RPM
 
-__all__ = ["DEFAULT_SPEED", "OPERATION_USE", "add_design_options", "add_friction_option",
-           "add_vibration_options", "build", "dumps", "friction_model", "shell_speed",
-           "vibration"]
+__all__ = ["DEFAULT_SPEED", "OPERATION_USE", "RunOptions", "add_design_options",
+           "add_friction_option", "add_vibration_options", "build", "dumps", "friction_model",
+           "run_options", "shell_speed", "vibration"]
 
 
 def add_design_options(p: argparse.ArgumentParser) -> None:
@@ -346,3 +347,42 @@ def shell_speed(args, op, profile):
     from .parameters import Operation
 
     return Operation.parse_value("speed", args.speed_offset)[1]
+
+
+class RunOptions(NamedTuple):
+    """What the vibration, speed-file and model options of a subcommand describe: the
+    operating condition and the models (:func:`run_options`)."""
+
+    #: The operating condition (:class:`mvds.drive.Drive`): shell-speed terms and axial term.
+    drive: object
+    #: The friction law and its parameters (:class:`mvds.FrictionModel`).
+    friction: object
+    #: The axial contact model (:class:`mvds.ContactModel`).
+    contact: object
+    #: Numerical settings (:class:`mvds.SolverSettings`; ``--duration``).
+    solver: object
+
+
+def run_options(args, op: dict, search: bool = False) -> RunOptions:
+    """The :class:`RunOptions` of a subcommand's options: the drive (the constant shell speed
+    of :func:`shell_speed`, the torsional term, the speed file and the axial term) and the
+    models.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Options added by :func:`add_vibration_options` (and ``--speed``).
+    op : dict
+        Operation fields from :func:`build`.
+    search : bool
+        As for :func:`vibration`.
+
+    Returns
+    -------
+    RunOptions
+    """
+    from .drive import Drive
+
+    tors, axial, profile, friction, contact, solver = vibration(args, search=search)
+    speed = shell_speed(args, op, profile)
+    return RunOptions(Drive.of(speed, tors, profile, axial), friction, contact, solver)

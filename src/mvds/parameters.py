@@ -631,6 +631,48 @@ class TorsionalVibration(_Params):
         _needs_frequency(self, "torsional", "A", "B",
                          "A cos(C) would be a constant speed offset: change the speed instead")
 
+    # --- a shell-speed term of a drive (mvds.drive.ShellTerm)
+    kind: ClassVar[str] = "torsional"
+
+    def add_to(self, parts) -> None:
+        """Add -A cos(B t + C) to a drive's packed shell input.
+
+        Parameters
+        ----------
+        parts : mvds.drive.ShellParts
+            The pieces being filled.
+        """
+        if self.amplitude != 0.0:
+            parts.cos_terms.append((self.amplitude, self.frequency, self.phase))
+
+    def frequencies(self) -> tuple[float, ...]:
+        """(B,) in rad/s, or () without amplitude."""
+        return (abs(float(self.frequency)),) if self.amplitude != 0.0 else ()
+
+    def floor(self) -> float:
+        """-abs(A), rad/s: the lowest value of the term."""
+        return -abs(float(self.amplitude))
+
+    def final_mean(self) -> float:
+        """0: a cosine has zero mean."""
+        return 0.0
+
+    @property
+    def duration(self) -> float:
+        """0 s: periodic from the start."""
+        return 0.0
+
+    @classmethod
+    def from_dict(cls, data):
+        """Inverse of :meth:`to_dict` (SI values).
+
+        Parameters
+        ----------
+        data : dict
+            Field name -> SI value.
+        """
+        return cls(**data)
+
     def severity(self, speed: float) -> str:
         """Eq. (34) class at mean speed ``speed`` (rad/s): mild, moderate or severe.
 

@@ -33,7 +33,7 @@ from .parameters import (
     check_search_option,
 )
 from .presets import PAPER_HIGH_SPEED, SEARCH_TOLERANCE
-from .simulation import DeviationRows, check_budget, simulate
+from .simulation import DeviationRows, check_budget, point_drive, simulate
 
 __all__ = [
     "AUTO_HORIZON",
@@ -253,22 +253,23 @@ class CriticalAngle:
         }
 
 
-def critical_deviation(design: Design | None = None, speed: float = PAPER_HIGH_SPEED, *,
+def critical_deviation(design: Design | None = None, speed: float | None = None, *,
                        torsional=None,
                        axial=None, profile=None, friction=None, contact=None,
                        horizon: float | str | None = None,
                        tolerance: float = DEFAULT_TOLERANCE,
                        scan: int = 9, bracket: tuple[float, float] | None = None,
                        settle: bool = False, progress=None,
-                       initial_angle: float = 0.0) -> CriticalAngle:
+                       initial_angle: float = 0.0, drive=None) -> CriticalAngle:
     """Find the critical deviation angle (rad) by simulation at shell ``speed`` (rad/s).
 
     Parameters
     ----------
     design : Design, optional
         Scalar platform (default: Table 2).
-    speed : float
-        Shell speed, rad/s (default 12.56, the paper's Section 3).
+    speed : float, optional
+        Shell speed, rad/s (default 12.56, the paper's Section 3; with ``drive``: the drive's
+        constant speed).
     torsional : TorsionalVibration or list of them, optional
         Eq. (33) terms added to the shell speed.
     axial : AxialVibration, optional
@@ -305,6 +306,9 @@ def critical_deviation(design: Design | None = None, speed: float = PAPER_HIGH_S
     initial_angle : float
         Deflection angle the block is released at in every run, rad (default 0: the low
         side).
+    drive : Drive, optional
+        The operating condition (:class:`mvds.drive.Drive`) instead of ``speed``,
+        ``torsional``, ``axial`` and ``profile``.
 
     Returns
     -------
@@ -314,7 +318,15 @@ def critical_deviation(design: Design | None = None, speed: float = PAPER_HIGH_S
     if design.shape != ():
         raise ParameterError("critical_deviation takes a scalar design")
     tolerance = check_search_option("tolerance", tolerance)
-    vibrating = bool(torsional) or axial is not None or profile is not None
+    if drive is not None and speed is not None and float(speed) != drive.speed:
+        raise ParameterError(f"speed {float(speed):g} rad/s and the drive's constant speed "
+                             f"{drive.speed:g} rad/s differ: give the speed once (in the "
+                             "drive)")
+    drive = point_drive({"drive": drive, "torsional": torsional, "axial": axial,
+                         "profile": profile}, PAPER_HIGH_SPEED if speed is None else speed)
+    speed = drive.speed
+    vibrating = drive.vibrating
+    profile = drive.profile
     if not (math.isfinite(initial_angle)):
         raise ParameterError(f"initial_angle = {initial_angle!r} rad is not allowed: must be "
                              "finite")
@@ -324,8 +336,7 @@ def critical_deviation(design: Design | None = None, speed: float = PAPER_HIGH_S
         raise ParameterError(f"scan = {scan!r} is not allowed: must be an integer >= 3")
     Operation(speed=speed)  # 0 <= speed <= MAX_SPEED, finite
     solver = SolverSettings(duration=float(horizon), stop_when_decided=True)
-    inputs = DeviationRows([{"design": design, "speed": speed, "torsional": torsional,
-                             "axial": axial, "profile": profile,
+    inputs = DeviationRows([{"design": design, "drive": drive,
                              "initial_angle": initial_angle}], friction, contact, solver)
     if auto and vibrating:
         if KernelSettings.from_row(inputs.S[0]).section_period == 0.0:
@@ -394,19 +405,18 @@ def critical_deviation(design: Design | None = None, speed: float = PAPER_HIGH_S
     lower, upper = down[-1] if down else results[-1]
     settled = math.nan
     if settle:
-        res = simulate(design, Operation(deviation=upper, speed=speed), torsional=torsional,
-                       axial=axial, profile=profile, friction=friction, contact=contact,
+        res = simulate(design, drive.operation(upper), drive=drive, friction=friction,
+                       contact=contact,
                        solver=SolverSettings(duration=max(float(horizon),
                                                            CONSTANT_INPUT_HORIZON)),
                        initial_angle=initial_angle, record=False)
         count[0] += 1
         settled = res.outcome.settled_angle
     vib = {}
-    if torsional:
-        tv = torsional if not isinstance(torsional, list | tuple) else torsional[0]
-        vib["torsional"] = tv.to_dict()
-    if axial is not None:
-        vib["axial"] = axial.to_dict()
+    if drive.torsional:
+        vib["torsional"] = drive.torsional[0].to_dict()
+    if drive.axial is not None:
+        vib["axial"] = drive.axial.to_dict()
     transitions = tuple(sorted((min(a, b), max(a, b)) for a, b in results))
     return CriticalAngle(0.5 * (lower + upper), lower, upper, settled, count[0],
                          len(results) == 1, transitions, float(speed), float(horizon),

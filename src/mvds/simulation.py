@@ -8,13 +8,12 @@ runs the compiled engine (:mod:`mvds.engine.kernel`) or the scipy reference
 
 from __future__ import annotations
 
-import csv
 import math
-from dataclasses import dataclass
 
 import numpy as np
 
 from . import analytic
+from .drive import Drive, SpeedProfile
 from .dynamics import contact as _contact
 from .dynamics import excitation as _exc
 from .dynamics import laws as _laws
@@ -50,6 +49,8 @@ __all__ = [
     "check_budget",
     "kernel_inputs",
     "pad_rows",
+    "point_drive",
+    "resolve_drive",
     "seal_floor",
     "simulate",
     "simulate_many",
@@ -124,172 +125,6 @@ def check_budget(R, duration: float) -> None:
 
 
 
-@dataclass(frozen=True)
-class SpeedProfile:
-    """Piecewise-linear shell speed (start-up ramps, steps, measured series), SI.
-
-    ``times`` (s, non-decreasing, >= 0; a repeated time is a step) and ``speeds`` (rad/s).
-    Held at the first value before the first time and at the last value after the last.
-    Added to the operation's constant speed and to any torsional vibration (the CLI's
-    ``--speed-file`` sets that constant to 0 unless ``--speed-offset`` is given).
-
-    Parameters
-    ----------
-    times : array_like
-        Knot times, s, non-decreasing, >= 0 (a repeated time is a step).
-    speeds : array_like
-        Speeds at the knots, rad/s.
-    source : str
-        Where it came from (shown in messages).
-    """
-
-    times: np.ndarray
-    speeds: np.ndarray
-    source: str = "profile"
-
-    def __post_init__(self):
-        t = np.asarray(self.times, dtype=float).ravel()
-        w = np.asarray(self.speeds, dtype=float).ravel()
-        if t.size == 0 or t.shape != w.shape:
-            raise ParameterError(f"speed profile ({self.source}): needs matching, non-empty "
-                                 f"times and speeds (got {t.size} and {w.size})")
-        if not (np.all(np.isfinite(t)) and np.all(np.isfinite(w))):
-            raise ParameterError(f"speed profile ({self.source}): times and speeds must be "
-                                 "finite numbers")
-        if t[0] < 0 or np.any(np.diff(t) < 0):
-            raise ParameterError(f"speed profile ({self.source}): times must be >= 0 and "
-                                 "non-decreasing")
-        object.__setattr__(self, "times", t)
-        object.__setattr__(self, "speeds", w)
-
-    @property
-    def duration(self) -> float:
-        """Time of the last knot, s: after it the profile holds its last speed."""
-        return float(self.times[-1])
-
-    def describe(self, offset: float = 0.0) -> dict:
-        """JSON-ready summary of the shell speed it defines (echoed in every result).
-
-        Parameters
-        ----------
-        offset : float
-            Constant shell speed added to the profile, rad/s (the operation's speed).
-
-        Returns
-        -------
-        dict
-            ``source`` (file name or kind), ``points``, ``duration_s``, ``min_rad_s``,
-            ``max_rad_s``, ``min_rpm``, ``max_rpm`` (of profile + offset), ``offset_rad_s``.
-        """
-        w = self.speeds + offset
-        return {"source": self.source, "points": int(self.times.size),
-                "duration_s": self.duration, "min_rad_s": float(w.min()),
-                "max_rad_s": float(w.max()), "min_rpm": float(w.min() * 30 / math.pi),
-                "max_rpm": float(w.max() * 30 / math.pi), "offset_rad_s": float(offset)}
-
-    @classmethod
-    def ramp(cls, t_start: float, t_end: float, speed_from: float, speed_to: float):
-        """Linear ramp of the shell speed (rad/s) between two times (s): a start-up.
-
-        Parameters
-        ----------
-        t_start : float
-            Start of the ramp, s.
-        t_end : float
-            End of the ramp, s.
-        speed_from : float
-            Speed before, rad/s.
-        speed_to : float
-            Speed after, rad/s.
-        """
-        return cls(np.array([t_start, t_end]), np.array([speed_from, speed_to]), "ramp")
-
-    @classmethod
-    def from_csv(cls, path):
-        """Read a measured shell-speed series from a two-column CSV file.
-
-        Parameters
-        ----------
-        path : str or os.PathLike
-            CSV file (UTF-8; ``#`` lines are comments). The header names each column's unit,
-            read by the unit parser (:func:`mvds.units.parse`): as the whole header
-            (``rpm``, ``krpm``, ``rad/s``), after the first underscore (``time_s``,
-            ``time_ms``, ``speed_rad_s`` with ``_`` read as ``/``) or in brackets
-            (``time (min)``, ``speed [deg/s]``). The first column is a time, the second an
-            angular speed; a header without a readable unit, or with one of the wrong
-            dimension, is refused.
-
-        Returns
-        -------
-        SpeedProfile
-            Times in s, speeds in rad/s.
-
-        Raises
-        ------
-        ParameterError
-            Unreadable file, unknown header unit, a row that is not two finite numbers,
-            times not >= 0 and non-decreasing, or a speed outside ``[0, MAX_SPEED]`` (the
-            shell turns clockwise, Operation's rule; 10000 r/min is the documented cap).
-        """
-        import io
-
-        from .files import read_text
-        from .parameters import MAX_SPEED
-
-        text = read_text(path, "speed file")
-        where = f"speed file {str(path)!r}"
-        rows = [(k + 1, r) for k, r in enumerate(csv.reader(io.StringIO(text)))
-                if r and "".join(r).strip() and not r[0].lstrip().startswith("#")]
-        if len(rows) < 2 or len(rows[0][1]) != 2:
-            raise ParameterError(f"{where}: needs a header of two columns (e.g. time_s,rpm) "
-                                 "and at least one row of two numbers")
-        f_t = _header_factor(rows[0][1][0], "s", "time", where)
-        f_w = _header_factor(rows[0][1][1], "rad/s", "shell speed", where)
-        data = []
-        for line, r in rows[1:]:
-            try:
-                if len(r) != 2:
-                    raise ValueError
-                t, w = float(r[0]), float(r[1])
-            except ValueError:
-                raise ParameterError(f"{where}, line {line}: expected two numbers (time, "
-                                     f"speed), got {','.join(r)!r}") from None
-            if not (math.isfinite(t) and math.isfinite(w)):
-                raise ParameterError(f"{where}, line {line}: {','.join(r)!r} is not finite")
-            data.append((t * f_t, w * f_w))
-        arr = np.array(data)
-        bad = np.flatnonzero((arr[:, 1] < 0) | (arr[:, 1] > MAX_SPEED))
-        if bad.size:
-            k = int(bad[0])
-            raise ParameterError(
-                f"{where}, line {rows[k + 1][0]}: shell speed {arr[k, 1]:g} rad/s "
-                f"({arr[k, 1] * 30 / math.pi:g} r/min) is not allowed: must be >= 0 (the "
-                f"shell turns clockwise) and <= {MAX_SPEED * 30 / math.pi:g} r/min")
-        return cls(arr[:, 0], arr[:, 1], str(path))
-
-
-def _header_factor(head: str, si: str, what: str, where: str) -> float:
-    """SI factor of a CSV column from its header (see :meth:`SpeedProfile.from_csv`)."""
-    import re
-
-    from . import units
-
-    h = head.strip()
-    m = re.search(r"[\[(]([^\[\]()]+)[\])]\s*$", h)
-    cands = [m.group(1).strip()] if m else [h] + ([h.split("_", 1)[1]] if "_" in h else [])
-    for c in cands:
-        for u in dict.fromkeys((c, c.replace("_", "/"))):
-            if not u:
-                continue
-            try:
-                return units.parse(f"1 {u}", si, what)
-            except units.UnitError:
-                continue
-    example = "time_s, time_ms, 'time (min)'" if si == "s" else "rpm, krpm, rad/s, deg/s"
-    raise ParameterError(f"{where}: the {what} column's header {head!r} must name its unit "
-                         f"of {'time' if si == 's' else 'angular speed'} (e.g. {example})")
-
-
 def _as_list(torsional):
     if torsional is None:
         return []
@@ -298,12 +133,79 @@ def _as_list(torsional):
     return list(torsional)
 
 
+def point_drive(pt: dict, speed: float | None = None) -> Drive:
+    """The drive of a search point: its ``drive``, or the one its classic keys describe
+    (``speed``, default ``speed``; ``torsional``, ``axial``, ``profile``).
+
+    Parameters
+    ----------
+    pt : dict
+        The point.
+    speed : float, optional
+        Default constant speed, rad/s (for points without ``speed``).
+
+    Returns
+    -------
+    Drive
+    """
+    drive = pt.get("drive")
+    if drive is None:
+        w = pt.get("speed", speed)
+        if w is None:
+            raise ParameterError("a search point needs a drive or a speed")
+        return Drive.of(float(w), pt.get("torsional"), pt.get("profile"), pt.get("axial"))
+    if not isinstance(drive, Drive):
+        raise ParameterError(f"drive: expected mvds.Drive, got {drive!r:.100}")
+    given = [k for k in ("speed", "torsional", "axial", "profile") if pt.get(k) is not None]
+    if given:
+        raise ParameterError(f"a search point with a drive takes no {', '.join(given)}: the "
+                             "drive holds the whole operating condition")
+    return drive
+
+
+def resolve_drive(operation: Operation, torsional=None, axial=None, profile=None,
+                  drive: Drive | None = None) -> Drive:
+    """The :class:`mvds.drive.Drive` of a run: ``drive`` itself, or the one the classic
+    arguments describe (the operation's speed, torsional terms, a profile, the axial term).
+
+    Parameters
+    ----------
+    operation : Operation
+        Scalar deviation and speed; with ``drive`` its speed must be the drive's constant
+        speed (the speed is given once).
+    torsional, axial, profile
+        The classic arguments (conveniences; not with ``drive``).
+    drive : Drive, optional
+        The operating condition.
+
+    Returns
+    -------
+    Drive
+    """
+    if drive is None:
+        return Drive.of(float(operation.speed), torsional, profile, axial)
+    if not isinstance(drive, Drive):
+        raise ParameterError(f"drive: expected mvds.Drive, got {drive!r:.100}")
+    given = [n for n, v in (("torsional", torsional), ("axial", axial), ("profile", profile))
+             if v is not None]
+    if given:
+        raise ParameterError(f"drive and {', '.join(given)} given: the drive holds every "
+                             "shell-speed term and the axial term; add them to it")
+    if float(operation.speed) != drive.speed:
+        raise ParameterError(f"operation speed {float(operation.speed):g} rad/s and the "
+                             f"drive's constant speed {drive.speed:g} rad/s differ: give the "
+                             "speed once (Operation(deviation=..., speed=drive.speed))")
+    return drive
+
+
 def kernel_inputs(design: Design, operation: Operation, torsional=None, axial=None,
                   profile: SpeedProfile | None = None, friction: FrictionModel | None = None,
                   contact: ContactModel | None = None, solver: SolverSettings | None = None,
                   initial_angle: float = 0.0, initial_speed: float = 0.0,
-                  record: bool = True):
+                  record: bool = True, drive: Drive | None = None):
     """The plain arrays the kernels take: (p, s, sh, fn) and a dict of derived facts.
+
+    The one place where a :class:`mvds.drive.Drive` becomes the kernel's packed arrays.
 
     Parameters
     ----------
@@ -329,6 +231,9 @@ def kernel_inputs(design: Design, operation: Operation, torsional=None, axial=No
         Initial omega_E, rad/s.
     record : bool
         Ask the kernel to record the trajectory.
+    drive : Drive, optional
+        The operating condition (instead of ``torsional``, ``axial`` and ``profile``; its
+        constant speed is the operation's).
     """
     friction = FrictionModel() if friction is None else friction
     contact = ContactModel() if contact is None else contact
@@ -339,18 +244,12 @@ def kernel_inputs(design: Design, operation: Operation, torsional=None, axial=No
     for name, v in (("initial_angle", initial_angle), ("initial_speed", initial_speed)):
         if not math.isfinite(v):
             raise ParameterError(f"{name} = {v} is not allowed: must be finite")
-    tors = _as_list(torsional)
-    for tv in tors:
-        if not isinstance(tv, TorsionalVibration):
-            raise ParameterError(f"torsional: expected TorsionalVibration, got {tv!r}")
-    if axial is not None and not isinstance(axial, AxialVibration):
-        raise ParameterError(f"axial: expected AxialVibration, got {axial!r}")
+    drive = resolve_drive(operation, torsional, axial, profile, drive)
+    axial = drive.axial
     alpha = operation.deviation
 
-    # shell speed: constant + torsional terms + profile
-    cos_terms = [(tv.amplitude, tv.frequency, tv.phase) for tv in tors if tv.amplitude != 0.0]
-    knots_t, knots_w = ((profile.times, profile.speeds) if profile is not None else ((), ()))
-    sh = _exc.pack_shell(operation.speed, cos_terms, knots_t, knots_w)
+    # shell speed: the sum of the drive's terms (mvds.drive)
+    sh = drive.pack_shell()
 
     # contact force
     f0 = analytic.valve_contact_force(design)
@@ -390,8 +289,8 @@ def kernel_inputs(design: Design, operation: Operation, torsional=None, axial=No
     early = (constant and design.damping * abs(operation.speed) < tp and operation.speed > 0
              and friction.descriptor.constant_input_rule)
 
-    section = input_period(sh, fn) if solver.periodic_decision and not early else 0.0
-    floor = seal_floor(sh, fn, kp, solver) if not constant else math.nan
+    section = input_period(drive, fn) if solver.periodic_decision and not early else 0.0
+    floor = seal_floor(drive, fn, kp, solver) if not constant else math.nan
     hmax = solver.max_step
     period = _exc.min_period(sh)
     if int(fn[0]) != _contact.MODE_CONSTANT:
@@ -411,7 +310,7 @@ def kernel_inputs(design: Design, operation: Operation, torsional=None, axial=No
     return p, s, sh, fn, info
 
 
-def seal_floor(sh: np.ndarray, fn: np.ndarray, kp: KernelParams, solver) -> float:
+def seal_floor(sh, fn: np.ndarray, kp: KernelParams, solver) -> float:
     """The shell-speed floor the energy seal uses (rad/s), or NaN where the seal does not
     apply (:func:`mvds.engine.rules.on_seal`; docs/theory.md, "Outcome rules").
 
@@ -422,8 +321,10 @@ def seal_floor(sh: np.ndarray, fn: np.ndarray, kp: KernelParams, solver) -> floa
 
     Parameters
     ----------
-    sh, fn : ndarray
-        Packed shell input and contact force.
+    sh : Drive or ndarray
+        The run's drive (or its packed shell input).
+    fn : ndarray
+        Packed contact force.
     kp : KernelParams
         The run's parameters.
     solver : SolverSettings
@@ -434,7 +335,7 @@ def seal_floor(sh: np.ndarray, fn: np.ndarray, kp: KernelParams, solver) -> floa
         return math.nan
     if int(fn[0]) != _contact.MODE_CONSTANT:
         return math.nan
-    floor = _exc.speed_floor(sh)
+    floor = sh.floor() if isinstance(sh, Drive) else _exc.speed_floor(sh)
     return floor if floor >= 0.0 else math.nan
 
 
@@ -444,7 +345,7 @@ COMMENSURATE_DENOMINATOR = 12
 COMMENSURATE_RTOL = 1e-12
 
 
-def input_period(sh: np.ndarray, fn: np.ndarray) -> float:
+def input_period(sh, fn: np.ndarray) -> float:
     """The period P of a periodic shell input and contact force, s (0 if not periodic).
 
     Periodic: no speed profile, and the torsional frequencies B_i (Eq. 33) and the axial
@@ -456,8 +357,9 @@ def input_period(sh: np.ndarray, fn: np.ndarray) -> float:
 
     Parameters
     ----------
-    sh : ndarray
-        Packed shell input (:func:`mvds.dynamics.excitation.pack_shell`).
+    sh : Drive or ndarray
+        The drive (its terms' :meth:`~mvds.drive.ShellTerm.frequencies`), or a packed shell
+        input (:func:`mvds.dynamics.excitation.periodic_frequencies`).
     fn : ndarray
         Packed contact force (:mod:`mvds.dynamics.contact`).
 
@@ -468,10 +370,10 @@ def input_period(sh: np.ndarray, fn: np.ndarray) -> float:
     """
     from fractions import Fraction
 
-    m = int(sh[1])
-    if int(sh[2 + 3 * m]) != 0:
+    found = sh.shell_frequencies() if isinstance(sh, Drive) else _exc.periodic_frequencies(sh)
+    if found is None:
         return 0.0
-    freqs = [abs(float(sh[3 + 3 * i])) for i in range(m) if sh[2 + 3 * i] != 0.0]
+    freqs = list(found)
     if any(f == 0.0 for f in freqs):
         return 0.0
     mode = int(fn[0])
@@ -551,9 +453,10 @@ def simulate(design: Design | None = None, operation: Operation | None = None, *
              profile: SpeedProfile | None = None, friction: FrictionModel | None = None,
              contact: ContactModel | None = None, solver: SolverSettings | None = None,
              initial_angle: float = 0.0, initial_speed: float = 0.0, record: bool = True,
-             method: str = "compiled") -> SimulationResult:
+             method: str = "compiled", drive: Drive | None = None) -> SimulationResult:
     """Simulate the block released at ``initial_angle`` (rad, default: the low side) with
-    ``initial_speed`` (rad/s) in a shell turning at ``operation.speed`` (+ vibration/profile).
+    ``initial_speed`` (rad/s) in a shell turning at ``operation.speed`` (+ vibration/profile),
+    or driven by ``drive``.
 
     Parameters
     ----------
@@ -575,16 +478,24 @@ def simulate(design: Design | None = None, operation: Operation | None = None, *
         Keep the trajectory (False: outcome only, faster).
     method : {"compiled", "scipy"}
         The numba engine, or the scipy ``solve_ivp`` reference (tests and benchmarks).
+    drive : Drive, optional
+        The operating condition (:class:`mvds.drive.Drive`), instead of ``torsional``,
+        ``axial`` and ``profile``; its constant speed is the operation's (default operation:
+        :meth:`Drive.operation` at 7.04 deg).
     """
     design = Design() if design is None else design
-    operation = Operation() if operation is None else operation
+    if operation is None:
+        operation = Operation() if drive is None else drive.operation(Operation().deviation)
     friction = FrictionModel() if friction is None else friction
     contact = ContactModel() if contact is None else contact
     solver = SolverSettings() if solver is None else solver
     if method not in ("compiled", "scipy"):
         raise ParameterError(f"method = {method!r} is not allowed: use 'compiled' or 'scipy'")
-    p, s, sh, fn, info = kernel_inputs(design, operation, torsional, axial, profile, friction,
-                                       contact, solver, initial_angle, initial_speed, record)
+    drive = resolve_drive(operation, torsional, axial, profile, drive)
+    p, s, sh, fn, info = kernel_inputs(design, operation, friction=friction, contact=contact,
+                                       solver=solver, initial_angle=initial_angle,
+                                       initial_speed=initial_speed, record=record, drive=drive)
+    torsional, axial, profile = drive.torsional, drive.axial, drive.profile
     if method == "compiled":
         cap = int(solver.max_points) if record else 0
         while True:
@@ -612,7 +523,8 @@ def simulate(design: Design | None = None, operation: Operation | None = None, *
         "method": method,
         "design": design.to_dict(),
         "operation": operation.to_dict(),
-        "torsional": [tv.to_dict() for tv in _as_list(torsional)],
+        "drive": drive.to_dict(),
+        "torsional": [tv.to_dict() for tv in torsional],
         "axial": None if axial is None else axial.to_dict(),
         "profile": None if profile is None else {"source": profile.source,
                                                  "times": profile.times.tolist(),
@@ -663,9 +575,10 @@ class DeviationRows:
     Parameters
     ----------
     points : list of dict
-        One dict per point: ``design`` (scalar Design), ``speed`` (rad/s), and optional
-        ``torsional``, ``axial``, ``profile`` and ``initial_angle`` (as for
-        :func:`kernel_inputs`).
+        One dict per point: ``design`` (scalar Design), and ``drive`` (a
+        :class:`mvds.drive.Drive`) or the classic ``speed`` (rad/s) with optional
+        ``torsional``, ``axial`` and ``profile`` (:func:`point_drive`), and optional
+        ``initial_angle`` (as for :func:`kernel_inputs`).
     friction : FrictionModel, optional
         Friction law and the optional bearing and mud torques (default: Coulomb).
     contact : ContactModel, optional
@@ -686,11 +599,11 @@ class DeviationRows:
         self.FN = pad_rows([b[3] for b in base])
 
     def _inputs(self, pt: dict, deviation: float):
-        return kernel_inputs(pt["design"], Operation(deviation=deviation,
-                                                     speed=float(pt["speed"])),
-                             pt.get("torsional"), pt.get("axial"), pt.get("profile"),
-                             self.friction, self.contact, self.solver,
-                             initial_angle=float(pt.get("initial_angle", 0.0)), record=False)
+        drive = point_drive(pt)
+        return kernel_inputs(pt["design"], drive.operation(deviation), friction=self.friction,
+                             contact=self.contact, solver=self.solver,
+                             initial_angle=float(pt.get("initial_angle", 0.0)), record=False,
+                             drive=drive)
 
     def at(self, deviations, rows=None):
         """(P, S, SH, FN) of the points ``rows`` (default: all, in order) at ``deviations``.

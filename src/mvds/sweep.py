@@ -18,6 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import analytic
+from .drive import Drive
 from .engine.kernel import run_rows
 from .engine.layout import OutcomeKind, result_column
 from .errors import RunError
@@ -37,7 +38,7 @@ from .search import (
     resolve_horizon,
     widen,
 )
-from .simulation import DeviationRows, check_budget
+from .simulation import DeviationRows, check_budget, point_drive
 
 __all__ = [
     "PAPER_AXIAL_GRID",
@@ -108,20 +109,22 @@ def _points_horizon(points, horizon):
     """(duration s, auto) of the runs of a search over ``points``: as
     :func:`mvds.search.resolve_horizon`, and by default under speed profiles the longest
     profile plus :data:`mvds.search.DEFAULT_HORIZON` (the settling time after it)."""
-    vibrating = any(pt.get(k) is not None for pt in points
-                    for k in ("torsional", "axial", "profile"))
-    profiles = [pt["profile"].duration for pt in points if pt.get("profile") is not None]
+    drives = [point_drive(pt, 0.0) for pt in points]
+    vibrating = any(d.vibrating for d in drives)
+    profiles = [d.profile.duration for d in drives if d.profile is not None]
     return resolve_horizon(horizon, vibrating, max(profiles) if profiles else None)
 
 
 def _point_rows(design, speed, points, friction, contact, solver):
     """Speeds, designs and the :class:`mvds.simulation.DeviationRows` of the points of a
     search (the deviation is set per round)."""
-    spd = np.array([float(pt.get("speed", speed)) for pt in points])
+    drives = [point_drive(pt, speed) for pt in points]
+    spd = np.array([d.speed for d in drives])
     designs = [design.replace(**pt["design"]) if pt.get("design") else design
                for pt in points]
-    rows = DeviationRows([{**pt, "design": dz, "speed": float(w)}
-                          for pt, w, dz in zip(points, spd, designs, strict=True)],
+    rows = DeviationRows([{"design": dz, "drive": dr,
+                           "initial_angle": float(pt.get("initial_angle", 0.0))}
+                          for pt, dr, dz in zip(points, drives, designs, strict=True)],
                          friction, contact, solver)
     return spd, designs, rows
 
@@ -161,8 +164,9 @@ def search_many(design: Design, speed: float, points: list[dict], *, friction=No
                 tolerance: float = DEFAULT_TOLERANCE, scan: int = 5) -> dict:
     """Critical deviation angle at many excitation points at once.
 
-    ``points``: dicts with optional ``torsional`` / ``axial`` (TorsionalVibration /
-    AxialVibration), ``speed`` (rad/s, default ``speed``), ``design`` (Design field
+    ``points``: dicts with a ``drive`` (:class:`mvds.drive.Drive`) or the classic optional
+    ``torsional`` / ``axial`` (TorsionalVibration /
+    AxialVibration), ``speed`` (rad/s, default ``speed``), and ``design`` (Design field
     overrides, SI), ``profile`` (SpeedProfile) and ``initial_angle`` (rad). Returns arrays
     (rad): ``lower`` (rotates), ``upper`` (does not), ``critical`` (midpoint),
     ``transitions`` (1: monotonic), ``simulations``.
@@ -392,14 +396,10 @@ def _is_comm_error(exc) -> bool:
     return isinstance(exc, CommClosedError | OSError | TimeoutError | CancelledError)
 
 
-def _vib_payload(pt) -> dict:
-    out = {"speed": pt.get("speed"), "design": pt.get("design")}
-    for key in ("torsional", "axial"):
-        v = pt.get(key)
-        out[key] = None if v is None else [v.amplitude, v.frequency, v.phase]
-    prof = pt.get("profile")
-    if prof is not None:
-        out["profile"] = [prof.times.tolist(), prof.speeds.tolist(), prof.source]
+def _vib_payload(pt, speed: float) -> dict:
+    """A map point as plain data: its design overrides, its drive (:meth:`Drive.to_dict`)
+    and its initial angle."""
+    out = {"design": pt.get("design"), "drive": point_drive(pt, speed).to_dict()}
     if pt.get("initial_angle"):
         out["initial_angle"] = float(pt["initial_angle"])
     return out
@@ -418,17 +418,9 @@ def _task(payload: dict, start: int, stop: int) -> dict:
     contact = ContactModel(**payload["contact"])
     pts = []
     for pt in payload["points"][start:stop]:
-        q = {"torsional": None if pt["torsional"] is None
-             else TorsionalVibration(*pt["torsional"]),
-             "axial": None if pt["axial"] is None else AxialVibration(*pt["axial"])}
-        if pt.get("speed") is not None:
-            q["speed"] = pt["speed"]
+        q = {"drive": Drive.from_dict(pt["drive"])}
         if pt.get("design"):
             q["design"] = pt["design"]
-        if pt.get("profile") is not None:
-            from .simulation import SpeedProfile
-
-            q["profile"] = SpeedProfile(*pt["profile"])
         if pt.get("initial_angle"):
             q["initial_angle"] = pt["initial_angle"]
         pts.append(q)
@@ -522,7 +514,8 @@ class MapRun:
         return {"design": self.design.to_dict(), "friction": self.friction.to_dict(),
                 "contact": self.contact.to_dict(), "speed": self.speed,
                 "horizon": self.horizon, "tolerance": self.tolerance, "scan": self.scan,
-                "points": [_vib_payload(p) for p in self.points], "threads": threads}
+                "points": [_vib_payload(p, self.speed) for p in self.points],
+                "threads": threads}
 
     def settings(self) -> dict:
         """What determines the results, as plain data.
@@ -540,7 +533,7 @@ class MapRun:
 
         from . import __version__
 
-        pts = json.dumps([_vib_payload(p) for p in self.points], sort_keys=True)
+        pts = json.dumps([_vib_payload(p, self.speed) for p in self.points], sort_keys=True)
         return {"kind": self.kind, "mvds": __version__, "design": self.design.to_dict(),
                 "friction": self.friction.to_dict(), "contact": self.contact.to_dict(),
                 "speed": self.speed, "horizon": self.horizon, "tolerance": self.tolerance,

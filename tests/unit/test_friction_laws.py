@@ -241,3 +241,35 @@ def test_stribeck_critical_angle_kernel_and_scipy_agree_on_random_designs():
 def test_public_api_lists_the_registry():
     assert mvds.FrictionModel is FrictionModel
     assert "stribeck" in FrictionModel.__doc__
+
+
+@pytest.mark.parametrize("fm", [FrictionModel(), STRIBECK,
+                                FrictionModel(law="stribeck", stribeck_velocity=0.03,
+                                              stribeck_exponent=1.3, viscous_friction=3e-4),
+                                FrictionModel(mud=True)])
+def test_slip_damping_is_the_slope_of_the_engine_torque(paper, fm):
+    """analytic.slip_damping against a central difference of the compiled friction torque
+    (plus C_d) at omega_E = 0."""
+    from mvds.engine.layout import unpack_params
+    from mvds.engine.model import friction_core
+
+    speed = 10.0
+    m = unpack_params(KernelParams.from_design(paper, 0.1, fm).pack())
+    f = analytic.valve_contact_force(paper)
+    h = 1e-6
+    dt = (friction_core(0.3, h, speed, f, 1.0, m) - friction_core(0.3, -h, speed, f, 1.0, m))
+    want = paper.damping + (analytic.mud_torque(paper, 1.0) if fm.mud else 0.0) - dt / (2 * h)
+    assert analytic.slip_damping(paper, speed, fm) == pytest.approx(want, rel=1e-6)
+
+
+def test_negative_slip_damping_marks_a_speed_where_stribeck_lifts_the_critical_angle(paper):
+    """Where the closed form says the swing feeds itself (c < 0; 100 r/min for v_st = 50 mm/s)
+    the block that Coulomb friction would hold swings up and rotates: the simulated critical
+    angle lies far above Coulomb's. (The sign bounds the onset from below only: a large swing
+    can feed itself where small ones decay.)"""
+    speed = 100 * RPM
+    assert analytic.slip_damping(paper, speed, STRIBECK) < 0 < analytic.slip_damping(paper,
+                                                                                     speed)
+    s = critical_deviation(paper, speed, friction=STRIBECK, horizon=60.0).critical_deviation
+    c = critical_deviation(paper, speed).critical_deviation
+    assert math.degrees(s - c) > 3.0

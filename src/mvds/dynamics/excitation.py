@@ -26,6 +26,7 @@ __all__ = [
     "min_period",
     "next_breakpoint",
     "pack_shell",
+    "periodic_frequencies",
     "shell_accel",
     "shell_angle",
     "shell_rates",
@@ -52,6 +53,22 @@ def pack_shell(omega0: float = 0.0, cos_terms=(), knots_t=(), knots_w=()) -> np.
         cum[1:] = cum[0] + np.cumsum(0.5 * (kw[1:] + kw[:-1]) * np.diff(kt))
     return np.concatenate([[omega0, cos_terms.shape[0]], cos_terms.ravel(), [kt.size], kt, kw,
                            cum]).astype(np.float64)
+
+
+def periodic_frequencies(sh: np.ndarray):
+    """Angular frequencies B (rad/s) of the torsional terms with an amplitude, or None if the
+    input has a speed profile (not periodic). The packed form of
+    :meth:`mvds.drive.Drive.shell_frequencies`.
+
+    Parameters
+    ----------
+    sh : ndarray
+        Packed shell input (:func:`pack_shell`).
+    """
+    m = int(sh[1])
+    if int(sh[2 + 3 * m]) != 0:
+        return None
+    return tuple(abs(float(sh[3 + 3 * i])) for i in range(m) if sh[2 + 3 * i] != 0.0)
 
 
 def speed_floor(sh: np.ndarray) -> float:

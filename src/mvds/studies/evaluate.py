@@ -32,6 +32,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .. import analytic
+from ..drive import Drive
 from ..parameters import (
     AxialVibration,
     ContactModel,
@@ -61,9 +62,10 @@ class Conditions:
 
     Parameters
     ----------
-    speed : float
-        Mean shell speed omega, rad/s (default 4 pi = 120 r/min, the paper's figures). Used by
-        ``alpha_crit`` and ``critical_deviation``.
+    speed : float, optional
+        Mean shell speed omega, rad/s (default 4 pi = 120 r/min, the paper's figures; with
+        ``drive``: the drive's constant speed). Used by ``alpha_crit`` and
+        ``critical_deviation``.
     torsional : TorsionalVibration, optional
         Eq. (33) shell vibration (``critical_deviation`` only).
     axial : AxialVibration, optional
@@ -78,9 +80,12 @@ class Conditions:
         Bisection tolerance on the deviation, rad (default 0.005 deg).
     stiction : bool
         ``alpha_crit`` with the static-friction extension (mvds; the paper has none).
+    drive : Drive, optional
+        The whole operating condition (:class:`mvds.drive.Drive`: speed profiles and several
+        torsional terms too) instead of ``speed``, ``torsional`` and ``axial``.
     """
 
-    speed: float = SPEED_120_RPM
+    speed: float | None = None
     torsional: TorsionalVibration | None = None
     axial: AxialVibration | None = None
     friction: FrictionModel | None = None
@@ -88,8 +93,22 @@ class Conditions:
     horizon: float | None = None
     tolerance: float = DEFAULT_TOLERANCE
     stiction: bool = False
+    drive: Drive | None = None
 
     def __post_init__(self):
+        if self.drive is not None:
+            if not isinstance(self.drive, Drive):
+                raise ParameterError(f"drive: expected mvds.Drive, got {self.drive!r:.100}")
+            if self.torsional is not None or self.axial is not None:
+                raise ParameterError("conditions: drive and torsional/axial given; the drive "
+                                     "holds every term")
+            if self.speed is not None and float(self.speed) != self.drive.speed:
+                raise ParameterError(f"conditions: speed {self.speed:g} rad/s and the drive's "
+                                     f"constant speed {self.drive.speed:g} rad/s differ: give "
+                                     "the speed once (in the drive)")
+            object.__setattr__(self, "speed", self.drive.speed)
+        elif self.speed is None:
+            object.__setattr__(self, "speed", SPEED_120_RPM)
         if not (math.isfinite(self.speed) and self.speed >= 0):
             raise ParameterError(f"speed = {self.speed!r} rad/s is not allowed: must be finite "
                                  "and >= 0")
@@ -105,9 +124,16 @@ class Conditions:
         if self.axial is not None and not isinstance(self.axial, AxialVibration):
             raise ParameterError(f"axial: expected AxialVibration, got {self.axial!r}")
 
+    def effective_drive(self) -> Drive:
+        """The operating condition the simulated quantity runs under: ``drive``, or the one of
+        ``speed``, ``torsional`` and ``axial``."""
+        if self.drive is not None:
+            return self.drive
+        return Drive.of(self.speed, self.torsional, None, self.axial)
+
     def to_dict(self) -> dict:
         """JSON-ready description (SI)."""
-        return {"speed_rad_s": self.speed,
+        return {"speed_rad_s": self.speed, "drive": self.effective_drive().to_dict(),
                 "torsional": None if self.torsional is None else self.torsional.to_dict(),
                 "axial": None if self.axial is None else self.axial.to_dict(),
                 "horizon_s": self.horizon, "tolerance_rad": self.tolerance,
@@ -224,8 +250,9 @@ def evaluate(quantity: str, base: Design | None = None, changes: dict | None = N
 def _simulated(base, arrays, n, cond, workers, scheduler, chunk, progress, t0) -> Evaluation:
     from ..sweep import MapRun
 
-    points = [{"design": {k: float(a[i]) for k, a in arrays.items()}, "speed": cond.speed,
-               "torsional": cond.torsional, "axial": cond.axial} for i in range(n)]
+    drive = cond.effective_drive()
+    points = [{"design": {k: float(a[i]) for k, a in arrays.items()}, "drive": drive}
+              for i in range(n)]
     if chunk is None:
         if scheduler is None and not workers:  # in this process: one parallel batch
             chunk = n
