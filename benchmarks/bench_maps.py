@@ -21,7 +21,7 @@ import time
 import numpy as np
 
 import mvds
-from mvds import sweep
+from mvds import batch, sweep
 from mvds.parameters import Operation, SolverSettings, TorsionalVibration
 from mvds.presets import SPEED_120_RPM
 from mvds.search import DEFAULT_TOLERANCE
@@ -88,7 +88,7 @@ def _plain_bisection(run, steps=11, horizon=20.0):
     numba.set_num_threads(1)
     try:
         t0 = time.perf_counter()
-        spd, designs, inputs = sweep._point_rows(run.design, run.speed, run.points,
+        spd, designs, inputs = batch._point_rows(run.design, run.speed, run.points,
                                                  run.friction, run.contact, solver)
         lo, hi = (np.array(b) for b in zip(*[initial_bracket(dz, float(w))
                                               for dz, w in zip(designs, spd, strict=True)],

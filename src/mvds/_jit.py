@@ -22,7 +22,8 @@ from pathlib import Path
 from numba import njit
 from numba.core import caching
 
-__all__ = ["JIT_MODULES", "installed", "njit", "source_stamp"]
+__all__ = ["COMPILE_SECONDS", "JIT_MODULES", "cache_is_warm", "installed", "njit",
+           "source_stamp"]
 
 _ROOT = Path(__file__).resolve().parent
 #: The modules with compiled (cached) functions, relative to the package.
@@ -88,6 +89,31 @@ def installed() -> bool:
     impl = _numba_name("CacheImpl")
     return impl is not None and any(getattr(c, "__name__", "").startswith("Mvds")
                                     for c in impl._locator_classes)
+
+
+#: Compile time of the engine on a cold cache, as measured on the reference machine (2 cores;
+#: the first ``mvds critical`` after ``pip install``), s: what the notice announces.
+COMPILE_SECONDS = 50
+
+
+def cache_is_warm(dispatchers) -> bool | None:
+    """True if numba's on-disk cache holds a compiled version of every dispatcher for the
+    current sources (the package stamp), False if one must be compiled, None if numba's
+    cache could not be asked (then nothing is announced).
+
+    Parameters
+    ----------
+    dispatchers : iterable
+        numba dispatchers (functions decorated with :func:`njit` ``cache=True``).
+
+    Returns
+    -------
+    bool or None
+    """
+    try:
+        return all(bool(d._cache._cache_file._load_index()) for d in dispatchers)
+    except Exception:  # numba's private cache API changed: do not guess
+        return None
 
 
 def _install():

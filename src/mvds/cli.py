@@ -25,6 +25,7 @@ from .options import add_friction_option as _add_friction_option
 from .options import add_vibration_options as _add_vibration_options
 from .options import build as _build
 from .options import dumps as _dumps
+from .options import friction_given as _friction_given
 from .options import friction_model as _friction_model
 from .options import run_options as _run_options
 
@@ -306,7 +307,7 @@ def _cmd_critical(args) -> int:
 def _cmd_map(args) -> int:
     import os
 
-    from . import sweep
+    from . import maps as _maps
     from .files import output_dir, read_text
 
     design, op = _build(args)
@@ -331,8 +332,9 @@ def _cmd_map(args) -> int:
         read_text(args.study, "study file")  # exists, is a file, readable, UTF-8
     elif args.study is not None:
         raise CLIError("--study is only for 'mvds map study'")
-    maps = sweep.paper_maps(args.kind, design, speed, quick=args.quick, study=args.study,
-                            friction=_friction_model(args), horizon=horizon,
+    maps = _maps.paper_maps(args.kind, design, speed, quick=args.quick, study=args.study,
+                            friction=(None if args.kind == "study" and not _friction_given(args)
+                                      else _friction_model(args)), horizon=horizon,
                             tolerance=tol)
     out = None if args.out is None else output_dir(args.out, "--out")
     progress = sys.stderr.isatty() and not args.json
@@ -344,17 +346,17 @@ def _cmd_map(args) -> int:
         ds = pm.run.run(store=store, resume=args.resume, workers=args.workers,
                         scheduler=args.scheduler, chunk=args.chunk, progress=progress)
         elapsed += ds.attrs["elapsed_s"]
-        results[pm.stem] = sweep.complete_map(args.kind, pm.stem, ds, results, design)
+        results[pm.stem] = _maps.complete_map(args.kind, pm.stem, ds, results, design)
         if out is not None:
             written += _write_map(ds, out, pm, args.kind, speed)
-    summary = sweep.map_summary(args.kind, results)
+    summary = _maps.map_summary(args.kind, results)
     summary["elapsed_s"] = elapsed
     summary["files"] = [str(w) for w in written]
     if args.json:
         print(_dumps(summary))
     else:
         _print_map_summary(args.kind, summary, elapsed, written)
-    if summary["points_without_critical_angle"] == summary["points"]:
+    if summary.get("points_without_critical_angle") == summary["points"]:
         print(f"mvds: error: map {args.kind}: none of the {summary['points']} points has a "
               "critical deviation angle; nothing could be computed (check the speed, the "
               "vibration and the design)", file=sys.stderr)
@@ -368,7 +370,9 @@ def _write_map(ds, out, pm, kind: str, speed: float) -> list:
 
     ds.to_netcdf(out / f"{pm.stem}.nc", engine="scipy")
     df = ds.to_dataframe()
-    df["critical_deviation_deg"] = np.degrees(df["critical_deviation"])
+    for var in ("critical_deviation", "theta_max", "max_deflection", "settled_angle"):
+        if var in df:
+            df[f"{var}_deg"] = np.degrees(df[var])
     df.to_csv(out / f"{pm.stem}.csv")
     return [out / f"{pm.stem}.nc", out / f"{pm.stem}.csv",
             *plotting.map_outputs(kind, ds, out, pm.stem, pm.title, severity=pm.severity,
@@ -378,6 +382,14 @@ def _write_map(ds, out, pm, kind: str, speed: float) -> list:
 def _print_map_summary(kind: str, summary: dict, elapsed: float, written) -> None:
     print(f"mvds map {kind}: {summary['points']} points, {summary['simulations']} "
           f"simulations in {elapsed:.2f} s (horizon {summary['horizon_s']:g} s)")
+    if summary.get("quantity") == "response":
+        print(f"  response: {summary['rotates_points']} rotate, {summary['settles_points']} "
+              f"settle, {summary['oscillates_points']} oscillate; largest deflection "
+              + ("none" if summary["theta_max_deg_max"] is None
+                 else f"{summary['theta_max_deg_max']:.3f} deg"))
+        for w in written:
+            print(f"  wrote {w}")
+        return
     missing = summary["points_without_critical_angle"]
     if missing < summary["points"]:
         print(f"  critical deviation angle {summary['critical_deviation_deg_min']:.4f} .. "
@@ -524,7 +536,62 @@ def _parser() -> argparse.ArgumentParser:
     _add_output_parsers(sub)
     _add_study_parsers(sub)
     _add_explore_parser(sub)
+    _add_selftest_parser(sub)
     return p
+
+
+def _add_selftest_parser(sub) -> None:
+    st = sub.add_parser("selftest", help="compile the engine once and check it (installers, "
+                                         "images)",
+                        description="Compile the simulation engine into numba's cache (once "
+                                    "per installation) and check it against closed forms and "
+                                    "the scipy reference integrator; exit 1 if a check fails.")
+    st.add_argument("--json", action="store_true", help="print one JSON object")
+    st.set_defaults(func=_cmd_selftest)
+
+
+def _cmd_selftest(args) -> int:
+    """Body of ``mvds selftest``: the engine compiled (timed) and three checks with
+    independent references (docs/theory.md, section 16)."""
+    import time
+
+    from . import _jit, analytic
+    from .engine import kernel
+    from .parameters import Design, Operation, SolverSettings
+    from .search import critical_deviation
+    from .simulation import simulate
+
+    cold = _jit.cache_is_warm((kernel.run_kernel, kernel.run_rows)) is False
+    t0 = time.perf_counter()
+    checks = []
+    undamped = Design(damping=0.0)
+    for rpm in (120.0, 30.0):  # C_d = 0: the simulated bracket holds Eq. (21) with stiction
+        w = rpm * math.pi / 30
+        res = critical_deviation(undamped, w)
+        ref = float(analytic.alpha_crit(undamped, w, stiction=True))
+        checks.append({"check": f"critical angle at {rpm:g} r/min, C_d = 0, vs Eq. (21)",
+                       "reference_deg": math.degrees(ref),
+                       "bracket_deg": [math.degrees(res.lower), math.degrees(res.upper)],
+                       "passed": bool(res.lower <= ref <= res.upper)})
+    compiled_s = time.perf_counter() - t0
+    op = Operation(deviation=math.radians(7.05), speed=4 * math.pi)
+    a, b = (simulate(Design(), op, solver=SolverSettings(duration=10.0), record=False,
+                     method=m).outcome for m in ("compiled", "scipy"))
+    checks.append({"check": "compiled kernel vs scipy reference (7.05 deg, 120 r/min, 10 s)",
+                   "difference_rad": abs(a.max_deflection - b.max_deflection),
+                   "passed": a.kind == b.kind and abs(a.max_deflection - b.max_deflection)
+                   <= 1e-7})
+    ok = all(c["passed"] for c in checks)
+    summary = {"passed": ok, "cache_was_cold": cold, "engine_ready_s": compiled_s,
+               "checks": checks}
+    if args.json:
+        print(_dumps(summary))
+    else:
+        print(f"mvds selftest: engine {'compiled' if cold else 'loaded from the cache'} "
+              f"and first searches done in {compiled_s:.1f} s")
+        for c in checks:
+            print(f"  {'ok  ' if c['passed'] else 'FAIL'} {c['check']}")
+    return 0 if ok else 1
 
 
 def _add_explore_parser(sub) -> None:
@@ -543,18 +610,10 @@ def _add_explore_parser(sub) -> None:
 
 
 def _add_study_parsers(sub) -> None:
-    """The design tools (mvds.studies): each module defines its own subcommand."""
-    from .studies import design, sensitivity, startup, uncertainty
+    """The design tools (mvds.studies): one protocol, :func:`mvds.studies.register_all`."""
+    from .studies import register_all
 
-    dsn = sub.add_parser("design", help="robust design search for a requirement",
-                         description="Find the design that meets a maximum critical deviation "
-                                     "angle at the worst case of uncertain ranges, speeds and "
-                                     "vibration cases (simulated), from a TOML spec.")
-    design.add_arguments(dsn)
-    dsn.set_defaults(func=design.run)
-    startup.register(sub)
-    sensitivity.add_parser(sub)
-    uncertainty.add_parser(sub)
+    register_all(sub)
 
 
 def _add_map_parser(sub) -> None:
@@ -613,6 +672,25 @@ def _one_line_warnings(message, category, filename, lineno, file=None, line=None
     print(f"mvds: warning: {message}", file=sys.stderr)
 
 
+#: Subcommands that run the compiled engine (the cold-cache notice is for them).
+_ENGINE_COMMANDS = ("simulate", "critical", "map", "reproduce", "startup", "design",
+                    "sensitivity", "uncertainty", "selftest")
+
+
+def _compile_notice() -> None:
+    """Say on stderr, before the engine's first run, that it is compiled now (once per
+    installation), when numba's cache does not hold it: the first run after ``pip install``
+    would otherwise be silent for about a minute (registered by :func:`main` through
+    :func:`mvds._notice.on_first_run`, so that bad input is refused in one line first)."""
+    from . import _jit
+    from .engine import kernel
+
+    if _jit.cache_is_warm((kernel.run_kernel, kernel.run_rows)) is False:
+        print(f"mvds: compiling the simulation engine, once per installation (about "
+              f"{_jit.COMPILE_SECONDS} s on 2 cores; later runs start at once; "
+              "`mvds selftest` does it ahead)", file=sys.stderr, flush=True)
+
+
 def main(argv=None) -> int:
     """Run the CLI.
 
@@ -638,6 +716,10 @@ def main(argv=None) -> int:
         if not getattr(args, "command", None):
             parser.print_help()
             return 0
+        if args.command in _ENGINE_COMMANDS:
+            from . import _notice
+
+            _notice.on_first_run(_compile_notice)
         return args.func(args)
     except (CLIError, MvdsError) as exc:
         print(f"mvds: error: {' '.join(str(exc).split())}", file=sys.stderr)

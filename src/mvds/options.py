@@ -20,8 +20,8 @@ from .errors import CLIError
 from .presets import SPEED_120_RPM
 
 __all__ = ["DEFAULT_SPEED", "OPERATION_USE", "RunOptions", "add_design_options",
-           "add_friction_option", "add_vibration_options", "build", "dumps", "friction_model",
-           "run_options", "shell_speed", "vibration"]
+           "add_friction_option", "add_vibration_options", "build", "dumps", "friction_given",
+           "friction_model", "laws_default", "run_options", "shell_speed", "vibration"]
 
 
 def add_design_options(p: argparse.ArgumentParser) -> None:
@@ -102,7 +102,7 @@ def build(args):
     for item in args.set:
         key, value = _split_set(item)
         if FrictionModel.knows(key) and not Design.knows(key) and not Operation.knows(key):
-            if getattr(args, "friction", None) is None:
+            if "friction" not in vars(args):
                 raise ParameterError(f"--set {key}: a friction-law parameter does not apply to "
                                      f"'mvds {args.command}' (it has no --friction option)")
             continue  # read by friction_model()
@@ -152,7 +152,7 @@ def add_friction_option(p) -> None:
     """
     from .dynamics import laws
 
-    p.add_argument("--friction", choices=laws.names(), default=laws.names()[0],
+    p.add_argument("--friction", choices=laws.names(), default=None,
                    help="plate-valve friction law (default: " + laws.names()[0] + "): "
                    + "; ".join(f"{law.name}: {law.summary}" for law in laws.LAWS.values())
                    + '; a law\'s parameters by --set, e.g. --set stribeck_velocity="20 mm/s"')
@@ -185,7 +185,31 @@ def friction_model(args):
                                      f"and --set {key}); keep one")
             where[name] = f"--set {key}"
             given[key] = value
-    return FrictionModel.from_mapping(given, base=FrictionModel(law=args.friction))
+    law = laws_default() if args.friction is None else args.friction
+    return FrictionModel.from_mapping(given, base=FrictionModel(law=law))
+
+
+def laws_default() -> str:
+    """The default friction law (the registry's first, :mod:`mvds.dynamics.laws`)."""
+    from .dynamics import laws
+
+    return laws.names()[0]
+
+
+def friction_given(args) -> bool:
+    """True if ``--friction`` or a friction-law parameter among ``--set`` was given.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        With ``friction`` and optionally ``set``.
+    """
+    from .parameters import Design, FrictionModel, Operation
+
+    if getattr(args, "friction", None) is not None:
+        return True
+    return any(FrictionModel.knows(k) and not Design.knows(k) and not Operation.knows(k)
+               for k in (_split_set(item)[0] for item in getattr(args, "set", None) or []))
 
 
 def _clean(obj):

@@ -732,7 +732,8 @@ def speed_map_figure(ds, path) -> list[pathlib.Path]:
 
 def study_figure(ds, path) -> list[pathlib.Path]:
     """A study grid: line plot over one swept parameter, heat map over two (first two dims
-    otherwise, the rest at their first value).
+    otherwise, the rest at their first value) of the critical angle, or of the largest
+    deflection angle of a response map.
 
     Parameters
     ----------
@@ -743,7 +744,10 @@ def study_figure(ds, path) -> list[pathlib.Path]:
     """
     import matplotlib.pyplot as plt
 
-    da = np.degrees(ds.critical_deviation)
+    if ds.attrs.get("quantity") == "response":
+        da, label = np.degrees(ds.theta_max), "largest deflection angle theta (deg)"
+    else:
+        da, label = np.degrees(ds.critical_deviation), "critical deviation angle (deg)"
     extra = {d: 0 for d in da.dims[2:]}
     da = da.isel(extra) if extra else da
     ax = _axes(None)
@@ -751,12 +755,12 @@ def study_figure(ds, path) -> list[pathlib.Path]:
         x = da.dims[0]
         ax.plot(ds[x].values, da.values, "ko-")
         ax.set_xlabel(f"{x} ({ds[x].attrs.get('units', '')})")
-        ax.set_ylabel("critical deviation angle (deg)")
+        ax.set_ylabel(label)
     else:
         x, y = da.dims[:2]
         m = ax.pcolormesh(ds[x].values, ds[y].values, da.values.T, shading="nearest",
                           cmap="RdBu")
-        ax.figure.colorbar(m, ax=ax, label="critical deviation angle (deg)")
+        ax.figure.colorbar(m, ax=ax, label=label)
         ax.set_xlabel(f"{x} ({ds[x].attrs.get('units', '')})")
         ax.set_ylabel(f"{y} ({ds[y].attrs.get('units', '')})")
     ax.set_title(f"study: {ds.attrs.get('study_file', '')}")

@@ -29,7 +29,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import analytic, plotting, sweep
+from . import analytic, plotting
+from . import maps as _maps
 from .parameters import AxialVibration, Design, Operation, SolverSettings, TorsionalVibration
 from .presets import PAPER_HIGH_SPEED, PAPER_LOW_SPEED, SPEED_120_RPM
 from .search import critical_deviation
@@ -304,7 +305,7 @@ def numbers_table(design: Design | None = None, quick: bool = False, maps=None) 
     # Section 4.1: torsional
     base = critical_deviation(d, W)
     tol = base.tolerance
-    ds = maps["torsional"] if maps else sweep.torsional_run(d, W, *_tors_grid(quick)).run()
+    ds = maps["torsional"] if maps else _maps.torsional_run(d, W, *_tors_grid(quick)).run()
     c = ds.critical_deviation
     calm = c.where((c.amplitude < math.radians(500)) & (c.frequency < 8), drop=True)
     change = np.abs(calm.values - base.critical_deviation)
@@ -325,7 +326,7 @@ def numbers_table(design: Design | None = None, quick: bool = False, maps=None) 
         rows.append(_claim("4.1", f"case {name}", paper, bool(test(r.critical_deviation)),
                            f"{deg(r.critical_deviation):.4f} deg"))
     # Section 4.2: axial
-    dsa = maps["axial"] if maps else sweep.axial_run(d, W, *_axial_grid(quick)).run()
+    dsa = maps["axial"] if maps else _maps.axial_run(d, W, *_axial_grid(quick)).run()
     ca = dsa.critical_deviation.values
     rows.append(_claim("4.2", "axial: always >= alpha_c", ">= alpha_c",
                        bool(np.all(ca >= base.lower)), f"min {deg(float(np.min(ca))):.4f} deg "
@@ -518,12 +519,12 @@ def _readings_md(rows) -> str:
 
 
 def _tors_grid(quick):
-    g = sweep.paper_grid("torsional", quick)
+    g = _maps.paper_grid("torsional", quick)
     return g["amplitude"], g["frequency"]
 
 
 def _axial_grid(quick):
-    g = sweep.paper_grid("axial", quick)
+    g = _maps.paper_grid("axial", quick)
     return g["amplitude"], g["frequency"]
 
 
@@ -695,7 +696,7 @@ def reproduce(out, design: Design | None = None, quick: bool = False, progress=p
                                                                       index=False)
     maps = {}
     progress("Fig. 11 map")
-    maps["torsional"] = sweep.torsional_run(d, W, *_tors_grid(quick)).run()
+    maps["torsional"] = _maps.torsional_run(d, W, *_tors_grid(quick)).run()
     maps["torsional"].to_netcdf(out / "fig11_torsional.nc", engine="scipy")
     c11 = np.degrees(maps["torsional"].critical_deviation.values)
     add(plotting.map_figures(maps["torsional"], out, "fig11_torsional", "Fig. 11",
@@ -707,7 +708,7 @@ def reproduce(out, design: Design | None = None, quick: bool = False, progress=p
                 f"({'quick' if quick else 'full'} grid).", "",
                 "no effect for A < 500 deg/s and B < 8"))
     progress("Fig. 13 map")
-    maps["axial"] = sweep.axial_run(d, W, *_axial_grid(quick)).run()
+    maps["axial"] = _maps.axial_run(d, W, *_axial_grid(quick)).run()
     maps["axial"].to_netcdf(out / "fig13_axial.nc", engine="scipy")
     c13 = np.degrees(maps["axial"].critical_deviation.values)
     add(plotting.map_figures(maps["axial"], out, "fig13_axial", "Fig. 13", severity="axial"),
@@ -717,9 +718,9 @@ def reproduce(out, design: Design | None = None, quick: bool = False, progress=p
                 "plate valve moving axially.", "", "axial: size of the effect"))
     progress("Fig. 15 maps")
     worst = 0.0
-    for level, (E, F) in sweep.PAPER_AXIAL_LEVELS.items():
-        ds = sweep.torsional_run(d, W, *_tors_grid(quick), axial=AxialVibration(E, F, 0.0)).run()
-        sweep.coupled_difference(ds, maps["torsional"])
+    for level, (E, F) in _maps.PAPER_AXIAL_LEVELS.items():
+        ds = _maps.torsional_run(d, W, *_tors_grid(quick), axial=AxialVibration(E, F, 0.0)).run()
+        _maps.coupled_difference(ds, maps["torsional"])
         ds.to_netcdf(out / f"fig15_{level}.nc", engine="scipy")
         diff = float(np.nanmax(np.abs(ds.difference.values)))
         add(plotting.map_figures(ds, out, f"fig15_{level}", f"Fig. 15 ({level} axial)",

@@ -22,7 +22,7 @@ from dataclasses import dataclass, field, fields
 
 import numpy as np
 
-from . import analytic
+from . import _notice, analytic
 from .engine.kernel import run_rows
 from .engine.layout import EarlyRule, KernelSettings, OutcomeKind, result_index
 from .parameters import (
@@ -354,6 +354,7 @@ def critical_deviation(design: Design | None = None, speed: float | None = None,
         devs = [float(a) for a in np.atleast_1d(devs)]
         new = sorted(set(devs) - known.keys())
         if new:
+            _notice.first_run()
             out = run_rows(*inputs.at(new, np.zeros(len(new), dtype=int)))
             check_budget(out, solver.duration)
             count[0] += len(new)

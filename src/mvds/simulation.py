@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 
-from . import analytic
+from . import _notice, analytic
 from .drive import Drive, SpeedProfile
 from .dynamics import contact as _contact
 from .dynamics import excitation as _exc
@@ -496,6 +496,7 @@ def simulate(design: Design | None = None, operation: Operation | None = None, *
                                        solver=solver, initial_angle=initial_angle,
                                        initial_speed=initial_speed, record=record, drive=drive)
     torsional, axial, profile = drive.torsional, drive.axial, drive.profile
+    _notice.first_run()
     if method == "compiled":
         cap = int(solver.max_points) if record else 0
         while True:
@@ -706,6 +707,7 @@ def simulate_many(design: Design, deviations, speed: float, *, torsional=None, a
     """
     devs = np.atleast_1d(np.asarray(deviations, dtype=float))
     solver = SolverSettings(stop_when_decided=True) if solver is None else solver
+    _notice.first_run()
     res = _kernel.run_rows(*batch_inputs(design, devs, speed, torsional, axial, profile,
                                          friction, contact, solver))
     check_budget(res, solver.duration)

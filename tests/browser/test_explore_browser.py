@@ -59,9 +59,22 @@ def _free_port() -> int:
         return s.getsockname()[1]
 
 
+def _warm_engine():
+    """Compile the simulation engine into numba's on-disk cache before the explorer starts,
+    so that its worker process loads it instead of compiling it while the page waits (on a
+    fresh clone the first compilation takes about a minute, more on a loaded machine, and the
+    page's waits would measure the compiler, not the explorer)."""
+    from mvds.search import critical_deviation
+    from mvds.simulation import simulate
+
+    simulate(Design(), mvds.Operation(), record=False)
+    critical_deviation(Design(), 12.56, horizon=1.0)
+
+
 @pytest.fixture(scope="module")
 def server():
     _require_browser()
+    _warm_engine()
     port = _free_port()
     env = dict(os.environ)
     env["PYTHONPATH"] = os.pathsep.join([str(REPO / "src"), env.get("PYTHONPATH", "")])

@@ -11,10 +11,10 @@ SRC = pathlib.Path(__file__).resolve().parents[2] / "src" / "mvds"
 #: The longest function allowed in the modules a newcomer changes first (lines).
 MAX_LINES = 80
 SCREEN_MODULES = ("engine/kernel.py", "engine/reference.py", "engine/rules.py", "sweep.py",
-                  "cli.py")
-#: Known exceptions, each with its reason.
-EXEMPT = {("sweep.py", "study_run"): "rewritten by the robustness work (issue 12); split it "
-                                     "after that merge"}
+                  "batch.py", "maps.py", "studyfile.py", "quantities.py", "drive.py",
+                  "dynamics/laws.py", "cli.py")
+#: Known exceptions, each with its reason (none since the split of sweep.py, issue 19).
+EXEMPT: dict[tuple[str, str], str] = {}
 
 
 def _modules():

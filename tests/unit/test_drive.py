@@ -14,11 +14,12 @@ import pytest
 
 import mvds
 from mvds import AxialVibration, Design, Operation, TorsionalVibration
+from mvds.batch import search_many
 from mvds.drive import TERMS, ConstantSpeed, Drive, ShellTerm, SpeedProfile, register_term
 from mvds.parameters import ParameterError, SolverSettings
 from mvds.search import critical_deviation
 from mvds.simulation import kernel_inputs, simulate
-from mvds.sweep import MapRun, _task, search_many
+from mvds.sweep import MapRun, _task
 
 W = 4 * math.pi
 TV = TorsionalVibration(0.5 * W, 18.0, 0.3)
@@ -163,7 +164,7 @@ def test_a_drive_travels_through_a_worker_payload_unchanged(paper):
         assert Drive.from_dict(sent["drive"]) == pt["drive"]
     got = _task(payload, 0, 2)
     ref = search_many(paper, W, pts, horizon=4.0)
-    np.testing.assert_array_equal(got["critical"], ref["critical"])
+    np.testing.assert_array_equal(got["critical_deviation"], ref["critical"])
 
 
 @pytest.mark.slow

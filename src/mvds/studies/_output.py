@@ -19,7 +19,8 @@ from . import spec as sp
 from .evaluate import QUANTITIES, Conditions
 
 #: Keys of ``[output]``; which quantity may use which is checked in :func:`parse_output`.
-OUTPUT_KEYS = ("quantity", "speed", "torsional", "axial", "stiction", "duration", "tolerance")
+OUTPUT_KEYS = ("quantity", "speed", "torsional", "axial", "stiction", "duration", "tolerance",
+               "friction")
 
 #: How each quantity is computed, for the text output.
 DESCRIBE = {
@@ -81,8 +82,9 @@ def parse_output(data: dict, where: str, extra_keys=()) -> Output:
                              + ", ".join(QUANTITIES))
     uses = {"alpha_c": set(),
             "alpha_crit": {"speed", "stiction"},
-            "critical_deviation": {"speed", "torsional", "axial", "duration", "tolerance"}}
-    for key in ("speed", "torsional", "axial", "stiction", "duration", "tolerance"):
+            "critical_deviation": {"speed", "torsional", "axial", "duration", "tolerance",
+                                   "friction"}}
+    for key in ("speed", "torsional", "axial", "stiction", "duration", "tolerance", "friction"):
         if key in out and key not in uses[quantity]:
             users = [q for q, u in uses.items() if key in u]
             raise ParameterError(f"{w}: {key} is not used by quantity = {quantity!r}; it is "
@@ -109,6 +111,8 @@ def parse_output(data: dict, where: str, extra_keys=()) -> Output:
         kw["horizon"] = parse(out["duration"], "s", f"{w}: duration")
     if "tolerance" in out:
         kw["tolerance"] = parse(out["tolerance"], "rad", f"{w}: tolerance")
+    if "friction" in out:
+        kw["friction"] = sp.friction_table(out["friction"], f"{where} [output.friction]")
     try:
         cond = Conditions(**kw)
     except ParameterError as exc:
@@ -146,9 +150,32 @@ def base_design(config: str | None, sets) -> Design:
     return Design.from_mapping(design_map)
 
 
+def add_spec_arguments(p: argparse.ArgumentParser, spec_help: str = "TOML spec file "
+                       "(required)", out_help: str = "write NetCDF, CSV and figures here",
+                       workers_help: str = "critical_deviation only: local worker processes "
+                       "(default 0: this process, all numba threads)") -> None:
+    """The options every spec-driven study takes: ``--spec``, ``--out``, ``--json``,
+    ``--workers`` and ``--scheduler`` (the one option-group builder of the study protocol).
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        The study's parser.
+    spec_help, out_help, workers_help : str
+        Their help texts.
+    """
+    p.add_argument("--spec", metavar="FILE", required=True, help=spec_help)
+    p.add_argument("--out", metavar="DIR", help=out_help)
+    p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    p.add_argument("--workers", type=int, default=0, metavar="N", help=workers_help)
+    p.add_argument("--scheduler", metavar="ADDRESS",
+                   help="run the simulations on a Dask scheduler, e.g. tcp://host:8786")
+
+
 def add_common_arguments(p: argparse.ArgumentParser, samples_help: str) -> None:
-    """Options shared by ``mvds sensitivity`` and ``mvds uncertainty``."""
-    p.add_argument("--spec", metavar="FILE", required=True, help="TOML spec file (required)")
+    """Options shared by ``mvds sensitivity`` and ``mvds uncertainty``: those of
+    :func:`add_spec_arguments`, the sample size and seed, and the fixed design."""
+    add_spec_arguments(p)
     p.add_argument("--samples", type=int, metavar="N", help=samples_help)
     p.add_argument("--seed", type=int, default=0, metavar="N",
                    help="seed of the sampler (default 0: reproducible)")
@@ -156,13 +183,6 @@ def add_common_arguments(p: argparse.ArgumentParser, samples_help: str) -> None:
                    help="TOML design file for the fixed fields (default: Table 2)")
     p.add_argument("--set", metavar="NAME=VALUE", action="append", default=[],
                    help='override one fixed design field, e.g. --set r_p="10 mm" (repeatable)')
-    p.add_argument("--workers", type=int, default=0, metavar="N",
-                   help="critical_deviation only: local worker processes (default 0: this "
-                        "process, all numba threads)")
-    p.add_argument("--scheduler", metavar="ADDRESS",
-                   help="critical_deviation only: a Dask scheduler, e.g. tcp://host:8786")
-    p.add_argument("--out", metavar="DIR", help="write NetCDF, CSV and figures here")
-    p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
 
 
 def check_parallel(args, quantity: str) -> None:

@@ -85,6 +85,7 @@ _TABLES = {
     "constraints": "min_/max_ derived quantities",
     "objective": "minimize",
     "search": "optimiser settings",
+    "friction": "friction law of the simulations (law, its parameters)",
 }
 
 #: ``mvds design --quick``: the [search] settings of a first look.
@@ -157,6 +158,8 @@ class DesignSpec:
     search : SearchSettings
     source : str
         Where the spec came from (messages).
+    friction : FrictionModel, optional
+        Friction law of the simulations (the spec's ``[friction]`` table; default Coulomb).
     """
 
     max_critical_deviation: float
@@ -170,6 +173,7 @@ class DesignSpec:
     objective: str = "worst_critical_deviation"
     search: SearchSettings = field(default_factory=SearchSettings)
     source: str = "spec"
+    friction: object = None
 
     @classmethod
     def from_file(cls, path) -> DesignSpec:
@@ -298,8 +302,15 @@ class DesignSpec:
             raise ParameterError(f"{where} [search]: model = {search.model!r} has no vibration;"
                                  " remove the [[torsional]]/[[axial]] cases or use "
                                  "model = \"simulation\"")
+        friction = None
+        if "friction" in data:
+            if search.model != "simulation":
+                raise ParameterError(f"{where} [friction]: model = {search.model!r} is the "
+                                     "analytic Coulomb model; a friction law needs "
+                                     "model = \"simulation\"")
+            friction = specmod.friction_table(data["friction"], f"{where} [friction]")
         return cls(crit, speeds, tuple(tors), tuple(axial), uncertain, bounds, base,
-                   tuple(constraints), objective, search, where)
+                   tuple(constraints), objective, search, where, friction)
 
     @property
     def cases(self) -> list[tuple[str, object, object]]:
@@ -465,7 +476,7 @@ class _Problem:
                 if sp.search.model == "simulation":
                     cond = Conditions(speed=w, torsional=tors, axial=ax,
                                       horizon=sp.search.horizon if (tors or ax) else None,
-                                      tolerance=tol)
+                                      tolerance=tol, friction=sp.friction)
                     e = evaluate("critical_deviation", sp.base, ch, cond,
                                  workers=self.workers, scheduler=self.scheduler)
                     self.simulations += e.simulations
@@ -782,7 +793,7 @@ class DesignResult:
         matplotlib.use("Agg", force=False)
         import matplotlib.pyplot as plt
 
-        from .. import plotting, sweep
+        from .. import maps, plotting
 
         out = pathlib.Path(out)
         out.mkdir(parents=True, exist_ok=True)
@@ -806,8 +817,8 @@ class DesignResult:
         w = self.best["worst_case"]["speed_rad_s"]
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", RangeWarning)
-            ds = sweep.torsional_run(self.best_design, w, A, B,
-                                     horizon=self.spec.search.horizon).run(
+            ds = maps.torsional_run(self.best_design, w, A, B, friction=self.spec.friction,
+                                    horizon=self.spec.search.horizon).run(
                 workers=workers, scheduler=scheduler, chunk=max(1, A.size * B.size))
         plotting.plot_map_heat(ds, ax=axes[1], severity="torsional", speed=w,
                                title=f"best design, Fig. 11 map at {w * 30 / math.pi:.4g} r/min")
@@ -1067,7 +1078,8 @@ def _solve(sp: DesignSpec, workers, scheduler, verify: bool, t0: float) -> Desig
 
         try:
             verification = critical_deviation(best_design, speed, torsional=tors, axial=axv,
-                                              horizon=st.horizon if (tors or axv) else None)
+                                              horizon=st.horizon if (tors or axv) else None,
+                                              friction=sp.friction)
             reported = verification.critical_deviation
             prob.simulations += verification.simulations
         except ParameterError:  # rotates at every deviation: no critical angle
@@ -1190,6 +1202,29 @@ def _table(prob: _Problem):
 # -------------------------------------------------------------------------------------- CLI
 
 
+def register(sub):
+    """Register ``mvds design`` on the CLI's subparsers (the study protocol,
+    :func:`mvds.studies.register_all`).
+
+    Parameters
+    ----------
+    sub : argparse._SubParsersAction
+        The subparsers of the ``mvds`` parser.
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        The ``design`` parser (its ``func`` default is :func:`run`).
+    """
+    p = sub.add_parser("design", help="robust design search for a requirement",
+                       description="Find the design that meets a maximum critical deviation "
+                                   "angle at the worst case of uncertain ranges, speeds and "
+                                   "vibration cases (simulated), from a TOML spec.")
+    add_arguments(p)
+    p.set_defaults(func=run)
+    return p
+
+
 def add_arguments(p) -> None:
     """Add the arguments of ``mvds design`` to a parser.
 
@@ -1197,25 +1232,21 @@ def add_arguments(p) -> None:
     ----------
     p : argparse.ArgumentParser
     """
-    p.add_argument("--spec", metavar="FILE", required=True,
-                   help="TOML spec: [requirement], [[torsional]]/[[axial]], [uncertain], "
-                        "[bounds], [fixed], [constraints], [objective], [search] (see the "
-                        "user guide; example: examples/design_spec.toml)")
-    p.add_argument("--out", metavar="DIR",
-                   help="write candidates.csv/.nc, front.png, best_design.toml, "
-                        "verification.png here (default: nothing written)")
-    p.add_argument("--json", action="store_true", help="print one JSON object")
+    from ._output import add_spec_arguments
+
+    add_spec_arguments(
+        p, spec_help="TOML spec: [requirement], [[torsional]]/[[axial]], [uncertain], "
+                     "[bounds], [fixed], [constraints], [objective], [search], [friction] "
+                     "(see the user guide; example: examples/design_spec.toml)",
+        out_help="write candidates.csv/.nc, front.png, best_design.toml, verification.png "
+                 "here (default: nothing written)",
+        workers_help="local worker processes for the simulations (default 0: in this "
+                     "process on all numba threads, usually the fastest here since every "
+                     "batched call starts its own pool)")
     p.add_argument("--quick", action="store_true",
                    help="a small search for a first look: population 2 per variable, 2 "
                         "generations, 2 points per uncertain range, tolerance 0.05 deg "
                         "(overrides [search]; default: the spec's [search] settings)")
-    p.add_argument("--workers", type=int, default=0, metavar="N",
-                   help="local worker processes for the simulations (default 0: in this "
-                        "process on all numba threads, usually the fastest here since every "
-                        "batched call starts its own pool)")
-    p.add_argument("--scheduler", metavar="ADDRESS",
-                   help="run the simulations on a Dask scheduler, e.g. tcp://host:8786 "
-                        "(default: none)")
 
 
 def run(args) -> int:

@@ -538,8 +538,9 @@ def load_spec(path) -> tuple[dict, str, Conditions, str | None]:
     return ranges, out.quantity, out.conditions, policy
 
 
-def add_parser(sub) -> argparse.ArgumentParser:
-    """Register ``mvds sensitivity`` on the CLI's subparsers.
+def register(sub) -> argparse.ArgumentParser:
+    """Register ``mvds sensitivity`` on the CLI's subparsers (the study protocol,
+    :func:`mvds.studies.register_all`).
 
     Parameters
     ----------
@@ -678,3 +679,7 @@ def _print_text(res: SensitivityResult) -> None:
                       f"{uo.fmt(i['sigma']):>10}")
     for f in res.files:
         print(f"  wrote {f}")
+
+
+#: The former name of :func:`register`.
+add_parser = register

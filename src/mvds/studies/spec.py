@@ -33,6 +33,7 @@ __all__ = [
     "check_keys",
     "design_range",
     "design_value",
+    "friction_table",
     "load",
     "speed_value",
     "table",
@@ -181,6 +182,34 @@ def design_range(key: str, raw, where: str) -> tuple[str, float, float]:
     if not lo < hi:
         raise ParameterError(f"{where}: {key} = {raw!r} is not allowed: low must be below high")
     return name, lo, hi
+
+
+def friction_table(raw, where: str):
+    """A ``[friction]`` table: the law (``law = "stribeck"``, a name of the registry
+    :mod:`mvds.dynamics.laws`) and its parameters with units, as :class:`mvds.FrictionModel`
+    takes them (``stribeck_velocity = "50 mm/s"``, ``mud = true`` ...).
+
+    Parameters
+    ----------
+    raw : dict
+        The table.
+    where : str
+        Message prefix, including the table.
+
+    Returns
+    -------
+    FrictionModel
+    """
+    from ..parameters import FrictionModel
+
+    if not isinstance(raw, dict):
+        raise ParameterError(f"{where}: must be a table, e.g. law = \"stribeck\"")
+    raw = dict(raw)
+    law = raw.pop("law", FrictionModel().law)
+    try:
+        return FrictionModel.from_mapping(raw, base=FrictionModel(law=law))
+    except ParameterError as exc:
+        raise ParameterError(f"{where}: {exc}") from None
 
 
 def speed_value(raw, where: str, key: str = "speed") -> float:

@@ -557,13 +557,19 @@ _DESCRIPTION = (
     "Defaults: Table 2 platform, 120 r/min, ramps 0 1 3 10 30 60 s, exact Coulomb friction.")
 
 
-def register(subparsers) -> None:
-    """Add the ``startup`` subcommand to the ``mvds`` argument parser.
+def register(subparsers):
+    """Add the ``startup`` subcommand to the ``mvds`` argument parser (the study protocol,
+    :func:`mvds.studies.register_all`).
 
     Parameters
     ----------
     subparsers : argparse._SubParsersAction
         The ``mvds`` subcommand collection (``parser.add_subparsers()``).
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        The ``startup`` parser (its ``func`` default is :func:`run`).
     """
     from ..options import add_design_options as _add_design_options
 
@@ -590,6 +596,7 @@ def register(subparsers) -> None:
     p.add_argument("--out", metavar="DIR", help="write startup.csv and startup.png here")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=run)
+    return p
 
 
 def _parse(raw, unit, name):

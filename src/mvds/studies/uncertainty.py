@@ -664,8 +664,9 @@ def load_spec(path) -> tuple[dict, str, Conditions, float | None]:
     return dists, out.quantity, out.conditions, thr
 
 
-def add_parser(sub) -> argparse.ArgumentParser:
-    """Register ``mvds uncertainty`` on the CLI's subparsers.
+def register(sub) -> argparse.ArgumentParser:
+    """Register ``mvds uncertainty`` on the CLI's subparsers (the study protocol,
+    :func:`mvds.studies.register_all`).
 
     Parameters
     ----------
@@ -775,3 +776,7 @@ def run(args) -> int:
     for w in res.files:
         print(f"  wrote {w}")
     return 0
+
+
+#: The former name of :func:`register`.
+add_parser = register

@@ -1,0 +1,223 @@
+"""Per-point quantities of the map executor (:class:`mvds.sweep.MapRun`): what is computed
+at every point of a grid, and the variables it fills.
+
+A quantity declares its output variables (name, dtype, unit, long name) and a function that
+computes them for a batch of points (plain data in, arrays out). The executor stores them
+chunk by chunk (Zarr, checksummed, resumable), on a process pool or a Dask cluster, without
+knowing what they mean. Two quantities are built in:
+
+* ``critical_deviation`` (default): the critical deviation angle by the batched bisection
+  (:func:`mvds.batch.search_many`); variables ``critical_deviation``, ``lower``, ``upper``
+  (rad), ``transitions``, ``simulations``;
+* ``response``: one simulation per point at its deviation (the point's ``deviation``, rad):
+  the outcome code (0 oscillates, 1 rotates, 2 settles), the deciding rule, when it was
+  decided, the extreme angles, the first swing's maximum, the settled angle and time, the
+  last swing amplitude, the simulated time and the step count.
+
+A new per-point quantity is one :class:`PointQuantity` registered with :func:`register`.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import ParameterError
+
+__all__ = ["QUANTITIES", "PointQuantity", "Variable", "get", "register"]
+
+
+@dataclass(frozen=True)
+class Variable:
+    """One output variable of a per-point quantity.
+
+    Parameters
+    ----------
+    name : str
+        Variable name in the store and the dataset.
+    dtype : {"f8", "i8"}
+        Storage type (float: NaN fill; integer: -1 fill).
+    units : str
+        Unit (SI; "1" for counts and codes).
+    long_name : str
+        What it is.
+    """
+
+    name: str
+    dtype: str
+    units: str
+    long_name: str
+
+    @property
+    def fill(self):
+        """The fill value of a point not computed yet (NaN or -1)."""
+        return -1 if self.dtype == "i8" else math.nan
+
+
+@dataclass(frozen=True)
+class PointQuantity:
+    """A per-point quantity: its name, variables and batch function.
+
+    Parameters
+    ----------
+    name : str
+        The name users select (``quantity = "response"`` in a study file).
+    summary : str
+        One line for messages and help.
+    variables : tuple of Variable
+        What it fills.
+    compute : callable
+        ``compute(design, speed, points, friction=, contact=, horizon=, tolerance=, scan=)``
+        -> dict variable name -> array (one value per point). Each point arrives as a dict
+        with its ``drive`` (:class:`mvds.drive.Drive`) and, when set, its ``design``
+        overrides, ``initial_angle`` and ``deviation`` (rad).
+    complete : callable
+        ``complete(data)`` -> bool: a stored chunk (dict variable -> array) holds computed
+        values everywhere (the store's last check before a resumed run trusts a chunk).
+    """
+
+    name: str
+    summary: str
+    variables: tuple[Variable, ...]
+    compute: Callable
+    complete: Callable
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        """The variable names, in order."""
+        return tuple(v.name for v in self.variables)
+
+
+#: The per-point quantities by name (:func:`register`).
+QUANTITIES: dict[str, PointQuantity] = {}
+
+
+def register(q: PointQuantity) -> PointQuantity:
+    """Add a per-point quantity to :data:`QUANTITIES`.
+
+    Parameters
+    ----------
+    q : PointQuantity
+        The quantity (its name must be new).
+
+    Returns
+    -------
+    PointQuantity
+        ``q``.
+    """
+    if q.name in QUANTITIES and QUANTITIES[q.name] is not q:
+        raise ValueError(f"per-point quantity {q.name!r} is taken")
+    if "done" in q.names or len(set(q.names)) != len(q.names):
+        raise ValueError(f"{q.name}: variable names must be unique and not 'done'")
+    QUANTITIES[q.name] = q
+    return q
+
+
+def get(name: str) -> PointQuantity:
+    """The quantity called ``name``; an unknown name is an error naming the known ones.
+
+    Parameters
+    ----------
+    name : str
+        Its name.
+
+    Returns
+    -------
+    PointQuantity
+    """
+    if name not in QUANTITIES:
+        raise ParameterError(f"quantity = {name!r} is not allowed: use one of "
+                             + ", ".join(repr(k) for k in QUANTITIES))
+    return QUANTITIES[name]
+
+
+# ------------------------------------------------------------------ the critical deviation
+def _critical(design, speed, points, *, friction, contact, horizon, tolerance, scan):
+    from .batch import search_many
+
+    res = search_many(design, speed, points, friction=friction, contact=contact,
+                      horizon=horizon, tolerance=tolerance, scan=scan)
+    return {"critical_deviation": np.asarray(res["critical"]),
+            **{k: np.asarray(res[k]) for k in ("lower", "upper", "transitions",
+                                                 "simulations")}}
+
+
+CRITICAL = register(PointQuantity(
+    "critical_deviation",
+    "the critical deviation angle by simulation (bisection, the paper's Section 3.2)",
+    (Variable("critical_deviation", "f8", "rad", "critical deviation angle"),
+     Variable("lower", "f8", "rad", "largest deviation found to rotate"),
+     Variable("upper", "f8", "rad", "smallest deviation found not to rotate"),
+     Variable("transitions", "i8", "1", "outcome changes in the coarse scan (1: monotonic)"),
+     Variable("simulations", "i8", "1", "simulations of the search")),
+    _critical,
+    lambda data: bool(np.all(np.asarray(data["simulations"]) >= 1)),
+))
+
+
+# ------------------------------------------------------------------ the response
+#: Codes of the ``rule`` variable of the response (as :attr:`mvds.results.Outcome.rule`).
+RULE_CODES = ("horizon", "lap", "settled", "constant_input", "section", "seal", "pass")
+
+
+def _response(design, speed, points, *, friction, contact, horizon, tolerance, scan):
+    from .engine.kernel import run_rows
+    from .engine.layout import result_column
+    from .parameters import SolverSettings
+    from .simulation import DeviationRows, _outcome, check_budget, point_drive
+
+    devs = []
+    for i, pt in enumerate(points):
+        dev = pt.get("deviation")
+        if dev is None:
+            raise ParameterError(f"response point {i}: needs a deviation (rad)")
+        devs.append(float(dev))
+    solver = SolverSettings(duration=float(horizon))
+    designs = [design.replace(**pt["design"]) if pt.get("design") else design
+               for pt in points]
+    rows = DeviationRows([{"design": dz, "drive": point_drive(pt, speed),
+                           "initial_angle": float(pt.get("initial_angle", 0.0))}
+                          for pt, dz in zip(points, designs, strict=True)],
+                         friction, contact, solver)
+    from . import _notice
+
+    _notice.first_run()
+    R = run_rows(*rows.at(np.array(devs), np.arange(len(points))))
+    check_budget(R, float(horizon))
+    outs = [_outcome(r) for r in R]
+    return {
+        "outcome": result_column(R, "outcome").astype(np.int64),
+        "rule": np.array([RULE_CODES.index(o.rule) for o in outs], dtype=np.int64),
+        "decided_at": result_column(R, "decided_at"),
+        "theta_min": result_column(R, "theta_min"),
+        "theta_max": result_column(R, "theta_max"),
+        "max_deflection": result_column(R, "max_deflection"),
+        "settled_angle": result_column(R, "settled_angle"),
+        "stable_time": result_column(R, "stable_time"),
+        "last_amplitude": result_column(R, "last_amplitude"),
+        "simulated_time": result_column(R, "t_end"),
+        "steps": result_column(R, "n_steps").astype(np.int64),
+    }
+
+
+RESPONSE = register(PointQuantity(
+    "response",
+    "one simulation per point at its deviation: outcome and the statistics of the run",
+    (Variable("outcome", "i8", "1", "outcome: 0 oscillates, 1 rotates, 2 settles"),
+     Variable("rule", "i8", "1", "deciding rule: " + ", ".join(
+         f"{i} {c}" for i, c in enumerate(RULE_CODES))),
+     Variable("decided_at", "f8", "s", "time the outcome was decided (NaN: at the horizon)"),
+     Variable("theta_min", "f8", "rad", "smallest deflection angle of the run"),
+     Variable("theta_max", "f8", "rad", "largest deflection angle of the run"),
+     Variable("max_deflection", "f8", "rad", "maximum deflection of the first swing"),
+     Variable("settled_angle", "f8", "rad", "settled angle (NaN: did not settle)"),
+     Variable("stable_time", "f8", "s", "time it settled"),
+     Variable("last_amplitude", "f8", "rad", "half swing of the last full swing"),
+     Variable("simulated_time", "f8", "s", "simulated time"),
+     Variable("steps", "i8", "1", "integrator steps")),
+    _response,
+    lambda data: bool(np.all(np.asarray(data["simulated_time"]) > 0.0)),
+))

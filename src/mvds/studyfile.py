@@ -1,0 +1,284 @@
+"""The TOML study file of ``mvds map study``: a grid of design and operation parameters,
+fixed vibration, a start-up, and the per-point quantity (:mod:`mvds.quantities`), parsed into
+a :class:`mvds.sweep.MapRun`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .parameters import (
+    AxialVibration,
+    Design,
+    Operation,
+    ParameterError,
+    TorsionalVibration,
+)
+from .presets import SPEED_120_RPM
+from .sweep import MapRun
+
+__all__ = ["MAX_STUDY_POINTS", "study_run"]
+
+
+#: Most grid points a study file may define (each point is a full critical-angle search).
+MAX_STUDY_POINTS = 100_000
+
+
+def _study_start(table: dict, where: str, path, speed_given: bool) -> dict:
+    """The ``[start]`` table of a study: ``profile`` (SpeedProfile of ``speed_file``) and
+    ``initial_angle`` (rad), as point entries for :func:`search_many`."""
+    import pathlib
+
+    from .simulation import SpeedProfile
+
+    unknown = sorted(set(table) - {"speed_file", "initial_angle"})
+    if unknown:
+        raise ParameterError(f"{where}, [start]: unknown key(s) {unknown}; allowed: "
+                             "speed_file, initial_angle")
+    out = {}
+    if "speed_file" in table:
+        if speed_given:
+            raise ParameterError(f"{where}, [start]: speed_file defines the shell speed by "
+                                 "itself: drop the [operation] speed (or the swept speed)")
+        f = pathlib.Path(str(table["speed_file"]))
+        out["profile"] = SpeedProfile.from_csv(f if f.is_absolute()
+                                               else pathlib.Path(path).parent / f)
+    if "initial_angle" in table:
+        from .parameters import parse_initial_angle
+
+        try:
+            out["initial_angle"] = parse_initial_angle(table["initial_angle"])
+        except ParameterError as exc:
+            raise ParameterError(f"{where}, [start]: {exc}") from None
+    return out
+
+
+_TABLES = ("grid", "torsional", "axial", "design", "operation", "start", "friction")
+
+
+def study_run(path, design=None, **kw) -> MapRun:
+    """A grid of design / operation parameters from a TOML study file.
+
+    Layout (``examples/study.toml``, ``examples/response_study.toml``)::
+
+        quantity = "critical_deviation"  # optional: or "response" (mvds.quantities)
+        [grid]                       # one or more swept parameters (names or symbols)
+        block_radius = ["35 mm", "40 mm", "45 mm"]
+        valve_pressure = { start = "0.5 MPa", stop = "1.5 MPa", num = 5 }
+        speed = ["30 rpm", "120 rpm"]    # the operation's speed may be swept too
+        [torsional]                  # optional: amplitude = "720 deg/s", frequency = ...
+        [axial]                      # optional (Eq. 35)
+        [design]                     # optional fixed design changes
+        [operation]                  # optional: speed = "120 rpm"
+        [friction]                   # optional: law = "stribeck", stribeck_velocity = ...
+        [start]                      # optional: speed_file = "ramp.csv" (the shell speed
+                                     # by itself, relative to this file; not with a speed),
+                                     # initial_angle = "20 deg"
+
+    One point per grid combination. With ``quantity = "response"`` every point is one
+    simulation at a given ``deviation`` ([operation] or swept in [grid], required); with the
+    critical angle the deviation is what the search finds, and refused.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The TOML study file (read by :func:`mvds.files.load_toml_file`).
+    design : Design, optional
+        Base design the ``[design]`` table and the grid change (default: Table 2).
+    **kw
+        Passed to :class:`MapRun` (friction, contact, horizon, tolerance, scan).
+
+    Returns
+    -------
+    MapRun
+
+    Raises
+    ------
+    ParameterError
+        Unreadable file or any rule broken: unknown table, key or quantity, a value that is
+        not a quantity, ``num`` not a positive integer, more than :data:`MAX_STUDY_POINTS`
+        points, a field twice (alias and name, or swept and fixed), an operation parameter
+        other than the speed (and the response's deviation), a speed outside 0..MAX_SPEED,
+        a vibration amplitude without its frequency.
+    """
+    import pathlib
+
+    from .files import load_toml_file
+
+    path, where = pathlib.Path(path), f"study file {str(path)!r}"
+    data = load_toml_file(path, "study file")
+    quantity = _study_quantity(data, where)
+    base, op, tors, axial = _study_tables(data, where, design, quantity)
+    start = _study_start(data.get("start", {}), where, path,
+                         "speed" in op or any(Operation.knows(k)
+                                              and Operation.spec(k).name == "speed"
+                                              for k in data["grid"]))
+    speed = 0.0 if start.get("profile") is not None else op.get("speed", SPEED_120_RPM)
+    fixed = {Design.spec(k).name for k in data.get("design", {})}
+    axes = [_grid_axis(k, v, where, fixed, op, quantity) for k, v in data["grid"].items()]
+    names = [a[1] for a in axes]
+    dup = next((n for n in names if names.count(n) > 1), None)
+    if dup is not None:
+        raise ParameterError(f"{where}: grid parameter {dup} given twice (alias and name?); "
+                             "keep one")
+    total = int(np.prod([a[2].size for a in axes]))
+    if total > MAX_STUDY_POINTS:
+        raise ParameterError(f"{where}: the grid has more than {MAX_STUDY_POINTS} points; "
+                             "split the study or use fewer values")
+    if quantity == "response" and "deviation" not in op and "deviation" not in names:
+        raise ParameterError(f"{where}: quantity = 'response' needs a deviation ([operation] "
+                             "deviation, or swept in [grid])")
+    kw = _study_friction(data, where, kw)
+    common = {"torsional": tors, "axial": axial, **start,
+              **({"deviation": op["deviation"]} if "deviation" in op else {})}
+    return MapRun(f"study:{path.stem}", tuple(names),
+                  [(a[1], a[2], a[3].unit or "1", a[3].description) for a in axes],
+                  _study_points(axes, common, base), base, speed,
+                  attrs={"study_file": str(path)}, quantity=quantity, **kw)
+
+
+def _study_friction(data: dict, where: str, kw: dict) -> dict:
+    """``kw`` with the friction model of the study's ``[friction]`` table, if any (given
+    once: the table, or the caller's ``friction``)."""
+    if "friction" not in data:
+        return kw
+    if kw.get("friction") is not None:
+        raise ParameterError(f"{where} [friction] and --friction (or a friction parameter of "
+                             "--set) both set the friction law; keep one")
+    from .studies.spec import friction_table
+
+    return {**kw, "friction": friction_table(data["friction"], f"{where} [friction]")}
+
+
+def _study_quantity(data: dict, where: str) -> str:
+    """The ``quantity`` key of a study file (default the critical angle), checked with the
+    document's tables."""
+    from . import quantities
+
+    unknown = set(data) - {*_TABLES, "quantity"}
+    if unknown:
+        raise ParameterError(f"{where}: unknown table(s) {sorted(unknown)}; allowed: "
+                             + ", ".join(_TABLES) + " (and the key quantity)")
+    quantity = data.get("quantity", "critical_deviation")
+    if not isinstance(quantity, str):
+        raise ParameterError(f"{where}: quantity = {quantity!r} must be a string")
+    try:
+        quantities.get(quantity)
+    except ParameterError as exc:
+        raise ParameterError(f"{where}: {exc}") from None
+    for table in _TABLES:
+        if table in data and not isinstance(data[table], dict):
+            raise ParameterError(f"{where}: {table!r} must be a table ([{table}])")
+    if not data.get("grid"):
+        raise ParameterError(f"{where}: needs a [grid] table with at least one swept "
+                             "parameter")
+    return quantity
+
+
+def _tagged(where: str, table: str):
+    import contextlib
+
+    @contextlib.contextmanager
+    def tag():
+        try:
+            yield
+        except ParameterError as exc:
+            raise ParameterError(f"{where}, [{table}]: {exc}") from None
+
+    return tag()
+
+
+def _study_tables(data: dict, where: str, design, quantity: str):
+    """(base design, operation fields, torsional, axial) of the fixed tables of a study."""
+    base = Design() if design is None else design
+    with _tagged(where, "design"):
+        base = Design.from_mapping(data.get("design", {}), base=base)
+    allowed = ("speed", "deviation") if quantity == "response" else ("speed",)
+    op = {}
+    for k, v in data.get("operation", {}).items():
+        with _tagged(where, "operation"):
+            name, si = Operation.parse_value(k, v)
+        if name not in allowed:
+            raise ParameterError(f"{where}, [operation]: {k!r} does not apply to a study (the "
+                                 "deviation is what the search finds); allowed: speed")
+        if name in op:
+            raise ParameterError(f"{where}, [operation]: {name} given twice; keep one")
+        op[name] = si
+    with _tagged(where, "operation"):
+        Operation(**op)
+    tors = axial = None
+    with _tagged(where, "torsional"):
+        if "torsional" in data:
+            tors = TorsionalVibration.from_mapping(data["torsional"])
+    with _tagged(where, "axial"):
+        if "axial" in data:
+            axial = AxialVibration.from_mapping(data["axial"])
+    return base, op, tors, axial
+
+
+def _grid_axis(key: str, spec, where: str, fixed: set, op: dict, quantity: str):
+    """(class, field name, values SI, FieldSpec) of one swept parameter of a study."""
+    cls = Design if Design.knows(key) else Operation if Operation.knows(key) else None
+    if cls is None:
+        raise ParameterError(f"{where}: unknown grid parameter {key!r}")
+    fs = cls.spec(key)
+    sweepable = ("speed", "deviation") if quantity == "response" else ("speed",)
+    if cls is Operation and fs.name not in sweepable:
+        raise ParameterError(f"{where}: grid parameter {key!r}: of the operation only the "
+                             "speed can be swept (the deviation is what the search finds)")
+    if fs.name in fixed or (cls is Operation and fs.name in op):
+        raise ParameterError(f"{where}: {fs.name} is both swept in [grid] and fixed in "
+                             f"[{'design' if cls is Design else 'operation'}]; keep one")
+    if isinstance(spec, dict):
+        if set(spec) != {"start", "stop", "num"}:
+            raise ParameterError(f"{where}: grid {key!r} needs start, stop and num")
+        num = spec["num"]
+        if isinstance(num, bool) or not isinstance(num, int) or num < 1:
+            raise ParameterError(f"{where}: grid {key!r}: num = {num!r} is not allowed: "
+                                 "must be a positive integer")
+        if num > MAX_STUDY_POINTS:
+            raise ParameterError(f"{where}: grid {key!r}: num = {num} is more than the "
+                                 f"{MAX_STUDY_POINTS} points a study may have")
+        with _tagged(where, "grid"):
+            vals = np.linspace(cls.parse_value(key, spec["start"])[1],
+                               cls.parse_value(key, spec["stop"])[1], num)
+    elif isinstance(spec, list) and spec:
+        if len(spec) > MAX_STUDY_POINTS:
+            raise ParameterError(f"{where}: the grid has more than {MAX_STUDY_POINTS} "
+                                 "points; split the study or use fewer values")
+        with _tagged(where, "grid"):
+            vals = np.array([cls.parse_value(key, v)[1] for v in spec])
+    else:
+        raise ParameterError(f"{where}: grid {key!r} must be a list of values or "
+                             "{start, stop, num}")
+    if cls is Operation:
+        with _tagged(where, "grid"):
+            Operation(**{fs.name: vals})
+    return cls, fs.name, vals, fs
+
+
+def _study_points(axes, common: dict, base: Design) -> list[dict]:
+    """One point per grid combination, each validated against the base design."""
+    import itertools
+    import warnings
+
+    from .parameters import RangeWarning
+
+    points = []
+    for combo in itertools.product(*[a[2] for a in axes]):
+        pt = {**common, "design": {}}
+        for (cls, name, _vals, _fs), v in zip(axes, combo, strict=True):
+            if cls is Design:
+                pt["design"][name] = float(v)
+            else:
+                pt[name] = float(v)
+        points.append(pt)
+    # validate every combination now (clear message, one Table 1 warning per field)
+    names = [a[1] for a in axes if a[0] is Design]
+    if names:
+        base.replace(**{n: np.array([pt["design"][n] for pt in points]) for n in names})
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RangeWarning)
+        for pt in points:
+            base.replace(**pt["design"])
+    return points
