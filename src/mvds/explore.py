@@ -502,6 +502,22 @@ _RUN_FIELDS = (
 )
 
 
+def _engine_cold() -> bool:
+    """True while numba's cache does not hold the compiled engine (the first simulation then
+    compiles it, about a minute: the page says so, as the CLI does)."""
+    from . import _jit
+    from .engine import kernel
+
+    return _jit.cache_is_warm((kernel.run_kernel, kernel.run_rows)) is False
+
+
+def _compiling_note() -> str:
+    from ._jit import COMPILE_SECONDS
+
+    return (f" (compiling the simulation engine, once per installation, about "
+            f"{COMPILE_SECONDS} s)")
+
+
 class Explorer:
     """The explorer page of one browser session (Panel objects and the worker process).
 
@@ -516,6 +532,8 @@ class Explorer:
 
         self.pn = pn
         self.worker = _Worker()
+        #: the engine is not in numba's cache yet: the first simulation compiles it
+        self.cold = _engine_cold()
         self.design = Design() if design is None else design
         self.jobs: dict[int, str] = {}  # job id -> "simulate" | "critical"
         self.t0: dict[str, float] = {}
@@ -801,8 +819,10 @@ class Explorer:
         """Read the worker's messages; update progress and show finished results."""
         for kind in set(self.jobs.values()):
             if kind == "simulate":
+                note = _compiling_note() if self.cold else ""
                 self.sim_status.object = (f'<span id="mvds-sim-running">running ... '
-                                          f"{time.monotonic() - self.t0[kind]:.1f} s</span>")
+                                          f"{time.monotonic() - self.t0[kind]:.1f} s"
+                                          f"{note}</span>")
         for tag, job, data in self.worker.poll():
             if tag == "dead":
                 for k in set(self.jobs.values()):
@@ -816,6 +836,7 @@ class Explorer:
                 self._progress(*data)
                 continue
             del self.jobs[job]
+            self.cold = False  # the worker has the engine now
             took = time.monotonic() - self.t0[kind]
             if tag == "error":
                 self._finish(kind, f'<span id="mvds-{_short(kind)}-error">error: '

@@ -53,7 +53,7 @@ def _study_start(table: dict, where: str, path, speed_given: bool) -> dict:
     return out
 
 
-_TABLES = ("grid", "torsional", "axial", "design", "operation", "start", "friction")
+_TABLES = ("grid", "torsional", "axial", "design", "operation", "start", "friction", "drive")
 
 
 def study_run(path, design=None, **kw) -> MapRun:
@@ -68,9 +68,9 @@ def study_run(path, design=None, **kw) -> MapRun:
         speed = ["30 rpm", "120 rpm"]    # the operation's speed may be swept too
         [torsional]                  # optional: amplitude = "720 deg/s", frequency = ...
         [axial]                      # optional (Eq. 35)
-        [design]                     # optional fixed design changes
-        [operation]                  # optional: speed = "120 rpm"
+        [design], [operation]        # optional fixed design changes; speed = "120 rpm"
         [friction]                   # optional: law = "stribeck", stribeck_velocity = ...
+        [drive]                      # instead of those and speed_file: spec.drive_table
         [start]                      # optional: speed_file = "ramp.csv" (the shell speed
                                      # by itself, relative to this file; not with a speed),
                                      # initial_angle = "20 deg"
@@ -131,10 +131,30 @@ def study_run(path, design=None, **kw) -> MapRun:
     kw = _study_friction(data, where, kw)
     common = {"torsional": tors, "axial": axial, **start,
               **({"deviation": op["deviation"]} if "deviation" in op else {})}
+    common, speed = _study_drive(data, where, path, common, speed, names)
     return MapRun(f"study:{path.stem}", tuple(names),
                   [(a[1], a[2], a[3].unit or "1", a[3].description) for a in axes],
                   _study_points(axes, common, base), base, speed,
                   attrs={"study_file": str(path)}, quantity=quantity, **kw)
+
+
+def _study_drive(data: dict, where: str, path, common: dict, speed: float, names: list):
+    """The points' common entries and the map's speed with a ``[drive]`` table (which holds
+    the whole operating condition: not with [torsional], [axial], a speed or a speed file;
+    a swept speed replaces its constant term point by point)."""
+    if "drive" not in data:
+        return common, speed
+    from .studies.spec import drive_table
+
+    clash = [t for t in ("torsional", "axial") if t in data]
+    clash += ["[operation] speed"] if "speed" in data.get("operation", {}) else []
+    clash += ["[start] speed_file"] if "speed_file" in data.get("start", {}) else []
+    if clash:
+        raise ParameterError(f"{where} [drive] holds the whole operating condition: drop "
+                             + ", ".join(clash))
+    drive = drive_table(data["drive"], f"{where} [drive]", path.parent)
+    rest = {k: v for k, v in common.items() if k not in ("torsional", "axial", "profile")}
+    return {**rest, "drive": drive, "swept_speed": "speed" in names}, drive.speed
 
 
 def _study_friction(data: dict, where: str, kw: dict) -> dict:
@@ -272,6 +292,8 @@ def _study_points(axes, common: dict, base: Design) -> list[dict]:
                 pt["design"][name] = float(v)
             else:
                 pt[name] = float(v)
+        if pt.pop("swept_speed", False):  # a [drive] with a swept speed: its constant term
+            pt["drive"] = pt["drive"].with_speed(pt.pop("speed"))
         points.append(pt)
     # validate every combination now (clear message, one Table 1 warning per field)
     names = [a[1] for a in axes if a[0] is Design]

@@ -73,3 +73,67 @@ def test_output_friction_of_sensitivity_and_uncertainty(tmp_path, study):
                  f'[output.friction]\n{STRIBECK}{table}\nblock_radius = {value}\n')
     with pytest.raises(ParameterError, match="friction is not used by quantity = 'alpha_c'"):
         study.load_spec(f)
+
+
+# ------------------------------------------------------------------ the [drive] table
+DRIVE = ('[drive]\nspeed = "120 rpm"\n[[drive.torsional]]\namplitude = "360 deg/s"\n'
+         'frequency = "18 rad/s"\n[[drive.torsional]]\namplitude = "90 deg/s"\n'
+         'frequency = "6 rad/s"\nphase = "30 deg"\n[drive.axial]\namplitude = "8 mm"\n'
+         'frequency = "80 rad/s"\n')
+
+
+def test_one_parser_for_the_drive_table(tmp_path):
+    import tomllib
+
+    from mvds import AxialVibration, Drive, TorsionalVibration
+    from mvds.studies.spec import drive_table
+
+    d = drive_table(tomllib.loads(DRIVE)["drive"], "here")
+    w = 4 * math.pi
+    ref = Drive.of(w, [TorsionalVibration(math.radians(360), 18.0),
+                       TorsionalVibration(math.radians(90), 6.0, math.radians(30))],
+                   axial=AxialVibration(0.008, 80.0))
+    assert d == ref
+    (tmp_path / "ramp.csv").write_text("time_s,rpm\n0,0\n10,120\n")
+    d = drive_table({"speed_file": "ramp.csv"}, "here", tmp_path)
+    assert d.speed == 0.0 and d.profile.duration == 10.0  # a file: the constant is 0
+    assert drive_table({}, "here").speed == w  # the default speed of every command
+    with pytest.raises(ParameterError, match=r"^here: unknown key"):
+        drive_table({"rpm": 120}, "here")
+    with pytest.raises(ParameterError, match=r"^here torsional: vibration case .* needs"):
+        drive_table({"torsional": [{"amplitude": "1 deg/s"}]}, "here")
+
+
+def test_study_file_drive(tmp_path):
+    from mvds import Drive
+
+    f = tmp_path / "s.toml"
+    f.write_text('[grid]\nspeed = ["60 rpm", "180 rpm"]\n' + DRIVE)
+    run = study_run(f, horizon=2.0)
+    drives = [p["drive"] for p in run.points]
+    assert [d.speed for d in drives] == pytest.approx([2 * math.pi, 6 * math.pi])
+    assert all(len(d.torsional) == 2 and d.axial is not None for d in drives)
+    assert Drive.from_dict(run.payload()["points"][1]["drive"]) == drives[1]
+    ds = run.run()
+    assert ds.critical_deviation.shape == (2,)
+    f.write_text('[grid]\nblock_radius = ["40 mm"]\n[torsional]\namplitude = "1 deg/s"\n'
+                 'frequency = "1 rad/s"\n' + DRIVE)
+    with pytest.raises(ParameterError, match=r"\[drive\] holds the whole operating "
+                                             "condition: drop torsional"):
+        study_run(f)
+
+
+def test_output_drive_of_sensitivity(tmp_path):
+    f = tmp_path / "s.toml"
+    f.write_text('[output]\nquantity = "critical_deviation"\n'
+                 + DRIVE.replace("[drive", "[output.drive")
+                 + '[ranges]\nblock_radius = ["38 mm", "42 mm"]\n')
+    cond = sensitivity.load_spec(f)[2]
+    assert len(cond.drive.torsional) == 2 and cond.speed == pytest.approx(4 * math.pi)
+    assert cond.to_dict()["drive"]["axial"]["amplitude"] == pytest.approx(0.008)
+    f.write_text('[output]\nquantity = "critical_deviation"\nspeed = "60 rpm"\n'
+                 + DRIVE.replace("[drive", "[output.drive")
+                 + '[ranges]\nblock_radius = ["38 mm", "42 mm"]\n')
+    with pytest.raises(ParameterError, match="drive holds the whole operating condition: "
+                                             "drop speed"):
+        sensitivity.load_spec(f)

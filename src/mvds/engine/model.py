@@ -27,7 +27,8 @@ from ..dynamics.excitation import shell_accel, shell_speed
 from ..dynamics.friction import regularized_mu, smooth_sign, stribeck_mu
 from .layout import Law
 
-__all__ = ["accel", "capacity", "friction_core", "friction_torque", "t_need"]
+__all__ = ["accel", "capacity", "coulomb_torque", "friction_core", "friction_torque",
+           "t_need"]
 
 
 @njit(cache=True)
@@ -62,7 +63,31 @@ def friction_core(th, om, ws, fnv, sgn, m):
         mu = stribeck_mu(ws - om, m.mu_dynamic, m.mu_static, m.w_stribeck, m.stribeck_exponent)
         return (sgn * (mu * m.friction_radius * fnv + m.bearing * abs(math.cos(th)))
                 + m.viscous * (ws - om))
-    if m.bearing == 0.0:  # no Eq. 3 term: skip its cosine (the hot path of every step)
+    return coulomb_torque(th, fnv, sgn, m)
+
+
+@njit(cache=True, inline="always")
+def coulomb_torque(th, fnv, sgn, m):
+    """The Coulomb slip torque s (mu_d r_f F_n + bearing), N*m (Eqs. 2, 3): the torque of
+    every law whose registry entry has ``constant_slip`` (the hot path of every step, kept
+    apart from the other laws' branches so that it stays small where it is inlined).
+
+    Parameters
+    ----------
+    th : float
+        theta, rad (the bearing term's abs(cos theta)).
+    fnv : float
+        Contact normal force F_n, N.
+    sgn : float
+        Slip direction sign(omega_shell - omega_E).
+    m : Model
+        Kernel parameters.
+
+    Returns
+    -------
+    float
+    """
+    if m.bearing == 0.0:  # no Eq. 3 term: skip its cosine
         return sgn * (m.mu_dynamic * m.friction_radius * fnv)
     return sgn * (m.mu_dynamic * m.friction_radius * fnv + m.bearing * abs(math.cos(th)))
 
@@ -122,7 +147,7 @@ def accel(t, th, om, sgn, m, sh, fn):
     float
     """
     if m.constant_slip and m.mud == 0.0:
-        tf = friction_core(th, om, 0.0, fn_value(t, fn), sgn, m)
+        tf = coulomb_torque(th, fn_value(t, fn), sgn, m)
         return (tf - m.eccentric * math.sin(th) - m.damping * om) / m.inertia
     ws = shell_speed(t, sh)
     tf = friction_core(th, om, ws, fn_value(t, fn), sgn, m)

@@ -20,7 +20,7 @@ from .evaluate import QUANTITIES, Conditions
 
 #: Keys of ``[output]``; which quantity may use which is checked in :func:`parse_output`.
 OUTPUT_KEYS = ("quantity", "speed", "torsional", "axial", "stiction", "duration", "tolerance",
-               "friction")
+               "friction", "drive")
 
 #: How each quantity is computed, for the text output.
 DESCRIBE = {
@@ -49,7 +49,7 @@ class Output:
     extra: dict
 
 
-def parse_output(data: dict, where: str, extra_keys=()) -> Output:
+def parse_output(data: dict, where: str, extra_keys=(), path=None) -> Output:
     """Parse the ``[output]`` table of a sensitivity or uncertainty spec.
 
     Parameters
@@ -60,6 +60,8 @@ def parse_output(data: dict, where: str, extra_keys=()) -> Output:
         Message prefix (``"spec file 'x.toml'"``).
     extra_keys : iterable of str
         Study-specific keys also allowed in ``[output]`` (returned raw in ``extra``).
+    path : str or os.PathLike, optional
+        The spec file (a ``[output.drive]`` speed file is read relative to it).
 
     Returns
     -------
@@ -83,14 +85,24 @@ def parse_output(data: dict, where: str, extra_keys=()) -> Output:
     uses = {"alpha_c": set(),
             "alpha_crit": {"speed", "stiction"},
             "critical_deviation": {"speed", "torsional", "axial", "duration", "tolerance",
-                                   "friction"}}
-    for key in ("speed", "torsional", "axial", "stiction", "duration", "tolerance", "friction"):
+                                   "friction", "drive"}}
+    for key in ("speed", "torsional", "axial", "stiction", "duration", "tolerance", "friction",
+                "drive"):
         if key in out and key not in uses[quantity]:
             users = [q for q, u in uses.items() if key in u]
             raise ParameterError(f"{w}: {key} is not used by quantity = {quantity!r}; it is "
                                  f"for quantity = {' or '.join(repr(u) for u in users)}")
     kw = {}
-    if quantity != "alpha_c":
+    if "drive" in out:
+        clash = [k for k in ("speed", "torsional", "axial") if k in out]
+        if clash:
+            raise ParameterError(f"{w}: drive holds the whole operating condition: drop "
+                                 + ", ".join(clash))
+        import pathlib
+
+        kw["drive"] = sp.drive_table(out["drive"], f"{where} [output.drive]",
+                                     None if path is None else pathlib.Path(path).parent)
+    elif quantity != "alpha_c":
         if "speed" not in out:
             raise ParameterError(f"{w}: quantity = {quantity!r} needs a speed, e.g. "
                                  'speed = "120 rpm"')

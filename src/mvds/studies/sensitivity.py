@@ -520,7 +520,7 @@ def load_spec(path) -> tuple[dict, str, Conditions, str | None]:
         From the spec (None if not given).
     """
     data, where = sp.load(path, SPEC_TABLES)
-    out = uo.parse_output(data, where, extra_keys=("nan_policy",))
+    out = uo.parse_output(data, where, extra_keys=("nan_policy",), path=path)
     ranges_raw = sp.table(data, "ranges", where, required=True)
     if not ranges_raw:
         raise ParameterError(f"{where} [ranges]: give at least one design field = "

@@ -33,6 +33,7 @@ __all__ = [
     "check_keys",
     "design_range",
     "design_value",
+    "drive_table",
     "friction_table",
     "load",
     "speed_value",
@@ -237,6 +238,65 @@ def speed_value(raw, where: str, key: str = "speed") -> float:
     if not math.isfinite(w):
         raise ParameterError(f"{where}: {key} = {raw!r} is not allowed: must be finite")
     return float(w)
+
+
+#: Keys of a ``[drive]`` table (:func:`drive_table`).
+DRIVE_KEYS = ("speed", "speed_file", "torsional", "axial")
+
+
+def drive_table(raw, where: str, base_dir=None):
+    """A ``[drive]`` table: the operating condition (:class:`mvds.Drive`) with units, the same
+    in every spec file: ``speed`` (the constant term; default 0 with a ``speed_file``, else
+    120 r/min), ``speed_file`` (a speed profile, ``time_s,rpm``, relative to the spec file),
+    ``[[drive.torsional]]`` tables (any number of Eq. (33) terms: ``amplitude``,
+    ``frequency``, ``phase``) and one ``[drive.axial]`` table (Eq. 35). The user guide shows
+    one (section 2).
+
+    Parameters
+    ----------
+    raw : dict
+        The table.
+    where : str
+        Message prefix, including the table.
+    base_dir : path, optional
+        Folder a relative ``speed_file`` is read from (the spec file's).
+
+    Returns
+    -------
+    Drive
+    """
+    import pathlib
+
+    from ..drive import Drive, SpeedProfile
+    from ..presets import SPEED_120_RPM
+
+    if not isinstance(raw, dict):
+        raise ParameterError(f"{where}: must be a table with " + ", ".join(DRIVE_KEYS))
+    check_keys(raw, DRIVE_KEYS, where)
+    profile = None
+    if "speed_file" in raw:
+        f = pathlib.Path(str(raw["speed_file"]))
+        if not f.is_absolute() and base_dir is not None:
+            f = pathlib.Path(base_dir) / f
+        try:
+            profile = SpeedProfile.from_csv(f)
+        except ParameterError as exc:
+            raise ParameterError(f"{where}: {exc}") from None
+    default = 0.0 if profile is not None else SPEED_120_RPM
+    speed = speed_value(raw["speed"], where) if "speed" in raw else default
+    tors = raw.get("torsional", [])
+    tors = [tors] if isinstance(tors, dict) else tors
+    if not isinstance(tors, list):
+        raise ParameterError(f"{where}: torsional must be a table or an array of tables "
+                             "[[drive.torsional]]")
+    terms = [_vibration(TorsionalVibration, t, f"{where} torsional") for t in tors]
+    axial = raw.get("axial")
+    if axial is not None:
+        axial = _vibration(AxialVibration, axial, f"{where} axial")
+    try:
+        return Drive.of(speed, terms, profile, axial)
+    except ParameterError as exc:
+        raise ParameterError(f"{where}: {exc}") from None
 
 
 def _vibration(cls, raw, where: str):

@@ -643,7 +643,7 @@ def load_spec(path) -> tuple[dict, str, Conditions, float | None]:
     from ..units import parse
 
     data, where = sp.load(path, SPEC_TABLES)
-    out = uo.parse_output(data, where, extra_keys=("threshold",))
+    out = uo.parse_output(data, where, extra_keys=("threshold",), path=path)
     raw = sp.table(data, "distributions", where, required=True)
     if not raw:
         raise ParameterError(f"{where} [distributions]: give at least one design field, e.g. "
