@@ -817,7 +817,8 @@ class FrictionModel(_Params):
                     raise ParameterError(
                         f"{lp.name} = {_show(float(np.ravel(v)[0]), self.spec(lp.name))} "
                         f"does not apply to the {self.law!r} friction law (only "
-                        f"{law.name!r} reads it); choose law={law.name!r} or drop it")
+                        f"{law.name!r} reads it); choose law={law.name!r} (--friction "
+                        f"{law.name}) or drop it")
 
     def law_parameters(self) -> dict[str, float]:
         """The parameters only this law reads, name -> SI value (empty for Coulomb)."""
