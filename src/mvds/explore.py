@@ -622,7 +622,7 @@ class Explorer:
         run_col = pn.Column(
             pn.pane.Markdown("**Operating point** (blank: not given, as an absent CLI option)"),
             r["deviation"], r["speed"],
-            pn.pane.Markdown("speed file (CSV `time_s,rpm`, added to the speed)"),
+            pn.pane.Markdown("speed file (CSV `time_s,rpm`: the whole shell speed)"),
             self.speed_file, r["torsional_amplitude"], r["torsional_frequency"],
             r["torsional_phase"], r["axial_amplitude"], r["axial_frequency"], r["axial_phase"],
             self.friction, self.contact, r["duration"], width=330)

@@ -272,10 +272,10 @@ def add_vibration_options(p: argparse.ArgumentParser) -> None:
     m.add_argument("--axial-mass", metavar="MASS",
                    help='mass moving axially against the contact (default "0.165 kg")')
     m.add_argument("--duration", metavar="TIME",
-                   help='simulated time (default: simulate "300 s"; critical 300 s at '
-                        'constant input, 20 s under vibration; under --speed-file counted '
-                        'from the end of the file; critical/map: "auto" = until decided, at '
-                        'most 200 s, periodic inputs)')
+                   help='simulated time, the whole horizon from t = 0 (default: simulate '
+                        '"300 s"; critical 300 s at constant input, 20 s under vibration; '
+                        'under --speed-file the file\'s duration plus those; critical/map: '
+                        '"auto" = until decided, at most 200 s, periodic inputs)')
 
 
 def vibration(args, search: bool = False):

@@ -137,3 +137,19 @@ def test_output_drive_of_sensitivity(tmp_path):
     with pytest.raises(ParameterError, match="drive holds the whole operating condition: "
                                              "drop speed"):
         sensitivity.load_spec(f)
+
+
+def test_set_overrides_the_config_under_any_alias(tmp_path):
+    """Issue 22: `--set P=...` with a config holding valve_pressure failed ("given twice")."""
+    from mvds.studies._output import base_design
+
+    cfg = tmp_path / "d.toml"
+    cfg.write_text('valve_pressure = "1 MPa"\n')
+    assert base_design(str(cfg), ["P=0.8 MPa"]).valve_pressure == pytest.approx(0.8e6)
+    cfg.write_text('P = "1 MPa"\n')
+    assert base_design(str(cfg), ["valve_pressure=0.7 MPa"]).valve_pressure == \
+        pytest.approx(0.7e6)
+    with pytest.raises(ParameterError, match="valve_pressure given twice on the command line"):
+        base_design(None, ["P=0.8 MPa", "valve_pressure=0.9 MPa"])
+    with pytest.raises(ParameterError, match="unknown Design parameter 'pressure'"):
+        base_design(None, ["pressure=1 MPa"])

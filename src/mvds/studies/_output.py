@@ -151,13 +151,20 @@ def base_design(config: str | None, sets) -> Design:
     if op_map:
         raise ParameterError(f"--config {config!r}: operating values {sorted(op_map)} are "
                              "not used here; give the speed in the spec's [output] table")
+    # by field name, so that --set overrides the config under any alias (P for
+    # valve_pressure) and a field given twice on the command line is refused
+    design_map = {Design.spec(k).name: v for k, v in design_map.items()}
+    given: dict[str, str] = {}
     for item in sets or []:
         if "=" not in item:
             raise ParameterError(f"--set {item!r}: expected NAME=VALUE, e.g. "
                                  'block_radius="45 mm"')
-        name, value = (s.strip() for s in item.split("=", 1))
-        if not Design.knows(name):
-            Design.spec(name)  # raises: unknown name, lists the allowed ones
+        key, value = (s.strip() for s in item.split("=", 1))
+        name = Design.spec(key).name  # raises for an unknown name, listing the allowed ones
+        if name in given:
+            raise ParameterError(f"{name} given twice on the command line (--set "
+                                 f"{given[name]} and --set {key}); keep one")
+        given[name] = key
         design_map[name] = value
     return Design.from_mapping(design_map)
 
