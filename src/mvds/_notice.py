@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
-__all__ = ["first_run", "on_first_run"]
+__all__ = ["engine_cold", "first_run", "on_first_run"]
 
 _state: dict = {"hook": None, "done": False}
 
@@ -24,6 +24,23 @@ def on_first_run(hook: Callable[[], None] | None) -> None:
     """
     _state["hook"] = hook
     _state["done"] = False
+
+
+def engine_cold() -> bool:
+    """True when the engine's entry points (:func:`mvds.engine.kernel.run_kernel`, ``run_rows``)
+    are not in numba's cache: the next run compiles them (about
+    :data:`mvds._jit.COMPILE_SECONDS`). What the CLI's notice, the explorer and
+    ``mvds selftest`` ask (this imports numba).
+
+    Returns
+    -------
+    bool
+        False also when numba's cache cannot be asked (nothing is announced then).
+    """
+    from . import _jit
+    from .engine import kernel
+
+    return _jit.cache_is_warm((kernel.run_kernel, kernel.run_rows)) is False
 
 
 def first_run() -> None:

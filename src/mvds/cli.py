@@ -555,13 +555,12 @@ def _cmd_selftest(args) -> int:
     independent references (docs/theory.md, section 16)."""
     import time
 
-    from . import _jit, analytic
-    from .engine import kernel
+    from . import _notice, analytic
     from .parameters import Design, Operation, SolverSettings
     from .search import critical_deviation
     from .simulation import simulate
 
-    cold = _jit.cache_is_warm((kernel.run_kernel, kernel.run_rows)) is False
+    cold = _notice.engine_cold()
     t0 = time.perf_counter()
     checks = []
     undamped = Design(damping=0.0)
@@ -682,10 +681,9 @@ def _compile_notice() -> None:
     installation), when numba's cache does not hold it: the first run after ``pip install``
     would otherwise be silent for about a minute (registered by :func:`main` through
     :func:`mvds._notice.on_first_run`, so that bad input is refused in one line first)."""
-    from . import _jit
-    from .engine import kernel
+    from . import _jit, _notice
 
-    if _jit.cache_is_warm((kernel.run_kernel, kernel.run_rows)) is False:
+    if _notice.engine_cold():
         print(f"mvds: compiling the simulation engine, once per installation (about "
               f"{_jit.COMPILE_SECONDS} s on 2 cores; later runs start at once; "
               "`mvds selftest` does it ahead)", file=sys.stderr, flush=True)

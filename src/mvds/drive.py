@@ -564,6 +564,24 @@ class Drive:
 
         return Operation(deviation=deviation, speed=self.speed)
 
+    def check_speed(self, speed, what: str = "speed", hint: str = "in the drive") -> None:
+        """Refuse a speed given beside the drive that is not its constant speed (the speed is
+        given once); None passes.
+
+        Parameters
+        ----------
+        speed : float or None
+            The other speed, rad/s.
+        what : str
+            What it is, for the message (``"operation speed"`` ...).
+        hint : str
+            Where to give it instead, for the message.
+        """
+        if speed is not None and float(speed) != self.speed:
+            raise ParameterError(f"{what} {float(speed):g} rad/s and the drive's constant "
+                                 f"speed {self.speed:g} rad/s differ: give the speed once "
+                                 f"({hint})")
+
     def with_speed(self, speed: float) -> Drive:
         """The same drive with its constant terms replaced by one ``speed`` (rad/s).
 

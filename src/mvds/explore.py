@@ -502,15 +502,6 @@ _RUN_FIELDS = (
 )
 
 
-def _engine_cold() -> bool:
-    """True while numba's cache does not hold the compiled engine (the first simulation then
-    compiles it, about a minute: the page says so, as the CLI does)."""
-    from . import _jit
-    from .engine import kernel
-
-    return _jit.cache_is_warm((kernel.run_kernel, kernel.run_rows)) is False
-
-
 def _compiling_note() -> str:
     from ._jit import COMPILE_SECONDS
 
@@ -533,7 +524,9 @@ class Explorer:
         self.pn = pn
         self.worker = _Worker()
         #: the engine is not in numba's cache yet: the first simulation compiles it
-        self.cold = _engine_cold()
+        from ._notice import engine_cold
+
+        self.cold = engine_cold()
         self.design = Design() if design is None else design
         self.jobs: dict[int, str] = {}  # job id -> "simulate" | "critical"
         self.t0: dict[str, float] = {}

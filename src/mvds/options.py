@@ -21,7 +21,7 @@ from .presets import SPEED_120_RPM
 
 __all__ = ["DEFAULT_SPEED", "OPERATION_USE", "RunOptions", "add_design_options",
            "add_friction_option", "add_vibration_options", "build", "dumps", "friction_given",
-           "friction_model", "laws_default", "run_options", "shell_speed", "vibration"]
+           "friction_model", "run_options", "shell_speed", "vibration"]
 
 
 def add_design_options(p: argparse.ArgumentParser) -> None:
@@ -75,7 +75,7 @@ def build(args):
     op : dict
         Operation fields given (``deviation`` rad, ``speed`` rad/s).
     """
-    from .parameters import Design, FrictionModel, Operation, ParameterError, load_toml
+    from .parameters import Design, Operation, ParameterError, load_toml
 
     allowed = OPERATION_USE[args.command]
     if args.config is not None:
@@ -101,7 +101,7 @@ def build(args):
 
     for item in args.set:
         key, value = _split_set(item)
-        if FrictionModel.knows(key) and not Design.knows(key) and not Operation.knows(key):
+        if _friction_key(key):
             if "friction" not in vars(args):
                 raise ParameterError(f"--set {key}: a friction-law parameter does not apply to "
                                      f"'mvds {args.command}' (it has no --friction option)")
@@ -142,6 +142,20 @@ def _split_set(item: str) -> tuple[str, str]:
     return key, value
 
 
+def _friction_key(key: str) -> bool:
+    """True for a name of :class:`mvds.FrictionModel` that no design or operation field
+    shadows (such ``--set`` items are read by :func:`friction_model`)."""
+    from .parameters import Design, FrictionModel, Operation
+
+    return FrictionModel.knows(key) and not Design.knows(key) and not Operation.knows(key)
+
+
+def _friction_sets(args) -> list[tuple[str, str]]:
+    """The (name, value) pairs of ``--set`` that are friction-model parameters."""
+    pairs = (_split_set(item) for item in getattr(args, "set", None) or [])
+    return [(k, v) for k, v in pairs if _friction_key(k)]
+
+
 def add_friction_option(p) -> None:
     """Add ``--friction LAW`` with the laws of the registry (:mod:`mvds.dynamics.laws`).
 
@@ -171,29 +185,20 @@ def friction_model(args):
     -------
     FrictionModel
     """
-    from .parameters import Design, FrictionModel, Operation, ParameterError
+    from .parameters import FrictionModel, ParameterError
 
     given, where = {}, {}
-    for item in getattr(args, "set", None) or []:
-        key, value = _split_set(item)
-        if FrictionModel.knows(key) and not Design.knows(key) and not Operation.knows(key):
-            if FrictionModel.spec(key).name == "law":
-                raise ParameterError(f"--set {key}: choose the law with --friction")
-            name = FrictionModel.spec(key).name
-            if name in where:
-                raise ParameterError(f"{name} given twice on the command line ({where[name]} "
-                                     f"and --set {key}); keep one")
-            where[name] = f"--set {key}"
-            given[key] = value
-    law = laws_default() if args.friction is None else args.friction
-    return FrictionModel.from_mapping(given, base=FrictionModel(law=law))
-
-
-def laws_default() -> str:
-    """The default friction law (the registry's first, :mod:`mvds.dynamics.laws`)."""
-    from .dynamics import laws
-
-    return laws.names()[0]
+    for key, value in _friction_sets(args):
+        name = FrictionModel.spec(key).name
+        if name == "law":
+            raise ParameterError(f"--set {key}: choose the law with --friction")
+        if name in where:
+            raise ParameterError(f"{name} given twice on the command line ({where[name]} "
+                                 f"and --set {key}); keep one")
+        where[name] = f"--set {key}"
+        given[key] = value
+    base = FrictionModel() if args.friction is None else FrictionModel(law=args.friction)
+    return FrictionModel.from_mapping(given, base=base)
 
 
 def friction_given(args) -> bool:
@@ -204,12 +209,7 @@ def friction_given(args) -> bool:
     args : argparse.Namespace
         With ``friction`` and optionally ``set``.
     """
-    from .parameters import Design, FrictionModel, Operation
-
-    if getattr(args, "friction", None) is not None:
-        return True
-    return any(FrictionModel.knows(k) and not Design.knows(k) and not Operation.knows(k)
-               for k in (_split_set(item)[0] for item in getattr(args, "set", None) or []))
+    return getattr(args, "friction", None) is not None or bool(_friction_sets(args))
 
 
 def _clean(obj):

@@ -794,8 +794,8 @@ class FrictionModel(_Params):
     SPECS: ClassVar[tuple[FieldSpec, ...]] = _FRICTION_SPECS
 
     law: str = _laws.names()[0]
-    stiction_velocity: float = presets.PAPER_SIMULATION["stiction_velocity"]
-    dynamic_velocity: float = presets.PAPER_SIMULATION["dynamic_velocity"]
+    stiction_velocity: float = _LAW_DEFAULTS["stiction_velocity"]
+    dynamic_velocity: float = _LAW_DEFAULTS["dynamic_velocity"]
     stribeck_velocity: float = _LAW_DEFAULTS["stribeck_velocity"]
     stribeck_exponent: float = _LAW_DEFAULTS["stribeck_exponent"]
     viscous_friction: float = _LAW_DEFAULTS["viscous_friction"]
@@ -813,7 +813,9 @@ class FrictionModel(_Params):
         for law in _laws.LAWS.values():
             for lp in law.parameters:
                 v = getattr(self, lp.name)
-                if lp.name not in own and np.any(np.asarray(v) != lp.default):
+                changed = v != lp.default if isinstance(v, float) else np.any(
+                    np.asarray(v) != lp.default)  # scalars without numpy: every simulate()
+                if lp.name not in own and changed:
                     raise ParameterError(
                         f"{lp.name} = {_show(float(np.ravel(v)[0]), self.spec(lp.name))} "
                         f"does not apply to the {self.law!r} friction law (only "

@@ -77,6 +77,9 @@ class PointQuantity:
     complete : callable
         ``complete(data)`` -> bool: a stored chunk (dict variable -> array) holds computed
         values everywhere (the store's last check before a resumed run trusts a chunk).
+    point_keys : tuple of str
+        Keys every point must carry (``("deviation",)`` for the response); the executor
+        refuses points without them before any work.
     """
 
     name: str
@@ -84,6 +87,7 @@ class PointQuantity:
     variables: tuple[Variable, ...]
     compute: Callable
     complete: Callable
+    point_keys: tuple[str, ...] = ()
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -164,26 +168,16 @@ RULE_CODES = ("horizon", "lap", "settled", "constant_input", "section", "seal", 
 
 
 def _response(design, speed, points, *, friction, contact, horizon, tolerance, scan):
+    from . import _notice
+    from .batch import _point_rows
     from .engine.kernel import run_rows
     from .engine.layout import result_column
     from .parameters import SolverSettings
-    from .simulation import DeviationRows, _outcome, check_budget, point_drive
+    from .simulation import _outcome, check_budget
 
-    devs = []
-    for i, pt in enumerate(points):
-        dev = pt.get("deviation")
-        if dev is None:
-            raise ParameterError(f"response point {i}: needs a deviation (rad)")
-        devs.append(float(dev))
+    devs = [float(pt["deviation"]) for pt in points]  # required: PointQuantity.point_keys
     solver = SolverSettings(duration=float(horizon))
-    designs = [design.replace(**pt["design"]) if pt.get("design") else design
-               for pt in points]
-    rows = DeviationRows([{"design": dz, "drive": point_drive(pt, speed),
-                           "initial_angle": float(pt.get("initial_angle", 0.0))}
-                          for pt, dz in zip(points, designs, strict=True)],
-                         friction, contact, solver)
-    from . import _notice
-
+    _spd, _designs, rows = _point_rows(design, speed, points, friction, contact, solver)
     _notice.first_run()
     R = run_rows(*rows.at(np.array(devs), np.arange(len(points))))
     check_budget(R, float(horizon))
@@ -220,4 +214,5 @@ RESPONSE = register(PointQuantity(
      Variable("steps", "i8", "1", "integrator steps")),
     _response,
     lambda data: bool(np.all(np.asarray(data["simulated_time"]) > 0.0)),
+    point_keys=("deviation",),
 ))

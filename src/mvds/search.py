@@ -318,10 +318,8 @@ def critical_deviation(design: Design | None = None, speed: float | None = None,
     if design.shape != ():
         raise ParameterError("critical_deviation takes a scalar design")
     tolerance = check_search_option("tolerance", tolerance)
-    if drive is not None and speed is not None and float(speed) != drive.speed:
-        raise ParameterError(f"speed {float(speed):g} rad/s and the drive's constant speed "
-                             f"{drive.speed:g} rad/s differ: give the speed once (in the "
-                             "drive)")
+    if drive is not None:
+        drive.check_speed(speed)
     drive = point_drive({"drive": drive, "torsional": torsional, "axial": axial,
                          "profile": profile}, PAPER_HIGH_SPEED if speed is None else speed)
     speed = drive.speed

@@ -36,7 +36,6 @@ from .parameters import (
     Operation,
     ParameterError,
     SolverSettings,
-    TorsionalVibration,
 )
 from .results import Outcome, SimulationResult, Trajectory
 
@@ -125,14 +124,6 @@ def check_budget(R, duration: float) -> None:
 
 
 
-def _as_list(torsional):
-    if torsional is None:
-        return []
-    if isinstance(torsional, TorsionalVibration):
-        return [torsional]
-    return list(torsional)
-
-
 def point_drive(pt: dict, speed: float | None = None) -> Drive:
     """The drive of a search point: its ``drive``, or the one its classic keys describe
     (``speed``, default ``speed``; ``torsional``, ``axial``, ``profile``).
@@ -191,10 +182,8 @@ def resolve_drive(operation: Operation, torsional=None, axial=None, profile=None
     if given:
         raise ParameterError(f"drive and {', '.join(given)} given: the drive holds every "
                              "shell-speed term and the axial term; add them to it")
-    if float(operation.speed) != drive.speed:
-        raise ParameterError(f"operation speed {float(operation.speed):g} rad/s and the "
-                             f"drive's constant speed {drive.speed:g} rad/s differ: give the "
-                             "speed once (Operation(deviation=..., speed=drive.speed))")
+    drive.check_speed(operation.speed, "operation speed",
+                      "Operation(deviation=..., speed=drive.speed)")
     return drive
 
 

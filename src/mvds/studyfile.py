@@ -121,13 +121,13 @@ def study_run(path, design=None, **kw) -> MapRun:
     if dup is not None:
         raise ParameterError(f"{where}: grid parameter {dup} given twice (alias and name?); "
                              "keep one")
-    total = int(np.prod([a[2].size for a in axes]))
-    if total > MAX_STUDY_POINTS:
+    if int(np.prod([a[2].size for a in axes])) > MAX_STUDY_POINTS:
         raise ParameterError(f"{where}: the grid has more than {MAX_STUDY_POINTS} points; "
                              "split the study or use fewer values")
-    if quantity == "response" and "deviation" not in op and "deviation" not in names:
-        raise ParameterError(f"{where}: quantity = 'response' needs a deviation ([operation] "
-                             "deviation, or swept in [grid])")
+    for key in _point_keys(quantity):
+        if key not in op and key not in names:
+            raise ParameterError(f"{where}: quantity = {quantity!r} needs a {key} ([operation] "
+                                 f"{key}, or swept in [grid])")
     kw = _study_friction(data, where, kw)
     common = {"torsional": tors, "axial": axial, **start,
               **({"deviation": op["deviation"]} if "deviation" in op else {})}
@@ -155,6 +155,14 @@ def _study_drive(data: dict, where: str, path, common: dict, speed: float, names
     drive = drive_table(data["drive"], f"{where} [drive]", path.parent)
     rest = {k: v for k, v in common.items() if k not in ("torsional", "axial", "profile")}
     return {**rest, "drive": drive, "swept_speed": "speed" in names}, drive.speed
+
+
+def _point_keys(quantity: str) -> tuple[str, ...]:
+    """The operation fields a quantity needs at every point (the response: the deviation),
+    which a study may then fix in [operation] or sweep in [grid]."""
+    from . import quantities
+
+    return quantities.get(quantity).point_keys
 
 
 def _study_friction(data: dict, where: str, kw: dict) -> dict:
@@ -213,7 +221,7 @@ def _study_tables(data: dict, where: str, design, quantity: str):
     base = Design() if design is None else design
     with _tagged(where, "design"):
         base = Design.from_mapping(data.get("design", {}), base=base)
-    allowed = ("speed", "deviation") if quantity == "response" else ("speed",)
+    allowed = ("speed", *_point_keys(quantity))
     op = {}
     for k, v in data.get("operation", {}).items():
         with _tagged(where, "operation"):
@@ -242,7 +250,7 @@ def _grid_axis(key: str, spec, where: str, fixed: set, op: dict, quantity: str):
     if cls is None:
         raise ParameterError(f"{where}: unknown grid parameter {key!r}")
     fs = cls.spec(key)
-    sweepable = ("speed", "deviation") if quantity == "response" else ("speed",)
+    sweepable = ("speed", *_point_keys(quantity))
     if cls is Operation and fs.name not in sweepable:
         raise ParameterError(f"{where}: grid parameter {key!r}: of the operation only the "
                              "speed can be swept (the deviation is what the search finds)")

@@ -247,11 +247,11 @@ class MapRun:
         from .parameters import ContactModel, FrictionModel
 
         self.quantity = quantities.get(quantity)
-        if self.quantity is quantities.RESPONSE:
-            bad = [i for i, p in enumerate(points) if p.get("deviation") is None]
+        for key in self.quantity.point_keys:
+            bad = [i for i, p in enumerate(points) if p.get(key) is None]
             if bad:
-                raise ParameterError(f"quantity 'response': point {bad[0]} has no deviation "
-                                     "(the response is simulated at a given deviation)")
+                raise ParameterError(f"quantity {self.quantity.name!r}: point {bad[0]} has no "
+                                     f"{key} (the quantity is computed at a given {key})")
         self.kind = kind
         self.dims = dims
         self.coords = coords

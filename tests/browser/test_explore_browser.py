@@ -161,6 +161,22 @@ def _find(driver, selector, inner=None, timeout=WAIT):
         time.sleep(0.2)
 
 
+def _click(driver, selector, timeout=WAIT):
+    """Click the button in ``selector``; the page may re-render it between finding and
+    clicking (a stale element), then it is found again."""
+    from selenium.common.exceptions import StaleElementReferenceException
+
+    deadline = time.monotonic() + timeout
+    while True:
+        try:
+            _find(driver, selector, "button", timeout).click()
+            return
+        except StaleElementReferenceException:
+            if time.monotonic() > deadline:
+                raise
+            time.sleep(0.2)
+
+
 def _wait_text(driver, selector, test, timeout=WAIT):
     """Wait until the text of ``selector`` passes ``test``; return it."""
     deadline = time.monotonic() + timeout
@@ -255,7 +271,7 @@ def _drive(d, server, tmp_path, capsys):
     assert analytic.motion_state(design, deviation, 12.56).rotates
     _tab(d, "Simulate")
     _type(d, "deviation", "3 deg")  # at the default speed, 120 rpm
-    _find(d, ".mvds-sim-run", "button").click()
+    _click(d, ".mvds-sim-run")
     outcome = _find(d, "#mvds-sim-outcome")
     assert outcome.get_attribute("data-kind") == "rotates"
     _wait_text(d, "#mvds-sim-done", lambda t: "done" in t)
@@ -269,10 +285,10 @@ def _drive(d, server, tmp_path, capsys):
     _type(d, "duration", "300 s")
     _tab(d, "Critical angle")
     _type(d, "tolerance", "0.000001 deg")
-    _find(d, ".mvds-crit-run", "button").click()
+    _click(d, ".mvds-crit-run")
     _wait_text(d, "#mvds-crit-running", lambda t: "simulations" in t or "bracketing" in t)
     assert _find(d, ".mvds-crit-run", "button").get_attribute("disabled") is not None
-    _find(d, ".mvds-crit-cancel", "button").click()
+    _click(d, ".mvds-crit-cancel")
     _wait_text(d, "#mvds-crit-cancelled", lambda t: "cancelled" in t)
     assert _find(d, ".mvds-crit-run", "button").get_attribute("disabled") is None
 
@@ -280,7 +296,7 @@ def _drive(d, server, tmp_path, capsys):
     _tab(d, "Design")
     for old in d.downloads.glob("*"):
         old.unlink()
-    _find(d, ".mvds-export-toml", "button").click()
+    _click(d, ".mvds-export-toml")
     deadline = time.monotonic() + WAIT
     toml = d.downloads / "design.toml"
     while not toml.exists() and time.monotonic() < deadline:

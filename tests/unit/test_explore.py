@@ -221,10 +221,12 @@ def test_cli_explore_port_in_use_is_one_line():
 def test_the_running_status_says_when_the_engine_compiles(monkeypatch):
     """On a cold numba cache the first simulation compiles the engine (about a minute): the
     page says so while it runs, as the CLI does (issue 22)."""
-    from mvds import _jit, explore
+    from mvds import _jit, _notice, explore
 
     monkeypatch.setattr(_jit, "cache_is_warm", lambda dispatchers: False)
-    assert explore._engine_cold() is True
+    assert _notice.engine_cold() is True
     assert "compiling the simulation engine, once per installation" in explore._compiling_note()
     monkeypatch.setattr(_jit, "cache_is_warm", lambda dispatchers: True)
-    assert explore._engine_cold() is False
+    assert _notice.engine_cold() is False
+    monkeypatch.setattr(_jit, "cache_is_warm", lambda dispatchers: None)  # cannot ask
+    assert _notice.engine_cold() is False

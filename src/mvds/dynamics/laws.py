@@ -31,6 +31,8 @@ import enum
 import math
 from dataclasses import dataclass
 
+from ..presets import PAPER_SIMULATION
+
 __all__ = ["LAWS", "FrictionLaw", "Law", "LawParameter", "get", "names"]
 
 
@@ -123,9 +125,11 @@ class FrictionLaw:
 
 _REGULARIZED_PARAMS = (
     LawParameter("stiction_velocity", "v_s", "m/s", "mm/s", 0.0, True,
-                 "static friction transition velocity v_s of Eq. (31)", 0.01e-3),
+                 "static friction transition velocity v_s of Eq. (31)",
+                 PAPER_SIMULATION["stiction_velocity"]),
     LawParameter("dynamic_velocity", "v_d", "m/s", "mm/s", 0.0, True,
-                 "dynamic friction transition velocity v_d of Eq. (31)", 0.02e-3),
+                 "dynamic friction transition velocity v_d of Eq. (31)",
+                 PAPER_SIMULATION["dynamic_velocity"]),
 )
 
 _STRIBECK_PARAMS = (

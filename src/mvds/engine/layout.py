@@ -257,8 +257,8 @@ def unpack_params(p):
     Model
     """
     return Model(p[P_J], p[P_TE], p[P_RF], p[P_MUD], p[P_MUS], p[P_CD], p[P_TB], p[P_CM],
-                 int(p[P_LAW]), p[P_WS], p[P_WD], p[P_TH0], p[P_OM0], p[P_MODES],
-                 p[P_CSLIP], p[P_WSTR], p[P_DSTR], p[P_CV])
+                 int(p[P_LAW]), p[P_WS], p[P_WD], p[P_TH0], p[P_OM0], p[P_MODES] != 0.0,
+                 p[P_CSLIP] != 0.0, p[P_WSTR], p[P_DSTR], p[P_CV])
 
 
 def eccentric_amplitude(design, deviation):

@@ -102,10 +102,7 @@ class Conditions:
             if self.torsional is not None or self.axial is not None:
                 raise ParameterError("conditions: drive and torsional/axial given; the drive "
                                      "holds every term")
-            if self.speed is not None and float(self.speed) != self.drive.speed:
-                raise ParameterError(f"conditions: speed {self.speed:g} rad/s and the drive's "
-                                     f"constant speed {self.drive.speed:g} rad/s differ: give "
-                                     "the speed once (in the drive)")
+            self.drive.check_speed(self.speed, "conditions: speed")
             object.__setattr__(self, "speed", self.drive.speed)
         elif self.speed is None:
             object.__setattr__(self, "speed", SPEED_120_RPM)

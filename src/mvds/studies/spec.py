@@ -233,8 +233,9 @@ def speed_value(raw, where: str, key: str = "speed") -> float:
     try:
         _, w = Operation.parse_value("speed", raw)
         Operation(speed=w)
-    except ParameterError as exc:
-        raise ParameterError(f"{where}: {key}: {exc}") from None
+    except ParameterError as exc:  # its message names the field "speed" already
+        prefix = f"{where}: " if key == "speed" else f"{where}: {key}: "
+        raise ParameterError(f"{prefix}{exc}") from None
     if not math.isfinite(w):
         raise ParameterError(f"{where}: {key} = {raw!r} is not allowed: must be finite")
     return float(w)
