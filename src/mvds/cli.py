@@ -535,6 +535,9 @@ def _parser() -> argparse.ArgumentParser:
     _add_map_parser(sub)
     _add_output_parsers(sub)
     _add_study_parsers(sub)
+    from .drillstring.command import register as _add_drillstring_parser
+
+    _add_drillstring_parser(sub)
     _add_explore_parser(sub)
     _add_selftest_parser(sub)
     return p

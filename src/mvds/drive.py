@@ -74,6 +74,12 @@ class ShellTerm:
     """
 
     kind: ClassVar[str] = ""
+    #: True for a term that is (or computes) a piecewise-linear profile: one per drive.
+    profile_like: ClassVar[bool] = False
+
+    def as_profile(self):
+        """The :class:`SpeedProfile` this term is or computes, or None."""
+        return None
 
     def add_to(self, parts: ShellParts) -> None:
         """Add this term to the packed input's pieces.
@@ -227,6 +233,7 @@ class SpeedProfile(ShellTerm):
     """
 
     kind: ClassVar[str] = "profile"
+    profile_like: ClassVar[bool] = True
     times: np.ndarray
     speeds: np.ndarray
     source: str = "profile"
@@ -255,6 +262,10 @@ class SpeedProfile(ShellTerm):
     __hash__ = None
 
     # --- the term protocol
+    def as_profile(self) -> SpeedProfile:
+        """Itself."""
+        return self
+
     def add_to(self, parts: ShellParts) -> None:
         """Set the piecewise-linear part (one profile per drive).
 
@@ -463,7 +474,7 @@ class Drive:
             if type(t) not in TERMS.values():
                 raise ParameterError(f"drive: {t!r} is not a shell-speed term; use one of "
                                      + ", ".join(c.__name__ for c in TERMS.values()))
-        if sum(isinstance(t, SpeedProfile) for t in terms) > 1:
+        if sum(getattr(t, "profile_like", False) for t in terms) > 1:
             raise ParameterError("a drive holds at most one speed profile (merge the series "
                                  "into one)")
         if self.axial is not None and not isinstance(self.axial, AxialVibration):
@@ -483,7 +494,8 @@ class Drive:
         torsional : TorsionalVibration or list of them, optional
             Eq. (33) terms.
         profile : SpeedProfile, optional
-            Piecewise-linear speed.
+            Piecewise-linear speed (or a term that computes one, such as
+            :class:`mvds.drillstring.term.DrillStringSpeed`).
         axial : AxialVibration, optional
             Eq. (35) housing vibration.
 
@@ -491,8 +503,9 @@ class Drive:
         -------
         Drive
         """
-        if profile is not None and not isinstance(profile, SpeedProfile):
-            raise ParameterError(f"profile: expected SpeedProfile, got {profile!r}")
+        if profile is not None and not getattr(profile, "profile_like", False):
+            raise ParameterError(f"profile: expected SpeedProfile (or a term that computes "
+                                 f"one), got {profile!r:.100}")
         terms = [ConstantSpeed(speed), *_as_torsional_list(torsional)]
         if profile is not None:
             terms.append(profile)
@@ -511,8 +524,12 @@ class Drive:
 
     @property
     def profile(self) -> SpeedProfile | None:
-        """Its speed profile, if any."""
-        return next((t for t in self.shell if isinstance(t, SpeedProfile)), None)
+        """Its speed profile, if any: a :class:`SpeedProfile` term, or the profile a term
+        computes (a drill string's speed at the platform, :meth:`ShellTerm.as_profile`)."""
+        for t in self.shell:
+            if getattr(t, "profile_like", False):
+                return t.as_profile()
+        return None
 
     @property
     def vibrating(self) -> bool:
@@ -683,6 +700,8 @@ class Drive:
 
 
 def _toml_value(v) -> str:
+    if isinstance(v, dict):
+        return "{" + ", ".join(f"{k} = {_toml_value(x)}" for k, x in v.items()) + "}"
     if isinstance(v, bool):
         return "true" if v else "false"
     if isinstance(v, str):
@@ -690,3 +709,6 @@ def _toml_value(v) -> str:
     if isinstance(v, list):
         return "[" + ", ".join(_toml_value(x) for x in v) + "]"
     return repr(float(v))
+
+
+from .drillstring import term as _drillstring_term  # noqa: E402,F401  (registers its term)

@@ -16,7 +16,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .errors import CLIError
+from .errors import CLIError, ParameterError
 from .presets import SPEED_120_RPM
 
 __all__ = ["DEFAULT_SPEED", "OPERATION_USE", "RunOptions", "add_design_options",
@@ -265,6 +265,15 @@ def add_vibration_options(p: argparse.ArgumentParser) -> None:
                         "file's duration plus the default settling time")
     g.add_argument("--speed-offset", metavar="SPEED",
                    help="constant added to the --speed-file speed (default 0)")
+    g.add_argument("--drillstring", metavar="STRING.toml",
+                   help="the shell speed is the drill string's at the platform "
+                        "(examples/drillstring.toml; mvds drillstring): defines the shell speed "
+                        "by itself, with --surface-speed")
+    g.add_argument("--surface-speed", metavar="SPEED",
+                   help='surface (top-drive) speed of --drillstring, e.g. "60 rpm"')
+    g.add_argument("--string-duration", metavar="TIME",
+                   help='simulated time of the --drillstring run (default "80 s"); the '
+                        "platform's default horizon is that plus the settling time")
     m = p.add_argument_group("model")
     add_friction_option(m)
     m.add_argument("--contact", choices=["compliant", "rigid"], default="compliant",
@@ -330,8 +339,43 @@ def vibration(args, search: bool = False):
     if args.speed_file is not None:
         from .simulation import SpeedProfile
 
+        if args.drillstring is not None:
+            raise CLIError("--speed-file and --drillstring both define the shell speed; "
+                           "keep one")
         profile = SpeedProfile.from_csv(args.speed_file)
+    profile = _drillstring_term(args) if profile is None else profile
     return tors, axial, profile, friction, contact, solver
+
+
+def _drillstring_term(args):
+    """The :class:`mvds.drillstring.term.DrillStringSpeed` of ``--drillstring``,
+    ``--surface-speed`` and ``--string-duration``, or None."""
+    if args.drillstring is None:
+        for flag in ("surface_speed", "string_duration"):
+            if getattr(args, flag) is not None:
+                raise CLIError(f"--{flag.replace('_', '-')} is only for --drillstring")
+        return None
+    if args.surface_speed is None:
+        raise CLIError("--drillstring needs --surface-speed (the top drive's speed, e.g. "
+                       '"60 rpm")')
+    from . import units
+    from .drillstring.config import DrillString
+    from .drillstring.run import DEFAULT_DURATION
+    from .drillstring.term import DrillStringSpeed
+    from .parameters import Operation
+
+    string = DrillString.from_toml(args.drillstring)
+    speed = Operation.parse_value("speed", args.surface_speed)[1]
+    duration = DEFAULT_DURATION
+    if args.string_duration is not None:
+        try:
+            duration = units.parse(args.string_duration, "s", "--string-duration")
+        except units.UnitError as exc:
+            raise ParameterError(str(exc)) from None
+    try:
+        return DrillStringSpeed(string, speed, duration)
+    except ParameterError as exc:
+        raise ParameterError(f"--drillstring: {exc}") from None
 
 
 #: The one default shell speed of every command: 120 r/min, the speed of the paper's figures.
@@ -362,8 +406,9 @@ def shell_speed(args, op, profile):
         if getattr(args, "speed_offset", None) is not None:
             raise CLIError("--speed-offset is only for --speed-file (use --speed)")
         return op.get("speed", DEFAULT_SPEED)
+    what = "--speed-file" if getattr(profile, "kind", "") == "profile" else "--drillstring"
     if "speed" in op:
-        raise CLIError("--speed-file defines the shell speed by itself: drop --speed (or the "
+        raise CLIError(f"{what} defines the shell speed by itself: drop --speed (or the "
                        "operation speed of --config/--set), or add a constant with "
                        "--speed-offset")
     if args.speed_offset is None:

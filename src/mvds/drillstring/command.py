@@ -1,0 +1,187 @@
+"""``mvds drillstring``: run the string's torsional model and report its stick-slip."""
+
+from __future__ import annotations
+
+from ..errors import CLIError, ParameterError
+
+__all__ = ["register", "run", "string_settings"]
+
+_HELP = "torsional stick-slip of the drill string (the shell speed it gives the platform)"
+_DESCRIPTION = ("Torsional wave model of the drill string in Riemann invariants (Aarsnes and "
+                "Shor 2018): sections from the surface down, a velocity-weakening bit with "
+                "stiction, a prescribed or PI-controlled top drive. Prints the summary of the "
+                "second half of the run; --out writes bit_speed.csv (the platform's speed, "
+                "for --speed-file), a NetCDF of speed and torque along the string, and figures. "
+                "docs/theory.md, section 10.")
+
+#: The keys ``--set`` takes: the bit's and the top drive's fields, and three of the string.
+STRING_KEYS = ("viscous", "platform_height", "cell_length")
+
+
+def string_settings(string, items):
+    """``string`` with ``--set key=value`` items applied (bit and top-drive fields, ``viscous``,
+    ``platform_height``, ``cell_length``; values with units).
+
+    Parameters
+    ----------
+    string : DrillString
+    items : list of str or None
+        ``key=value`` texts.
+    """
+    from .. import units
+    from .config import Bit, TopDrive
+
+    if not items:
+        return string
+    bit, top, other = {}, {}, {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        key, value = key.strip(), value.strip().strip('"').strip("'")
+        if not sep or not key:
+            raise CLIError(f"--set {item!r}: expected key=value, e.g. weight_on_bit=\"120 kN\"")
+        if Bit.knows(key):
+            bit[key] = value
+        elif TopDrive.knows(key):
+            top[key] = value
+        elif key in STRING_KEYS:
+            unit = "N*m*s/rad/m" if key == "viscous" else "m"
+            try:
+                other[key] = units.parse(value, unit, key)
+            except units.UnitError as exc:
+                raise ParameterError(str(exc)) from None
+        else:
+            raise CLIError(f"--set {key}: unknown drill-string parameter; allowed: the bit's "
+                           f"({', '.join(s.name for s in Bit.SPECS)}), the top drive's ("
+                           f"{', '.join(s.name for s in TopDrive.SPECS)}), "
+                           + ", ".join(STRING_KEYS))
+    if "on_bottom" in bit:
+        bit["on_bottom"] = Bit.parse_value("on_bottom", bit["on_bottom"])[1]
+    return string.replace(bit=Bit.from_mapping(bit, base=string.bit),
+                          top_drive=TopDrive.from_mapping(top, base=string.top_drive),
+                          **other)
+
+
+def load(args):
+    """(DrillString, surface speed rad/s, duration s) of the ``--config``, ``--set``,
+    ``--surface-speed`` and ``--duration`` options."""
+    from ..parameters import Operation
+    from .config import DrillString
+    from .run import DEFAULT_DURATION, check_duration
+
+    string = DrillString() if args.config is None else DrillString.from_toml(args.config)
+    string = string_settings(string, args.set)
+    speed = Operation.parse_value("speed", args.surface_speed or "60 rpm")[1]
+    from .config import check_surface_speed
+
+    check_surface_speed(speed, "--surface-speed")
+    duration = DEFAULT_DURATION
+    if args.duration is not None:
+        from .. import units
+
+        try:
+            duration = units.parse(args.duration, "s", "--duration")
+        except units.UnitError as exc:
+            raise ParameterError(str(exc)) from None
+    return string, speed, check_duration(duration, "--duration")
+
+
+def run(args) -> int:
+    """The ``mvds drillstring`` subcommand.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed options of :func:`register`.
+    """
+    from ..files import output_dir
+    from ..options import dumps
+    from .run import simulate
+
+    string, speed, duration = load(args)
+    string.check_budget(duration)
+    out = None if args.out is None else output_dir(args.out, "--out")
+    r = simulate(string, speed, duration)
+    summary = dict(r.summary())
+    summary["string_file"] = args.config
+    written = []
+    if out is not None:
+        written = write_outputs(r, out)
+        (out / "summary.json").write_text(dumps(summary))
+        written.append(out / "summary.json")
+    if args.json:
+        summary["files"] = [str(w) for w in written]
+        print(dumps(summary))
+        return 0
+    _print(summary, string, written)
+    return 0
+
+
+def write_outputs(r, out) -> list:
+    """bit_speed.csv, drillstring.nc and the figures of a run in folder ``out``.
+
+    Parameters
+    ----------
+    r : StringRun
+    out : pathlib.Path
+    """
+    from .figures import figures
+
+    files = [out / "bit_speed.csv", out / "drillstring.nc"]
+    files[0].write_text(r.speed_csv())
+    r.to_dataset().to_netcdf(files[1], engine="scipy")
+    return files + figures(r, out)
+
+
+def _print(s: dict, string, written) -> None:
+    print("mvds drillstring: torsional stick-slip of the drill string")
+    secs = ", ".join(f"{x.name} {x.length:g} m" for x in string.sections)
+    print(f"  {s['string']}: {s['length_m']:g} m ({secs}); {s['cells']} cells, "
+          f"step {s['time_step_ms']:.3g} ms")
+    print(f"  surface speed {s['surface_speed_rpm']:.4g} r/min; statistics over "
+          f"{s['window_s'][0]:.1f}-{s['window_s'][1]:.1f} s")
+    print(f"  first torsional mode period {s['first_mode_period_s']:.4f} s")
+    per = "-" if s["period_s"] is None else f"{s['period_s']:.3f} s ({s['period_method']})"
+    print(f"  stick-slip: {'yes' if s['stick_slip'] else 'no'}; period {per}; bit stuck "
+          f"{100 * s['stick_fraction']:.1f} % of the time")
+    b, p = s["bit_speed_rpm"], s["platform_speed_rpm"]
+    print(f"  bit speed {b['min']:.4g} .. {b['max']:.4g} r/min (mean {b['mean']:.4g})")
+    if p["height_above_bit_m"] > 0:
+        print(f"  platform ({p['height_above_bit_m']:g} m above the bit) {p['min']:.4g} .. "
+              f"{p['max']:.4g} r/min")
+    q = s["surface_torque_kNm"]
+    print(f"  surface torque {q['min']:.4g} .. {q['max']:.4g} kN*m (bit: static "
+          f"{s['bit_torque_kNm']['static']:.4g}, dynamic {s['bit_torque_kNm']['dynamic']:.4g} "
+          "kN*m)")
+    print(f"  ran in {s['elapsed_s'] * 1e3:.1f} ms; energy balance residual "
+          f"{s['energy_residual']:.1e}")
+    for w in written:
+        print(f"  wrote {w}")
+
+
+def register(subparsers):
+    """Add the ``drillstring`` subcommand to the ``mvds`` argument parser.
+
+    Parameters
+    ----------
+    subparsers : argparse._SubParsersAction
+        The ``mvds`` subcommand collection.
+
+    Returns
+    -------
+    argparse.ArgumentParser
+    """
+    p = subparsers.add_parser("drillstring", help=_HELP, description=_DESCRIPTION)
+    p.add_argument("--config", metavar="STRING.toml",
+                   help="drill-string file (examples/drillstring.toml; default: that string)")
+    p.add_argument("--surface-speed", metavar="SPEED",
+                   help='surface (top-drive) speed, e.g. "60 rpm" (default)')
+    p.add_argument("--duration", metavar="TIME", help='simulated time (default "80 s")')
+    p.add_argument("--set", action="append", metavar="KEY=VALUE",
+                   help='change a bit or top-drive field, viscous, platform_height or '
+                        'cell_length, e.g. --set weight_on_bit="120 kN" (repeatable)')
+    p.add_argument("--json", action="store_true", help="print one JSON summary")
+    p.add_argument("--out", metavar="DIR",
+                   help="write bit_speed.csv, drillstring.nc, summary.json and figures here")
+    p.set_defaults(func=run)
+    return p
+

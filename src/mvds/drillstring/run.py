@@ -1,0 +1,316 @@
+"""Running the torsional wave model: :func:`simulate` and its :class:`StringRun` (SI).
+
+The summary statistics are taken over the second half of the run (after the start-up
+transient): docs/theory.md, section 10.6.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ..errors import ParameterError
+from .config import DrillString, check_surface_speed
+
+__all__ = ["StringRun", "simulate"]
+
+#: Longest simulated time of a string run, s.
+MAX_STRING_DURATION = 3600.0
+#: Default simulated time, s (the issue's 80 s: 10-20 stick-slip cycles of a 3 km string).
+DEFAULT_DURATION = 80.0
+#: Frames of the space-time record (speed and torque along the string) of a run.
+DEFAULT_FRAMES = 400
+
+_RPM = 30.0 / math.pi
+
+
+def check_duration(duration, name: str = "duration") -> float:
+    """A string run's duration, s: finite, > 0, <= MAX_STRING_DURATION.
+
+    Parameters
+    ----------
+    duration : float
+        s.
+    name : str
+        For the message.
+    """
+    if isinstance(duration, bool) or not isinstance(duration, int | float) or not (
+            math.isfinite(duration) and 0.0 < duration <= MAX_STRING_DURATION):
+        raise ParameterError(f"{name} = {duration!r} s is not allowed: must be > 0 and <= "
+                             f"{MAX_STRING_DURATION:g} s")
+    return float(duration)
+
+
+def _layout(string: DrillString):
+    """Kernel arrays of a string: section offsets, cells, impedances, node inertias, damping
+    factors, the platform's slot and the node depths."""
+    dt = string.time_step
+    cells = string.cells()
+    off, o = [], 0
+    for n in cells:
+        off.append(o)
+        o += n + 1
+    zeta = np.array([s.impedance for s in string.sections])
+    rho_j = np.array([s.density * s.polar_moment for s in string.sections])
+    dx = np.array([s.wave_speed * dt for s in string.sections])
+    mass = rho_j * dx
+    damp = np.ones(len(cells))
+    for i, n in enumerate(cells):
+        if n >= 2 and string.viscous > 0:  # interior nodes carry the section's k L
+            k = string.viscous * n / (n - 1)
+            damp[i] = math.exp(-k * dt / rho_j[i])
+    # the platform: the node nearest to height h above the bit
+    h = string.platform_height
+    p_node = None
+    for i in range(len(cells) - 1, -1, -1):
+        span = cells[i] * dx[i]
+        if h <= span + 1e-9 or i == 0:
+            q = min(cells[i], round(h / dx[i]))
+            p_node = off[i] + cells[i] - q
+            break
+        h -= span
+    depth = [0.0]
+    for i, n in enumerate(cells):
+        depth.extend(depth[-1] + dx[i] * np.arange(1, n + 1))
+    return (np.array(off, dtype=np.int64), np.array(cells, dtype=np.int64), zeta, mass, damp,
+            int(p_node), np.array(depth))
+
+
+@dataclass
+class StringRun:
+    """One run of the string (:func:`simulate`): time series and the space-time record, SI.
+
+    Attributes
+    ----------
+    string : DrillString
+    surface_speed : float
+        rad/s (the top drive's speed, or its controller's reference).
+    time : ndarray
+        s, every CFL step.
+    surface_speed_t, surface_torque, bit_speed, bit_torque, platform_speed : ndarray
+        rad/s and N*m.
+    stuck : ndarray of bool
+        The bit is stuck.
+    depth : ndarray
+        Node depths, m, of the space-time record.
+    frame_time, frame_speed, frame_torque : ndarray
+        Times (s) and speed (rad/s) / torque (N*m) along the string, (frames, nodes).
+    energy : dict
+        J: ``work``, ``viscous``, ``bit``, ``numerical`` (implicit steps of the lumped
+        inertias), ``string`` (kinetic + strain at the end), ``bit_kinetic``,
+        ``top_kinetic``.
+    elapsed_s : float
+        Wall time of the kernel.
+    """
+
+    string: DrillString
+    surface_speed: float
+    time: np.ndarray
+    surface_speed_t: np.ndarray
+    surface_torque: np.ndarray
+    bit_speed: np.ndarray
+    bit_torque: np.ndarray
+    platform_speed: np.ndarray
+    stuck: np.ndarray
+    depth: np.ndarray
+    frame_time: np.ndarray
+    frame_speed: np.ndarray
+    frame_torque: np.ndarray
+    energy: dict
+    elapsed_s: float = 0.0
+    _summary: dict | None = field(default=None, repr=False)
+
+    @property
+    def duration(self) -> float:
+        """Simulated time, s."""
+        return float(self.time[-1])
+
+    def window(self) -> slice:
+        """The samples of the second half of the run (the statistics' window)."""
+        return slice(self.time.size // 2, None)
+
+    def energy_residual(self) -> float:
+        """(work - stored - dissipated) / work: 0 up to round-off for the scheme (W1-B3)."""
+        e = self.energy
+        stored = e["string"] + e["bit_kinetic"] + e["top_kinetic"]
+        lost = e["viscous"] + e["bit"] + e["numerical"]
+        return (e["work"] - stored - lost) / max(abs(e["work"]), 1e-300)
+
+    def summary(self) -> dict[str, Any]:
+        """The run's summary (second half of the run), JSON-ready; see docs/user_guide.md."""
+        if self._summary is None:
+            self._summary = _summary(self)
+        return self._summary
+
+    def speed_csv(self) -> str:
+        """The platform's speed as ``--speed-file`` text (``time_s,rpm``, every step)."""
+        t, rpm = self.profile_data()
+        lines = ["time_s,rpm"]
+        lines.extend(f"{a!r},{b!r}" for a, b in zip(t.tolist(), rpm.tolist(), strict=True))
+        return "\n".join(lines) + "\n"
+
+    def profile_data(self) -> tuple[np.ndarray, np.ndarray]:
+        """Times (s) and platform speeds (r/min) as written to ``bit_speed.csv``."""
+        return self.time, self.platform_speed * _RPM
+
+    def to_dataset(self):
+        """xarray Dataset: the time series and the space-time record, with units and the
+        string as attributes."""
+        import json
+
+        import xarray as xr
+
+        ds = xr.Dataset(
+            {"surface_speed": ("time", self.surface_speed_t, {"units": "rad/s"}),
+             "surface_torque": ("time", self.surface_torque, {"units": "N*m"}),
+             "bit_speed": ("time", self.bit_speed, {"units": "rad/s"}),
+             "bit_torque": ("time", self.bit_torque, {"units": "N*m"}),
+             "platform_speed": ("time", self.platform_speed, {"units": "rad/s"}),
+             "stuck": ("time", self.stuck.astype(np.int8), {"units": "1"}),
+             "speed": (("frame_time", "depth"), self.frame_speed, {"units": "rad/s"}),
+             "torque": (("frame_time", "depth"), self.frame_torque, {"units": "N*m"})},
+            coords={"time": ("time", self.time, {"units": "s"}),
+                    "frame_time": ("frame_time", self.frame_time, {"units": "s"}),
+                    "depth": ("depth", self.depth, {"units": "m"})},
+            attrs={"title": "mvds drill-string torsional run",
+                   "drill_string": json.dumps(self.string.to_dict()),
+                   "surface_speed_rad_s": self.surface_speed,
+                   "summary": json.dumps(self.summary(), default=str)})
+        return ds
+
+
+def simulate(string: DrillString, surface_speed: float, duration: float = DEFAULT_DURATION,
+             frames: int = DEFAULT_FRAMES) -> StringRun:
+    """Run the torsional wave model from rest (docs/theory.md, section 10).
+
+    Parameters
+    ----------
+    string : DrillString
+        The string, bit and top drive.
+    surface_speed : float
+        Surface speed (the top drive's, or its controller's reference), rad/s, > 0.
+    duration : float
+        Simulated time, s.
+    frames : int
+        Frames of the space-time record (0: none).
+
+    Returns
+    -------
+    StringRun
+    """
+    import time as _time
+
+    from .wave import N_ENERGY, run_kernel
+
+    if not isinstance(string, DrillString):
+        raise ParameterError(f"string: expected a DrillString, got {string!r:.80}")
+    surf = check_surface_speed(surface_speed)
+    duration = check_duration(duration)
+    if isinstance(frames, bool) or not isinstance(frames, int) or not 0 <= frames <= 10_000:
+        raise ParameterError(f"frames = {frames!r} is not allowed: an integer in 0..10000")
+    nsteps = string.check_budget(duration)
+    dt = string.time_step
+    off, cells, zeta, mass, damp, p_node, depth = _layout(string)
+    rec = max(1, nsteps // frames) if frames else 0
+    nfr = nsteps // rec if frames else 0
+    arrs = [np.zeros(nsteps + 1) for _ in range(5)]
+    stuck = np.zeros(nsteps + 1, dtype=np.int8)
+    fw = np.zeros((nfr, depth.size))
+    ft = np.zeros((nfr, depth.size))
+    en = np.zeros(N_ENERGY)
+    b, td = string.bit, string.top_drive
+    wr = b.weight_on_bit * b.torque_radius * b.on_bottom
+    t0 = _time.perf_counter()
+    run_kernel(off, cells, zeta, mass, damp, dt, nsteps, 0 if td.mode == "speed" else 1, surf,
+               td.ramp_time, td.inertia, td.kp, td.ki, b.static_friction * wr, wr,
+               b.static_friction, b.dynamic_friction, b.weakening_speed, b.inertia, p_node,
+               rec, arrs[0], arrs[1], arrs[2], arrs[3], stuck, arrs[4], fw, ft, en)
+    elapsed = _time.perf_counter() - t0
+    names = ("work", "viscous", "bit", "numerical", "string", "bit_kinetic", "top_kinetic")
+    return StringRun(string, surf, np.arange(nsteps + 1) * dt, arrs[0], arrs[1], arrs[2],
+                     arrs[3], arrs[4], stuck.astype(bool), depth,
+                     np.arange(1, nfr + 1) * rec * dt, fw, ft,
+                     dict(zip(names, en.tolist(), strict=True)), elapsed)
+
+
+def stick_onsets(time: np.ndarray, stuck: np.ndarray) -> np.ndarray:
+    """Times at which the bit goes from slip to stick, s.
+
+    Parameters
+    ----------
+    time : ndarray
+        s.
+    stuck : ndarray of bool
+    """
+    k = np.flatnonzero(stuck[1:] & ~stuck[:-1]) + 1
+    return time[k]
+
+
+def dominant_period(time: np.ndarray, signal: np.ndarray) -> float | None:
+    """Period of the largest spectral peak of a uniformly sampled signal, s (Hann window,
+    parabolic interpolation of the log-magnitude peak); None for a constant signal.
+
+    Parameters
+    ----------
+    time : ndarray
+        Uniform times, s.
+    signal : ndarray
+    """
+    x = np.asarray(signal, dtype=float) - np.mean(signal)
+    if x.size < 8 or not np.any(np.abs(x) > 1e-9 * max(1.0, float(np.max(np.abs(signal))))):
+        return None
+    dt = float(time[1] - time[0])
+    nfft = 1 << math.ceil(math.log2(x.size * 8))
+    spec = np.abs(np.fft.rfft(x * np.hanning(x.size), nfft))
+    k = int(np.argmax(spec[1:])) + 1
+    if k + 1 >= spec.size:
+        return None
+    la, lb, lc = np.log(spec[k - 1:k + 2] + 1e-300)
+    den = la - 2 * lb + lc
+    shift = 0.5 * (la - lc) / den if den != 0 else 0.0
+    return nfft * dt / (k + shift)
+
+
+def _summary(run: StringRun) -> dict[str, Any]:
+    from .modal import first_mode_period
+
+    s = run.string
+    w = run.window()
+    t, wb, stuck = run.time[w], run.bit_speed[w], run.stuck[w]
+    onsets = stick_onsets(t, stuck)
+    fft_period = dominant_period(t, wb)
+    if onsets.size >= 2:
+        period, how = float(np.mean(np.diff(onsets))), "stick onsets"
+    else:
+        period, how = fft_period, "spectral peak"
+    # stick-slip: the bit stops at least once in every 1.5 periods of the window
+    stick_slip = False
+    if onsets.size >= 2 and period is not None:
+        times = t[stuck]
+        edges = np.concatenate([[t[0]], times, [t[-1]]])
+        stick_slip = bool(np.max(np.diff(edges)) <= 1.5 * period)
+    tq = run.surface_torque[w]
+    return {
+        "string": s.name, "length_m": s.length,
+        "surface_speed_rpm": run.surface_speed * _RPM,
+        "duration_s": run.duration, "window_s": [float(t[0]), float(t[-1])],
+        "first_mode_period_s": first_mode_period(s.sections, s.bit.inertia),
+        "stick_slip": stick_slip,
+        "period_s": period, "period_method": how,
+        "bit_speed_rpm": {"min": float(wb.min() * _RPM), "max": float(wb.max() * _RPM),
+                          "mean": float(wb.mean() * _RPM)},
+        "platform_speed_rpm": {"min": float(run.platform_speed[w].min() * _RPM),
+                               "max": float(run.platform_speed[w].max() * _RPM),
+                               "mean": float(run.platform_speed[w].mean() * _RPM),
+                               "height_above_bit_m": s.platform_height},
+        "stick_fraction": float(np.mean(stuck)),
+        "surface_torque_kNm": {"min": float(tq.min() / 1e3), "max": float(tq.max() / 1e3)},
+        "bit_torque_kNm": {"static": s.bit.static_torque / 1e3,
+                           "dynamic": s.bit.dynamic_torque / 1e3},
+        "energy_residual": run.energy_residual(),
+        "cells": int(sum(s.cells())), "time_step_ms": s.time_step * 1e3,
+        "elapsed_s": run.elapsed_s,
+    }

@@ -1,0 +1,156 @@
+"""The drill string as a shell-speed term of a :class:`mvds.drive.Drive` (one-way coupling).
+
+The term runs the string once per setting (string, surface speed, duration; cached in the
+process) and gives the platform the string's speed at its height, as the piecewise-linear
+profile that ``mvds drillstring --out`` writes to ``bit_speed.csv``: the knots are the same
+floats that ``--speed-file bit_speed.csv`` reads back (r/min to rad/s by the unit parser's
+factor), so both give the same critical angle bit for bit. The platform does not act back on
+the string: docs/theory.md, section 10.7 compares the torques.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass
+from typing import Any, ClassVar
+
+import numpy as np
+
+from ..drive import ShellTerm, SpeedProfile, register_term
+from ..errors import ParameterError
+from .config import DrillString, check_surface_speed
+from .run import DEFAULT_DURATION, check_duration
+
+__all__ = ["DrillStringSpeed", "profile_of"]
+
+_CACHE: dict[str, SpeedProfile] = {}
+_CACHE_SIZE = 32
+
+
+def rpm_factor() -> float:
+    """rad/s per r/min as the speed-file reader converts it (:mod:`mvds.units`)."""
+    from .. import units
+
+    return units.parse("1 rpm", "rad/s", "shell speed")
+
+
+def profile_of(string: DrillString, surface_speed: float, duration: float,
+               source: str | None = None) -> SpeedProfile:
+    """The platform's speed of a string run as a :class:`SpeedProfile` (cached).
+
+    Parameters
+    ----------
+    string : DrillString
+    surface_speed : float
+        rad/s.
+    duration : float
+        s.
+    source : str, optional
+        Shown in messages.
+
+    Raises
+    ------
+    ParameterError
+        The shell would turn backward at the platform, or past MAX_SPEED.
+    """
+    from ..parameters import MAX_SPEED
+    from .run import simulate
+
+    key = json.dumps([string.to_dict(), surface_speed, duration], sort_keys=True)
+    hit = _CACHE.get(key)
+    if hit is not None:
+        return hit
+    run = simulate(string, surface_speed, duration, frames=0)
+    t, rpm = run.profile_data()
+    # r/min as bit_speed.csv holds them (repr round-trips), times the reader's factor
+    w = rpm * rpm_factor()
+    if w.min() < 0 or w.max() > MAX_SPEED:
+        k = int(np.argmin(w)) if w.min() < 0 else int(np.argmax(w))
+        raise ParameterError(
+            f"drill string {string.name!r} at {surface_speed * 30 / math.pi:g} r/min: the "
+            f"speed at the platform reaches {rpm[k]:.4g} r/min at t = {t[k]:.3f} s; the "
+            "platform model needs a shell that turns clockwise (>= 0) and <= "
+            f"{MAX_SPEED * 30 / math.pi:g} r/min")
+    prof = SpeedProfile(t.copy(), w, source or f"drill string {string.name!r} at "
+                        f"{surface_speed * 30 / math.pi:g} r/min")
+    if len(_CACHE) >= _CACHE_SIZE:
+        _CACHE.pop(next(iter(_CACHE)))
+    _CACHE[key] = prof
+    return prof
+
+
+@register_term
+@dataclass(frozen=True, eq=False)
+class DrillStringSpeed(ShellTerm):
+    """The shell speed of a platform in a drill string: the string's speed at the platform's
+    height, for a surface speed (docs/theory.md, section 10).
+
+    Parameters
+    ----------
+    string : DrillString
+    surface_speed : float
+        rad/s, > 0.
+    duration : float
+        Simulated time of the string, s (the profile holds its last value after it).
+    """
+
+    kind: ClassVar[str] = "drillstring"
+    profile_like: ClassVar[bool] = True
+    string: DrillString
+    surface_speed: float
+    duration: float = DEFAULT_DURATION
+
+    def __post_init__(self):
+        if not isinstance(self.string, DrillString):
+            raise ParameterError(f"drillstring: expected a DrillString, got {self.string!r:.80}")
+        object.__setattr__(self, "surface_speed", check_surface_speed(self.surface_speed))
+        object.__setattr__(self, "duration", check_duration(self.duration,
+                                                            "drill-string duration"))
+        self.string.check_budget(self.duration)
+
+    def __eq__(self, other):
+        if type(other) is not type(self):
+            return NotImplemented
+        return self.to_dict() == other.to_dict()
+
+    __hash__ = None
+
+    def as_profile(self) -> SpeedProfile:
+        """The platform's speed (computed once per setting)."""
+        return profile_of(self.string, self.surface_speed, self.duration)
+
+    def add_to(self, parts) -> None:
+        """Set the piecewise-linear part to the string's speed at the platform.
+
+        Parameters
+        ----------
+        parts : ShellParts
+            The pieces being filled (:class:`mvds.drive.ShellParts`).
+        """
+        self.as_profile().add_to(parts)
+
+    def frequencies(self):
+        return None
+
+    def floor(self) -> float:
+        return self.as_profile().floor()
+
+    def final_mean(self) -> float:
+        return self.as_profile().final_mean()
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"string": self.string.to_dict(), "surface_speed": self.surface_speed,
+                "duration": self.duration}
+
+    @classmethod
+    def from_dict(cls, data):
+        """Inverse of :meth:`to_dict`.
+
+        Parameters
+        ----------
+        data : dict
+            As :meth:`to_dict` returns it (SI).
+        """
+        d = dict(data)
+        return cls(DrillString.from_dict(d.pop("string")), **d)
