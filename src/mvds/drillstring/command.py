@@ -103,6 +103,10 @@ def run(args) -> int:
     r = simulate(string, speed, duration)
     summary = dict(r.summary())
     summary["string_file"] = args.config
+    if args.threshold:
+        from .run import stick_slip_threshold
+
+        summary["stick_slip_threshold"] = stick_slip_threshold(string, duration=duration)
     written = []
     if out is not None:
         written = write_outputs(r, out)
@@ -152,6 +156,10 @@ def _print(s: dict, string, written) -> None:
     print(f"  surface torque {q['min']:.4g} .. {q['max']:.4g} kN*m (bit: static "
           f"{s['bit_torque_kNm']['static']:.4g}, dynamic {s['bit_torque_kNm']['dynamic']:.4g} "
           "kN*m)")
+    if "stick_slip_threshold" in s:
+        th = s["stick_slip_threshold"]
+        print(f"  stick-slip stops above {th['threshold_rpm']:.1f} r/min surface speed "
+              f"(sticks at {th['lower_rpm']:.1f}, not at {th['upper_rpm']:.1f}; {th['runs']} runs)")
     print(f"  ran in {s['elapsed_s'] * 1e3:.1f} ms; energy balance residual "
           f"{s['energy_residual']:.1e}")
     for w in written:
@@ -179,6 +187,9 @@ def register(subparsers):
     p.add_argument("--set", action="append", metavar="KEY=VALUE",
                    help='change a bit or top-drive field, viscous, platform_height or '
                         'cell_length, e.g. --set weight_on_bit="120 kN" (repeatable)')
+    p.add_argument("--threshold", action="store_true",
+                   help="also find the surface speed above which stick-slip stops (bisection "
+                        "over 1-300 r/min)")
     p.add_argument("--json", action="store_true", help="print one JSON summary")
     p.add_argument("--out", metavar="DIR",
                    help="write bit_speed.csv, drillstring.nc, summary.json and figures here")

@@ -15,7 +15,7 @@ import numpy as np
 from ..errors import ParameterError
 from .config import DrillString, check_surface_speed
 
-__all__ = ["StringRun", "simulate"]
+__all__ = ["StringRun", "dominant_period", "simulate", "stick_onsets", "stick_slip_threshold"]
 
 #: Longest simulated time of a string run, s.
 MAX_STRING_DURATION = 3600.0
@@ -215,7 +215,9 @@ def simulate(string: DrillString, surface_speed: float, duration: float = DEFAUL
     dt = string.time_step
     off, cells, zeta, mass, damp, p_node, depth = _layout(string)
     rec = max(1, nsteps // frames) if frames else 0
-    nfr = nsteps // rec if frames else 0
+    frame_steps = (np.unique(np.append(np.arange(rec, nsteps + 1, rec), nsteps)) if frames
+                   else np.zeros(0, dtype=int))
+    nfr = frame_steps.size
     arrs = [np.zeros(nsteps + 1) for _ in range(5)]
     stuck = np.zeros(nsteps + 1, dtype=np.int8)
     fw = np.zeros((nfr, depth.size))
@@ -232,21 +234,33 @@ def simulate(string: DrillString, surface_speed: float, duration: float = DEFAUL
     names = ("work", "viscous", "bit", "numerical", "string", "bit_kinetic", "top_kinetic")
     return StringRun(string, surf, np.arange(nsteps + 1) * dt, arrs[0], arrs[1], arrs[2],
                      arrs[3], arrs[4], stuck.astype(bool), depth,
-                     np.arange(1, nfr + 1) * rec * dt, fw, ft,
+                     frame_steps * dt, fw, ft,
                      dict(zip(names, en.tolist(), strict=True)), elapsed)
 
 
-def stick_onsets(time: np.ndarray, stuck: np.ndarray) -> np.ndarray:
-    """Times at which the bit goes from slip to stick, s.
+def stick_onsets(time: np.ndarray, stuck: np.ndarray, speed: np.ndarray | None = None,
+                 above: float | None = None) -> np.ndarray:
+    """Times at which the bit goes from slip to stick, s; with ``speed`` and ``above``, only
+    the onsets after a slip phase in which the speed exceeded ``above`` (the start of a
+    stick-slip cycle: a cycle may hold short re-sticks before the bit breaks free).
 
     Parameters
     ----------
     time : ndarray
         s.
     stuck : ndarray of bool
+    speed : ndarray, optional
+        The bit speed, rad/s.
+    above : float, optional
+        rad/s (the surface speed).
     """
     k = np.flatnonzero(stuck[1:] & ~stuck[:-1]) + 1
-    return time[k]
+    if speed is None or k.size == 0:
+        return time[k]
+    starts = np.concatenate([[0], k[:-1]])
+    keep = [i for i, (a, b) in enumerate(zip(starts, k, strict=True))
+            if np.max(np.abs(speed[a:b + 1])) > above]
+    return time[k[keep]]
 
 
 def dominant_period(time: np.ndarray, signal: np.ndarray) -> float | None:
@@ -280,17 +294,15 @@ def _summary(run: StringRun) -> dict[str, Any]:
     s = run.string
     w = run.window()
     t, wb, stuck = run.time[w], run.bit_speed[w], run.stuck[w]
-    onsets = stick_onsets(t, stuck)
-    fft_period = dominant_period(t, wb)
+    onsets = stick_onsets(t, stuck, wb, run.surface_speed)
     if onsets.size >= 2:
-        period, how = float(np.mean(np.diff(onsets))), "stick onsets"
+        period, how = float(np.mean(np.diff(onsets))), "stick-slip cycles"
     else:
-        period, how = fft_period, "spectral peak"
-    # stick-slip: the bit stops at least once in every 1.5 periods of the window
+        period, how = dominant_period(t, wb), "spectral peak"
+    # stick-slip: the bit stops, and breaks free, at least once in every 1.5 periods
     stick_slip = False
-    if onsets.size >= 2 and period is not None:
-        times = t[stuck]
-        edges = np.concatenate([[t[0]], times, [t[-1]]])
+    if period is not None and 0 < np.count_nonzero(stuck) < stuck.size:
+        edges = np.concatenate([[t[0]], t[stuck], [t[-1]]])
         stick_slip = bool(np.max(np.diff(edges)) <= 1.5 * period)
     tq = run.surface_torque[w]
     return {
@@ -299,7 +311,8 @@ def _summary(run: StringRun) -> dict[str, Any]:
         "duration_s": run.duration, "window_s": [float(t[0]), float(t[-1])],
         "first_mode_period_s": first_mode_period(s.sections, s.bit.inertia),
         "stick_slip": stick_slip,
-        "period_s": period, "period_method": how,
+        "period_s": None if period is None else float(period), "period_method": how,
+        "cycles_in_window": int(max(onsets.size - 1, 0)),
         "bit_speed_rpm": {"min": float(wb.min() * _RPM), "max": float(wb.max() * _RPM),
                           "mean": float(wb.mean() * _RPM)},
         "platform_speed_rpm": {"min": float(run.platform_speed[w].min() * _RPM),
@@ -314,3 +327,58 @@ def _summary(run: StringRun) -> dict[str, Any]:
         "cells": int(sum(s.cells())), "time_step_ms": s.time_step * 1e3,
         "elapsed_s": run.elapsed_s,
     }
+
+
+def stick_slip_threshold(string: DrillString, low: float = 1.0, high: float = 300.0 / _RPM,
+                         tolerance: float = 0.5 / _RPM,
+                         duration: float = DEFAULT_DURATION) -> dict[str, Any]:
+    """The surface speed above which the string no longer sticks and slips, by bisection.
+
+    Velocity weakening feeds the first mode at low speed; above a speed the damping wins and
+    the bit turns steadily (the classic result: the threshold rises with the WOB). The search
+    assumes one transition in ``[low, high]``.
+
+    Parameters
+    ----------
+    string : DrillString
+    low, high : float
+        Bracket, rad/s: stick-slip at ``low``, none at ``high`` (checked).
+    tolerance : float
+        Final bracket width, rad/s (default 0.5 r/min).
+    duration : float
+        Simulated time of each run, s.
+
+    Returns
+    -------
+    dict
+        ``threshold_rpm`` (the bracket's middle), ``lower_rpm`` (stick-slip),
+        ``upper_rpm`` (none), ``runs``.
+
+    Raises
+    ------
+    ParameterError
+        A bad bracket, or no transition in it.
+    """
+    low, high = check_surface_speed(low, "low"), check_surface_speed(high, "high")
+    if not low < high or not tolerance > 0:
+        raise ParameterError(f"stick-slip threshold: needs low < high and tolerance > 0 (got "
+                             f"{low * _RPM:g}, {high * _RPM:g} r/min, {tolerance * _RPM:g})")
+
+    def sticks(w):
+        return simulate(string, w, duration, frames=0).summary()["stick_slip"]
+
+    runs = 2
+    if not sticks(low):
+        raise ParameterError(f"no stick-slip at the lower bracket {low * _RPM:g} r/min: the "
+                             "string turns steadily there (lower it, or there is no threshold)")
+    if sticks(high):
+        raise ParameterError(f"stick-slip at the upper bracket {high * _RPM:g} r/min: raise it")
+    while high - low > tolerance:
+        mid = 0.5 * (low + high)
+        runs += 1
+        if sticks(mid):
+            low = mid
+        else:
+            high = mid
+    return {"threshold_rpm": 0.5 * (low + high) * _RPM, "lower_rpm": low * _RPM,
+            "upper_rpm": high * _RPM, "runs": runs}

@@ -91,7 +91,7 @@ def run_kernel(off, ncell, zeta, mass, damp, dt, nsteps, top_mode, surf, ramp, I
         Slot of the platform's node.
     rec_every : int
         Steps between frames of ``frames_w`` / ``frames_tau`` (rows: frames; columns: nodes
-        from the surface down, interfaces once).
+        from the surface down, interfaces once); the last step is always a frame.
     w_top, tau_top, w_bit, tau_bit, w_plat : float arrays (nsteps + 1,)
         Filled: surface speed and torque, bit speed and torque on the bit, platform speed.
     stuck : int8 array (nsteps + 1,)
@@ -184,8 +184,8 @@ def run_kernel(off, ncell, zeta, mass, damp, dt, nsteps, top_mode, surf, ramp, I
                 d_visc += 0.5 * mi * (w * w - w2 * w2)
                 A[j] = w2 + s
                 B[j] = w2 - s
-        w_plat[n] = 0.5 * (A[p_node] + B[p_node])
-        if rec_every > 0 and n % rec_every == 0 and nframe < frames_w.shape[0]:
+        w_plat[n] = w_bit[n] if p_node == last else 0.5 * (A[p_node] + B[p_node])
+        if rec_every > 0 and (n % rec_every == 0 or n == nsteps) and nframe < frames_w.shape[0]:
             _frame(A, B, off, ncell, zeta, frames_w, frames_tau, nframe)
             nframe += 1
     es = 0.0

@@ -1,0 +1,302 @@
+"""The drill-string torsional wave model (issue 20): closed forms, conservation, the bit law,
+the classic stick-slip threshold, the shell-speed term and the command line."""
+
+from __future__ import annotations
+
+import json
+import math
+import pickle
+
+import numpy as np
+import pytest
+
+from mvds.drillstring import (
+    Bit,
+    DrillString,
+    Section,
+    TopDrive,
+    dominant_period,
+    first_mode_period,
+    simulate,
+    uniform_first_mode_period,
+)
+from mvds.drillstring.run import stick_slip_threshold
+from mvds.errors import ParameterError
+
+RPM = math.pi / 30
+
+
+def _free(string: DrillString, **bit) -> DrillString:
+    """Off bottom, no damping, a step of the surface speed: free vibration about it."""
+    return string.replace(viscous=0.0, bit=Bit(on_bottom=False, **bit),
+                          top_drive=TopDrive(ramp_time=0.0))
+
+
+def _measured_period(string: DrillString, periods: float = 24.0) -> float:
+    exact = first_mode_period(string.sections, string.bit.inertia)
+    r = simulate(string, 60 * RPM, periods * exact, frames=0)
+    return dominant_period(r.time, r.bit_speed)
+
+
+# ------------------------------------------------------------------ first mode
+
+
+@pytest.mark.parametrize("ratio", [math.inf, 4.0, 1.0, 0.25])
+def test_first_mode_period_matches_the_closed_form_of_a_uniform_pipe(ratio):
+    pipe = Section(3000.0, 0.127, 0.1086)
+    inertia = 0.0 if math.isinf(ratio) else pipe.inertia / ratio
+    closed = uniform_first_mode_period(pipe.length, pipe.wave_speed, ratio)
+    if math.isinf(ratio):
+        assert closed == pytest.approx(4 * pipe.length / pipe.wave_speed, rel=1e-12)
+    # the transfer-matrix solution of the general string is the same equation
+    assert first_mode_period((pipe,), inertia) == pytest.approx(closed, rel=1e-9)
+    halves = (Section(1000.0, 0.127, 0.1086), Section(2000.0, 0.127, 0.1086))
+    assert first_mode_period(halves, inertia) == pytest.approx(closed, rel=1e-9)
+    string = _free(DrillString((pipe,)), inertia=inertia)
+    assert _measured_period(string) == pytest.approx(closed, rel=5e-3)
+
+
+def test_period_of_the_two_section_string_converges_with_the_grid():
+    """At the CFL step the transport is exact; the grid's only error is each section's length
+    rounded to whole cells, so the period is the exact one of the rounded string, and that
+    converges to the true one as the cells shrink."""
+    import dataclasses
+
+    base = _free(DrillString())
+    exact = first_mode_period(base.sections, 0.0)
+    errors = []
+    for dx in (90.0, 45.0, 23.0, 11.0, 5.3):
+        s = base.replace(cell_length=dx)
+        rounded = [dataclasses.replace(sec, length=n * sec.wave_speed * s.time_step)
+                   for sec, n in zip(s.sections, s.cells(), strict=True)]
+        measured = _measured_period(s)
+        assert measured == pytest.approx(first_mode_period(rounded, 0.0), rel=5e-4)
+        errors.append(abs(measured / exact - 1))
+    assert errors[-1] < 2e-3 < errors[0]
+    assert max(errors[-2:]) < min(errors[:2])
+
+
+# ------------------------------------------------------------------ energy
+
+
+@pytest.mark.parametrize("top", [TopDrive(), TopDrive(mode="pi", kp=700.0, ki=100.0)])
+@pytest.mark.parametrize("inertia", [0.0, 40.0])
+def test_energy_balance_of_the_scheme(top, inertia):
+    string = DrillString(bit=Bit(inertia=inertia), top_drive=top)
+    r = simulate(string, 60 * RPM, 40.0, frames=40)
+    e = r.energy
+    assert e["work"] > 1e5
+    assert abs(r.energy_residual()) < 1e-10
+    # the kernel's totals against the recorded series (an independent sum)
+    dt = string.time_step
+    if top.mode == "speed":
+        assert np.sum(r.surface_torque * r.surface_speed_t) * dt == pytest.approx(e["work"],
+                                                                                   rel=1e-9)
+    # the stored energy against the last frame's fields: int rho J w^2/2 + tau^2/(2GJ) dx
+    edges = np.cumsum([0] + [n for n in string.cells()])
+    stored = 0.0
+    for sec, a, b in zip(string.sections, edges[:-1], edges[1:], strict=True):
+        x = r.depth[a:b + 1]
+        w, tq = r.frame_speed[-1, a:b + 1], r.frame_torque[-1, a:b + 1]
+        dens = (0.5 * sec.density * sec.polar_moment * w ** 2
+                + tq ** 2 / (2 * sec.shear_modulus * sec.polar_moment))
+        stored += np.trapezoid(dens, x)
+    assert r.frame_time[-1] == pytest.approx(r.time[-1])
+    assert stored == pytest.approx(e["string"], rel=0.02)
+    assert e["numerical"] <= 1e-3 * e["work"]
+
+
+# ------------------------------------------------------------------ the bit and steady states
+
+
+def test_bit_law_holds_stuck_and_slipping():
+    string = DrillString()
+    r = simulate(string, 60 * RPM, 80.0, frames=0)
+    b = string.bit
+    ts = b.static_torque
+    assert r.stuck.any() and (~r.stuck).any()
+    assert np.all(np.abs(r.bit_torque[r.stuck]) <= ts * (1 + 1e-12))
+    assert np.all(r.bit_speed[r.stuck] == 0.0)
+    slip = ~r.stuck
+    v = r.bit_speed[slip]
+    mu = b.dynamic_friction + (b.static_friction - b.dynamic_friction) * np.exp(
+        -np.abs(v) / b.weakening_speed)
+    assert np.allclose(r.bit_torque[slip], np.sign(v) * mu * b.weight_on_bit * b.torque_radius,
+                       rtol=1e-9, atol=1e-6)
+
+
+def test_steady_rotation_torque_is_bit_plus_viscous():
+    string = DrillString()
+    w = 200 * RPM
+    r = simulate(string, w, 120.0, frames=0)
+    s = r.summary()
+    assert not s["stick_slip"] and s["stick_fraction"] == 0.0
+    b = string.bit
+    mu = b.dynamic_friction + (b.static_friction - b.dynamic_friction) * math.exp(
+        -w / b.weakening_speed)
+    expected = mu * b.weight_on_bit * b.torque_radius + string.viscous * string.length * w
+    tail = slice(-int(20.0 / string.time_step), None)
+    assert np.mean(r.surface_torque[tail]) == pytest.approx(expected, rel=5e-3)
+    assert np.mean(r.bit_speed[tail]) == pytest.approx(w, rel=5e-3)
+
+
+def test_pi_top_drive_holds_the_reference_on_average():
+    string = DrillString(top_drive=TopDrive(mode="pi", kp=2000.0, ki=500.0, ramp_time=2.0))
+    w = 150 * RPM
+    r = simulate(string, w, 120.0, frames=0)
+    tail = slice(-int(30.0 / string.time_step), None)
+    assert np.mean(r.surface_speed_t[tail]) == pytest.approx(w, rel=2e-3)
+
+
+def test_off_bottom_bit_follows_the_surface_on_average():
+    r = simulate(DrillString(bit=Bit(on_bottom=False)), 60 * RPM, 80.0, frames=0)
+    s = r.summary()
+    assert s["stick_fraction"] == 0.0 and not s["stick_slip"]
+    assert s["bit_speed_rpm"]["mean"] == pytest.approx(60.0, rel=1e-2)
+
+
+def test_platform_height_samples_the_string_above_the_bit():
+    base = DrillString()
+    at_bit = simulate(base, 60 * RPM, 30.0, frames=0)
+    up = simulate(base.replace(platform_height=100.0), 60 * RPM, 30.0, frames=0)
+    np.testing.assert_array_equal(at_bit.platform_speed, at_bit.bit_speed)
+    assert np.array_equal(up.bit_speed, at_bit.bit_speed)  # one-way: same string
+    assert not np.array_equal(up.platform_speed, up.bit_speed)
+
+
+# ------------------------------------------------------------------ stick-slip and its threshold
+
+
+def test_stick_slip_at_low_speed_vanishes_above_a_threshold_that_rises_with_wob():
+    base = DrillString()
+    low = simulate(base, 40 * RPM, 80.0, frames=0).summary()
+    assert low["stick_slip"] and 0 < low["stick_fraction"] < 1
+    assert low["bit_speed_rpm"]["max"] > 2.0 * 40  # bursts to twice the surface speed
+    assert low["period_s"] == pytest.approx(low["first_mode_period_s"], rel=0.15)
+    th = stick_slip_threshold(base, low=30 * RPM, high=150 * RPM, tolerance=2 * RPM)
+    heavy = base.replace(bit=base.bit.replace(weight_on_bit=140e3))
+    th_heavy = stick_slip_threshold(heavy, low=30 * RPM, high=150 * RPM, tolerance=2 * RPM)
+    assert 40 < th["threshold_rpm"] < 150
+    assert th_heavy["lower_rpm"] > th["upper_rpm"]
+    for t in (th, th_heavy):  # the bracket is what it says
+        assert simulate(base if t is th else heavy, t["lower_rpm"] * RPM, 80.0,
+                        frames=0).summary()["stick_slip"]
+    with pytest.raises(ParameterError, match="upper bracket"):
+        stick_slip_threshold(base, low=30 * RPM, high=40 * RPM)
+
+
+# ------------------------------------------------------------------ the shell-speed term
+
+
+def test_drill_string_term_round_trips_and_matches_its_csv(tmp_path):
+    from mvds.drillstring.term import DrillStringSpeed
+    from mvds.drive import Drive, SpeedProfile
+
+    term = DrillStringSpeed(DrillString(), 60 * RPM, 30.0)
+    drive = Drive((term,))
+    assert Drive.from_json(drive.to_json()) == drive
+    assert Drive.from_toml(drive.to_toml()) == drive
+    assert pickle.loads(pickle.dumps(drive)) == drive
+    # the same knots as the speed file the command writes
+    r = simulate(DrillString(), 60 * RPM, 30.0, frames=0)
+    f = tmp_path / "bit_speed.csv"
+    f.write_text(r.speed_csv())
+    from_file = SpeedProfile.from_csv(f)
+    np.testing.assert_array_equal(from_file.times, drive.profile.times)
+    np.testing.assert_array_equal(from_file.speeds, drive.profile.speeds)
+    assert drive.vibrating and drive.shell_frequencies() is None
+    with pytest.raises(ParameterError, match="at most one speed profile"):
+        Drive((term, from_file))
+
+
+def test_critical_angle_of_the_drill_string_equals_its_speed_file(tmp_path):
+    from mvds.drillstring.term import DrillStringSpeed
+    from mvds.drive import Drive, SpeedProfile
+    from mvds.search import critical_deviation
+
+    term = DrillStringSpeed(DrillString(), 60 * RPM, 30.0)
+    f = tmp_path / "bit_speed.csv"
+    f.write_text(simulate(DrillString(), 60 * RPM, 30.0, frames=0).speed_csv())
+    a = critical_deviation(drive=Drive((term,)), horizon=40.0)
+    b = critical_deviation(drive=Drive.of(0.0, profile=SpeedProfile.from_csv(f)), horizon=40.0)
+    assert a.lower == b.lower and a.upper == b.upper
+
+
+# ------------------------------------------------------------------ input
+
+
+def _assert_close(a, b):
+    if isinstance(a, dict):
+        assert a.keys() == b.keys()
+        for k in a:
+            _assert_close(a[k], b[k])
+    elif isinstance(a, list):
+        assert len(a) == len(b)
+        for x, y in zip(a, b, strict=True):
+            _assert_close(x, y)
+    elif isinstance(a, float):
+        assert a == pytest.approx(b, rel=1e-12)
+    else:
+        assert a == b
+
+
+def test_config_file_reads_units_and_refuses_bad_input(tmp_path):
+    s = DrillString.from_toml("examples/drillstring.toml")
+    _assert_close(s.to_dict(), DrillString(name=s.name).to_dict())
+    assert DrillString.from_dict(json.loads(json.dumps(s.to_dict()))).to_dict() == s.to_dict()
+    text = open("examples/drillstring.toml").read()
+    cases = {
+        'inner_diameter = "108.6 mm"': ('inner_diameter = "130 mm"', "inner_diameter"),
+        "dynamic_friction = 0.4": ("dynamic_friction = 0.7", "dynamic_friction"),
+        'weight_on_bit = "100 kN"': ('weight_on_bit = "-1 kN"', "weight_on_bit"),
+        'length = "2800 m"': ('length = "2800"', "has no unit"),
+        'viscous = "0.05 N*m*s/rad/m"': ('viscous = "0.05 N*m"', "dimension"),
+        'mode = "speed"': ('mode = "torque"', "mode"),
+        'cell_length = "10 m"': ('cell_length = "10 m"\ncells = 3', "only 'cell_length'"),
+    }
+    for old, (new, msg) in cases.items():
+        f = tmp_path / "bad.toml"
+        f.write_text(text.replace(old, new, 1))
+        with pytest.raises(ParameterError, match=msg):
+            DrillString.from_toml(f)
+    with pytest.raises(ParameterError, match="budget"):
+        s.replace(cell_length=0.05).check_budget(80.0)
+    with pytest.raises(ParameterError, match="surface speed"):
+        simulate(s, 0.0, 10.0)
+    with pytest.raises(ParameterError, match="duration"):
+        simulate(s, 1.0, 1e6)
+
+
+def test_cli_drillstring_writes_its_outputs(tmp_path, capsys):
+    from mvds.cli import main
+
+    assert main(["drillstring", "--duration", "30 s", "--json", "--out", str(tmp_path)]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["stick_slip"] in (True, False) and d["cells"] == 300
+    names = {p.name for p in tmp_path.iterdir()}
+    assert {"bit_speed.csv", "drillstring.nc", "summary.json", "drillstring_time.png",
+            "drillstring_space_time.png"} <= names
+    import xarray as xr
+
+    ds = xr.open_dataset(tmp_path / "drillstring.nc")
+    assert ds["speed"].attrs["units"] == "rad/s" and ds.sizes["depth"] == 301
+    assert json.loads(ds.attrs["drill_string"])["sections"][0]["name"] == "drill pipe"
+    ds.close()
+
+
+@pytest.mark.parametrize("argv, msg", [
+    (["drillstring", "--surface-speed", "60"], "has no unit"),
+    (["drillstring", "--set", "wob=-5 kN"], "weight_on_bit"),
+    (["drillstring", "--set", "colour=red"], "unknown drill-string parameter"),
+    (["drillstring", "--duration", "1e6 s"], "--duration"),
+    (["critical", "--drillstring", "examples/drillstring.toml"], "needs --surface-speed"),
+    (["critical", "--surface-speed", "60 rpm"], "only for --drillstring"),
+    (["critical", "--drillstring", "examples/drillstring.toml", "--surface-speed", "60 rpm",
+      "--speed", "60 rpm"], "defines the shell speed by itself"),
+])
+def test_cli_bad_input_is_one_line_exit_2(argv, msg, capsys):
+    from mvds.cli import main
+
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert msg in err and "\n" not in err
