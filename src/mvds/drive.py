@@ -77,6 +77,23 @@ class ShellTerm:
     #: True for a term that is (or computes) a piecewise-linear profile: one per drive.
     profile_like: ClassVar[bool] = False
 
+    def sweepable(self) -> dict:
+        """The settings a study grid may sweep (name -> :class:`mvds.parameters.FieldSpec`,
+        SI); none by default."""
+        return {}
+
+    def with_value(self, name: str, value: float):
+        """A copy with one of :meth:`sweepable` set (SI).
+
+        Parameters
+        ----------
+        name : str
+            A key of :meth:`sweepable`.
+        value : float
+            SI.
+        """
+        raise ParameterError(f"{type(self).__name__} has no sweepable setting {name!r}")
+
     def as_profile(self):
         """The :class:`SpeedProfile` this term is or computes, or None."""
         return None
@@ -127,6 +144,9 @@ class ShellTerm:
 
 #: The shell-speed term classes by ``kind`` (:func:`register_term`).
 TERMS: dict[str, type] = {}
+#: Term kinds registered by other modules, imported when plain data names them (the module
+#: imports this one, so it cannot be imported here).
+PLUGIN_TERMS = {"drillstring": "mvds.drillstring.term"}
 
 
 def register_term(cls: type) -> type:
@@ -599,6 +619,30 @@ class Drive:
                                  f"speed {self.speed:g} rad/s differ: give the speed once "
                                  f"({hint})")
 
+    def sweepable(self) -> dict:
+        """What a study grid may sweep in its terms (name -> FieldSpec, SI)."""
+        out = {}
+        for t in self.shell:
+            out.update(getattr(t, "sweepable", lambda: {})())
+        return out
+
+    def with_term_value(self, name: str, value: float) -> Drive:
+        """The same drive with the term that sweeps ``name`` set to ``value`` (SI).
+
+        Parameters
+        ----------
+        name : str
+            A key of :meth:`sweepable`.
+        value : float
+            SI.
+        """
+        for k, t in enumerate(self.shell):
+            if name in getattr(t, "sweepable", lambda: {})():
+                shell = (*self.shell[:k], t.with_value(name, value), *self.shell[k + 1:])
+                return Drive(shell, self.axial)
+        raise ParameterError(f"drive: no term sweeps {name!r}; sweepable: "
+                             + (", ".join(self.sweepable()) or "none"))
+
     def with_speed(self, speed: float) -> Drive:
         """The same drive with its constant terms replaced by one ``speed`` (rad/s).
 
@@ -637,6 +681,10 @@ class Drive:
         for raw in data.get("shell", []):
             raw = dict(raw)
             kind = raw.pop("kind", None)
+            if kind not in TERMS and kind in PLUGIN_TERMS:
+                import importlib
+
+                importlib.import_module(PLUGIN_TERMS[kind])
             if kind not in TERMS:
                 raise ParameterError(f"drive: unknown shell-speed term kind {kind!r}; use "
                                      "one of " + ", ".join(repr(k) for k in TERMS))
@@ -710,5 +758,3 @@ def _toml_value(v) -> str:
         return "[" + ", ".join(_toml_value(x) for x in v) + "]"
     return repr(float(v))
 
-
-from .drillstring import term as _drillstring_term  # noqa: E402,F401  (registers its term)

@@ -339,7 +339,7 @@ def vibration(args, search: bool = False):
     if args.speed_file is not None:
         from .simulation import SpeedProfile
 
-        if args.drillstring is not None:
+        if getattr(args, "drillstring", None) is not None:
             raise CLIError("--speed-file and --drillstring both define the shell speed; "
                            "keep one")
         profile = SpeedProfile.from_csv(args.speed_file)
@@ -350,9 +350,9 @@ def vibration(args, search: bool = False):
 def _drillstring_term(args):
     """The :class:`mvds.drillstring.term.DrillStringSpeed` of ``--drillstring``,
     ``--surface-speed`` and ``--string-duration``, or None."""
-    if args.drillstring is None:
+    if getattr(args, "drillstring", None) is None:
         for flag in ("surface_speed", "string_duration"):
-            if getattr(args, flag) is not None:
+            if getattr(args, flag, None) is not None:
                 raise CLIError(f"--{flag.replace('_', '-')} is only for --drillstring")
         return None
     if args.surface_speed is None:

@@ -115,15 +115,8 @@ def study_run(path, design=None, **kw) -> MapRun:
                                               for k in data["grid"]))
     speed = 0.0 if start.get("profile") is not None else op.get("speed", SPEED_120_RPM)
     fixed = {Design.spec(k).name for k in data.get("design", {})}
-    axes = [_grid_axis(k, v, where, fixed, op, quantity) for k, v in data["grid"].items()]
+    axes = _grid_axes(data, where, path, fixed, op, quantity)
     names = [a[1] for a in axes]
-    dup = next((n for n in names if names.count(n) > 1), None)
-    if dup is not None:
-        raise ParameterError(f"{where}: grid parameter {dup} given twice (alias and name?); "
-                             "keep one")
-    if int(np.prod([a[2].size for a in axes])) > MAX_STUDY_POINTS:
-        raise ParameterError(f"{where}: the grid has more than {MAX_STUDY_POINTS} points; "
-                             "split the study or use fewer values")
     for key in _point_keys(quantity):
         if key not in op and key not in names:
             raise ParameterError(f"{where}: quantity = {quantity!r} needs a {key} ([operation] "
@@ -155,6 +148,38 @@ def _study_drive(data: dict, where: str, path, common: dict, speed: float, names
     drive = drive_table(data["drive"], f"{where} [drive]", path.parent)
     rest = {k: v for k, v in common.items() if k not in ("torsional", "axial", "profile")}
     return {**rest, "drive": drive, "swept_speed": "speed" in names}, drive.speed
+
+
+def _grid_axes(data: dict, where: str, path, fixed: set, op: dict, quantity: str) -> list:
+    """The grid axes of a study (:func:`_grid_axis` each), none twice, within the points'
+    budget."""
+    drive_axes = _drive_sweepable(data, where, path)
+    axes = [_grid_axis(k, v, where, fixed, op, quantity, drive_axes)
+            for k, v in data["grid"].items()]
+    names = [a[1] for a in axes]
+    dup = next((n for n in names if names.count(n) > 1), None)
+    if dup is not None:
+        raise ParameterError(f"{where}: grid parameter {dup} given twice (alias and name?); "
+                             "keep one")
+    if int(np.prod([a[2].size for a in axes])) > MAX_STUDY_POINTS:
+        raise ParameterError(f"{where}: the grid has more than {MAX_STUDY_POINTS} points; "
+                             "split the study or use fewer values")
+    return axes
+
+
+class _DriveAxis:
+    """Marker of a grid axis that sweeps a setting of a [drive] term (a drill string's
+    surface_speed or weight_on_bit: :meth:`mvds.drive.ShellTerm.sweepable`)."""
+
+
+def _drive_sweepable(data: dict, where: str, path) -> dict:
+    """The settings the study's [drive] terms let the grid sweep (name -> FieldSpec)."""
+    if "drive" not in data or not isinstance(data["drive"], dict):
+        return {}
+    from .studies.spec import drive_table
+
+    specs = drive_table(data["drive"], f"{where} [drive]", path.parent).sweepable().values()
+    return {n: fs for fs in specs for n in fs.all_names}
 
 
 def _point_keys(quantity: str) -> tuple[str, ...]:
@@ -244,11 +269,17 @@ def _study_tables(data: dict, where: str, design, quantity: str):
     return base, op, tors, axial
 
 
-def _grid_axis(key: str, spec, where: str, fixed: set, op: dict, quantity: str):
+def _grid_axis(key: str, spec, where: str, fixed: set, op: dict, quantity: str,
+               drive_axes: dict | None = None):
     """(class, field name, values SI, FieldSpec) of one swept parameter of a study."""
+    drive_axes = drive_axes or {}
     cls = Design if Design.knows(key) else Operation if Operation.knows(key) else None
+    if cls is None and key in drive_axes:
+        return _drive_axis(key, spec, where, drive_axes[key])
     if cls is None:
-        raise ParameterError(f"{where}: unknown grid parameter {key!r}")
+        raise ParameterError(f"{where}: unknown grid parameter {key!r}"
+                             + (f" (the [drive] sweeps {', '.join(drive_axes)})"
+                                if drive_axes else ""))
     fs = cls.spec(key)
     sweepable = ("speed", *_point_keys(quantity))
     if cls is Operation and fs.name not in sweepable:
@@ -285,6 +316,30 @@ def _grid_axis(key: str, spec, where: str, fixed: set, op: dict, quantity: str):
     return cls, fs.name, vals, fs
 
 
+def _drive_axis(key: str, spec, where: str, fs):
+    """The grid axis of a [drive] term's setting: values with units, checked by its spec."""
+    from . import units
+    from .parameters import _as_field
+
+    def one(v):
+        try:
+            return _as_field(units.parse(v, fs.unit, key), fs, "drive")
+        except (units.UnitError, ParameterError) as exc:
+            raise ParameterError(f"{where}, [grid]: {exc}") from None
+
+    if isinstance(spec, dict) and set(spec) == {"start", "stop", "num"} \
+            and isinstance(spec["num"], int) and not isinstance(spec["num"], bool) \
+            and 1 <= spec["num"] <= MAX_STUDY_POINTS:
+        vals = np.linspace(one(spec["start"]), one(spec["stop"]), spec["num"])
+    elif isinstance(spec, list) and 0 < len(spec) <= MAX_STUDY_POINTS:
+        vals = np.array([one(v) for v in spec])
+    else:
+        raise ParameterError(f"{where}: grid {key!r} must be a list of values or "
+                             f"{{start, stop, num}} (num a positive integer <= "
+                             f"{MAX_STUDY_POINTS})")
+    return _DriveAxis, fs.name, vals, fs
+
+
 def _study_points(axes, common: dict, base: Design) -> list[dict]:
     """One point per grid combination, each validated against the base design."""
     import itertools
@@ -298,6 +353,8 @@ def _study_points(axes, common: dict, base: Design) -> list[dict]:
         for (cls, name, _vals, _fs), v in zip(axes, combo, strict=True):
             if cls is Design:
                 pt["design"][name] = float(v)
+            elif cls is _DriveAxis:
+                pt["drive"] = pt["drive"].with_term_value(name, float(v))
             else:
                 pt[name] = float(v)
         if pt.pop("swept_speed", False):  # a [drive] with a swept speed: its constant term

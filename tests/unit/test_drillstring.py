@@ -300,3 +300,33 @@ def test_cli_bad_input_is_one_line_exit_2(argv, msg, capsys):
     assert main(argv) == 2
     err = capsys.readouterr().err.strip()
     assert msg in err and "\n" not in err
+
+
+def test_study_grid_sweeps_the_drillers_knobs(tmp_path):
+    import shutil
+
+    from mvds.studyfile import study_run
+
+    shutil.copy("examples/drillstring.toml", tmp_path / "string.toml")
+    f = tmp_path / "study.toml"
+    f.write_text('[drive]\ndrillstring = "string.toml"\nsurface_speed = "60 rpm"\n'
+                 'string_duration = "20 s"\n[grid]\nsurface_speed = ["40 rpm", "90 rpm"]\n'
+                 'wob = ["80 kN"]\n')
+    run = study_run(f)
+    pts = run.points
+    assert len(pts) == 2
+    terms = [p["drive"].shell[-1] for p in pts]
+    assert [t.surface_speed for t in terms] == pytest.approx([40 * RPM, 90 * RPM])
+    assert all(t.string.bit.weight_on_bit == 80e3 for t in terms)
+    assert all(t.duration == 20.0 for t in terms)
+    bad = {'wob = ["80 kN"]': ('wob = ["-1 kN"]', "weight_on_bit"),
+           'surface_speed = "60 rpm"\n': ('', "go together"),
+           'string_duration = "20 s"\n': ('string_duration = "20 s"\nspeed = "1 rpm"\n',
+                                          "by itself")}
+    for old, (new, msg) in bad.items():
+        f.write_text(f.read_text().replace(old, new) if old in f.read_text() else "")
+        with pytest.raises(ParameterError, match=msg):
+            study_run(f)
+        f.write_text('[drive]\ndrillstring = "string.toml"\nsurface_speed = "60 rpm"\n'
+                     'string_duration = "20 s"\n[grid]\nsurface_speed = ["40 rpm", "90 rpm"]\n'
+                     'wob = ["80 kN"]\n')

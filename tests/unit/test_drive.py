@@ -82,7 +82,9 @@ def test_bad_drives_are_clear_errors():
         Drive((ConstantSpeed(W), SpeedProfile.ramp(0, 1, 0, 1), SpeedProfile.ramp(0, 1, 0, 1)))
     with pytest.raises(ParameterError, match="is not a shell-speed term"):
         Drive((W,))
-    with pytest.raises(ParameterError, match="unknown shell-speed term kind 'drillstring'"):
+    with pytest.raises(ParameterError, match="unknown shell-speed term kind 'warp'"):
+        Drive.from_dict({"shell": [{"kind": "warp"}], "axial": None})
+    with pytest.raises(ParameterError, match=r"drillstring term .* needs 'string'"):
         Drive.from_dict({"shell": [{"kind": "drillstring"}], "axial": None})
     with pytest.raises(ParameterError, match=r"speed = -1.0 rad/s is not allowed"):
         ConstantSpeed(-1.0)

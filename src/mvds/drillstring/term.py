@@ -5,7 +5,7 @@ process) and gives the platform the string's speed at its height, as the piecewi
 profile that ``mvds drillstring --out`` writes to ``bit_speed.csv``: the knots are the same
 floats that ``--speed-file bit_speed.csv`` reads back (r/min to rad/s by the unit parser's
 factor), so both give the same critical angle bit for bit. The platform does not act back on
-the string: docs/theory.md, section 10.7 compares the torques.
+the string: docs/theory.md, section 22.7 compares the torques.
 """
 
 from __future__ import annotations
@@ -84,7 +84,7 @@ def profile_of(string: DrillString, surface_speed: float, duration: float,
 @dataclass(frozen=True, eq=False)
 class DrillStringSpeed(ShellTerm):
     """The shell speed of a platform in a drill string: the string's speed at the platform's
-    height, for a surface speed (docs/theory.md, section 10).
+    height, for a surface speed (docs/theory.md, section 22).
 
     Parameters
     ----------
@@ -115,6 +115,34 @@ class DrillStringSpeed(ShellTerm):
         return self.to_dict() == other.to_dict()
 
     __hash__ = None
+
+    def sweepable(self) -> dict:
+        """The driller's two knobs: ``surface_speed`` and ``weight_on_bit`` (SI)."""
+        from ..parameters import MAX_SPEED, _spec
+        from .config import Bit
+
+        return {"surface_speed": _spec("surface_speed", "omega_TD", "rad/s", "rpm", 0.0, True,
+                                       "surface (top-drive) speed of the drill string",
+                                       upper=MAX_SPEED),
+                "weight_on_bit": Bit.spec("weight_on_bit")}
+
+    def with_value(self, name: str, value: float) -> DrillStringSpeed:
+        """A copy with ``surface_speed`` or ``weight_on_bit`` set (SI).
+
+        Parameters
+        ----------
+        name : str
+            ``surface_speed`` or ``weight_on_bit``.
+        value : float
+            rad/s or N.
+        """
+        if name == "surface_speed":
+            return DrillStringSpeed(self.string, value, self.duration)
+        if name == "weight_on_bit":
+            s = self.string
+            return DrillStringSpeed(s.replace(bit=s.bit.replace(weight_on_bit=value)),
+                                    self.surface_speed, self.duration)
+        return super().with_value(name, value)
 
     def as_profile(self) -> SpeedProfile:
         """The platform's speed (computed once per setting)."""
@@ -153,4 +181,7 @@ class DrillStringSpeed(ShellTerm):
             As :meth:`to_dict` returns it (SI).
         """
         d = dict(data)
+        missing = [k for k in ("string", "surface_speed") if k not in d]
+        if missing:
+            raise TypeError(f"needs {', '.join(repr(k) for k in missing)}")
         return cls(DrillString.from_dict(d.pop("string")), **d)

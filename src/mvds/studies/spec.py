@@ -242,13 +242,17 @@ def speed_value(raw, where: str, key: str = "speed") -> float:
 
 
 #: Keys of a ``[drive]`` table (:func:`drive_table`).
-DRIVE_KEYS = ("speed", "speed_file", "torsional", "axial")
+DRIVE_KEYS = ("speed", "speed_file", "drillstring", "surface_speed", "string_duration",
+              "torsional", "axial")
 
 
 def drive_table(raw, where: str, base_dir=None):
     """A ``[drive]`` table: the operating condition (:class:`mvds.Drive`) with units, the same
     in every spec file: ``speed`` (the constant term; default 0 with a ``speed_file``, else
     120 r/min), ``speed_file`` (a speed profile, ``time_s,rpm``, relative to the spec file),
+    ``drillstring`` (a drill-string file, relative to the spec file, with ``surface_speed``
+    and optionally ``string_duration``: the string's speed at the platform,
+    :class:`mvds.drillstring.term.DrillStringSpeed`, instead of a speed or a speed file),
     ``[[drive.torsional]]`` tables (any number of Eq. (33) terms: ``amplitude``,
     ``frequency``, ``phase``) and one ``[drive.axial]`` table (Eq. 35). The user guide shows
     one (section 2).
@@ -283,6 +287,8 @@ def drive_table(raw, where: str, base_dir=None):
             profile = SpeedProfile.from_csv(f)
         except ParameterError as exc:
             raise ParameterError(f"{where}: {exc}") from None
+    if "drillstring" in raw or "surface_speed" in raw or "string_duration" in raw:
+        profile = _drillstring(raw, where, base_dir, profile)
     default = 0.0 if profile is not None else SPEED_120_RPM
     speed = speed_value(raw["speed"], where) if "speed" in raw else default
     tors = raw.get("torsional", [])
@@ -297,6 +303,36 @@ def drive_table(raw, where: str, base_dir=None):
     try:
         return Drive.of(speed, terms, profile, axial)
     except ParameterError as exc:
+        raise ParameterError(f"{where}: {exc}") from None
+
+
+def _drillstring(raw: dict, where: str, base_dir, profile):
+    """The :class:`mvds.drillstring.term.DrillStringSpeed` of a ``[drive]`` table."""
+    import pathlib
+
+    from .. import units
+    from ..drillstring.config import DrillString
+    from ..drillstring.run import DEFAULT_DURATION
+    from ..drillstring.term import DrillStringSpeed
+
+    if "drillstring" not in raw or "surface_speed" not in raw:
+        raise ParameterError(f"{where}: drillstring and surface_speed go together (the string's "
+                             "file and its top drive's speed)")
+    clash = [k for k in ("speed", "speed_file") if k in raw]
+    if clash or profile is not None:
+        raise ParameterError(f"{where}: drillstring defines the shell speed by itself: drop "
+                             + ", ".join(clash or ["speed_file"]))
+    f = pathlib.Path(str(raw["drillstring"]))
+    if not f.is_absolute() and base_dir is not None:
+        f = pathlib.Path(base_dir) / f
+    try:
+        string = DrillString.from_toml(f)
+        dur = DEFAULT_DURATION
+        if "string_duration" in raw:
+            dur = units.parse(raw["string_duration"], "s", "string_duration")
+        return DrillStringSpeed(string, speed_value(raw["surface_speed"], where,
+                                                    "surface_speed"), dur)
+    except (ParameterError, units.UnitError) as exc:
         raise ParameterError(f"{where}: {exc}") from None
 
 
