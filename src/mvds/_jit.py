@@ -27,9 +27,9 @@ __all__ = ["COMPILE_SECONDS", "JIT_MODULES", "cache_is_warm", "installed", "njit
 
 _ROOT = Path(__file__).resolve().parent
 #: The modules with compiled (cached) functions, relative to the package.
-JIT_MODULES = ("dynamics/contact.py", "dynamics/excitation.py", "dynamics/friction.py",
-               "engine/kernel.py", "engine/layout.py", "engine/model.py",
-               "engine/reference.py", "engine/rules.py")
+JIT_MODULES = ("drillstring/wave.py", "dynamics/contact.py", "dynamics/excitation.py",
+               "dynamics/friction.py", "engine/kernel.py", "engine/layout.py",
+               "engine/model.py", "engine/reference.py", "engine/rules.py")
 
 
 @functools.lru_cache(maxsize=1)

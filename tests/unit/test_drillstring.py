@@ -330,3 +330,97 @@ def test_study_grid_sweeps_the_drillers_knobs(tmp_path):
         f.write_text('[drive]\ndrillstring = "string.toml"\nsurface_speed = "60 rpm"\n'
                      'string_duration = "20 s"\n[grid]\nsurface_speed = ["40 rpm", "90 rpm"]\n'
                      'wob = ["80 kN"]\n')
+
+
+# ------------------------------------------------------------------ side friction (S2)
+
+
+def _deviated(thr: float = 0.0) -> DrillString:
+    from mvds.drillstring.config import SideFriction
+
+    return DrillString(bit=Bit(on_bottom=False),
+                       side_friction=SideFriction(0.3, 0.2, thr, 1200.0),
+                       well=((0.0, 0.0), (500.0, 0.0), (1500.0, math.radians(30)),
+                             (3000.0, math.radians(30))))
+
+
+@pytest.mark.parametrize("thr", [0.0, 1.0])
+def test_side_friction_conserves_energy_exactly(thr):
+    r = simulate(_deviated(thr), 40 * RPM, 40.0, frames=0)
+    assert r.energy["side"] > 0.3 * r.energy["work"]
+    assert abs(r.energy_residual()) < 1e-10
+
+
+def test_side_friction_steady_torque_is_the_sliding_integral():
+    """Turning fast and steadily, every node slides: the surface torque is the integral of
+    mu_wd w_b sin(I) r_o over the string plus the viscous torque k L omega."""
+    s = _deviated()
+    w = 150 * RPM
+    r = simulate(s, w, 150.0, frames=0)
+    tail = slice(-int(20.0 / s.time_step), None)
+    edges = np.cumsum([0.0] + [sec.length for sec in s.sections])
+    sliding = 0.0
+    for sec, a, b in zip(s.sections, edges[:-1], edges[1:], strict=True):
+        md = np.linspace(a, b, 20001)
+        sliding += np.trapezoid(s.side_torque(sec, md)[1], md)
+    expected = sliding + s.viscous * s.length * w
+    assert sliding > 1e3
+    assert np.mean(r.surface_torque[tail]) == pytest.approx(expected, rel=5e-3)
+    assert np.all(~r.stuck[tail])
+
+
+def test_section_viscous_overrides_the_string():
+    s = DrillString(bit=Bit(on_bottom=False))
+    secs = (s.sections[0], Section(200.0, 0.1651, 0.0714, name="collars", viscous=1.0))
+    s2 = s.replace(sections=secs)
+    w = 100 * RPM
+    r = simulate(s2, w, 120.0, frames=0)
+    tail = slice(-int(20.0 / s.time_step), None)
+    expected = (s.viscous * secs[0].length + 1.0 * secs[1].length) * w
+    assert np.mean(r.surface_torque[tail]) == pytest.approx(expected, rel=5e-3)
+
+
+def test_side_friction_and_well_tables_read_and_refuse(tmp_path):
+    text = open("examples/drillstring.toml").read()
+    good = text + ('[side_friction]\nstatic_friction = 0.3\ndynamic_friction = 0.2\n'
+                   'mud_density = "1.2 g/cm^3"\n[well]\nmeasured_depth = ["0 m", "3 km"]\n'
+                   'inclination = ["0 deg", "10 deg"]\n')
+    f = tmp_path / "s.toml"
+    f.write_text(good)
+    s = DrillString.from_toml(f)
+    assert s.side_friction.mud_density == pytest.approx(1200.0)
+    assert s.inclination(1500.0) == pytest.approx(math.radians(5.0))
+    assert DrillString.from_dict(s.to_dict()).to_dict() == s.to_dict()
+    for old, new, msg in (("0.2\n", "0.4\n", "dynamic_friction"),
+                          ('"10 deg"]', '"100 deg"]', "0..90 deg"),
+                          ('["0 m", "3 km"]', '["0 m"]', "same length"),
+                          ('["0 m", "3 km"]', '["1 km", "0 m"]', "increasing")):
+        f.write_text(good.replace(old, new))
+        with pytest.raises(ParameterError, match=msg):
+            DrillString.from_toml(f)
+
+
+@pytest.mark.slow
+def test_peer_aarsnes_shor_case_agrees_with_their_code():
+    """Their MAIN.m case run by their code under Octave (benchmarks/peer_aarsnes_shor.py);
+    skipped without the peer's time series (MVDS_PEER_AS, default /work/peer_as)."""
+    import os
+    import pathlib
+    import sys
+
+    peer = pathlib.Path(os.environ.get("MVDS_PEER_AS", "/work/peer_as"))
+    if not (peer / "peer_timeseries.csv").exists():
+        pytest.skip("no peer time series (run the peer's code under Octave first)")
+    sys.path.insert(0, str(pathlib.Path(__file__).parents[2] / "benchmarks"))
+    import peer_aarsnes_shor as P
+
+    d = np.genfromtxt(peer / "peer_timeseries.csv", delimiter=",", names=True)
+    theirs = P.stats(d["time_s"], d["omega_bit_rad_s"], d["tau_string_top_Nm"])
+    r = simulate(P.their_case(), P.SPEED, 60.0, frames=0)
+    ours = P.stats(r.time, r.bit_speed, r.surface_torque)
+    assert ours["cycles"] == theirs["cycles"]
+    assert ours["period_s"] == pytest.approx(theirs["period_s"], rel=0.05)
+    # their own cycle-to-cycle spread of the torque extremes is about 8 %
+    assert ours["torque_min"] == pytest.approx(theirs["torque_min"], rel=0.12)
+    assert ours["torque_max"] == pytest.approx(theirs["torque_max"], rel=0.12)
+    assert ours["stuck"] == pytest.approx(theirs["stuck"], abs=0.08)

@@ -25,6 +25,14 @@ W = 4 * math.pi
 TV = TorsionalVibration(0.5 * W, 18.0, 0.3)
 
 
+def _string_term():
+    """A short, coarse drill-string term (the string's speed at the bit)."""
+    from mvds.drillstring import DrillString
+    from mvds.drillstring.term import DrillStringSpeed
+
+    return DrillStringSpeed(DrillString(cell_length=100.0), W, 5.0)
+
+
 def _drives():
     """One drive of every term kind, and combinations."""
     return {
@@ -32,6 +40,7 @@ def _drives():
         "torsional": Drive.of(W, TV),
         "two_torsional": Drive.of(W, [TV, TorsionalVibration(0.2 * W, 9.0, 0.0)]),
         "profile": Drive.of(0.0, profile=SpeedProfile.ramp(0.0, 3.0, 0.0, W)),
+        "drillstring": Drive((_string_term(),)),
         "everything": Drive.of(0.25 * W, TV, SpeedProfile(np.array([0.0, 1.0, 1.0, 4.0]),
                                                           np.array([0.0, 2.0, 5.0, 9.0]),
                                                           "steps"),

@@ -4,20 +4,23 @@ A :class:`DrillString` is the sections from the surface down (drill pipe, heavy-
 collars), the distributed viscous damping, the bit, the top drive, the platform's height above
 the bit and the grid. ``examples/drillstring.toml`` is the reference of the format; every
 field is read by the unit parser (:func:`mvds.units.parse`) and checked against its bound,
-and an unknown key is an error. The model is in docs/theory.md, section 10.
+and an unknown key is an error. The model is in docs/theory.md, section 22.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import itertools
 import math
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
+import numpy as np
+
 from ..errors import ParameterError
 from ..parameters import MAX_SPEED, FieldSpec, _Params, _spec
 
-__all__ = ["Bit", "DrillString", "Section", "TopDrive"]
+__all__ = ["Bit", "DrillString", "Section", "SideFriction", "TopDrive"]
 
 #: Steel (API 5DP): shear modulus, Pa, and density, kg/m^3 (Aarsnes and Shor 2018, Table 1).
 STEEL_SHEAR_MODULUS = 79.3e9
@@ -50,6 +53,8 @@ class Section(_Params):
         rho, kg/m^3 (steel 7850).
     name : str
         What it is (shown in the summary).
+    viscous : float, optional
+        Its own viscous damping, N*m*s/rad/m (None: the string's).
     """
 
     SPECS: ClassVar[tuple[FieldSpec, ...]] = _SECTION_SPECS
@@ -60,6 +65,7 @@ class Section(_Params):
     shear_modulus: float = STEEL_SHEAR_MODULUS
     density: float = STEEL_DENSITY
     name: str = "section"
+    viscous: float | None = None
 
     def _check(self):
         if not self.inner_diameter < self.outer_diameter:
@@ -197,6 +203,54 @@ class TopDrive(_Params):
     ki: float = 100.0
 
 
+_SIDE_SPECS = (
+    _spec("static_friction", "mu_ws", "", "", 0.0, False,
+          "static friction coefficient between the string and the borehole wall", upper=5.0),
+    _spec("dynamic_friction", "mu_wd", "", "", 0.0, False,
+          "sliding friction coefficient between the string and the borehole wall", upper=5.0),
+    _spec("threshold_speed", "omega_thr", "rad/s", "rad/s", 0.0, False,
+          "speed below which a node is held by static friction (Aarsnes and Shor's o_thres); "
+          "0: exact Coulomb", upper=100.0),
+    _spec("mud_density", "rho_m", "kg/m^3", "kg/m^3", 0.0, False,
+          "mud density (buoyancy of the string's weight)", upper=3000.0),
+    _spec("gravity", "g", "m/s^2", "m/s^2", 0.0, True, "acceleration of gravity", upper=20.0),
+)
+
+
+@dataclass(frozen=True, eq=False)
+class SideFriction(_Params):
+    """Coulomb friction between the string and the wall of a deviated well (Aarsnes and
+    Shor 2018, Eqs. 8-11), SI: per metre the wall holds a stuck string with up to
+    mu_ws w_b sin(I) r_o and slides against it with mu_wd w_b sin(I) r_o, w_b = g A
+    (rho - rho_m) the buoyed weight per metre, I the inclination, r_o the outer radius.
+
+    Parameters
+    ----------
+    static_friction, dynamic_friction : float
+        mu_ws >= mu_wd (0: no side friction).
+    threshold_speed : float
+        rad/s (0: exact Coulomb).
+    mud_density : float
+        kg/m^3.
+    gravity : float
+        m/s^2.
+    """
+
+    SPECS: ClassVar[tuple[FieldSpec, ...]] = _SIDE_SPECS
+
+    static_friction: float = 0.0
+    dynamic_friction: float = 0.0
+    threshold_speed: float = 0.0
+    mud_density: float = 0.0
+    gravity: float = 9.81
+
+    def _check(self):
+        if self.dynamic_friction > self.static_friction:
+            raise ParameterError(
+                f"side friction: dynamic_friction = {self.dynamic_friction:g} is not allowed: "
+                f"must be <= static_friction = {self.static_friction:g}")
+
+
 #: Limits of the grid: the CFL step dt = cell_length / c, and the number of steps a run may take.
 MAX_STEPS = 20_000_000
 MAX_CELLS = 100_000
@@ -206,7 +260,8 @@ _GRID_SPECS = (
           "target cell length of the grid (at the fastest wave speed)", upper=1.0e3),
 )
 
-_TOP_LEVEL = ("section", "damping", "bit", "top_drive", "platform", "grid", "name")
+_TOP_LEVEL = ("section", "damping", "bit", "top_drive", "platform", "grid", "name",
+              "side_friction", "well")
 
 
 @dataclass(frozen=True, eq=False)
@@ -227,6 +282,11 @@ class DrillString:
     cell_length : float
         Target cell length, m (the CFL step is cell_length / max c).
     name : str
+    side_friction : SideFriction
+        Friction against the borehole wall (none by default).
+    well : tuple of (measured depth m, inclination rad)
+        The well's inclination profile, linear between the points, held outside them
+        (default: vertical).
     """
 
     sections: tuple = (Section(2800.0, name="drill pipe"),
@@ -237,6 +297,8 @@ class DrillString:
     platform_height: float = 0.0
     cell_length: float = 10.0
     name: str = "drill string"
+    side_friction: SideFriction = SideFriction()
+    well: tuple = ((0.0, 0.0),)
 
     def __post_init__(self):
         secs = tuple(self.sections)
@@ -253,8 +315,24 @@ class DrillString:
                 raise ParameterError(f"{name} = {v!r} is not allowed: must be a finite number "
                                      f"{rule} and <= {hi:g} (SI)")
             object.__setattr__(self, name, float(v))
-        if not isinstance(self.bit, Bit) or not isinstance(self.top_drive, TopDrive):
-            raise ParameterError("drill string: bit and top_drive must be Bit and TopDrive")
+        if not isinstance(self.bit, Bit) or not isinstance(self.top_drive, TopDrive) \
+                or not isinstance(self.side_friction, SideFriction):
+            raise ParameterError("drill string: bit, top_drive and side_friction must be Bit, "
+                                 "TopDrive and SideFriction")
+        well = tuple((float(md), float(inc)) for md, inc in self.well)
+        mds = [w[0] for w in well]
+        if not well or any(not (math.isfinite(md) and math.isfinite(i)) for md, i in well) \
+                or any(b <= a for a, b in itertools.pairwise(mds)) or mds[0] < 0 \
+                or any(not 0.0 <= i <= math.pi / 2 for _, i in well):
+            raise ParameterError("well: needs measured depths >= 0 and increasing, with "
+                                 "inclinations in 0..90 deg")
+        object.__setattr__(self, "well", well)
+        for sec in secs:
+            v = sec.viscous
+            if v is not None and (isinstance(v, bool) or not isinstance(v, int | float)
+                                  or not (math.isfinite(v) and 0 <= v <= 1.0e4)):
+                raise ParameterError(f"section {sec.name!r}: viscous = {v!r} is not allowed: "
+                                     "must be >= 0 and <= 1e4 N*m*s/rad/m")
 
     # --- derived
     @property
@@ -266,6 +344,32 @@ class DrillString:
     def inertia(self) -> float:
         """Polar inertia of the sections, kg*m^2 (without the bit's lumped inertia)."""
         return float(sum(s.inertia for s in self.sections))
+
+    def inclination(self, md) -> np.ndarray:
+        """The well's inclination at measured depths ``md`` (m), rad.
+
+        Parameters
+        ----------
+        md : array_like
+            m.
+        """
+        w = np.array(self.well)
+        return np.interp(md, w[:, 0], w[:, 1])
+
+    def side_torque(self, section: Section, md) -> tuple[np.ndarray, np.ndarray]:
+        """Static and sliding side-friction torque per metre of ``section`` at ``md``, N*m/m.
+
+        Parameters
+        ----------
+        section : Section
+        md : array_like
+            Measured depths, m.
+        """
+        f = self.side_friction
+        area = math.pi * (section.outer_diameter ** 2 - section.inner_diameter ** 2) / 4
+        base = (f.gravity * area * (section.density - f.mud_density) * 0.5
+                * section.outer_diameter * np.sin(self.inclination(md)))
+        return f.static_friction * base, f.dynamic_friction * base
 
     @property
     def time_step(self) -> float:
@@ -303,10 +407,16 @@ class DrillString:
     def to_dict(self) -> dict[str, Any]:
         """Plain data (SI), the inverse of :meth:`from_dict`."""
         bit = self.bit.to_dict()
-        return {"name": self.name,
-                "sections": [{"name": s.name, **s.to_dict()} for s in self.sections],
-                "viscous": self.viscous, "bit": bit, "top_drive": self.top_drive.to_dict(),
-                "platform_height": self.platform_height, "cell_length": self.cell_length}
+        out = {"name": self.name,
+               "sections": [{"name": s.name, **s.to_dict(),
+                             **({} if s.viscous is None else {"viscous": s.viscous})}
+                            for s in self.sections],
+               "viscous": self.viscous, "bit": bit, "top_drive": self.top_drive.to_dict(),
+               "platform_height": self.platform_height, "cell_length": self.cell_length}
+        if self.side_friction.static_friction > 0 or self.well != ((0.0, 0.0),):
+            out["side_friction"] = self.side_friction.to_dict()
+            out["well"] = [list(w) for w in self.well]
+        return out
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> DrillString:
@@ -319,8 +429,10 @@ class DrillString:
         """
         d = dict(data)
         secs = tuple(Section(**s) for s in d.pop("sections"))
+        side = SideFriction(**d.pop("side_friction", {}))
+        well = tuple(tuple(w) for w in d.pop("well", [(0.0, 0.0)]))
         return cls(secs, bit=Bit(**d.pop("bit")), top_drive=TopDrive(**d.pop("top_drive")),
-                   **d)
+                   side_friction=side, well=well, **d)
 
     def replace(self, **changes) -> DrillString:
         """A copy with fields changed (SI), validated again.
@@ -362,12 +474,17 @@ class DrillString:
         for k, raw in enumerate(raw_secs, 1):
             raw = dict(_table(raw, f"section {k}", where))
             name = str(raw.pop("name", f"section {k}"))
+            sec_visc = None
+            if "viscous" in raw:
+                sec_visc = _unit(units, raw.pop("viscous"), "N*m*s/rad/m",
+                                 f"section {name!r} viscous", where)
             missing = [n for n in ("length", "outer_diameter", "inner_diameter")
                        if not any(a in raw for a in Section.spec(n).all_names)]
             if missing:
                 raise ParameterError(f"{where}: section {name!r} needs {', '.join(missing)}")
             try:
-                secs.append(Section.from_mapping(raw, base=Section(name=name)))
+                secs.append(Section.from_mapping(raw, base=Section(name=name,
+                                                                   viscous=sec_visc)))
             except ParameterError as exc:
                 raise ParameterError(f"{where}: section {name!r}: {exc}") from None
         damping = dict(_table(data.get("damping", {}), "damping", where))
@@ -398,9 +515,12 @@ class DrillString:
             if set(grid) != {"cell_length"}:
                 raise ParameterError(f"{where}: [grid] takes only 'cell_length' (e.g. \"10 m\")")
             cell = _unit(units, grid["cell_length"], "m", "grid.cell_length", where)
+        side = _mapping(SideFriction, _table(data.get("side_friction", {}), "side_friction",
+                                             where), "side_friction", where)
+        well = _well(data.get("well"), where)
         try:
             return cls(tuple(secs), viscous, bit, top, height, cell,
-                       str(data.get("name", "drill string")))
+                       str(data.get("name", "drill string")), side, well)
         except ParameterError as exc:
             raise ParameterError(f"{where}: {exc}") from None
 
@@ -427,6 +547,25 @@ class DrillString:
                               "impedance_N_m_s_rad": s.impedance} for s in self.sections],
                 "cells": self.cells(), "time_step_ms": self.time_step * 1e3,
                 "platform_height_m": self.platform_height}
+
+
+def _well(raw, where: str) -> tuple:
+    """The ``[well]`` table: ``measured_depth`` and ``inclination`` lists with units."""
+    from .. import units
+
+    if raw is None:
+        return ((0.0, 0.0),)
+    raw = _table(raw, "well", where)
+    if set(raw) != {"measured_depth", "inclination"}:
+        raise ParameterError(f"{where}: [well] takes measured_depth and inclination (lists "
+                             'of the same length, e.g. ["0 m", "500 m"] and ["0 deg", "3 deg"])')
+    md, inc = raw["measured_depth"], raw["inclination"]
+    if not (isinstance(md, list) and isinstance(inc, list) and md and len(md) == len(inc)):
+        raise ParameterError(f"{where}: [well] measured_depth and inclination must be lists "
+                             "of the same length")
+    return tuple((_unit(units, a, "m", "well.measured_depth", where),
+                  _unit(units, b, "rad", "well.inclination", where))
+                 for a, b in zip(md, inc, strict=True))
 
 
 def _table(v, what: str, where: str) -> dict:

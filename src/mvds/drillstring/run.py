@@ -1,13 +1,14 @@
 """Running the torsional wave model: :func:`simulate` and its :class:`StringRun` (SI).
 
 The summary statistics are taken over the second half of the run (after the start-up
-transient): docs/theory.md, section 10.6.
+transient): docs/theory.md, section 22.6.
 """
 
 from __future__ import annotations
 
+import functools
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -58,10 +59,25 @@ def _layout(string: DrillString):
     dx = np.array([s.wave_speed * dt for s in string.sections])
     mass = rho_j * dx
     damp = np.ones(len(cells))
-    for i, n in enumerate(cells):
-        if n >= 2 and string.viscous > 0:  # interior nodes carry the section's k L
-            k = string.viscous * n / (n - 1)
-            damp[i] = math.exp(-k * dt / rho_j[i])
+    side_s = np.zeros(o)
+    side_d = np.zeros(o)
+    top = 0.0
+    for i, (n, sec) in enumerate(zip(cells, string.sections, strict=True)):
+        k = string.viscous if sec.viscous is None else sec.viscous
+        if n >= 2 and k > 0:  # interior nodes carry the section's k L
+            damp[i] = math.exp(-k * n / (n - 1) * dt / rho_j[i])
+        if n >= 2 and string.side_friction.static_friction > 0:
+            # interior nodes carry the section's friction; in the last one the bit's node
+            # carries a half cell (S2)
+            bottom = i == len(cells) - 1
+            md = top + dx[i] * np.arange(1, n + bottom)
+            fs, fd = string.side_torque(sec, md)
+            scale = dx[i] * np.full(md.size, (n - 0.5 * bottom) / (n - 1))
+            if bottom:
+                scale[-1] = 0.5 * dx[i]
+            side_s[off[i] + 1:off[i] + n + bottom] = fs * scale
+            side_d[off[i] + 1:off[i] + n + bottom] = fd * scale
+        top += n * dx[i]
     # the platform: the node nearest to height h above the bit
     h = string.platform_height
     p_node = None
@@ -76,14 +92,14 @@ def _layout(string: DrillString):
     for i, n in enumerate(cells):
         depth.extend(depth[-1] + dx[i] * np.arange(1, n + 1))
     return (np.array(off, dtype=np.int64), np.array(cells, dtype=np.int64), zeta, mass, damp,
-            int(p_node), np.array(depth))
+            int(p_node), np.array(depth), side_s, side_d)
 
 
 @dataclass
 class StringRun:
     """One run of the string (:func:`simulate`): time series and the space-time record, SI.
 
-    Attributes
+    Parameters
     ----------
     string : DrillString
     surface_speed : float
@@ -91,7 +107,7 @@ class StringRun:
     time : ndarray
         s, every CFL step.
     surface_speed_t, surface_torque, bit_speed, bit_torque, platform_speed : ndarray
-        rad/s and N*m.
+        rad/s and N*m, at :attr:`time`.
     stuck : ndarray of bool
         The bit is stuck.
     depth : ndarray
@@ -101,7 +117,7 @@ class StringRun:
     energy : dict
         J: ``work``, ``viscous``, ``bit``, ``numerical`` (implicit steps of the lumped
         inertias), ``string`` (kinetic + strain at the end), ``bit_kinetic``,
-        ``top_kinetic``.
+        ``top_kinetic``, ``side`` (side friction).
     elapsed_s : float
         Wall time of the kernel.
     """
@@ -121,7 +137,6 @@ class StringRun:
     frame_torque: np.ndarray
     energy: dict
     elapsed_s: float = 0.0
-    _summary: dict | None = field(default=None, repr=False)
 
     @property
     def duration(self) -> float:
@@ -136,14 +151,16 @@ class StringRun:
         """(work - stored - dissipated) / work: 0 up to round-off for the scheme (W1-B3)."""
         e = self.energy
         stored = e["string"] + e["bit_kinetic"] + e["top_kinetic"]
-        lost = e["viscous"] + e["bit"] + e["numerical"]
+        lost = e["viscous"] + e["bit"] + e["numerical"] + e["side"]
         return (e["work"] - stored - lost) / max(abs(e["work"]), 1e-300)
 
     def summary(self) -> dict[str, Any]:
         """The run's summary (second half of the run), JSON-ready; see docs/user_guide.md."""
-        if self._summary is None:
-            self._summary = _summary(self)
-        return self._summary
+        return self._summary_cache
+
+    @functools.cached_property
+    def _summary_cache(self) -> dict[str, Any]:
+        return _summary(self)
 
     def speed_csv(self) -> str:
         """The platform's speed as ``--speed-file`` text (``time_s,rpm``, every step)."""
@@ -184,7 +201,7 @@ class StringRun:
 
 def simulate(string: DrillString, surface_speed: float, duration: float = DEFAULT_DURATION,
              frames: int = DEFAULT_FRAMES) -> StringRun:
-    """Run the torsional wave model from rest (docs/theory.md, section 10).
+    """Run the torsional wave model from rest (docs/theory.md, section 22).
 
     Parameters
     ----------
@@ -213,7 +230,7 @@ def simulate(string: DrillString, surface_speed: float, duration: float = DEFAUL
         raise ParameterError(f"frames = {frames!r} is not allowed: an integer in 0..10000")
     nsteps = string.check_budget(duration)
     dt = string.time_step
-    off, cells, zeta, mass, damp, p_node, depth = _layout(string)
+    off, cells, zeta, mass, damp, p_node, depth, side_s, side_d = _layout(string)
     rec = max(1, nsteps // frames) if frames else 0
     frame_steps = (np.unique(np.append(np.arange(rec, nsteps + 1, rec), nsteps)) if frames
                    else np.zeros(0, dtype=int))
@@ -229,9 +246,11 @@ def simulate(string: DrillString, surface_speed: float, duration: float = DEFAUL
     run_kernel(off, cells, zeta, mass, damp, dt, nsteps, 0 if td.mode == "speed" else 1, surf,
                td.ramp_time, td.inertia, td.kp, td.ki, b.static_friction * wr, wr,
                b.static_friction, b.dynamic_friction, b.weakening_speed, b.inertia, p_node,
-               rec, arrs[0], arrs[1], arrs[2], arrs[3], stuck, arrs[4], fw, ft, en)
+               rec, side_s, side_d, string.side_friction.threshold_speed, arrs[0], arrs[1],
+               arrs[2], arrs[3], stuck, arrs[4], fw, ft, en)
     elapsed = _time.perf_counter() - t0
-    names = ("work", "viscous", "bit", "numerical", "string", "bit_kinetic", "top_kinetic")
+    names = ("work", "viscous", "bit", "numerical", "string", "bit_kinetic", "top_kinetic",
+             "side")
     return StringRun(string, surf, np.arange(nsteps + 1) * dt, arrs[0], arrs[1], arrs[2],
                      arrs[3], arrs[4], stuck.astype(bool), depth,
                      frame_steps * dt, fw, ft,

@@ -1,4 +1,4 @@
-"""The torsional wave model of the drill string in Riemann invariants (docs/theory.md, section 10).
+"""The torsional wave model of the drill string in Riemann invariants (docs/theory.md, section 22).
 
 Along the string (x down from the surface), the angular speed omega and the torque tau
 (transmitted downward) obey
@@ -11,8 +11,8 @@ the invariants alpha = omega + tau / zeta (travels down at c) and beta = omega -
 (no numerical diffusion); omega = (alpha + beta) / 2, tau = zeta (alpha - beta) / 2. The
 boundary and interface conditions and the damping step are in :func:`_run`.
 
-The kernel is self-contained (it inlines nothing from other modules), so numba's own cache
-keyed on this file is sound.
+The kernel inlines nothing from other modules; it is compiled with mvds's ``njit``
+(:mod:`mvds._jit`), stamped with the package's source hash like the engine.
 """
 
 from __future__ import annotations
@@ -20,13 +20,14 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+
+from .._jit import njit
 
 __all__ = ["run_kernel"]
 
 #: Index of the energy totals returned by the kernel (J).
-E_WORK, E_VISCOUS, E_BIT, E_NUMERICAL, E_STRING, E_BIT_KINETIC, E_TOP_KINETIC = range(7)
-N_ENERGY = 7
+E_WORK, E_VISCOUS, E_BIT, E_NUMERICAL, E_STRING, E_BIT_KINETIC, E_TOP_KINETIC, E_SIDE = range(8)
+N_ENERGY = 8
 
 
 @njit(cache=True)
@@ -66,8 +67,30 @@ def _bit_speed(R, K, Ts, Wr, mu_s, mu_d, wv, guess):
 
 
 @njit(cache=True)
+def _side_step(w, w_before, f_s, f_d, thr, dt, m):
+    """The node's speed after a step of side friction (S2): static torque f_s, sliding f_d
+    (N*m), node inertia m; the static regime below ``thr`` (of the speed before the step), or
+    for thr = 0 when f_s can stop the node within the step (exact Coulomb)."""
+    if thr > 0.0:
+        static = abs(w_before) < thr
+        sg = 1.0 if w_before > 0.0 else -1.0
+    else:
+        static = abs(w) * m <= f_s * dt
+        sg = 1.0 if w > 0.0 else -1.0
+    if static:
+        imp = f_s * dt / m
+        if abs(w) <= imp:
+            return 0.0
+        return w - imp if w > 0.0 else w + imp
+    w2 = w - sg * f_d * dt / m
+    if thr == 0.0 and w2 * w < 0.0:
+        return 0.0
+    return w2
+
+
+@njit(cache=True)
 def run_kernel(off, ncell, zeta, mass, damp, dt, nsteps, top_mode, surf, ramp, I_td, kp, ki,
-               Ts, Wr, mu_s, mu_d, wv, I_b, p_node, rec_every,
+               Ts, Wr, mu_s, mu_d, wv, I_b, p_node, rec_every, side_s, side_d, side_thr,
                w_top, tau_top, w_bit, tau_bit, stuck, w_plat, frames_w, frames_tau, energy):
     """March the string ``nsteps`` CFL steps from rest (SI).
 
@@ -80,8 +103,12 @@ def run_kernel(off, ncell, zeta, mass, damp, dt, nsteps, top_mode, surf, ramp, I
         factor exp(-k_i dt / (rho J_i)) of an interior node per step.
     dt : float
         CFL step, s.
+    nsteps : int
+        Steps to take.
     top_mode : int
-        0: prescribed surface speed; 1: PI controller with inertia I_td, gains kp, ki.
+        0: prescribed surface speed; 1: PI controller.
+    I_td, kp, ki : float
+        Top-drive inertia (kg*m^2) and PI gains (N*m*s/rad, N*m/rad) of mode 1.
     surf, ramp : float
         Surface speed (reference), rad/s, and the ramp time from rest, s.
     Ts, Wr, mu_s, mu_d, wv, I_b : float
@@ -89,6 +116,12 @@ def run_kernel(off, ncell, zeta, mass, damp, dt, nsteps, top_mode, surf, ramp, I
         (0: constant mu_d), lumped inertia at the bit.
     p_node : int
         Slot of the platform's node.
+    side_s, side_d : float arrays (slots,)
+        Side friction of each node (S2), N*m: the largest torque the wall holds a stuck node
+        with, and the sliding torque (0: none; boundary slots are 0).
+    side_thr : float
+        Speed below which a node is in the static regime (Aarsnes and Shor's o_thres), rad/s;
+        0: exact Coulomb (stuck when the static torque can stop the node within the step).
     rec_every : int
         Steps between frames of ``frames_w`` / ``frames_tau`` (rows: frames; columns: nodes
         from the surface down, interfaces once); the last step is always a frame.
@@ -96,10 +129,12 @@ def run_kernel(off, ncell, zeta, mass, damp, dt, nsteps, top_mode, surf, ramp, I
         Filled: surface speed and torque, bit speed and torque on the bit, platform speed.
     stuck : int8 array (nsteps + 1,)
         Filled: 1 while the bit is stuck.
+    frames_w, frames_tau : float arrays (frames, nodes)
+        Filled: the space-time record of speed (rad/s) and torque (N*m).
     energy : float array (N_ENERGY,)
         Filled: work of the top drive (the motor's in 'pi' mode), dissipated by viscous
-        damping, at the bit, by the implicit steps of the lumped inertias (numerical), and at
-        the end: string energy, bit and top-drive kinetic energy (J).
+        damping, at the bit, by the implicit steps of the lumped inertias (numerical), at
+        the end: string energy, bit and top-drive kinetic energy, and by side friction (J).
     """
     ns = off.shape[0]
     last = off[ns - 1] + ncell[ns - 1]
@@ -112,10 +147,20 @@ def run_kernel(off, ncell, zeta, mass, damp, dt, nsteps, top_mode, surf, ramp, I
     d_visc = 0.0
     d_bit = 0.0
     d_num = 0.0
+    d_side = 0.0
+    side = False
+    for j in range(side_s.shape[0]):
+        if side_s[j] > 0.0 or side_d[j] > 0.0:
+            side = True
+            break
+    wprev = np.zeros(last + 1)
     nframe = 0
     stuck[0] = 1 if Ts > 0.0 else 0
     for n in range(1, nsteps + 1):
         t = n * dt
+        if side and side_thr > 0.0:
+            for j in range(last + 1):
+                wprev[j] = 0.5 * (A[j] + B[j])
         # transport: alpha one cell down, beta one cell up (exact at the CFL step)
         for i in range(ns):
             o = off[i]
@@ -184,6 +229,32 @@ def run_kernel(off, ncell, zeta, mass, damp, dt, nsteps, top_mode, surf, ramp, I
                 d_visc += 0.5 * mi * (w * w - w2 * w2)
                 A[j] = w2 + s
                 B[j] = w2 - s
+        # side friction of the interior nodes (S2): Coulomb with stiction, tau unchanged
+        if side:
+            for i in range(ns):
+                o = off[i]
+                mi = mass[i]
+                for j in range(o + 1, o + ncell[i]):
+                    if side_s[j] == 0.0 and side_d[j] == 0.0:
+                        continue
+                    w = 0.5 * (A[j] + B[j])
+                    s = 0.5 * (A[j] - B[j])
+                    w2 = _side_step(w, wprev[j], side_s[j], side_d[j], side_thr, dt, mi)
+                    d_side += 0.5 * mi * (w * w - w2 * w2)
+                    A[j] = w2 + s
+                    B[j] = w2 - s
+            if side_s[last] > 0.0 or side_d[last] > 0.0:  # the bit's half cell
+                w = w_bit[n]
+                mh = 0.5 * mass[ns - 1]
+                w2 = _side_step(w, wprev[last], side_s[last], side_d[last], side_thr, dt, mh)
+                if w2 != w:
+                    d = w - w2
+                    d_side += 0.25 * mass[ns - 1] * (B[last] ** 2 - (B[last] - d) ** 2)
+                    A[last] -= d
+                    B[last] -= d
+                    w_bit[n] = w2
+                    wb = w2
+                    stuck[n] = 1 if w2 == 0.0 else 0
         w_plat[n] = w_bit[n] if p_node == last else 0.5 * (A[p_node] + B[p_node])
         if rec_every > 0 and (n % rec_every == 0 or n == nsteps) and nframe < frames_w.shape[0]:
             _frame(A, B, off, ncell, zeta, frames_w, frames_tau, nframe)
@@ -204,6 +275,7 @@ def run_kernel(off, ncell, zeta, mass, damp, dt, nsteps, top_mode, surf, ramp, I
     energy[4] = es
     energy[5] = 0.5 * I_b * wb * wb
     energy[6] = 0.5 * I_td * wt * wt if top_mode == 1 else 0.0
+    energy[7] = d_side
 
 
 @njit(cache=True)
