@@ -5,12 +5,12 @@ string's torsional stick-slip. :func:`simulate` runs the string (Riemann invaria
 CFL step, velocity-weakening bit with stiction, prescribed or PI-controlled top drive) and
 :class:`mvds.drillstring.term.DrillStringSpeed` is the shell-speed term that puts the
 string's speed at the platform into a :class:`mvds.drive.Drive`. The model is in
-docs/theory.md, section 10.
+docs/theory.md, section 22.
 """
 
-from .config import Bit, DrillString, Section, TopDrive
+from .config import Bit, DrillString, Section, SideFriction, TopDrive
 from .modal import first_mode_period, uniform_first_mode_period
 from .run import StringRun, dominant_period, simulate
 
-__all__ = ["Bit", "DrillString", "Section", "StringRun", "TopDrive", "dominant_period",
+__all__ = ["Bit", "DrillString", "Section", "SideFriction", "StringRun", "TopDrive", "dominant_period",
            "first_mode_period", "simulate", "uniform_first_mode_period"]

@@ -12,7 +12,7 @@ _DESCRIPTION = ("Torsional wave model of the drill string in Riemann invariants 
                 "stiction, a prescribed or PI-controlled top drive. Prints the summary of the "
                 "second half of the run; --out writes bit_speed.csv (the platform's speed, "
                 "for --speed-file), a NetCDF of speed and torque along the string, and figures. "
-                "docs/theory.md, section 10.")
+                "docs/theory.md, section 22.")
 
 #: The keys ``--set`` takes: the bit's and the top drive's fields, and three of the string.
 STRING_KEYS = ("viscous", "platform_height", "cell_length")

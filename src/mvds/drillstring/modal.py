@@ -1,4 +1,4 @@
-"""The first torsional mode of a string in closed form (docs/theory.md, section 10.5).
+"""The first torsional mode of a string in closed form (docs/theory.md, section 22.3).
 
 For the perturbation about a steady rotation, the top drive at prescribed speed is a node
 (omega = 0), the bit off bottom is a free end carrying its lumped inertia I_B. In a uniform

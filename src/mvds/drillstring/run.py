@@ -1,7 +1,7 @@
 """Running the torsional wave model: :func:`simulate` and its :class:`StringRun` (SI).
 
 The summary statistics are taken over the second half of the run (after the start-up
-transient): docs/theory.md, section 22.6.
+transient): docs/theory.md, section 22.4.
 """
 
 from __future__ import annotations

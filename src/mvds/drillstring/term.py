@@ -5,7 +5,7 @@ process) and gives the platform the string's speed at its height, as the piecewi
 profile that ``mvds drillstring --out`` writes to ``bit_speed.csv``: the knots are the same
 floats that ``--speed-file bit_speed.csv`` reads back (r/min to rad/s by the unit parser's
 factor), so both give the same critical angle bit for bit. The platform does not act back on
-the string: docs/theory.md, section 22.7 compares the torques.
+the string: docs/theory.md, section 22.5 compares the torques.
 """
 
 from __future__ import annotations
