@@ -12,5 +12,5 @@ from .config import Bit, DrillString, Section, SideFriction, TopDrive
 from .modal import first_mode_period, uniform_first_mode_period
 from .run import StringRun, dominant_period, simulate
 
-__all__ = ["Bit", "DrillString", "Section", "SideFriction", "StringRun", "TopDrive", "dominant_period",
-           "first_mode_period", "simulate", "uniform_first_mode_period"]
+__all__ = ["Bit", "DrillString", "Section", "SideFriction", "StringRun", "TopDrive",
+           "dominant_period", "first_mode_period", "simulate", "uniform_first_mode_period"]
