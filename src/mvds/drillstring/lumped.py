@@ -19,7 +19,7 @@ motor torque (the controller's integral is a state). The bottom node carries hal
 plus I_B and the bit torque.
 
 Stick-slip at the bit is exact and event driven (no regularisation). In slip the bit torque is
-sign * mu(|omega_B|) WOB r_t with the sign of the direction of motion fixed for the phase, and a
+sign * mu(abs(omega_B)) WOB r_t with the sign of the direction of motion fixed for the phase, and a
 terminal event stops the integration where the bit speed crosses zero. In stick the bit
 node's speed is held at 0 (its derivative is zeroed) and a terminal event stops the
 integration where the holding torque -- the bit segment's torque from the node above, what
