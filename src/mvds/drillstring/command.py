@@ -140,7 +140,9 @@ def _print(s: dict, string, written) -> None:
     print("mvds drillstring: torsional stick-slip of the drill string")
     secs = ", ".join(f"{x.name} {x.length:g} m" for x in string.sections)
     print(f"  {s['string']}: {s['length_m']:g} m ({secs}); {s['cells']} cells, "
-          f"step {s['time_step_ms']:.3g} ms")
+          f"step {s['time_step_ms']:.3g} ms"
+          + (f"; section lengths rounded to whole cells by up to {s['grid_length_error_m']:.3g} m"
+             if s["grid_length_error_m"] > 1e-6 else ""))
     print(f"  surface speed {s['surface_speed_rpm']:.4g} r/min; statistics over "
           f"{s['window_s'][0]:.1f}-{s['window_s'][1]:.1f} s")
     print(f"  first torsional mode period {s['first_mode_period_s']:.4f} s")
