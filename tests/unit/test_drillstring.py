@@ -428,3 +428,21 @@ def test_peer_aarsnes_shor_case_agrees_with_their_code():
     assert ours["torque_min"] == pytest.approx(theirs["torque_min"], rel=0.12)
     assert ours["torque_max"] == pytest.approx(theirs["torque_max"], rel=0.12)
     assert ours["stuck"] == pytest.approx(theirs["stuck"], abs=0.08)
+
+
+def test_startup_of_a_platform_in_a_drill_string():
+    from mvds import Design
+    from mvds.drillstring.term import DrillStringSpeed
+    from mvds.drive import Drive
+    from mvds.search import critical_deviation
+    from mvds.studies.startup import critical_startup
+
+    s = DrillString()
+    r = critical_startup(Design(), 60 * RPM, 5.0, string=s, settling_time=20.0)
+    # the same as the string with that top-drive ramp, run by hand
+    term = DrillStringSpeed(s.replace(top_drive=s.top_drive.replace(ramp_time=5.0)),
+                            60 * RPM, 25.0)
+    ref = critical_deviation(Design(), drive=Drive((term,)), horizon=25.0)
+    assert (r.lower, r.upper) == (ref.lower, ref.upper)
+    with pytest.raises(ParameterError, match="no dwell"):
+        critical_startup(Design(), 60 * RPM, 5.0, dwell_speed=1.0, dwell_time=2.0, string=s)

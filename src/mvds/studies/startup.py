@@ -146,7 +146,7 @@ def critical_startup(design: Design, speed: float, ramp_time: float, *,
                      friction: FrictionModel | None = None,
                      contact: ContactModel | None = None,
                      tolerance: float = DEFAULT_TOLERANCE,
-                     settling_time: float = SETTLING_TIME):
+                     settling_time: float = SETTLING_TIME, string=None):
     """Critical deviation angle (Sec. 3.2, by simulation) of one start-up schedule.
 
     Parameters
@@ -163,6 +163,10 @@ def critical_startup(design: Design, speed: float, ramp_time: float, *,
         Bisection tolerance on the deviation, rad.
     settling_time : float
         Simulated time after the profile ends, s (the horizon is profile + settling time).
+    string : DrillString, optional
+        The platform turns with this drill string: the ramp is the top drive's (its
+        ``ramp_time``) to the surface speed ``speed``, and the shell speed is the string's at
+        the platform over ramp + settling time (docs/theory.md, section 22). No dwell.
 
     Returns
     -------
@@ -175,6 +179,9 @@ def critical_startup(design: Design, speed: float, ramp_time: float, *,
     if not (math.isfinite(settling_time) and settling_time > 0):
         raise ParameterError(f"settling_time = {settling_time!r} s is not allowed: must be "
                              "finite and > 0")
+    if string is not None:
+        return _string_startup(design, speed, ramp_time, dwell_time, friction, contact,
+                               tolerance, settling_time, string)
     profile = startup_profile(speed, ramp_time, dwell_speed, dwell_time)
     if profile is None:
         return critical_deviation(design, speed, friction=friction, contact=contact,
@@ -417,13 +424,30 @@ def plot_startup(plan: StartupPlan, ax=None):
     return ax
 
 
+def _string_startup(design, speed, ramp_time, dwell_time, friction, contact, tolerance,
+                    settling_time, string):
+    """:func:`critical_startup` of a platform in a drill string (the top drive ramps)."""
+    from ..drillstring.term import DrillStringSpeed
+    from ..drive import Drive
+    from ..search import critical_deviation
+
+    if dwell_time:
+        raise ParameterError("a drill string's start-up is the top drive's ramp: no dwell "
+                             "(drop --dwell-speed and --dwell-time)")
+    top = string.top_drive.replace(ramp_time=float(ramp_time))
+    horizon = float(ramp_time) + settling_time
+    term = DrillStringSpeed(string.replace(top_drive=top), speed, horizon)
+    return critical_deviation(design, drive=Drive((term,)), friction=friction,
+                              contact=contact, tolerance=tolerance, horizon=horizon)
+
+
 def plan_startup(design: Design | None = None, speed: float = SPEED_120_RPM,
                  ramp_times=DEFAULT_RAMP_TIMES, *, dwell_speed: float = 0.0,
                  dwell_time: float = 0.0, static_friction_range=None,
                  static_friction_points: int = 5, friction: FrictionModel | None = None,
                  contact: ContactModel | None = None, tolerance: float = DEFAULT_TOLERANCE,
                  settling_time: float = SETTLING_TIME, refine: bool = True,
-                 xtol: float = RAMP_XTOL) -> StartupPlan:
+                 xtol: float = RAMP_XTOL, string=None) -> StartupPlan:
     """Critical deviation angle over start-up ramp times and the recommended ramp.
 
     Parameters
@@ -451,6 +475,9 @@ def plan_startup(design: Design | None = None, speed: float = SPEED_120_RPM,
         Refine the best listed ramp by bounded minimisation (scipy.optimize.minimize_scalar).
     xtol : float
         Absolute tolerance of that refinement, s.
+    string : DrillString, optional
+        The platform turns with this drill string; the ramps are the top drive's, ``speed``
+        the surface speed (:func:`critical_startup`).
 
     Returns
     -------
@@ -502,7 +529,7 @@ def plan_startup(design: Design | None = None, speed: float = SPEED_120_RPM,
                     r = critical_startup(d, speed, t, dwell_speed=dwell_speed,
                                          dwell_time=dwell_time, friction=friction,
                                          contact=contact, tolerance=tolerance,
-                                         settling_time=settling_time)
+                                         settling_time=settling_time, string=string)
                 except ParameterError as exc:  # no critical angle for this schedule
                     vals[j] = math.nan
                     notes.append(f"ramp {t:g} s, mu_s {mus[j]:g}: {exc}")
@@ -584,6 +611,9 @@ def register(subparsers):
                    help="also plan step-and-dwell schedules: step to this speed, hold it for "
                         "--dwell-time, then ramp (default: none)")
     p.add_argument("--dwell-time", metavar="TIME", help='dwell duration, e.g. "5 s"')
+    p.add_argument("--drillstring", metavar="STRING.toml",
+                   help="the platform turns with this drill string: the ramps are the top "
+                        "drive's, --speed the surface speed (docs/theory.md, section 22)")
     p.add_argument("--static-friction-range", nargs=2, metavar=("LO", "HI"),
                    help="worst case over mu_s in [LO, HI] (default: the design's mu_s only)")
     p.add_argument("--static-friction-points", type=int, default=5, metavar="N",
@@ -630,9 +660,15 @@ def run(args) -> int:
     if args.static_friction_range is not None:
         mu_range = tuple(Design.parse_value("valve_static_friction", v)[1]
                          for v in args.static_friction_range)
+    string = None
+    if args.drillstring is not None:
+        from ..drillstring.config import DrillString
+
+        string = DrillString.from_toml(args.drillstring)
     kw = dict(static_friction_range=mu_range,
               static_friction_points=args.static_friction_points,
-              friction=friction_model(args), tolerance=tol, settling_time=settling)
+              friction=friction_model(args), tolerance=tol, settling_time=settling,
+              string=string)
     plan = plan_startup(design, speed, ramps, **kw)
     summary = plan.summary()
     dwell = None
@@ -649,10 +685,12 @@ def run(args) -> int:
 
             written += [pathlib.Path(w) for w in dwell.write(pathlib.Path(args.out) / "dwell")]
     summary["files"] = [str(w) for w in written]
+    summary["drill_string"] = None if string is None else string.name
     if args.json:
         print(json.dumps(summary, indent=2, allow_nan=False))
         return 0
-    _print(plan, "from rest")
+    _print(plan, "from rest" if string is None else
+           f"of the top drive (shell in drill string {string.name!r}) from rest")
     if dwell is not None:
         _print(dwell, f"after {dwell.dwell_speed * 30 / math.pi:.4g} r/min for "
                       f"{dwell.dwell_time:g} s")
