@@ -138,7 +138,8 @@ def _blank(text):
     return text or None
 
 
-def parse_run(texts: dict[str, str], speed_file: str | None = None):
+def parse_run(texts: dict[str, str], speed_file: str | None = None,
+              drillstring: str | None = None):
     """Parse the simulation / search inputs with the CLI's own parsers.
 
     Parameters
@@ -149,6 +150,10 @@ def parse_run(texts: dict[str, str], speed_file: str | None = None):
         text means "not given", as an absent option.
     speed_file : str, optional
         Path of a speed CSV (``time_s,rpm``).
+    drillstring : str, optional
+        Path of a drill-string TOML (``examples/drillstring.toml``): with the
+        ``surface_speed`` text, the string's speed at the platform is the shell speed
+        (``profile`` is then its :class:`mvds.drillstring.term.DrillStringSpeed`).
 
     Returns
     -------
@@ -172,10 +177,14 @@ def parse_run(texts: dict[str, str], speed_file: str | None = None):
             op[name] = si
     ns = Namespace(**{k: _blank(texts.get(k)) for k in (
         "torsional_amplitude", "torsional_frequency", "torsional_phase", "axial_amplitude",
-        "axial_frequency", "axial_phase", "axial_mass", "duration")})
+        "axial_frequency", "axial_phase", "axial_mass", "duration", "surface_speed")})
     ns.friction = texts.get("friction", "coulomb")
     ns.contact = texts.get("contact", "compliant")
     ns.speed_file = speed_file
+    ns.drillstring, ns.string_duration = drillstring, None
+    if drillstring is not None and "speed" in op:
+        raise ParameterError("the drill string defines the shell speed by itself: clear the "
+                             "shell speed (set the string's surface speed instead)")
     tors, axial, profile, friction, contact, solver = _vibration(ns)
     return {"deviation": op.get("deviation"), "speed": op.get("speed"), "torsional": tors,
             "axial": axial, "profile": profile, "friction": friction, "contact": contact,
@@ -499,6 +508,7 @@ _RUN_FIELDS = (
     ("axial_frequency", "axial frequency F (Eq. 35), rad/s or Hz", ""),
     ("axial_phase", "axial phase G (Eq. 35)", ""),
     ("duration", "simulated time (blank: 300 s; search: 20 s under vibration)", ""),
+    ("surface_speed", "surface speed of the drill string (with a string file)", ""),
 )
 
 
@@ -600,6 +610,8 @@ class Explorer:
                                          width=260, css_classes=["mvds-in-contact"])
         self.speed_file = pn.widgets.FileInput(accept=".csv", width=260,
                                                css_classes=["mvds-in-speed-file"])
+        self.string_file = pn.widgets.FileInput(accept=".toml", width=260,
+                                                css_classes=["mvds-in-string-file"])
         self.sim_run = self._button("Simulate", "sim-run")
         self.sim_cancel = self._button("Cancel", "sim-cancel", "warning")
         self.sim_cancel.disabled = True
@@ -618,7 +630,10 @@ class Explorer:
             pn.pane.Markdown("speed file (CSV `time_s,rpm`: the whole shell speed)"),
             self.speed_file, r["torsional_amplitude"], r["torsional_frequency"],
             r["torsional_phase"], r["axial_amplitude"], r["axial_frequency"], r["axial_phase"],
-            self.friction, self.contact, r["duration"], width=330)
+            self.friction, self.contact, r["duration"],
+            pn.pane.Markdown("drill string (TOML as `examples/drillstring.toml`: its speed at "
+                             "the platform is the whole shell speed; clear ω)"),
+            self.string_file, r["surface_speed"], width=330)
         sim_tab = pn.Row(run_col, pn.Column(
             pn.Row(self.sim_run, self.sim_cancel, self.sim_progress), self.sim_status,
             self.sim_result, csim, sizing_mode="stretch_width"))
@@ -716,10 +731,15 @@ class Explorer:
         if self.speed_file.value:
             path = pathlib.Path(self._tmp.name) / "speed.csv"
             path.write_bytes(self.speed_file.value)
+        string = None
+        if self.string_file.value:
+            string = pathlib.Path(self._tmp.name) / "string.toml"
+            string.write_bytes(self.string_file.value)
         texts = {k: w.value for k, w in self.run_inputs.items()}
         texts.update(friction=self.friction.value, contact=self.contact.value)
-        spec = parse_run(texts, str(path) if path else None)
-        if path is not None and spec["speed"] is None:
+        spec = parse_run(texts, str(path) if path else None,
+                         str(string) if string else None)
+        if (path is not None or string is not None) and spec["speed"] is None:
             spec["speed"] = 0.0  # the file gives the whole speed (as the CLI)
         return spec
 

@@ -83,6 +83,20 @@ def test_run_inputs_refused_like_the_cli(capsys):
     assert s["solver"].duration == 5.0 and s["torsional"] is None
 
 
+def test_drill_string_input_is_read_like_the_cli(capsys):
+    from mvds.drillstring.term import DrillStringSpeed
+
+    f = "examples/drillstring.toml"
+    s = explore.parse_run({"speed": "", "surface_speed": "60 rpm"}, drillstring=f)
+    assert isinstance(s["profile"], DrillStringSpeed) and s["speed"] is None
+    assert s["profile"].surface_speed == pytest.approx(2 * math.pi)
+    with pytest.raises(Exception) as exc:
+        explore.parse_run({"speed": ""}, drillstring=f)
+    assert str(exc.value) == _cli_line(["simulate", "--drillstring", f], capsys)
+    with pytest.raises(Exception, match="clear the shell speed"):
+        explore.parse_run({"speed": "120 rpm", "surface_speed": "60 rpm"}, drillstring=f)
+
+
 def test_cli_explore_refuses_a_bad_port(capsys):
     assert main(["explore", "--port", "0", "--no-browser"]) == 2
     err = capsys.readouterr().err
