@@ -358,20 +358,14 @@ def _drillstring_term(args):
     if args.surface_speed is None:
         raise CLIError("--drillstring needs --surface-speed (the top drive's speed, e.g. "
                        '"60 rpm")')
-    from . import units
     from .drillstring.config import DrillString
-    from .drillstring.run import DEFAULT_DURATION
+    from .drillstring.run import parse_duration
     from .drillstring.term import DrillStringSpeed
     from .parameters import Operation
 
     string = DrillString.from_toml(args.drillstring)
     speed = Operation.parse_value("speed", args.surface_speed)[1]
-    duration = DEFAULT_DURATION
-    if args.string_duration is not None:
-        try:
-            duration = units.parse(args.string_duration, "s", "--string-duration")
-        except units.UnitError as exc:
-            raise ParameterError(str(exc)) from None
+    duration = parse_duration(args.string_duration, "--string-duration")
     try:
         return DrillStringSpeed(string, speed, duration)
     except ParameterError as exc:

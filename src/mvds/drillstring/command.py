@@ -66,7 +66,7 @@ def load(args):
     ``--surface-speed`` and ``--duration`` options."""
     from ..parameters import Operation
     from .config import DrillString
-    from .run import DEFAULT_DURATION, check_duration
+    from .run import parse_duration
 
     string = DrillString() if args.config is None else DrillString.from_toml(args.config)
     string = string_settings(string, args.set)
@@ -74,15 +74,7 @@ def load(args):
     from .config import check_surface_speed
 
     check_surface_speed(speed, "--surface-speed")
-    duration = DEFAULT_DURATION
-    if args.duration is not None:
-        from .. import units
-
-        try:
-            duration = units.parse(args.duration, "s", "--duration")
-        except units.UnitError as exc:
-            raise ParameterError(str(exc)) from None
-    return string, speed, check_duration(duration, "--duration")
+    return string, speed, parse_duration(args.duration, "--duration")
 
 
 def run(args) -> int:

@@ -16,7 +16,8 @@ import numpy as np
 from ..errors import ParameterError
 from .config import DrillString, check_surface_speed
 
-__all__ = ["StringRun", "dominant_period", "simulate", "stick_onsets", "stick_slip_threshold"]
+__all__ = ["StringRun", "dominant_period", "parse_duration", "simulate", "stick_onsets",
+           "stick_slip_threshold"]
 
 #: Longest simulated time of a string run, s.
 MAX_STRING_DURATION = 3600.0
@@ -43,6 +44,27 @@ def check_duration(duration, name: str = "duration") -> float:
         raise ParameterError(f"{name} = {duration!r} s is not allowed: must be > 0 and <= "
                              f"{MAX_STRING_DURATION:g} s")
     return float(duration)
+
+
+def parse_duration(text, name: str = "duration") -> float:
+    """A string run's duration typed with its unit (``"80 s"``), checked by
+    :func:`check_duration`; None gives :data:`DEFAULT_DURATION`.
+
+    Parameters
+    ----------
+    text : str or None
+        The duration.
+    name : str
+        The option or key it came from, for the message.
+    """
+    from .. import units
+
+    if text is None:
+        return DEFAULT_DURATION
+    try:
+        return check_duration(units.parse(text, "s", name), name)
+    except units.UnitError as exc:
+        raise ParameterError(str(exc)) from None
 
 
 def _layout(string: DrillString):

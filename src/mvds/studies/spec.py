@@ -310,9 +310,8 @@ def _drillstring(raw: dict, where: str, base_dir, profile):
     """The :class:`mvds.drillstring.term.DrillStringSpeed` of a ``[drive]`` table."""
     import pathlib
 
-    from .. import units
     from ..drillstring.config import DrillString
-    from ..drillstring.run import DEFAULT_DURATION
+    from ..drillstring.run import parse_duration
     from ..drillstring.term import DrillStringSpeed
 
     if "drillstring" not in raw or "surface_speed" not in raw:
@@ -327,12 +326,10 @@ def _drillstring(raw: dict, where: str, base_dir, profile):
         f = pathlib.Path(base_dir) / f
     try:
         string = DrillString.from_toml(f)
-        dur = DEFAULT_DURATION
-        if "string_duration" in raw:
-            dur = units.parse(raw["string_duration"], "s", "string_duration")
+        dur = parse_duration(raw.get("string_duration"), "string_duration")
         return DrillStringSpeed(string, speed_value(raw["surface_speed"], where,
                                                     "surface_speed"), dur)
-    except (ParameterError, units.UnitError) as exc:
+    except ParameterError as exc:
         raise ParameterError(f"{where}: {exc}") from None
 
 
