@@ -654,6 +654,29 @@ class Drive:
         rest = tuple(t for t in self.shell if not isinstance(t, ConstantSpeed))
         return Drive((ConstantSpeed(speed), *rest), self.axial)
 
+    def label(self) -> str:
+        """A short description for people: ``"120 r/min + torsional 720 deg/s, 18 rad/s"``,
+        ``"drill string '...' at 60 r/min"``."""
+        parts = []
+        for t in self.shell:
+            if isinstance(t, ConstantSpeed):
+                if t.speed:
+                    parts.append(f"{t.speed * 30 / math.pi:.4g} r/min")
+            elif isinstance(t, TorsionalVibration):
+                parts.append(f"torsional {math.degrees(t.amplitude):.4g} deg/s, "
+                             f"{t.frequency:.4g} rad/s")
+            elif isinstance(t, SpeedProfile):
+                parts.append(f"speed profile {t.source}")
+            elif t.kind == "drillstring":
+                parts.append(f"drill string {t.string.name!r} at "
+                             f"{t.surface_speed * 30 / math.pi:.4g} r/min")
+            else:
+                parts.append(t.kind)
+        if self.axial is not None:
+            parts.append(f"axial {self.axial.amplitude * 1e3:.4g} mm, "
+                         f"{self.axial.frequency:.4g} rad/s")
+        return " + ".join(parts) or "at rest"
+
     # --- plain data
     def to_dict(self) -> dict[str, Any]:
         """Plain data (SI; JSON- and TOML-ready): ``shell`` as a list of ``{"kind": ...,

@@ -86,6 +86,7 @@ _TABLES = {
     "objective": "minimize",
     "search": "optimiser settings",
     "friction": "friction law of the simulations (law, its parameters)",
+    "drive": "[[drive]] operating conditions (instead of speeds x vibration cases)",
 }
 
 #: ``mvds design --quick``: the [search] settings of a first look.
@@ -160,6 +161,10 @@ class DesignSpec:
         Where the spec came from (messages).
     friction : FrictionModel, optional
         Friction law of the simulations (the spec's ``[friction]`` table; default Coulomb).
+    drives : tuple of Drive
+        ``[[drive]]`` operating conditions (:func:`mvds.studies.spec.drive_table`): each
+        case is one whole condition (its own speed, vibration, speed file or drill string),
+        instead of every vibration case at every speed; ``speeds`` is then ``(nan,)``.
     """
 
     max_critical_deviation: float
@@ -174,6 +179,7 @@ class DesignSpec:
     search: SearchSettings = field(default_factory=SearchSettings)
     source: str = "spec"
     friction: object = None
+    drives: tuple = ()
 
     @classmethod
     def from_file(cls, path) -> DesignSpec:
@@ -193,11 +199,13 @@ class DesignSpec:
         ParameterError
             One line naming the file, the table, the key and what is allowed.
         """
+        import pathlib
+
         data, where = specmod.load(path, _TABLES)
-        return cls.from_mapping(data, where)
+        return cls.from_mapping(data, where, pathlib.Path(path).parent)
 
     @classmethod
-    def from_mapping(cls, data: dict, where: str = "spec") -> DesignSpec:
+    def from_mapping(cls, data: dict, where: str = "spec", base_dir=None) -> DesignSpec:
         """Build from a parsed TOML document.
 
         Parameters
@@ -207,6 +215,8 @@ class DesignSpec:
             dimensionless.
         where : str
             Prefix of every error message (the file).
+        base_dir : path, optional
+            Folder that files named in ``[[drive]]`` are relative to (the spec's).
 
         Returns
         -------
@@ -240,6 +250,9 @@ class DesignSpec:
             raise ParameterError(f"{w}: speeds = {raw_speeds!r} is not allowed: each must be "
                                  "> 0 (the platform needs a turning shell)")
         tors, axial = specmod.vibration_cases(data, where)
+        drives = _drive_cases(data, where, base_dir)
+        if drives:
+            speeds = (math.nan,)
 
         def ranges(name):
             tab = specmod.table(data, name, where)
@@ -298,6 +311,10 @@ class DesignSpec:
             raise ParameterError(f"{where} [objective]: minimize = {objective!r} is not "
                                  "allowed: use " + " or ".join(repr(o) for o in OBJECTIVES))
         search = _search_settings(specmod.table(data, "search", where), f"{where} [search]")
+        if search.model != "simulation" and any(d.vibrating for d in drives):
+            raise ParameterError(f"{where} [search]: model = {search.model!r} has no vibration "
+                                 "or speed profile; a [[drive]] with them needs "
+                                 "model = \"simulation\"")
         if search.model != "simulation" and (tors or axial):
             raise ParameterError(f"{where} [search]: model = {search.model!r} has no vibration;"
                                  " remove the [[torsional]]/[[axial]] cases or use "
@@ -310,15 +327,77 @@ class DesignSpec:
                                      "model = \"simulation\"")
             friction = specmod.friction_table(data["friction"], f"{where} [friction]")
         return cls(crit, speeds, tuple(tors), tuple(axial), uncertain, bounds, base,
-                   tuple(constraints), objective, search, where, friction)
+                   tuple(constraints), objective, search, where, friction, drives)
 
     @property
     def cases(self) -> list[tuple[str, object, object]]:
-        """(label, torsional, axial): the no-vibration case, then each vibration case."""
+        """(label, torsional, axial): the no-vibration case, then each vibration case; with
+        ``[[drive]]`` cases one label per drive (and None, None: :meth:`drive` has them)."""
+        if self.drives:
+            return [(f"drive {i + 1} ({d.label()})", None, None)
+                    for i, d in enumerate(self.drives)]
         out = [("no vibration", None, None)]
         out += [(f"torsional {i + 1}", t, None) for i, t in enumerate(self.torsional)]
         out += [(f"axial {i + 1}", None, a) for i, a in enumerate(self.axial)]
         return out
+
+
+    def drive(self, j: int, c: int):
+        """The operating condition of speed ``j`` and case ``c`` (:class:`mvds.Drive`).
+
+        Parameters
+        ----------
+        j, c : int
+            Indices into :attr:`speeds` and :attr:`cases`.
+        """
+        from ..drive import Drive
+
+        if self.drives:
+            return self.drives[c]
+        _label, tors, ax = self.cases[c]
+        return Drive.of(self.speeds[j], tors, None, ax)
+
+    @property
+    def analytic_speeds(self) -> tuple:
+        """Speeds of the analytic checks and warm start, rad/s: :attr:`speeds`, or with
+        ``[[drive]]`` cases each drive's mean speed after its end (its constant speed
+        plus the profile's last value; 120 r/min where that is not > 0)."""
+        if not self.drives:
+            return self.speeds
+        from ..presets import SPEED_120_RPM
+
+        return tuple(m if m > 0 else SPEED_120_RPM
+                     for m in (d.final_mean() for d in self.drives))
+
+    def reversing_cases(self) -> list[str]:
+        """The cases whose shell speed goes below zero somewhere (a spurious worst case:
+        torsional vibration defined around one speed applied at a lower mean)."""
+        out = []
+        for j in range(len(self.speeds)):
+            for c, (label, _t, _a) in enumerate(self.cases):
+                floor = self.drive(j, c).floor()
+                if floor < -1e-12:
+                    at = "" if self.drives else f" at {self.speeds[j] * 30 / math.pi:.4g} r/min"
+                    out.append(f"{label}{at}: the shell reverses (its speed reaches "
+                               f"{floor * 30 / math.pi:.4g} r/min)")
+        return out
+
+
+def _drive_cases(data: dict, where: str, base_dir) -> tuple:
+    """The ``[[drive]]`` cases of a design spec (not with speeds, [[torsional]], [[axial]])."""
+    if "drive" not in data:
+        return ()
+    raw = data["drive"]
+    raw = [raw] if isinstance(raw, dict) else raw
+    if not isinstance(raw, list) or not raw:
+        raise ParameterError(f"{where} [[drive]]: give one or more [[drive]] tables")
+    clash = [k for k in ("torsional", "axial") if k in data]
+    clash += ["[requirement] speeds"] if "speeds" in data.get("requirement", {}) else []
+    if clash:
+        raise ParameterError(f"{where} [[drive]]: each drive is a whole operating condition "
+                             "(its speed and vibration): drop " + ", ".join(clash))
+    return tuple(specmod.drive_table(r, f"{where} [[drive]] {k + 1}", base_dir)
+                 for k, r in enumerate(raw))
 
 
 def _check_corners(base: Design, ranges: dict) -> None:
@@ -451,7 +530,7 @@ class _Problem:
                 U = np.zeros((1, 0))
         ch = self.changes(X, U)
         out = np.full((X.shape[0], U.shape[0]), -np.inf)
-        for w in self.spec.speeds:
+        for w in self.spec.analytic_speeds:
             e = evaluate("alpha_crit", self.spec.base, ch, Conditions(speed=w, stiction=stiction))
             v = np.where(np.isfinite(e.values), e.values, math.pi / 2)
             out = np.maximum(out, v.reshape(X.shape[0], U.shape[0]))
@@ -469,25 +548,26 @@ class _Problem:
         out = np.empty((n, p, len(sp.speeds), len(cases)))
         tol = sp.search.tolerance if tolerance is None else tolerance
         out[:] = np.nan
-        for j, w in enumerate(sp.speeds):
-            for c, (_label, tors, ax) in enumerate(cases):
+        for j in range(len(sp.speeds)):
+            for c in range(len(cases)):
                 if combos is not None and (j, c) not in combos:
                     continue
+                drive = sp.drive(j, c)
                 if sp.search.model == "simulation":
-                    cond = Conditions(speed=w, torsional=tors, axial=ax,
-                                      horizon=sp.search.horizon if (tors or ax) else None,
+                    cond = Conditions(drive=drive,
+                                      horizon=sp.search.horizon if drive.vibrating else None,
                                       tolerance=tol, friction=sp.friction)
                     e = evaluate("critical_deviation", sp.base, ch, cond,
                                  workers=self.workers, scheduler=self.scheduler)
                     self.simulations += e.simulations
                 else:
                     e = evaluate("alpha_crit", sp.base, ch,
-                                 Conditions(speed=w,
+                                 Conditions(speed=drive.speed,
                                             stiction=sp.search.model == "alpha_crit_stiction"))
                 self.evaluations += n * p
                 out[:, :, j, c] = np.where(np.isfinite(e.values), e.values,
                                            math.pi / 2).reshape(n, p)
-        if sp.search.model == "simulation" and combos is None:
+        if sp.search.model == "simulation" and combos is None and not sp.drives:
             a = np.empty((n, p, len(sp.speeds)))
             for j, w in enumerate(sp.speeds):
                 ea = evaluate("alpha_crit", sp.base, ch, Conditions(speed=w, stiction=True))
@@ -513,7 +593,7 @@ class _Problem:
             Xn = X[idx]
             screened = np.zeros(len(idx), dtype=bool)
             lb = np.zeros(len(idx))
-            if (screen and self.spec.objective == "block_mass"
+            if (screen and self.spec.objective == "block_mass" and not self.spec.drives
                     and self.spec.search.model == "simulation"):
                 lb = SCREEN_RATIO * self.analytic_worst(Xn, self.upoints)
                 screened = lb > self.spec.max_critical_deviation
@@ -636,7 +716,9 @@ class DesignResult:
             ds[k].attrs["units"] = unit
         ds.attrs.update({"objective": self.spec.objective,
                          "max_critical_deviation_rad": self.spec.max_critical_deviation,
-                         "speeds_rad_s": list(self.spec.speeds),
+                         "speeds_rad_s": [float(self.spec.drive(0, c).speed) for c in
+                                          range(len(self.spec.cases))] if self.spec.drives
+                         else list(self.spec.speeds),
                          "cases": json.dumps([c[0] for c in self.spec.cases]),
                          "model": self.spec.search.model,
                          "meets_spec": int(self.meets_spec),
@@ -662,7 +744,9 @@ class DesignResult:
             "model": self.spec.search.model,
             "requirement": {
                 "max_critical_deviation_deg": math.degrees(self.spec.max_critical_deviation),
-                "speeds_rpm": [w * 30 / math.pi for w in self.spec.speeds],
+                "speeds_rpm": [d.speed * 30 / math.pi for d in self.spec.drives]
+                if self.spec.drives else [w * 30 / math.pi for w in self.spec.speeds],
+                "drives": [d.to_dict() for d in self.spec.drives] or None,
                 "cases": [c[0] for c in self.spec.cases]},
             "best": {
                 "design": dict(b["design"]),
@@ -697,6 +781,8 @@ class DesignResult:
             out.append(f"the worst case lies inside the uncertain range: "
                        f"{math.degrees(b['confirmed_worst']):.4f} deg against "
                        f"{math.degrees(b['screening_worst']):.4f} deg at the screening points")
+        out += [f"case {r}: check that the case is meant at that speed"
+                for r in self.spec.reversing_cases()]
         if b["worst_critical_deviation"] >= math.pi / 2:
             out.append("the best design has no critical deviation angle at its worst case (it "
                        "rotates at every deviation up to 90 deg): counted as 90 deg")
@@ -737,9 +823,19 @@ class DesignResult:
                 lines.append(f"{s.name} = {v!r}")
             else:
                 lines.append(f'{s.name} = "{v * factor(s.unit, s.display):.12g} {s.display}"')
-        w = self.best["worst_case"]["speed_rad_s"]
+        w = self.worst_speed()
         lines += ["", "[operation]", f'speed = "{w:.12g} rad/s"', ""]
         return "\n".join(lines)
+
+    def worst_speed(self) -> float:
+        """The constant speed of the worst case, rad/s; for a ``[[drive]]`` case without one
+        (a speed file, a drill string) its mean speed after its end
+        (:attr:`DesignSpec.analytic_speeds`): the speed of best_design.toml and of the
+        verification map."""
+        wc = self.best["worst_case"]
+        if wc["speed_rad_s"] > 0 or not self.spec.drives:
+            return wc["speed_rad_s"]
+        return self.spec.analytic_speeds[wc["case_index"]]
 
     def uncertain_curves(self, points: int = 9) -> dict:
         """The best design's critical angle over each uncertain range.
@@ -758,7 +854,7 @@ class DesignResult:
         prob = self._problem
         out = {}
         wc = self.best["worst_case"]
-        j = self.spec.speeds.index(wc["speed_rad_s"])
+        j = wc["speed_index"]
         x = np.array([[self.best["design"][k] for k in prob.names]])
         for i, k in enumerate(prob.unames):
             lo, hi = self.spec.uncertain[k]
@@ -814,7 +910,7 @@ class DesignResult:
         plot_uncertain(self, ax=axes[0])
         A = np.radians(np.linspace(0.0, 720.0, map_grid[0]))
         B = np.linspace(2.0, 18.0, map_grid[1])
-        w = self.best["worst_case"]["speed_rad_s"]
+        w = self.worst_speed()
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", RangeWarning)
             ds = maps.torsional_run(self.best_design, w, A, B, friction=self.spec.friction,
@@ -1063,8 +1159,9 @@ def _solve(sp: DesignSpec, workers, scheduler, verify: bool, t0: float) -> Desig
         stages["polish"] = time.perf_counter() - t0 - sum(stages.values())
         # 4. confirm the worst case: bounded 1-D maximisation per uncertain dimension
         worst_u, worst_j, worst_c, worst_v = _confirm(prob, x_best, rec, minimize_scalar)
-    label, tors, axv = sp.cases[worst_c]
-    speed = sp.speeds[worst_j]
+    label = sp.cases[worst_c][0]
+    drive = sp.drive(worst_j, worst_c)
+    speed, tors, axv = drive.speed, (drive.torsional or [None])[0], drive.axial
     ufields = dict(zip(prob.unames, worst_u.tolist(), strict=True))
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RangeWarning)
@@ -1077,8 +1174,8 @@ def _solve(sp: DesignSpec, workers, scheduler, verify: bool, t0: float) -> Desig
         from ..search import critical_deviation
 
         try:
-            verification = critical_deviation(best_design, speed, torsional=tors, axial=axv,
-                                              horizon=st.horizon if (tors or axv) else None,
+            verification = critical_deviation(best_design, drive=drive,
+                                              horizon=st.horizon if drive.vibrating else None,
                                               friction=sp.friction)
             reported = verification.critical_deviation
             prob.simulations += verification.simulations
@@ -1095,7 +1192,9 @@ def _solve(sp: DesignSpec, workers, scheduler, verify: bool, t0: float) -> Desig
     worst_case = {"uncertain": ufields, "speed_rad_s": speed, "speed_rpm": speed * 30 / math.pi,
                   "case": label,
                   "torsional": None if tors is None else tors.to_dict(),
-                  "axial": None if axv is None else axv.to_dict()}
+                  "axial": None if axv is None else axv.to_dict(),
+                  "drive": drive.to_dict() if sp.drives else None,
+                  "speed_index": int(worst_j), "case_index": int(worst_c)}
     best = {"design": dict(zip(prob.names, x_best.tolist(), strict=True)),
             "worst_critical_deviation": float(reported), "screening_worst": rec["worst"],
             "confirmed_worst": float(worst_v), "worst_case": worst_case,
@@ -1295,7 +1394,8 @@ def run(args) -> int:
     how = "simulated" if res.spec.search.model == "simulation" else res.spec.search.model
     print(f"  worst critical deviation {b['worst_critical_deviation_deg']:.4f} deg ({how}; "
           f"requirement {s['requirement']['max_critical_deviation_deg']:.4g} deg) at "
-          f"{wc['speed_rpm']:.4g} r/min, {wc['case']}" + (f", {unc}" if unc else ""))
+          + ("" if res.spec.drives else f"{wc['speed_rpm']:.4g} r/min, ")
+          + wc["case"] + (f", {unc}" if unc else ""))
     print(f"  block mass {b['block_mass_kg']:.4g} kg")
     from ..units import factor
 
