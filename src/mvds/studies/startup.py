@@ -179,16 +179,61 @@ def critical_startup(design: Design, speed: float, ramp_time: float, *,
     if not (math.isfinite(settling_time) and settling_time > 0):
         raise ParameterError(f"settling_time = {settling_time!r} s is not allowed: must be "
                              "finite and > 0")
+    cond = startup_conditions(speed, ramp_time, dwell_speed, dwell_time, friction=friction,
+                              contact=contact, tolerance=tolerance,
+                              settling_time=settling_time, string=string)
+    return critical_deviation(design, drive=cond.drive, friction=cond.friction,
+                              contact=cond.contact, tolerance=cond.tolerance,
+                              horizon=cond.horizon)
+
+
+def startup_conditions(speed: float, ramp_time: float, dwell_speed: float = 0.0,
+                       dwell_time: float = 0.0, *, friction=None, contact=None,
+                       tolerance: float = DEFAULT_TOLERANCE,
+                       settling_time: float = SETTLING_TIME, string=None):
+    """The :class:`mvds.studies.Conditions` of one start-up schedule: its drive (a constant
+    speed for a direct start, the ramp's speed profile, or a drill string whose top drive
+    ramps) and the horizon (the search's default for a direct start, else the schedule's end
+    plus the settling time). :func:`critical_startup` and :func:`plan_startup` (through
+    :func:`mvds.studies.evaluate`) both run these.
+
+    Parameters
+    ----------
+    speed, ramp_time, dwell_speed, dwell_time : float
+        The schedule (rad/s, s, rad/s, s), see :func:`startup_profile`.
+    friction, contact : FrictionModel, ContactModel, optional
+        Models of the simulation.
+    tolerance : float
+        Bisection tolerance, rad.
+    settling_time : float
+        Simulated time after the schedule ends, s.
+    string : DrillString, optional
+        As for :func:`critical_startup`.
+
+    Returns
+    -------
+    mvds.studies.Conditions
+    """
+    from ..drive import Drive
+    from .evaluate import Conditions
+
+    kw = dict(friction=friction, contact=contact, tolerance=tolerance)
     if string is not None:
-        return _string_startup(design, speed, ramp_time, dwell_time, friction, contact,
-                               tolerance, settling_time, string)
+        from ..drillstring.term import DrillStringSpeed
+
+        if dwell_time:
+            raise ParameterError("a drill string's start-up is the top drive's ramp: no dwell "
+                                 "(drop --dwell-speed and --dwell-time)")
+        _check_schedule(speed, ramp_time, dwell_speed, dwell_time)
+        top = string.top_drive.replace(ramp_time=float(ramp_time))
+        horizon = float(ramp_time) + settling_time
+        term = DrillStringSpeed(string.replace(top_drive=top), speed, horizon)
+        return Conditions(drive=Drive((term,)), horizon=horizon, **kw)
     profile = startup_profile(speed, ramp_time, dwell_speed, dwell_time)
     if profile is None:
-        return critical_deviation(design, speed, friction=friction, contact=contact,
-                                  tolerance=tolerance)
-    return critical_deviation(design, 0.0, profile=profile, friction=friction,
-                              contact=contact, tolerance=tolerance,
-                              horizon=float(profile.times[-1]) + settling_time)
+        return Conditions(drive=Drive.of(speed), **kw)
+    return Conditions(drive=Drive.of(0.0, profile=profile),
+                      horizon=float(profile.times[-1]) + settling_time, **kw)
 
 
 def _deg(v):
@@ -424,30 +469,14 @@ def plot_startup(plan: StartupPlan, ax=None):
     return ax
 
 
-def _string_startup(design, speed, ramp_time, dwell_time, friction, contact, tolerance,
-                    settling_time, string):
-    """:func:`critical_startup` of a platform in a drill string (the top drive ramps)."""
-    from ..drillstring.term import DrillStringSpeed
-    from ..drive import Drive
-    from ..search import critical_deviation
-
-    if dwell_time:
-        raise ParameterError("a drill string's start-up is the top drive's ramp: no dwell "
-                             "(drop --dwell-speed and --dwell-time)")
-    top = string.top_drive.replace(ramp_time=float(ramp_time))
-    horizon = float(ramp_time) + settling_time
-    term = DrillStringSpeed(string.replace(top_drive=top), speed, horizon)
-    return critical_deviation(design, drive=Drive((term,)), friction=friction,
-                              contact=contact, tolerance=tolerance, horizon=horizon)
-
-
 def plan_startup(design: Design | None = None, speed: float = SPEED_120_RPM,
                  ramp_times=DEFAULT_RAMP_TIMES, *, dwell_speed: float = 0.0,
                  dwell_time: float = 0.0, static_friction_range=None,
                  static_friction_points: int = 5, friction: FrictionModel | None = None,
                  contact: ContactModel | None = None, tolerance: float = DEFAULT_TOLERANCE,
                  settling_time: float = SETTLING_TIME, refine: bool = True,
-                 xtol: float = RAMP_XTOL, string=None) -> StartupPlan:
+                 xtol: float = RAMP_XTOL, string=None, workers: int | None = 0,
+                 scheduler=None) -> StartupPlan:
     """Critical deviation angle over start-up ramp times and the recommended ramp.
 
     Parameters
@@ -478,6 +507,9 @@ def plan_startup(design: Design | None = None, speed: float = SPEED_120_RPM,
     string : DrillString, optional
         The platform turns with this drill string; the ramps are the top drive's, ``speed``
         the surface speed (:func:`critical_startup`).
+    workers, scheduler
+        Where the searches run (:func:`mvds.studies.evaluate`): 0 in this process (default),
+        N a local process pool, or a Dask scheduler.
 
     Returns
     -------
@@ -515,29 +547,27 @@ def plan_startup(design: Design | None = None, speed: float = SPEED_120_RPM,
             raise ParameterError(f"static_friction_points = {static_friction_points!r} is not "
                                  "allowed: must be an integer >= 2")
         mus = np.unique(np.linspace(lo, hi, int(static_friction_points)))
-    designs = [design.replace(valve_static_friction=float(m)) for m in mus]  # validates mu_s
+    for m in mus:  # validates mu_s (one clear message per bad value)
+        design.replace(valve_static_friction=float(m))
+    from .evaluate import evaluate
     count = [0]
     notes = []
     cache: dict[float, tuple[np.ndarray, bool]] = {}
 
     def angles(t: float) -> tuple[np.ndarray, bool]:
+        # every mu_s of one schedule in one batched evaluation (the study protocol)
         t = float(t)
         if t not in cache:
-            vals, nonmono = np.empty(len(designs)), False
-            for j, d in enumerate(designs):
-                try:
-                    r = critical_startup(d, speed, t, dwell_speed=dwell_speed,
-                                         dwell_time=dwell_time, friction=friction,
-                                         contact=contact, tolerance=tolerance,
-                                         settling_time=settling_time, string=string)
-                except ParameterError as exc:  # no critical angle for this schedule
-                    vals[j] = math.nan
-                    notes.append(f"ramp {t:g} s, mu_s {mus[j]:g}: {exc}")
-                    continue
-                count[0] += r.simulations
-                vals[j] = r.critical_deviation
-                nonmono |= not r.monotonic
-            cache[t] = (vals, nonmono)
+            cond = startup_conditions(speed, t, dwell_speed, dwell_time, friction=friction,
+                                      contact=contact, tolerance=tolerance,
+                                      settling_time=settling_time, string=string)
+            e = evaluate("critical_deviation", design, {"valve_static_friction": mus}, cond,
+                         workers=workers, scheduler=scheduler)
+            count[0] += e.simulations
+            for j in np.flatnonzero(e.no_solution):
+                notes.append(f"ramp {t:g} s, mu_s {mus[j]:g}: no critical deviation angle "
+                             "(the block rotates at every deviation up to 90 deg)")
+            cache[t] = (e.values, bool(np.any(e.transitions != 1)))
         return cache[t]
 
     def worst(t: float) -> float:
