@@ -35,7 +35,12 @@ def _free(string: DrillString, **bit) -> DrillString:
 def _measured_period(string: DrillString, periods: float = 24.0) -> float:
     exact = first_mode_period(string.sections, string.bit.inertia)
     r = simulate(string, 60 * RPM, periods * exact, frames=0)
-    return dominant_period(r.time, r.bit_speed)
+    measured = dominant_period(r.time, r.bit_speed)
+    # the summary's numerical period is this measurement (on the free string)
+    from mvds.drillstring.run import free_vibration_period
+
+    assert free_vibration_period(string, periods) == pytest.approx(measured, rel=1e-9)
+    return measured
 
 
 # ------------------------------------------------------------------ first mode

@@ -137,7 +137,8 @@ def _print(s: dict, string, written) -> None:
              if s["grid_length_error_m"] > 1e-6 else ""))
     print(f"  surface speed {s['surface_speed_rpm']:.4g} r/min; statistics over "
           f"{s['window_s'][0]:.1f}-{s['window_s'][1]:.1f} s")
-    print(f"  first torsional mode period {s['first_mode_period_s']:.4f} s")
+    print(f"  first torsional mode period {s['first_mode_period_s']:.4f} s (closed form; "
+          f"the model's free vibration: {s['first_mode_period_numerical_s']:.4f} s)")
     per = "-" if s["period_s"] is None else f"{s['period_s']:.3f} s ({s['period_method']})"
     print(f"  stick-slip: {'yes' if s['stick_slip'] else 'no'}; period {per}; bit stuck "
           f"{100 * s['stick_fraction']:.1f} % of the time")

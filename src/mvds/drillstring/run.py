@@ -6,6 +6,7 @@ transient): docs/theory.md, section 22.4.
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import math
 from dataclasses import dataclass
@@ -349,6 +350,29 @@ def dominant_period(time: np.ndarray, signal: np.ndarray) -> float | None:
     return nfft * dt / (k + shift)
 
 
+def free_vibration_period(string: DrillString, periods: float = 24.0) -> float | None:
+    """The first-mode period of the discretised string, measured, s: the string off bottom,
+    undamped and without side friction, its top stepped to a speed; the spectral peak of
+    the bit speed over ``periods`` periods of the closed form (:func:`first_mode_period`).
+
+    Parameters
+    ----------
+    string : DrillString
+    periods : float
+        Length of the record in first-mode periods.
+    """
+    from .config import Bit, SideFriction, TopDrive
+    from .modal import first_mode_period
+
+    exact = first_mode_period(string.sections, string.bit.inertia)
+    free = string.replace(viscous=0.0, bit=Bit(on_bottom=False, inertia=string.bit.inertia),
+                          top_drive=TopDrive(ramp_time=0.0), side_friction=SideFriction(),
+                          sections=tuple(dataclasses.replace(s, viscous=None)
+                                         for s in string.sections))
+    r = simulate(free, 1.0, min(periods * exact, MAX_STRING_DURATION), frames=0)
+    return dominant_period(r.time, r.bit_speed)
+
+
 def _summary(run: StringRun) -> dict[str, Any]:
     from .modal import first_mode_period
 
@@ -371,6 +395,7 @@ def _summary(run: StringRun) -> dict[str, Any]:
         "surface_speed_rpm": run.surface_speed * _RPM,
         "duration_s": run.duration, "window_s": [float(t[0]), float(t[-1])],
         "first_mode_period_s": first_mode_period(s.sections, s.bit.inertia),
+        "first_mode_period_numerical_s": free_vibration_period(s),
         "stick_slip": stick_slip,
         "period_s": None if period is None else float(period), "period_method": how,
         "cycles_in_window": int(max(onsets.size - 1, 0)),
