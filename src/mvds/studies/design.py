@@ -284,7 +284,7 @@ class DesignSpec:
             warnings.simplefilter("ignore", RangeWarning)
             try:
                 base = Design().replace(**fixed)
-                _check_corners(base, {**bounds, **uncertain})
+                specmod.check_corners(base, {**bounds, **uncertain})
             except ParameterError as exc:
                 raise ParameterError(f"{where}: {exc}") from None
         constraints = []
@@ -398,19 +398,6 @@ def _drive_cases(data: dict, where: str, base_dir) -> tuple:
                              "(its speed and vibration): drop " + ", ".join(clash))
     return tuple(specmod.drive_table(r, f"{where} [[drive]] {k + 1}", base_dir)
                  for k, r in enumerate(raw))
-
-
-def _check_corners(base: Design, ranges: dict) -> None:
-    """Every corner of the box of ranges must be a valid design (e.g. r_E < r_S)."""
-    names = list(ranges)
-    if not names:
-        return
-    n = len(names)
-    if n > 12:
-        raise ParameterError(f"{n} bounded/uncertain fields: at most 12 are supported")
-    idx = np.array(np.meshgrid(*[[0, 1]] * n, indexing="ij")).reshape(n, -1)
-    base.replace(**{k: np.where(idx[i] == 0, ranges[k][0], ranges[k][1])
-                    for i, k in enumerate(names)})
 
 
 def _search_settings(tab: dict, where: str) -> SearchSettings:

@@ -597,6 +597,7 @@ def run(args) -> int:
     policy = args.nan_policy or policy or "refuse"
     uo.check_parallel(args, quantity)
     base = uo.base_design(args.config, args.set)
+    sp.check_corners(base, ranges, f"spec file {str(args.spec)!r} [ranges]")
     n = DEFAULT_SAMPLES[args.method] if args.samples is None else args.samples
     d = len(ranges)
     if args.method == "sobol":

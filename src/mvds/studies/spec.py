@@ -143,17 +143,49 @@ def design_value(key: str, raw, where: str) -> tuple[str, float]:
     name : str
         The field name.
     value : float
-        SI value, checked against the field's physical bounds.
+        SI value, checked against the field's own physical bounds. Rules that join fields
+        (mu_s >= mu_p, r_E < r_S) are checked once the spec's values are merged
+        (:func:`check_corners`), not against Table 2's other fields.
     """
+    from ..parameters import _as_field
+
     name = _design_field(key, where)
     try:
         _, si = Design.parse_value(name, raw)
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", RangeWarning)
-            Design().replace(**{name: si})  # physical bounds of the field
+        _as_field(si, Design.spec(name), "Design")  # the field's own bounds
     except ParameterError as exc:
         raise ParameterError(f"{where}: {exc}") from None
     return name, float(si)
+
+
+def check_corners(base: Design, ranges: dict, where: str = "") -> None:
+    """Every corner of the box of ``ranges`` on ``base`` must be a valid design: the rules
+    that join fields (mu_s >= mu_p, r_E < r_S), checked after the spec's values are merged.
+
+    Parameters
+    ----------
+    base : Design
+        The fixed fields.
+    ranges : dict
+        field -> (low, high), SI.
+    where : str
+        Message prefix (the file and table).
+    """
+    names = list(ranges)
+    if not names:
+        return
+    n = len(names)
+    if n > 12:
+        raise ParameterError(f"{where}: {n} ranged fields: at most 12 are supported".lstrip(": "))
+    idx = np.array(np.meshgrid(*[[0, 1]] * n, indexing="ij")).reshape(n, -1)
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RangeWarning)
+            base.replace(**{k: np.where(idx[i] == 0, ranges[k][0], ranges[k][1])
+                            for i, k in enumerate(names)})
+    except ParameterError as exc:
+        pre = f"{where}: " if where else ""
+        raise ParameterError(f"{pre}at a corner of the ranges, {exc}") from None
 
 
 def design_range(key: str, raw, where: str) -> tuple[str, float, float]:
