@@ -154,3 +154,16 @@ def test_schedules_and_tolerances_out_of_bounds_are_refused():
         plan_startup(ramp_times=[1.0], tolerance=0.0)
     with pytest.raises(ParameterError, match="tolerance"):
         plan_startup(ramp_times=[1.0], tolerance=math.nan)
+
+
+def test_breakaway_acceleration_over_the_static_friction_range():
+    """T_s / J = (2/3) pi mu_s P r_p^3 / J is proportional to mu_s (Eqs. 2, 15)."""
+    plan = plan_startup(Design(), W, [3.0], static_friction_range=(0.09, 0.12),
+                        static_friction_points=3, tolerance=TOL, refine=False)
+    acc = plan.breakaway_by_friction
+    mu0 = Design().valve_static_friction
+    assert acc == pytest.approx(plan.breakaway_acceleration * plan.static_friction / mu0,
+                                rel=1e-12)
+    rows = plan.summary()["breakaway_by_static_friction"]
+    assert [r["static_friction"] for r in rows] == pytest.approx([0.09, 0.105, 0.12])
+    assert rows[0]["ramp_time_s"] == pytest.approx(W / acc[0])

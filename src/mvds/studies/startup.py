@@ -285,6 +285,8 @@ class StartupPlan:
         Per listed ramp: True where the search found more than one outcome change.
     notes : tuple
         Remarks for the reader (printed by the CLI).
+    breakaway_by_friction : numpy.ndarray, optional
+        T_s / J for each mu_s of ``static_friction``, rad/s^2.
     """
 
     speed: float
@@ -305,6 +307,7 @@ class StartupPlan:
     simulations: int = 0
     nonmonotonic: np.ndarray | None = None
     notes: tuple = field(default_factory=tuple)
+    breakaway_by_friction: np.ndarray | None = None
 
     @property
     def no_solution(self) -> np.ndarray:
@@ -350,6 +353,11 @@ class StartupPlan:
             "speed_rpm": self.speed * 30.0 / math.pi,
             "breakaway_acceleration_rad_s2": self.breakaway_acceleration,
             "breakaway_ramp_time_s": self.breakaway_ramp_time,
+            "breakaway_by_static_friction": None if self.breakaway_by_friction is None else [
+                {"static_friction": float(m), "acceleration_rad_s2": float(a),
+                 "ramp_time_s": float((self.speed - self.dwell_speed) / a)}
+                for m, a in zip(self.static_friction, self.breakaway_by_friction,
+                                strict=True)],
             "dwell_speed_rad_s": self.dwell_speed,
             "dwell_time_s": self.dwell_time,
             "ramps": [{"ramp_time_s": float(t), "critical_deviation_deg": _deg(float(c))}
@@ -600,7 +608,9 @@ def plan_startup(design: Design | None = None, speed: float = SPEED_120_RPM,
     return StartupPlan(float(speed), breakaway_acceleration(design), times, crit, by, mus,
                        float(best_t), float(best_v), how, tuple(evaluated), float(dwell_speed),
                        float(dwell_time), float(tolerance), float(settling_time), friction.law,
-                       count[0], nonmono, tuple(notes))
+                       count[0], nonmono, tuple(notes),
+                       np.array([breakaway_acceleration(design.replace(valve_static_friction=m))
+                                 for m in mus]))
 
 
 # ----------------------------------------------------------------------------- command line
@@ -736,7 +746,12 @@ def _print(plan: StartupPlan, how: str) -> None:
           f"tolerance {math.degrees(plan.tolerance):g} deg, settling {plan.settling_time:g} s")
     print(f"  break-away acceleration T_s/J {plan.breakaway_acceleration:.4g} rad/s^2 "
           f"(a ramp shorter than {plan.breakaway_ramp_time:.3g} s slips at once)")
-    mu = plan.static_friction
+    mu, acc = plan.static_friction, plan.breakaway_by_friction
+    if mu.size > 1 and acc is not None:
+        dv = plan.speed - plan.dwell_speed
+        print(f"  over mu_s {mu.min():.4g}-{mu.max():.4g}: T_s/J {acc.min():.4g}-{acc.max():.4g} "
+              f"rad/s^2, ramps shorter than {dv / acc.max():.3g}-{dv / acc.min():.3g} s slip "
+              "at once")
     if mu.size > 1:
         print(f"  worst case over mu_s = {', '.join(f'{m:.4g}' for m in mu)}")
     print("  ramp time (s)   critical deviation angle (deg)")
