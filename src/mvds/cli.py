@@ -241,9 +241,19 @@ def _cmd_critical(args) -> int:
     from .search import critical_deviation
 
     design, op = _build(args)
+    worst_phase = (args.torsional_phase is not None
+                   and args.torsional_phase.strip().lower() == "worst")
+    if worst_phase:
+        args.torsional_phase = None
+        if args.torsional_amplitude is None:
+            raise CLIError("--torsional-phase worst needs --torsional-amplitude and "
+                           "--torsional-frequency (Eq. 33)")
     drive, friction, contact, _solver = _run_options(args, op, search=True)
     speed, profile = drive.speed, drive.profile
     horizon, tol = _search_options(args)  # None: the search's default (after a speed file)
+    phases = None
+    if worst_phase:
+        drive, phases = _worst_phase(design, drive, friction, contact, horizon, tol)
     theta0 = 0.0
     if args.initial_angle is not None:
         from .parameters import parse_initial_angle
@@ -262,6 +272,7 @@ def _cmd_critical(args) -> int:
     slip_c = (float(analytic.slip_damping(design, speed, friction))
               if profile is None and speed > 0 else None)
     d["slip_damping_N_m_s_rad"] = slip_c
+    d["torsional_phase_range"] = phases
     if args.json:
         print(_dumps(d))
         return 0
@@ -279,6 +290,11 @@ def _cmd_critical(args) -> int:
               if res.horizon_rule == "auto" else f"horizon {res.horizon:g} s")
         print(f"  shell speed {speed:.4g} rad/s ({speed * 30 / math.pi:.4g} r/min), friction "
               f"{friction.label()}, {hz}, tolerance {math.degrees(res.tolerance):g} deg")
+    if phases is not None:
+        print(f"  over the torsional phase C ({len(phases['phases_deg'])} phases, the worst "
+              f"refined): {phases['best_critical_deg']:.4f} deg at C = "
+              f"{phases['best_phase_deg']:.0f} deg to {phases['worst_critical_deg']:.4f} deg "
+              f"at C = {phases['worst_phase_deg']:.1f} deg; below: the worst phase")
     print(f"  critical deviation angle {d['critical_deviation_deg']:.4f} deg "
           f"(rotates at {d['lower_deg']:.4f}, does not at {d['upper_deg']:.4f}; "
           f"{res.simulations} simulations)")
@@ -302,6 +318,24 @@ def _cmd_critical(args) -> int:
     at = "" if profile is None else f" at the final {final:.4g} rad/s, constant"
     print(f"  analytic (no damping{at}): alpha_crit {a0:.4f} deg, with stiction {a1:.4f} deg")
     return 0
+
+
+def _worst_phase(design, drive, friction, contact, horizon, tol):
+    """(the drive at the worst torsional phase, the JSON of the phase range) for
+    ``mvds critical --torsional-phase worst`` (:func:`mvds.phase.phase_range`)."""
+    import dataclasses
+
+    from .drive import Drive
+    from .phase import phase_range
+
+    r = phase_range(design, drive, friction=friction, contact=contact,
+                    horizon=None if horizon == "auto" else horizon, tolerance=tol)
+    shell = tuple(dataclasses.replace(t, phase=r["worst_phase_rad"]) if t.kind == "torsional"
+                  else t for t in drive.shell)
+    deg = {k.replace("_rad", "_deg"): (np.degrees(v).tolist() if isinstance(v, np.ndarray)
+                                       else math.degrees(v))
+           for k, v in r.items() if k.endswith("_rad")}
+    return Drive(shell, drive.axial), {**deg, "simulations": r["simulations"]}
 
 
 def _cmd_map(args) -> int:

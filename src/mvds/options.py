@@ -255,7 +255,9 @@ def add_vibration_options(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("vibration (Eqs. 33, 35; frequencies in rad/s, Hz accepted)")
     g.add_argument("--torsional-amplitude", metavar="A", help='Eq. (33) A, e.g. "720 deg/s"')
     g.add_argument("--torsional-frequency", metavar="B", help='Eq. (33) B, e.g. "18 rad/s"')
-    g.add_argument("--torsional-phase", metavar="C", help='Eq. (33) C (default "0 deg")')
+    g.add_argument("--torsional-phase", metavar="C",
+                   help='Eq. (33) C (default "0 deg"); critical: "worst" searches the phase '
+                        "too and reports the worst critical angle over it")
     g.add_argument("--axial-amplitude", metavar="E", help='Eq. (35) E, e.g. "10 mm"')
     g.add_argument("--axial-frequency", metavar="F", help='Eq. (35) F, e.g. "100 rad/s"')
     g.add_argument("--axial-phase", metavar="G", help='Eq. (35) G (default "0 deg")')
@@ -324,6 +326,10 @@ def vibration(args, search: bool = False):
                                f"{next(iter(given))}")
         return cls.from_mapping(given)
 
+    phase = getattr(args, "torsional_phase", None)
+    if isinstance(phase, str) and phase.strip().lower() == "worst":
+        raise CLIError("--torsional-phase worst is for mvds critical (the worst critical angle "
+                       "over the phase); give a phase here, e.g. \"90 deg\"")
     tors = group(TorsionalVibration, "torsional", ("amplitude", "frequency", "phase"))
     axial = group(AxialVibration, "axial", ("amplitude", "frequency", "phase"))
     contact = ContactModel(model=args.contact)

@@ -1,0 +1,49 @@
+"""The critical angle over the torsional phase C of Eq. (33) (issue 22 item 2)."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from mvds import Design, TorsionalVibration
+from mvds.cli import main
+from mvds.drive import Drive
+from mvds.errors import ParameterError
+from mvds.phase import phase_range
+from mvds.search import critical_deviation
+
+W = 4 * math.pi
+TV = TorsionalVibration(110 * math.pi / 30, 1.9, 0.0)
+
+
+def test_phase_range_samples_are_the_single_searches_and_the_worst_is_their_max():
+    r = phase_range(Design(), Drive.of(W, TV), points=6, refine=False)
+    for k in (0, 4):
+        one = critical_deviation(Design(), drive=Drive.of(
+            W, TorsionalVibration(TV.amplitude, TV.frequency, r["phases_rad"][k])))
+        assert r["critical_rad"][k] == one.critical_deviation
+    assert r["worst_critical_rad"] == np.nanmax(r["critical_rad"])
+    assert r["best_critical_rad"] == np.nanmin(r["critical_rad"])
+    assert r["best_critical_rad"] < r["worst_critical_rad"]  # the phase matters here
+    refined = phase_range(Design(), Drive.of(W, TV), points=6)
+    assert refined["worst_critical_rad"] >= r["worst_critical_rad"]
+    with pytest.raises(ParameterError, match="exactly one torsional term"):
+        phase_range(Design(), Drive.of(W))
+
+
+def test_cli_worst_phase(capsys):
+    assert main(["critical", "--torsional-amplitude", "110 rpm", "--torsional-frequency",
+                 "1.9 rad/s", "--torsional-phase", "worst", "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    ph = d["torsional_phase_range"]
+    assert d["critical_deviation_deg"] == pytest.approx(ph["worst_critical_deg"], abs=1e-9)
+    assert len(ph["phases_deg"]) == 12 and ph["best_critical_deg"] <= ph["worst_critical_deg"]
+    for argv, msg in ((["simulate", "--torsional-amplitude", "1 rpm", "--torsional-frequency",
+                        "2 rad/s", "--torsional-phase", "worst"], "is for mvds critical"),
+                      (["critical", "--torsional-phase", "worst"], "needs --torsional-ampl")):
+        assert main(argv) == 2
+        err = capsys.readouterr().err
+        assert msg in err and err.count("\n") == 1
