@@ -162,19 +162,27 @@ def _find(driver, selector, inner=None, timeout=WAIT):
 
 
 def _click(driver, selector, timeout=WAIT):
-    """Click the button in ``selector``; the page may re-render it between finding and
-    clicking (a stale element), then it is found again."""
-    from selenium.common.exceptions import StaleElementReferenceException
+    """Click the button in ``selector`` once it is enabled; the page may re-render it between
+    finding and clicking (a stale element), or not yet have applied the server's "enabled"
+    (on a loaded machine the click then lands on its group: intercepted), so it is found and
+    clicked again until the deadline."""
+    from selenium.common.exceptions import (
+        ElementClickInterceptedException,
+        StaleElementReferenceException,
+    )
 
     deadline = time.monotonic() + timeout
     while True:
         try:
-            _find(driver, selector, "button", timeout).click()
-            return
-        except StaleElementReferenceException:
-            if time.monotonic() > deadline:
-                raise
-            time.sleep(0.2)
+            button = _find(driver, selector, "button", timeout)
+            if button.get_attribute("disabled") is None:
+                button.click()
+                return
+        except (StaleElementReferenceException, ElementClickInterceptedException):
+            pass
+        if time.monotonic() > deadline:
+            raise AssertionError(f"{selector}: no enabled button to click within {timeout} s")
+        time.sleep(0.2)
 
 
 def _wait_text(driver, selector, test, timeout=WAIT):
