@@ -354,10 +354,22 @@ def _deviated(thr: float = 0.0) -> DrillString:
 
 
 @pytest.mark.parametrize("thr", [0.0, 1.0])
-def test_side_friction_conserves_energy_exactly(thr):
-    r = simulate(_deviated(thr), 40 * RPM, 40.0, frames=0)
+@pytest.mark.parametrize("inertia", [0.0, 20.0])
+def test_side_friction_conserves_energy_exactly(thr, inertia):
+    s = _deviated(thr)
+    s = s.replace(bit=s.bit.replace(inertia=inertia))
+    r = simulate(s, 40 * RPM, 40.0, frames=0)
     assert r.energy["side"] > 0.3 * r.energy["work"]
     assert abs(r.energy_residual()) < 1e-10
+
+
+@pytest.mark.parametrize("name", ["drillstring.toml", "drillstring_rig.toml"])
+def test_example_strings_run_with_an_exact_energy_balance(name):
+    s = DrillString.from_toml(f"examples/{name}")
+    r = simulate(s, 80 * RPM, 30.0, frames=0)
+    assert abs(r.energy_residual()) < 1e-10
+    assert r.summary()["first_mode_period_numerical_s"] == pytest.approx(
+        r.summary()["first_mode_period_s"], rel=5e-3)
 
 
 def test_side_friction_steady_torque_is_the_sliding_integral():

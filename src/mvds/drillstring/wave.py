@@ -245,11 +245,12 @@ def run_kernel(off, ncell, zeta, mass, damp, dt, nsteps, top_mode, surf, ramp, I
                     B[j] = w2 - s
             if side_s[last] > 0.0 or side_d[last] > 0.0:  # the bit's half cell
                 w = w_bit[n]
-                mh = 0.5 * mass[ns - 1]
+                mh = 0.5 * mass[ns - 1] + I_b  # with the lumped inertia it moves with
                 w2 = _side_step(w, wprev[last], side_s[last], side_d[last], side_thr, dt, mh)
                 if w2 != w:
                     d = w - w2
-                    d_side += 0.25 * mass[ns - 1] * (B[last] ** 2 - (B[last] - d) ** 2)
+                    d_side += (0.25 * mass[ns - 1] * (B[last] ** 2 - (B[last] - d) ** 2)
+                               + 0.5 * I_b * (w * w - w2 * w2))
                     A[last] -= d
                     B[last] -= d
                     w_bit[n] = w2
