@@ -276,6 +276,14 @@ def test_config_file_reads_units_and_refuses_bad_input(tmp_path):
         simulate(s, 1.0, 1e6)
 
 
+def test_cli_set_names_the_inertia_and_takes_none():
+    from mvds.drillstring.command import string_settings
+
+    s = string_settings(DrillString(), ["bit_inertia=5 kg*m^2", "I_TD=100 kg*m^2",
+                                        "weakening_speed=none"])
+    assert (s.bit.inertia, s.top_drive.inertia, s.bit.weakening_speed) == (5.0, 100.0, 0.0)
+
+
 def test_cli_drillstring_writes_its_outputs(tmp_path, capsys):
     from mvds.cli import main
 
@@ -297,6 +305,7 @@ def test_cli_drillstring_writes_its_outputs(tmp_path, capsys):
     (["drillstring", "--surface-speed", "60"], "has no unit"),
     (["drillstring", "--set", "wob=-5 kN"], "weight_on_bit"),
     (["drillstring", "--set", "colour=red"], "unknown drill-string parameter"),
+    (["drillstring", "--set", "inertia=5 kg*m^2"], "the bit's or the top drive's"),
     (["drillstring", "--duration", "1e6 s"], "--duration"),
     (["critical", "--drillstring", "examples/drillstring.toml"], "needs --surface-speed"),
     (["critical", "--surface-speed", "60 rpm"], "only for --drillstring"),

@@ -39,6 +39,14 @@ def string_settings(string, items):
         key, value = key.strip(), value.strip().strip('"').strip("'")
         if not sep or not key:
             raise CLIError(f"--set {item!r}: expected key=value, e.g. weight_on_bit=\"120 kN\"")
+        if key == "inertia":
+            raise CLIError("--set inertia: the bit's or the top drive's? use I_B (bit_inertia) "
+                           "or I_TD (top_drive_inertia)")
+        if key in ("bit_inertia", "top_drive_inertia"):
+            key = "I_B" if key == "bit_inertia" else "I_TD"
+        if Bit.knows(key) and Bit.spec(key).name == "weakening_speed" \
+                and value.lower() == "none":
+            value = "0 rad/s"
         if Bit.knows(key):
             bit[key] = value
         elif TopDrive.knows(key):
@@ -180,8 +188,9 @@ def register(subparsers):
                    help='surface (top-drive) speed, e.g. "60 rpm" (default)')
     p.add_argument("--duration", metavar="TIME", help='simulated time (default "80 s")')
     p.add_argument("--set", action="append", metavar="KEY=VALUE",
-                   help='change a bit or top-drive field, viscous, platform_height or '
-                        'cell_length, e.g. --set weight_on_bit="120 kN" (repeatable)')
+                   help='change a bit or top-drive field (bit_inertia / I_B, '
+                        'top_drive_inertia / I_TD), viscous, platform_height or cell_length, '
+                        'e.g. --set weight_on_bit="120 kN" (repeatable)')
     p.add_argument("--threshold", action="store_true",
                    help="also find the surface speed above which stick-slip stops (bisection "
                         "over 1-300 r/min)")
