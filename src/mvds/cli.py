@@ -241,13 +241,7 @@ def _cmd_critical(args) -> int:
     from .search import critical_deviation
 
     design, op = _build(args)
-    worst_phase = (args.torsional_phase is not None
-                   and args.torsional_phase.strip().lower() == "worst")
-    if worst_phase:
-        args.torsional_phase = None
-        if args.torsional_amplitude is None:
-            raise CLIError("--torsional-phase worst needs --torsional-amplitude and "
-                           "--torsional-frequency (Eq. 33)")
+    worst_phase = _take_worst_phase(args)
     drive, friction, contact, _solver = _run_options(args, op, search=True)
     speed, profile = drive.speed, drive.profile
     horizon, tol = _search_options(args)  # None: the search's default (after a speed file)
@@ -318,6 +312,19 @@ def _cmd_critical(args) -> int:
     at = "" if profile is None else f" at the final {final:.4g} rad/s, constant"
     print(f"  analytic (no damping{at}): alpha_crit {a0:.4f} deg, with stiction {a1:.4f} deg")
     return 0
+
+
+def _take_worst_phase(args) -> bool:
+    """True for ``--torsional-phase worst`` (then removed from ``args``: the phase is
+    searched), which needs a torsional term."""
+    text = args.torsional_phase
+    if text is None or text.strip().lower() != "worst":
+        return False
+    args.torsional_phase = None
+    if args.torsional_amplitude is None:
+        raise CLIError("--torsional-phase worst needs --torsional-amplitude and "
+                       "--torsional-frequency (Eq. 33)")
+    return True
 
 
 def _worst_phase(design, drive, friction, contact, horizon, tol):
