@@ -209,6 +209,17 @@ def _type(driver, key, text):
     assert box.get_attribute("value") == text
 
 
+def _clear(driver, key):
+    """Empty the input (select, delete, Enter: one change event)."""
+    from selenium.webdriver.common.action_chains import ActionChains
+    from selenium.webdriver.common.keys import Keys
+
+    box = _find(driver, f".mvds-in-{key}", "input")
+    driver.execute_script("arguments[0].focus(); arguments[0].select();", box)
+    ActionChains(driver).send_keys(Keys.BACKSPACE, Keys.ENTER).perform()
+    assert box.get_attribute("value") == ""
+
+
 def _tab(driver, label):
     tabs = driver.execute_script(
         _DEEP + "const t = deep('.mvds-tabs'); return Array.from("
@@ -285,20 +296,27 @@ def _drive(d, server, tmp_path, capsys):
     _wait_text(d, "#mvds-sim-done", lambda t: "done" in t)
     d.save_screenshot(str(tmp_path / "explorer_simulate.png"))
 
-    # 4. a critical-angle search runs in the background, shows progress and can be cancelled;
-    # under torsional vibration, 300 s horizons and a tiny tolerance it lasts long enough
-    # to be seen running (without vibration it takes well under a second)
-    _type(d, "torsional_amplitude", "720 deg/s")
-    _type(d, "torsional_frequency", "18 rad/s")
-    _type(d, "duration", "300 s")
+    # 4. a critical-angle search runs in the background, shows progress and can be cancelled.
+    # It must last: the shell speed of a drill string on a 1 m grid (the string's run alone
+    # takes seconds, and its 25,000-knot speed profile slows every search run), uploaded as
+    # a file with its surface speed; the shell speed box is cleared (the string gives it).
+    # (A search under the paper's vibration is decided in half a second by the early rules:
+    # the Cancel button was sometimes disabled again before the click.)
+    fine = tmp_path / "fine_string.toml"
+    fine.write_text((REPO / "examples" / "drillstring.toml").read_text().replace(
+        'cell_length = "10 m"', 'cell_length = "1 m"'))
+    _find(d, ".mvds-in-string-file", "input").send_keys(str(fine))
+    _clear(d, "speed")
+    _type(d, "surface_speed", "60 rpm")
     _tab(d, "Critical angle")
-    _type(d, "tolerance", "0.000001 deg")
     _click(d, ".mvds-crit-run")
     _wait_text(d, "#mvds-crit-running", lambda t: "simulations" in t or "bracketing" in t)
     assert _find(d, ".mvds-crit-run", "button").get_attribute("disabled") is not None
     _click(d, ".mvds-crit-cancel")
     _wait_text(d, "#mvds-crit-cancelled", lambda t: "cancelled" in t)
     assert _find(d, ".mvds-crit-run", "button").get_attribute("disabled") is None
+    _tab(d, "Simulate")
+    _type(d, "speed", "120 rpm")  # the operating point the export below reads
 
     # 5. export the design as TOML and read it back with the CLI
     _tab(d, "Design")
