@@ -115,7 +115,8 @@ def study_run(path, design=None, **kw) -> MapRun:
                                               for k in data["grid"]))
     speed = 0.0 if start.get("profile") is not None else op.get("speed", SPEED_120_RPM)
     fixed = {Design.spec(k).name for k in data.get("design", {})}
-    axes = _grid_axes(data, where, path, fixed, op, quantity)
+    drive = _study_drive_table(data, where, path)
+    axes = _grid_axes(data, where, fixed, op, quantity, drive)
     names = [a[1] for a in axes]
     for key in _point_keys(quantity):
         if key not in op and key not in names:
@@ -124,19 +125,18 @@ def study_run(path, design=None, **kw) -> MapRun:
     kw = _study_friction(data, where, kw)
     common = {"torsional": tors, "axial": axial, **start,
               **({"deviation": op["deviation"]} if "deviation" in op else {})}
-    common, speed = _study_drive(data, where, path, common, speed, names)
+    common, speed = _study_drive(drive, common, speed, names)
     return MapRun(f"study:{path.stem}", tuple(names),
                   [(a[1], a[2], a[3].unit or "1", a[3].description) for a in axes],
                   _study_points(axes, common, base), base, speed,
                   attrs={"study_file": str(path)}, quantity=quantity, **kw)
 
 
-def _study_drive(data: dict, where: str, path, common: dict, speed: float, names: list):
-    """The points' common entries and the map's speed with a ``[drive]`` table (which holds
-    the whole operating condition: not with [torsional], [axial], a speed or a speed file;
-    a swept speed replaces its constant term point by point)."""
+def _study_drive_table(data: dict, where: str, path):
+    """The study's ``[drive]`` table as a :class:`mvds.Drive` (parsed once), or None. It holds
+    the whole operating condition: not with [torsional], [axial], a speed or a speed file."""
     if "drive" not in data:
-        return common, speed
+        return None
     from .studies.spec import drive_table
 
     clash = [t for t in ("torsional", "axial") if t in data]
@@ -145,15 +145,23 @@ def _study_drive(data: dict, where: str, path, common: dict, speed: float, names
     if clash:
         raise ParameterError(f"{where} [drive] holds the whole operating condition: drop "
                              + ", ".join(clash))
-    drive = drive_table(data["drive"], f"{where} [drive]", path.parent)
+    return drive_table(data["drive"], f"{where} [drive]", path.parent)
+
+
+def _study_drive(drive, common: dict, speed: float, names: list):
+    """The points' common entries and the map's speed with the study's drive (None: as they
+    are); a swept speed replaces its constant term point by point."""
+    if drive is None:
+        return common, speed
     rest = {k: v for k, v in common.items() if k not in ("torsional", "axial", "profile")}
     return {**rest, "drive": drive, "swept_speed": "speed" in names}, drive.speed
 
 
-def _grid_axes(data: dict, where: str, path, fixed: set, op: dict, quantity: str) -> list:
+def _grid_axes(data: dict, where: str, fixed: set, op: dict, quantity: str, drive) -> list:
     """The grid axes of a study (:func:`_grid_axis` each), none twice, within the points'
-    budget."""
-    drive_axes = _drive_sweepable(data, where, path)
+    budget; ``drive`` (or None) adds the settings its terms sweep."""
+    drive_axes = ({} if drive is None else
+                  {n: fs for fs in drive.sweepable().values() for n in fs.all_names})
     axes = [_grid_axis(k, v, where, fixed, op, quantity, drive_axes)
             for k, v in data["grid"].items()]
     names = [a[1] for a in axes]
@@ -170,16 +178,6 @@ def _grid_axes(data: dict, where: str, path, fixed: set, op: dict, quantity: str
 class _DriveAxis:
     """Marker of a grid axis that sweeps a setting of a [drive] term (a drill string's
     surface_speed or weight_on_bit: :meth:`mvds.drive.ShellTerm.sweepable`)."""
-
-
-def _drive_sweepable(data: dict, where: str, path) -> dict:
-    """The settings the study's [drive] terms let the grid sweep (name -> FieldSpec)."""
-    if "drive" not in data or not isinstance(data["drive"], dict):
-        return {}
-    from .studies.spec import drive_table
-
-    specs = drive_table(data["drive"], f"{where} [drive]", path.parent).sweepable().values()
-    return {n: fs for fs in specs for n in fs.all_names}
 
 
 def _point_keys(quantity: str) -> tuple[str, ...]:
