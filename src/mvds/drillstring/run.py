@@ -373,10 +373,10 @@ def free_vibration_period(string: DrillString, periods: float = 24.0) -> float |
     return dominant_period(r.time, r.bit_speed)
 
 
-def _summary(run: StringRun) -> dict[str, Any]:
-    from .modal import first_mode_period
-
-    s = run.string
+def _cycles(run: StringRun) -> tuple:
+    """(cycle-start onsets s, period s or None, how it was measured, stick-slip) of the
+    second half of a run (docs/theory.md, section 22.4); all that the threshold's bisection
+    needs, without the rest of the summary (a free-vibration run among it)."""
     w = run.window()
     t, wb, stuck = run.time[w], run.bit_speed[w], run.stuck[w]
     onsets = stick_onsets(t, stuck, wb, run.surface_speed)
@@ -389,6 +389,16 @@ def _summary(run: StringRun) -> dict[str, Any]:
     if period is not None and 0 < np.count_nonzero(stuck) < stuck.size:
         edges = np.concatenate([[t[0]], t[stuck], [t[-1]]])
         stick_slip = bool(np.max(np.diff(edges)) <= 1.5 * period)
+    return onsets, period, how, stick_slip
+
+
+def _summary(run: StringRun) -> dict[str, Any]:
+    from .modal import first_mode_period
+
+    s = run.string
+    w = run.window()
+    t, wb, stuck = run.time[w], run.bit_speed[w], run.stuck[w]
+    onsets, period, how, stick_slip = _cycles(run)
     tq = run.surface_torque[w]
     return {
         "string": s.name, "length_m": s.length,
@@ -454,7 +464,7 @@ def stick_slip_threshold(string: DrillString, low: float = 1.0, high: float = 30
                              f"{low * _RPM:g}, {high * _RPM:g} r/min, {tolerance * _RPM:g})")
 
     def sticks(w):
-        return simulate(string, w, duration, frames=0).summary()["stick_slip"]
+        return _cycles(simulate(string, w, duration, frames=0))[3]
 
     runs = 2
     if not sticks(low):
