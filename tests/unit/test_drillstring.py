@@ -268,10 +268,10 @@ def test_config_file_reads_units_and_refuses_bad_input(tmp_path):
         s.replace(cell_length=0.05).check_budget(80.0)
     with pytest.raises(ParameterError, match="surface speed"):
         simulate(s, 0.0, 10.0)
-    steep = s.replace(bit=s.bit.replace(weakening_speed=0.3))  # slope 4800 > zeta 1756
+    steep = s.bit.replace(weakening_speed=0.3)  # slope 4800 > zeta 1756
     with pytest.raises(ParameterError, match="would not be unique"):
-        simulate(steep, 1.0, 10.0)
-    simulate(steep.replace(bit=steep.bit.replace(inertia=20.0)), 1.0, 1.0)  # K > slope
+        simulate(s.replace(bit=steep), 1.0, 10.0)
+    simulate(s.replace(bit=steep.replace(inertia=20.0)), 1.0, 1.0)  # K > slope
     with pytest.raises(ParameterError, match="duration"):
         simulate(s, 1.0, 1e6)
 

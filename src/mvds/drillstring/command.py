@@ -98,7 +98,7 @@ def run(args) -> int:
     from .run import simulate
 
     string, speed, duration = load(args)
-    string.check_budget(duration)
+    string.check_run(duration)
     out = None if args.out is None else output_dir(args.out, "--out")
     r = simulate(string, speed, duration)
     summary = dict(r.summary())

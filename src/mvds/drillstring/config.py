@@ -334,6 +334,38 @@ class DrillString:
                 raise ParameterError(f"section {sec.name!r}: viscous = {v!r} is not allowed: "
                                      "must be >= 0 and <= 1e4 N*m*s/rad/m")
 
+    def check_run(self, duration: float) -> int:
+        """Refuse a run of ``duration`` (s) that cannot be made: over the budget
+        (:meth:`check_budget`) or with a bit law whose step has several solutions; return the
+        step count. :func:`mvds.drillstring.simulate` and the command check it first.
+
+        Parameters
+        ----------
+        duration : float
+            Simulated time, s.
+        """
+        self._check_unique_bit_speed()
+        return self.check_budget(duration)
+
+    def _check_unique_bit_speed(self) -> None:
+        """Refuse a bit law whose implicit step has several solutions (B3): the bit speed is
+        unique when K = I_B / dt + zeta_N exceeds the steepest slope of the friction torque,
+        (mu_s - mu_d) W r_t / omega_v (dt the grid's CFL step)."""
+        b = self.bit
+        if b.weakening_speed == 0 or not b.on_bottom:
+            return
+        slope = (b.static_friction - b.dynamic_friction) * b.weight_on_bit * b.torque_radius \
+            / b.weakening_speed
+        zeta, dt = self.sections[-1].impedance, self.time_step
+        k = b.inertia / dt + zeta
+        if slope >= k:
+            raise ParameterError(
+                f"bit: the friction torque falls faster with speed ({slope:.4g} N*m*s/rad at "
+                f"rest) than the last section's impedance plus the bit's inertia per step "
+                f"({k:.4g} N*m*s/rad) can hold: the bit speed would not be unique. Give the bit "
+                f"an inertia (inertia >= {(slope - zeta) * dt:.3g} kg*m^2 at this grid), a "
+                "larger weakening_speed or a stiffer last section")
+
     # --- derived
     @property
     def length(self) -> float:

@@ -251,9 +251,8 @@ def simulate(string: DrillString, surface_speed: float, duration: float = DEFAUL
     duration = check_duration(duration)
     if isinstance(frames, bool) or not isinstance(frames, int) or not 0 <= frames <= 10_000:
         raise ParameterError(f"frames = {frames!r} is not allowed: an integer in 0..10000")
-    nsteps = string.check_budget(duration)
+    nsteps = string.check_run(duration)
     dt = string.time_step
-    _check_unique_bit_speed(string, dt)
     off, cells, zeta, mass, damp, p_node, depth, side_s, side_d = _layout(string)
     rec = max(1, nsteps // frames) if frames else 0
     frame_steps = (np.unique(np.append(np.arange(rec, nsteps + 1, rec), nsteps)) if frames
@@ -279,25 +278,6 @@ def simulate(string: DrillString, surface_speed: float, duration: float = DEFAUL
                      arrs[3], arrs[4], stuck.astype(bool), depth,
                      frame_steps * dt, fw, ft,
                      dict(zip(names, en.tolist(), strict=True)), elapsed)
-
-
-def _check_unique_bit_speed(string: DrillString, dt: float) -> None:
-    """Refuse a bit law whose implicit step has several solutions (B3): the bit speed is
-    unique when K = I_B / dt + zeta_N exceeds the steepest slope of the friction torque,
-    (mu_s - mu_d) W r_t / omega_v."""
-    b = string.bit
-    if b.weakening_speed == 0 or not b.on_bottom:
-        return
-    slope = (b.static_friction - b.dynamic_friction) * b.weight_on_bit * b.torque_radius \
-        / b.weakening_speed
-    k = b.inertia / dt + string.sections[-1].impedance
-    if slope >= k:
-        raise ParameterError(
-            f"bit: the friction torque falls faster with speed ({slope:.4g} N*m*s/rad at rest) "
-            f"than the last section's impedance plus the bit's inertia per step "
-            f"({k:.4g} N*m*s/rad) can hold: the bit speed would not be unique. Give the bit "
-            f"an inertia (inertia >= {(slope - string.sections[-1].impedance) * dt:.3g} "
-            "kg*m^2 at this grid), a larger weakening_speed or a stiffer last section")
 
 
 def stick_onsets(time: np.ndarray, stuck: np.ndarray, speed: np.ndarray | None = None,

@@ -107,7 +107,7 @@ class DrillStringSpeed(ShellTerm):
         object.__setattr__(self, "surface_speed", check_surface_speed(self.surface_speed))
         object.__setattr__(self, "duration", check_duration(self.duration,
                                                             "drill-string duration"))
-        self.string.check_budget(self.duration)
+        self.string.check_run(self.duration)
 
     def __eq__(self, other):
         if type(other) is not type(self):
