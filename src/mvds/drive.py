@@ -130,6 +130,10 @@ class ShellTerm:
         """Plain data (SI), without the ``kind`` (:meth:`Drive.to_dict` adds it)."""
         raise NotImplementedError
 
+    def label(self) -> str:
+        """A short description for people (:meth:`Drive.label`); "" to say nothing."""
+        return self.kind
+
     @classmethod
     def from_dict(cls, data: dict[str, Any]):
         """Inverse of :meth:`to_dict`.
@@ -213,6 +217,9 @@ class ConstantSpeed(ShellTerm):
 
     def final_mean(self) -> float:
         return self.speed
+
+    def label(self) -> str:
+        return f"{self.speed * 30 / math.pi:.4g} r/min" if self.speed else ""
 
     def to_dict(self) -> dict[str, Any]:
         return {"speed": self.speed}
@@ -312,6 +319,9 @@ class SpeedProfile(ShellTerm):
     def duration(self) -> float:
         """Time of the last knot, s: after it the profile holds its last speed."""
         return float(self.times[-1])
+
+    def label(self) -> str:
+        return f"speed profile {self.source}"
 
     def to_dict(self) -> dict[str, Any]:
         return {"times": self.times.tolist(), "speeds": self.speeds.tolist(),
@@ -657,21 +667,8 @@ class Drive:
     def label(self) -> str:
         """A short description for people: ``"120 r/min + torsional 720 deg/s, 18 rad/s"``,
         ``"drill string '...' at 60 r/min"``."""
-        parts = []
-        for t in self.shell:
-            if isinstance(t, ConstantSpeed):
-                if t.speed:
-                    parts.append(f"{t.speed * 30 / math.pi:.4g} r/min")
-            elif isinstance(t, TorsionalVibration):
-                parts.append(f"torsional {math.degrees(t.amplitude):.4g} deg/s, "
-                             f"{t.frequency:.4g} rad/s")
-            elif isinstance(t, SpeedProfile):
-                parts.append(f"speed profile {t.source}")
-            elif t.kind == "drillstring":
-                parts.append(f"drill string {t.string.name!r} at "
-                             f"{t.surface_speed * 30 / math.pi:.4g} r/min")
-            else:
-                parts.append(t.kind)
+        parts = [p for p in (getattr(t, "label", lambda t=t: t.kind)() for t in self.shell)
+                 if p]
         if self.axial is not None:
             parts.append(f"axial {self.axial.amplitude * 1e3:.4g} mm, "
                          f"{self.axial.frequency:.4g} rad/s")

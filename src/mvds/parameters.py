@@ -634,6 +634,11 @@ class TorsionalVibration(_Params):
     # --- a shell-speed term of a drive (mvds.drive.ShellTerm)
     kind: ClassVar[str] = "torsional"
 
+    def label(self) -> str:
+        """A short description for people (:meth:`mvds.drive.Drive.label`)."""
+        return (f"torsional {math.degrees(self.amplitude):.4g} deg/s, "
+                f"{self.frequency:.4g} rad/s")
+
     def add_to(self, parts) -> None:
         """Add -A cos(B t + C) to a drive's packed shell input.
 

@@ -167,6 +167,10 @@ class DrillStringSpeed(ShellTerm):
     def final_mean(self) -> float:
         return self.as_profile().final_mean()
 
+    def label(self) -> str:
+        return (f"drill string {self.string.name!r} at "
+                f"{self.surface_speed * 30 / math.pi:.4g} r/min")
+
     def to_dict(self) -> dict[str, Any]:
         return {"string": self.string.to_dict(), "surface_speed": self.surface_speed,
                 "duration": self.duration}
