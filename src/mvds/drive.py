@@ -160,7 +160,10 @@ def register_term(cls: type) -> type:
     ----------
     cls : type
         The class; it needs ``kind``, ``add_to``, ``frequencies``, ``floor``,
-        ``final_mean``, ``duration``, ``to_dict`` and ``from_dict``.
+        ``final_mean``, ``duration``, ``to_dict`` and ``from_dict``. What it lacks of the
+        rest of the protocol (``profile_like``, ``as_profile``, ``sweepable``,
+        ``with_value``, ``label``) it gets from :class:`ShellTerm` (a term that cannot
+        subclass it, as :class:`mvds.TorsionalVibration`, then answers like one).
 
     Returns
     -------
@@ -172,6 +175,9 @@ def register_term(cls: type) -> type:
             raise TypeError(f"{cls.__name__} is not a shell-speed term: it has no {name}()")
     if not cls.kind or (cls.kind in TERMS and TERMS[cls.kind] is not cls):
         raise TypeError(f"{cls.__name__}: kind {cls.kind!r} is empty or taken")
+    for name in ("profile_like", "as_profile", "sweepable", "with_value", "label"):
+        if not hasattr(cls, name):
+            setattr(cls, name, getattr(ShellTerm, name))
     TERMS[cls.kind] = cls
     return cls
 
@@ -504,7 +510,7 @@ class Drive:
             if type(t) not in TERMS.values():
                 raise ParameterError(f"drive: {t!r} is not a shell-speed term; use one of "
                                      + ", ".join(c.__name__ for c in TERMS.values()))
-        if sum(getattr(t, "profile_like", False) for t in terms) > 1:
+        if sum(t.profile_like for t in terms) > 1:
             raise ParameterError("a drive holds at most one speed profile (merge the series "
                                  "into one)")
         if self.axial is not None and not isinstance(self.axial, AxialVibration):
@@ -557,7 +563,7 @@ class Drive:
         """Its speed profile, if any: a :class:`SpeedProfile` term, or the profile a term
         computes (a drill string's speed at the platform, :meth:`ShellTerm.as_profile`)."""
         for t in self.shell:
-            if getattr(t, "profile_like", False):
+            if t.profile_like:
                 return t.as_profile()
         return None
 
@@ -633,7 +639,7 @@ class Drive:
         """What a study grid may sweep in its terms (name -> FieldSpec, SI)."""
         out = {}
         for t in self.shell:
-            out.update(getattr(t, "sweepable", lambda: {})())
+            out.update(t.sweepable())
         return out
 
     def with_term_value(self, name: str, value: float) -> Drive:
@@ -647,7 +653,7 @@ class Drive:
             SI.
         """
         for k, t in enumerate(self.shell):
-            if name in getattr(t, "sweepable", lambda: {})():
+            if name in t.sweepable():
                 shell = (*self.shell[:k], t.with_value(name, value), *self.shell[k + 1:])
                 return Drive(shell, self.axial)
         raise ParameterError(f"drive: no term sweeps {name!r}; sweepable: "
@@ -667,8 +673,7 @@ class Drive:
     def label(self) -> str:
         """A short description for people: ``"120 r/min + torsional 720 deg/s, 18 rad/s"``,
         ``"drill string '...' at 60 r/min"``."""
-        parts = [p for p in (getattr(t, "label", lambda t=t: t.kind)() for t in self.shell)
-                 if p]
+        parts = [p for p in (t.label() for t in self.shell) if p]
         if self.axial is not None:
             parts.append(f"axial {self.axial.amplitude * 1e3:.4g} mm, "
                          f"{self.axial.frequency:.4g} rad/s")
