@@ -330,19 +330,14 @@ def _take_worst_phase(args) -> bool:
 def _worst_phase(design, drive, friction, contact, horizon, tol):
     """(the drive at the worst torsional phase, the JSON of the phase range) for
     ``mvds critical --torsional-phase worst`` (:func:`mvds.phase.phase_range`)."""
-    import dataclasses
-
-    from .drive import Drive
     from .phase import phase_range
 
     r = phase_range(design, drive, friction=friction, contact=contact,
                     horizon=None if horizon == "auto" else horizon, tolerance=tol)
-    shell = tuple(dataclasses.replace(t, phase=r["worst_phase_rad"]) if t.kind == "torsional"
-                  else t for t in drive.shell)
     deg = {k.replace("_rad", "_deg"): (np.degrees(v).tolist() if isinstance(v, np.ndarray)
                                        else math.degrees(v))
            for k, v in r.items() if k.endswith("_rad")}
-    return Drive(shell, drive.axial), {**deg, "simulations": r["simulations"]}
+    return r["worst_drive"], {**deg, "simulations": r["simulations"]}
 
 
 def _cmd_map(args) -> int:

@@ -52,7 +52,8 @@ def phase_range(design, drive, *, friction=None, contact=None, horizon=None,
     dict
         ``phases_rad`` and ``critical_rad`` (the samples, NaN where no critical angle),
         ``worst_phase_rad``, ``worst_critical_rad`` (the largest found, refined),
-        ``best_phase_rad``, ``best_critical_rad`` (the smallest sampled), ``simulations``.
+        ``best_phase_rad``, ``best_critical_rad`` (the smallest sampled), ``simulations``,
+        ``worst_drive`` (the drive at the worst phase).
     """
     from .batch import search_many
     from .drive import Drive
@@ -108,4 +109,5 @@ def phase_range(design, drive, *, friction=None, contact=None, horizon=None,
     j = int(np.nanargmin(crit))
     return {"phases_rad": phases, "critical_rad": crit, "worst_phase_rad": worst_c,
             "worst_critical_rad": worst_v, "best_phase_rad": float(phases[j]),
-            "best_critical_rad": float(crit[j]), "simulations": count[0]}
+            "best_critical_rad": float(crit[j]), "simulations": count[0],
+            "worst_drive": with_phase(worst_c)}
