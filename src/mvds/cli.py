@@ -19,7 +19,7 @@ import warnings
 import numpy as np
 
 from .errors import CLIError
-from .options import DEFAULT_SPEED
+from .options import DEFAULT_SPEED, check_executor
 from .options import add_design_options as _add_design_options
 from .options import add_friction_option as _add_friction_option
 from .options import add_vibration_options as _add_vibration_options
@@ -139,12 +139,14 @@ def _cmd_simulate(args) -> int:
         solver = SolverSettings.from_mapping({"settle_tolerance": args.settle_tolerance},
                                              base=solver)
     out = None if args.out is None else output_dir(args.out, "--out")
-    res = simulate(design, operation, drive=drive, friction=friction, contact=contact,
-                   solver=solver)
-    d = res.to_dict()
-    d["speed_profile"] = None if profile is None else profile.describe(operation.speed)
     from .units import parse
 
+    window = (True if args.steering_window is None
+              else parse(args.steering_window, "s", "--steering-window"))
+    res = simulate(design, operation, drive=drive, friction=friction, contact=contact,
+                   solver=solver, steering=window)
+    d = res.to_dict()
+    d["speed_profile"] = None if profile is None else profile.describe(operation.speed)
     band = math.radians(1.0) if args.band is None else parse(args.band, "rad", "--band")
     if not band > 0:
         raise CLIError(f"--band {args.band}: must be > 0")
@@ -207,6 +209,10 @@ def _print_simulation(res, d, design, operation, drive, friction, contact, solve
               f"({st['reference_deg']:.3f} deg): first at "
               f"{_s(st['first_within_band_s'], 'never')}, stays from "
               f"{_s(st['stays_within_band_s'], 'never (outside at the end)')}")
+    if st.get("efficiency") is not None:
+        print(f"  steering over the last {st['window_s']:.4g} s: efficiency "
+              f"{st['efficiency']:.3f}, walk {st['walk']:.3f}, |s| {st['magnitude']:.3f}, "
+              f"tool-face offset {st['toolface_offset_deg']:.1f} deg")
     if math.isfinite(o.max_deflection):
         print(f"  maximum deflection of the first swing {math.degrees(o.max_deflection):.3f} deg")
     print(f"  simulated {o.simulated_time:.3g} s in {o.n_steps} steps, {o.n_events} events, "
@@ -341,27 +347,17 @@ def _worst_phase(design, drive, friction, contact, horizon, tol):
 
 
 def _cmd_map(args) -> int:
-    import os
-
     from . import maps as _maps
     from .files import output_dir, read_text
 
     design, op = _build(args)
     speed = op.get("speed", DEFAULT_SPEED)
     horizon, tol = _search_options(args)
-    max_workers = max(64, 4 * (os.cpu_count() or 1))
-    if args.workers is not None and not 0 <= args.workers <= max_workers:
-        raise CLIError(f"--workers {args.workers}: must be 0 (in this process) .. "
-                       f"{max_workers} (local processes)")
-    if args.workers is not None and args.scheduler is not None:
-        raise CLIError("--workers and --scheduler exclude each other (the scheduler's "
-                       "workers do the work)")
+    check_executor(args.workers, args.scheduler)
     if args.chunk < 1:
         raise CLIError(f"--chunk {args.chunk}: must be a positive number of grid points")
     if args.resume and args.out is None:
         raise CLIError("--resume needs --out DIR (the folder of the run to continue)")
-    if args.scheduler is not None and not args.scheduler.strip():
-        raise CLIError("--scheduler: an empty address; give e.g. tcp://host:8786")
     if args.kind == "study":
         if args.study is None:
             raise CLIError("map study needs --study FILE (a TOML study file)")
@@ -406,8 +402,8 @@ def _write_map(ds, out, pm, kind: str, speed: float) -> list:
 
     ds.to_netcdf(out / f"{pm.stem}.nc", engine="scipy")
     df = ds.to_dataframe()
-    for var in ("critical_deviation", "theta_max", "max_deflection", "settled_angle"):
-        if var in df:
+    for var in ds.data_vars:  # every angle also in degrees
+        if ds[var].attrs.get("units") == "rad" and var in df:
             df[f"{var}_deg"] = np.degrees(df[var])
     df.to_csv(out / f"{pm.stem}.csv")
     return [out / f"{pm.stem}.nc", out / f"{pm.stem}.csv",
@@ -418,11 +414,11 @@ def _write_map(ds, out, pm, kind: str, speed: float) -> list:
 def _print_map_summary(kind: str, summary: dict, elapsed: float, written) -> None:
     print(f"mvds map {kind}: {summary['points']} points, {summary['simulations']} "
           f"simulations in {elapsed:.2f} s (horizon {summary['horizon_s']:g} s)")
-    if summary.get("quantity") == "response":
-        print(f"  response: {summary['rotates_points']} rotate, {summary['settles_points']} "
-              f"settle, {summary['oscillates_points']} oscillate; largest deflection "
-              + ("none" if summary["theta_max_deg_max"] is None
-                 else f"{summary['theta_max_deg_max']:.3f} deg"))
+    if "quantity" in summary:
+        from . import quantities
+
+        for line in quantities.get(summary["quantity"]).describe(summary):
+            print(line)
         for w in written:
             print(f"  wrote {w}")
         return
@@ -544,6 +540,10 @@ def _parser() -> argparse.ArgumentParser:
     sm.add_argument("--settle-tolerance", metavar="ANGLE",
                     help='half peak-to-peak swing below which the block "settles" '
                          '(default "0.01 deg")')
+    sm.add_argument("--steering-window", metavar="TIME",
+                    help="average the steering vector <exp(i theta)> over the last TIME of "
+                         "the run (default: the second half, whole forcing periods under a "
+                         "periodic input); the run goes on through laps to its horizon")
     sm.add_argument("--band", metavar="ANGLE",
                     help='steering band: report when the block is first, and stays, within '
                          '+-ANGLE of its settled angle (default "1 deg")')
@@ -572,8 +572,10 @@ def _parser() -> argparse.ArgumentParser:
     _add_output_parsers(sub)
     _add_study_parsers(sub)
     from .drillstring.command import register as _add_drillstring_parser
+    from .well.command import register as _add_well_parser
 
     _add_drillstring_parser(sub)
+    _add_well_parser(sub)
     _add_explore_parser(sub)
     _add_selftest_parser(sub)
     return p

@@ -402,21 +402,6 @@ def complete_map(kind: str, stem: str, ds, done: dict, design):
     return ds
 
 
-def _response_summary(kind: str, results: dict) -> dict:
-    """:func:`map_summary` of response maps (one simulation per point)."""
-    out = np.concatenate([ds.outcome.values.ravel() for ds in results.values()])
-    top = np.concatenate([np.degrees(ds.theta_max.values).ravel() for ds in results.values()])
-    first = next(iter(results.values()))
-    return {"map": kind, "quantity": "response", "points": int(out.size),
-            "simulations": int(out.size),
-            **{f"{label}_points": int((out == code).sum())
-               for code, label in enumerate(("oscillates", "rotates", "settles"))},
-            "theta_max_deg_max": float(np.nanmax(top)) if np.isfinite(top).any() else None,
-            "damaged_chunks_recomputed": int(sum(
-                int(ds.attrs.get("damaged_chunks_recomputed", 0)) for ds in results.values())),
-            "horizon_s": float(first.attrs["horizon_s"])}
-
-
 def map_summary(kind: str, results: dict) -> dict:
     """Numbers that summarise a figure's maps (critical angles in deg).
 
@@ -434,12 +419,18 @@ def map_summary(kind: str, results: dict) -> dict:
         of the critical angle over the points that have one (None when none has), the points
         not monotonic in the deviation, ``damaged_chunks_recomputed`` (resumed stores), the
         horizon, and per coupled map the largest difference to the torsional-only map.
-        Response maps (:mod:`mvds.quantities`): ``quantity``, ``points``, the points that
-        oscillate, rotate and settle, the largest deflection reached (deg), the horizon.
+        Maps of another per-point quantity (:mod:`mvds.quantities`): ``quantity`` and its
+        ``summarise`` (the response: the points that oscillate, rotate and settle, the
+        largest deflection reached; the steering: also the range of its efficiency and
+        magnitude), and the horizon.
     """
+    from . import quantities
+
     first = next(iter(results.values()))
-    if first.attrs.get("quantity", "critical_deviation") == "response":
-        return _response_summary(kind, results)
+    q = quantities.get(first.attrs.get("quantity", "critical_deviation"))
+    if q.summarise is not None:
+        return {"map": kind, "quantity": q.name, **q.summarise(results),
+                "horizon_s": float(first.attrs["horizon_s"])}
     crit = np.concatenate([np.degrees(ds.critical_deviation.values).ravel()
                            for ds in results.values()])
     ok = np.isfinite(crit)

@@ -19,9 +19,22 @@ import numpy as np
 from .errors import CLIError, ParameterError
 from .presets import SPEED_120_RPM
 
-__all__ = ["DEFAULT_SPEED", "OPERATION_USE", "RunOptions", "add_design_options",
-           "add_friction_option", "add_vibration_options", "build", "dumps", "friction_given",
-           "friction_model", "run_options", "shell_speed", "vibration"]
+__all__ = [
+    "DEFAULT_SPEED",
+    "OPERATION_USE",
+    "RunOptions",
+    "add_design_options",
+    "add_friction_option",
+    "add_vibration_options",
+    "build",
+    "check_executor",
+    "dumps",
+    "friction_given",
+    "friction_model",
+    "run_options",
+    "shell_speed",
+    "vibration",
+]
 
 
 def add_design_options(p: argparse.ArgumentParser) -> None:
@@ -48,9 +61,10 @@ OPERATION_USE = {
     "plot": (),  # theory figures sweep the deviation and speed themselves
     "reproduce": (),  # the paper's own operating points
     "startup": ("speed",),  # the final speed of the ramps; the search finds the deviation
+    "well": ("speed",),  # the curve sweeps the inclination
 }
 _WHY_NOT = {
-    "deviation": "the deviation is what the search finds",
+    "deviation": "the deviation is what the search finds (well: the inclination is swept)",
     "speed": "the figures sweep the speed themselves",
 }
 
@@ -455,3 +469,29 @@ def run_options(args, op: dict, search: bool = False) -> RunOptions:
     tors, axial, profile, friction, contact, solver = vibration(args, search=search)
     speed = shell_speed(args, op, profile)
     return RunOptions(Drive.of(speed, tors, profile, axial), friction, contact, solver)
+
+
+def check_executor(workers, scheduler) -> None:
+    """Refuse a ``--workers`` outside 0 .. max(64, 4 x cores), ``--workers`` together with
+    ``--scheduler``, and an empty scheduler address (one line each).
+
+    Parameters
+    ----------
+    workers : int or None
+        ``--workers``.
+    scheduler : str or None
+        ``--scheduler``.
+    """
+    import os
+
+    from .errors import CLIError
+
+    max_workers = max(64, 4 * (os.cpu_count() or 1))
+    if workers is not None and not 0 <= workers <= max_workers:
+        raise CLIError(f"--workers {workers}: must be 0 (in this process) .. "
+                       f"{max_workers} (local processes)")
+    if workers is not None and scheduler is not None:
+        raise CLIError("--workers and --scheduler exclude each other (the scheduler's "
+                       "workers do the work)")
+    if scheduler is not None and not scheduler.strip():
+        raise CLIError("--scheduler: an empty address; give e.g. tcp://host:8786")

@@ -464,6 +464,45 @@ def plot_response(result, kind: str = "auto", ax=None):
     return fns[kind](result, ax)
 
 
+def plot_steering_run(result, ax=None):
+    """Where the block pointed over the steering window, looking down the hole: the share of
+    the window spent at each deflection angle (bars, 5 deg bins, time-weighted), and the
+    steering vector s = <exp(i theta)> as an arrow (:mod:`mvds.steering`). The low side
+    (theta = 0) is at the bottom; theta grows clockwise, the shell's sense.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        A recorded simulation with a steering window (``simulate(steering=...)``).
+    ax : matplotlib polar Axes, optional
+    """
+    import matplotlib.pyplot as plt
+
+    vec = result.steering_vector
+    tr = result.trajectory
+    if vec is None or tr is None:
+        raise ValueError("plot_steering_run needs a recorded run with a steering window")
+    if ax is None:
+        _f, ax = plt.subplots(subplot_kw={"projection": "polar"}, figsize=(6.0, 6.0),
+                              layout="constrained")
+    t, th = tr.t, np.mod(tr.theta, 2 * np.pi)
+    keep = t >= vec.window_start_s
+    dt = np.diff(t, append=t[-1])
+    edges = np.radians(np.arange(0.0, 365.0, 5.0))
+    share, _ = np.histogram(th[keep], bins=edges, weights=dt[keep])
+    share = share / max(share.sum(), 1e-300)
+    ax.bar(edges[:-1], share / max(share.max(), 1e-300), width=np.radians(5.0), align="edge",
+           color="0.7", label="share of the window")
+    ax.annotate("", xy=(vec.toolface_offset, vec.magnitude), xytext=(0.0, 0.0),
+                arrowprops={"arrowstyle": "-|>", "color": "C3", "lw": 2})
+    ax.set_theta_zero_location("S")
+    ax.set_theta_direction(-1)
+    ax.set_rmax(1.0)
+    ax.set_title(f"steering over the last {vec.window_s:.4g} s: e = {vec.efficiency:.3f}, "
+                 f"w = {vec.walk:.3f}, |s| = {vec.magnitude:.3f}", fontsize=10)
+    return ax
+
+
 def simulation_figures(result, out) -> list[pathlib.Path]:
     """Write the figures of the paper's kind for one simulation into ``out``.
 
@@ -499,6 +538,9 @@ def simulation_figures(result, out) -> list[pathlib.Path]:
     if result.axial_response is not None:
         axes = plot_axial(result.axial_response)
         save(axes[0].figure, "axial.png")
+    if result.steering_vector is not None:
+        ax = plot_steering_run(result)
+        save(ax.figure, "steering.png")
     return written
 
 
@@ -732,8 +774,9 @@ def speed_map_figure(ds, path) -> list[pathlib.Path]:
 
 def study_figure(ds, path) -> list[pathlib.Path]:
     """A study grid: line plot over one swept parameter, heat map over two (first two dims
-    otherwise, the rest at their first value) of the critical angle, or of the largest
-    deflection angle of a response map.
+    otherwise, the rest at their first value) of the quantity's figure variable
+    (:attr:`mvds.quantities.PointQuantity.plot`: the critical angle, the largest deflection
+    angle of a response map, the steering efficiency).
 
     Parameters
     ----------
@@ -744,10 +787,11 @@ def study_figure(ds, path) -> list[pathlib.Path]:
     """
     import matplotlib.pyplot as plt
 
-    if ds.attrs.get("quantity") == "response":
-        da, label = np.degrees(ds.theta_max), "largest deflection angle theta (deg)"
-    else:
-        da, label = np.degrees(ds.critical_deviation), "critical deviation angle (deg)"
+    from . import quantities
+
+    var, label = quantities.get(ds.attrs.get("quantity", "critical_deviation")).plot
+    da = ds[var]
+    da = np.degrees(da) if da.attrs.get("units") == "rad" else da
     extra = {d: 0 for d in da.dims[2:]}
     da = da.isel(extra) if extra else da
     ax = _axes(None)

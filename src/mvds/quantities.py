@@ -12,7 +12,10 @@ knowing what they mean. Two quantities are built in:
 * ``response``: one simulation per point at its deviation (the point's ``deviation``, rad):
   the outcome code (0 oscillates, 1 rotates, 2 settles), the deciding rule, when it was
   decided, the extreme angles, the first swing's maximum, the settled angle and time, the
-  last swing amplitude, the simulated time and the step count.
+  last swing amplitude, the simulated time and the step count;
+* ``steering``: one steering run per point at its deviation (:mod:`mvds.steering`): the
+  outcome, the efficiency <cos theta>, the walk <sin theta>, the magnitude and tool-face
+  offset of the steering vector, the window, the range of theta.
 
 A new per-point quantity is one :class:`PointQuantity` registered with :func:`register`.
 """
@@ -80,6 +83,14 @@ class PointQuantity:
     point_keys : tuple of str
         Keys every point must carry (``("deviation",)`` for the response); the executor
         refuses points without them before any work.
+    plot : (str, str)
+        The variable a study's figure shows and its axis label (a variable in rad is shown
+        in degrees).
+    summarise : callable, optional
+        ``summarise(results)`` -> dict of numbers for ``mvds map`` (``results``: the maps by
+        stem); None: the critical angle's summary (:func:`mvds.maps.map_summary`).
+    describe : callable, optional
+        ``describe(summary)`` -> lines of the text report of that summary.
     """
 
     name: str
@@ -88,6 +99,9 @@ class PointQuantity:
     compute: Callable
     complete: Callable
     point_keys: tuple[str, ...] = ()
+    plot: tuple[str, str] = ("critical_deviation", "critical deviation angle (deg)")
+    summarise: Callable | None = None
+    describe: Callable | None = None
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -197,6 +211,26 @@ def _response(design, speed, points, *, friction, contact, horizon, tolerance, s
     }
 
 
+def _outcome_counts(results: dict) -> dict:
+    """Points, runs and outcome counts of maps with an ``outcome`` per point, the largest
+    deflection reached (deg) and the damaged chunks recomputed."""
+    out = np.concatenate([ds.outcome.values.ravel() for ds in results.values()])
+    top = np.concatenate([np.degrees(ds.theta_max.values).ravel() for ds in results.values()])
+    return {"points": int(out.size), "simulations": int(out.size),
+            **{f"{label}_points": int((out == code).sum())
+               for code, label in enumerate(("oscillates", "rotates", "settles"))},
+            "theta_max_deg_max": float(np.nanmax(top)) if np.isfinite(top).any() else None,
+            "damaged_chunks_recomputed": int(sum(
+                int(ds.attrs.get("damaged_chunks_recomputed", 0)) for ds in results.values()))}
+
+
+def _describe_outcomes(summary: dict) -> list[str]:
+    return [f"  {summary['quantity']}: {summary['rotates_points']} rotate, "
+            f"{summary['settles_points']} settle, {summary['oscillates_points']} oscillate; "
+            "largest deflection " + ("none" if summary["theta_max_deg_max"] is None
+                                     else f"{summary['theta_max_deg_max']:.3f} deg")]
+
+
 RESPONSE = register(PointQuantity(
     "response",
     "one simulation per point at its deviation: outcome and the statistics of the run",
@@ -215,4 +249,89 @@ RESPONSE = register(PointQuantity(
     _response,
     lambda data: bool(np.all(np.asarray(data["simulated_time"]) > 0.0)),
     point_keys=("deviation",),
+    plot=("theta_max", "largest deflection angle theta (deg)"),
+    summarise=_outcome_counts,
+    describe=_describe_outcomes,
+))
+
+
+# ------------------------------------------------------------------ the steering vector
+def steering_rows(design, speed, points, *, friction, contact, horizon):
+    """Run the steering runs of ``points`` (each with its ``deviation``, rad, and optional
+    ``window``, s): result rows, window starts (s) and the horizon (s). A run goes to its
+    horizon through every lap (:func:`mvds.steering.run_solver`); the window is
+    :func:`mvds.steering.window_start`'s."""
+    from . import _notice
+    from . import steering as _steering
+    from .batch import _point_rows
+    from .engine.kernel import run_rows
+    from .engine.layout import S_STEER
+    from .parameters import SolverSettings
+    from .simulation import check_budget, input_period
+
+    devs = np.array([float(pt["deviation"]) for pt in points])
+    solver = _steering.run_solver(SolverSettings(duration=float(horizon)))
+    _spd, _designs, rows = _point_rows(design, speed, points, friction, contact, solver)
+    P, S, SH, FN = rows.at(devs, np.arange(len(points)))
+    starts = np.array([_steering.window_start(input_period(pt["drive"], FN[i]),
+                                              solver.duration, points[i].get("window"))
+                       for i, pt in enumerate(rows.points)])
+    S = S.copy()
+    S[:, S_STEER] = starts
+    _notice.first_run()
+    R = run_rows(P, S, SH, FN)
+    check_budget(R, solver.duration)
+    return R, starts, solver.duration
+
+
+def _steering_range(results: dict) -> dict:
+    e = np.concatenate([ds.efficiency.values.ravel() for ds in results.values()])
+    m = np.concatenate([ds.magnitude.values.ravel() for ds in results.values()])
+    return {"efficiency_min": float(np.nanmin(e)), "efficiency_max": float(np.nanmax(e)),
+            "magnitude_min": float(np.nanmin(m)), "magnitude_max": float(np.nanmax(m))}
+
+
+def _describe_steering(summary: dict) -> str:
+    return (f"  steering efficiency {summary['efficiency_min']:.3f} .. "
+            f"{summary['efficiency_max']:.3f}, magnitude {summary['magnitude_min']:.3f} .. "
+            f"{summary['magnitude_max']:.3f}")
+
+
+def _steering(design, speed, points, *, friction, contact, horizon, tolerance, scan):
+    from . import steering as _steering
+    from .engine.layout import result_column
+
+    R, starts, duration = steering_rows(design, speed, points, friction=friction,
+                                        contact=contact, horizon=horizon)
+    vecs = _steering.from_rows(R, starts, duration)
+    return {
+        "outcome": result_column(R, "outcome").astype(np.int64),
+        "efficiency": np.array([v.efficiency for v in vecs]),
+        "walk": np.array([v.walk for v in vecs]),
+        "magnitude": np.array([v.magnitude for v in vecs]),
+        "toolface_offset": np.array([v.toolface_offset for v in vecs]),
+        "window": np.array([v.window_s for v in vecs]),
+        "theta_min": result_column(R, "theta_min"),
+        "theta_max": result_column(R, "theta_max"),
+    }
+
+
+STEERING = register(PointQuantity(
+    "steering",
+    "one steering run per point at its deviation: the time average of exp(i theta) over "
+    "the window (mvds.steering)",
+    (Variable("outcome", "i8", "1", "outcome: 0 oscillates, 1 rotates, 2 settles"),
+     Variable("efficiency", "f8", "1", "steering efficiency <cos theta>"),
+     Variable("walk", "f8", "1", "steering walk <sin theta>"),
+     Variable("magnitude", "f8", "1", "steering magnitude |<exp(i theta)>|"),
+     Variable("toolface_offset", "f8", "rad", "tool-face offset arg <exp(i theta)>"),
+     Variable("window", "f8", "s", "averaging window"),
+     Variable("theta_min", "f8", "rad", "smallest deflection angle of the run"),
+     Variable("theta_max", "f8", "rad", "largest deflection angle of the run")),
+    _steering,
+    lambda data: bool(np.all(np.asarray(data["window"]) > 0.0)),
+    point_keys=("deviation",),
+    plot=("efficiency", "steering efficiency <cos theta>"),
+    summarise=lambda results: {**_outcome_counts(results), **_steering_range(results)},
+    describe=lambda summary: [*_describe_outcomes(summary), _describe_steering(summary)],
 ))

@@ -243,6 +243,8 @@ class SimulationResult:
         Every input and setting.
     axial_response : AxialResponse, optional
         The contact force under axial vibration.
+    steering_vector : mvds.steering.Steering, optional
+        The steering vector over the run's window (``simulate(steering=...)``).
     """
 
     outcome: Outcome
@@ -251,6 +253,7 @@ class SimulationResult:
     operation: object
     meta: dict
     axial_response: object = None  # dynamics.contact.AxialResponse under axial vibration
+    steering_vector: object = None  # mvds.steering.Steering when asked for
 
     def to_dict(self) -> dict:
         """The outcome as a JSON-ready dict plus ``inputs``: everything that produced it."""
@@ -275,11 +278,15 @@ class SimulationResult:
         dict
             ``reference_deg``, ``reference`` (``"settled angle"``, ``"mid-range of the last
             10 %"`` or None), ``band_deg``, ``first_within_band_s``, ``stays_within_band_s``
+            and, for a run with a steering window, the steering vector
+            (:meth:`mvds.steering.Steering.to_dict`)
             (null where undefined: no trajectory, rotates, never within, or not within at the
             end).
         """
         out = {"reference": None, "reference_deg": None, "band_deg": math.degrees(band),
                "first_within_band_s": None, "stays_within_band_s": None}
+        if self.steering_vector is not None:
+            out.update(self.steering_vector.to_dict())
         tr = self.trajectory
         if tr is None or len(tr) == 0 or self.outcome.rotates:
             return out

@@ -19,6 +19,7 @@ from .dynamics import excitation as _exc
 from .dynamics import laws as _laws
 from .engine import kernel as _kernel
 from .engine.layout import (
+    S_STEER,
     EarlyRule,
     KernelParams,
     KernelResult,
@@ -442,7 +443,8 @@ def simulate(design: Design | None = None, operation: Operation | None = None, *
              profile: SpeedProfile | None = None, friction: FrictionModel | None = None,
              contact: ContactModel | None = None, solver: SolverSettings | None = None,
              initial_angle: float = 0.0, initial_speed: float = 0.0, record: bool = True,
-             method: str = "compiled", drive: Drive | None = None) -> SimulationResult:
+             method: str = "compiled", drive: Drive | None = None,
+             steering: bool | float = False) -> SimulationResult:
     """Simulate the block released at ``initial_angle`` (rad, default: the low side) with
     ``initial_speed`` (rad/s) in a shell turning at ``operation.speed`` (+ vibration/profile),
     or driven by ``drive``.
@@ -471,6 +473,10 @@ def simulate(design: Design | None = None, operation: Operation | None = None, *
         The operating condition (:class:`mvds.drive.Drive`), instead of ``torsional``,
         ``axial`` and ``profile``; its constant speed is the operation's (default operation:
         :meth:`Drive.operation` at 7.04 deg).
+    steering : bool or float
+        Average the steering vector (:mod:`mvds.steering`) over the default window (True)
+        or over the last ``steering`` seconds; the run then goes to its horizon through every
+        lap (:func:`mvds.steering.run_solver`). The result's ``steering_vector``.
     """
     design = Design() if design is None else design
     if operation is None:
@@ -481,9 +487,16 @@ def simulate(design: Design | None = None, operation: Operation | None = None, *
     if method not in ("compiled", "scipy"):
         raise ParameterError(f"method = {method!r} is not allowed: use 'compiled' or 'scipy'")
     drive = resolve_drive(operation, torsional, axial, profile, drive)
+    if steering is not False:
+        from . import steering as _steering
+
+        solver = _steering.run_solver(solver)
     p, s, sh, fn, info = kernel_inputs(design, operation, friction=friction, contact=contact,
                                        solver=solver, initial_angle=initial_angle,
                                        initial_speed=initial_speed, record=record, drive=drive)
+    if steering is not False:
+        window = None if steering is True else float(steering)
+        s[S_STEER] = _steering.window_start(input_period(drive, fn), solver.duration, window)
     torsional, axial, profile = drive.torsional, drive.axial, drive.profile
     _notice.first_run()
     if method == "compiled":
@@ -533,8 +546,12 @@ def simulate(design: Design | None = None, operation: Operation | None = None, *
                             "deviation_rad": operation.deviation,
                             "speed_rad_s": operation.speed,
                             "friction_law": friction.law})
+    vector = None
+    if steering is not False:
+        vector = _steering.from_rows(r[None, :], [s[S_STEER]], solver.duration)[0]
+        meta["steering_window_s"] = vector.window_s
     return SimulationResult(_outcome(r), traj, design, operation, meta,
-                            info["axial_response"])
+                            info["axial_response"], vector)
 
 
 def pad_rows(rows) -> np.ndarray:

@@ -150,13 +150,14 @@ def _is_comm_error(exc) -> bool:
 
 
 def _vib_payload(pt, speed: float) -> dict:
-    """A map point as plain data: its design overrides, its drive (:meth:`Drive.to_dict`)
-    and its initial angle."""
+    """A map point as plain data: its design overrides, its drive (:meth:`Drive.to_dict`),
+    its initial angle, deviation and steering window."""
     out = {"design": pt.get("design"), "drive": point_drive(pt, speed).to_dict()}
     if pt.get("initial_angle"):
         out["initial_angle"] = float(pt["initial_angle"])
-    if pt.get("deviation") is not None:
-        out["deviation"] = float(pt["deviation"])
+    for key in ("deviation", "window"):
+        if pt.get(key) is not None:
+            out[key] = float(pt[key])
     return out
 
 
@@ -175,7 +176,7 @@ def _task(payload: dict, start: int, stop: int) -> dict:
     pts = []
     for pt in payload["points"][start:stop]:
         q = {"drive": Drive.from_dict(pt["drive"])}
-        for key in ("design", "initial_angle", "deviation"):
+        for key in ("design", "initial_angle", "deviation", "window"):
             if pt.get(key) is not None:
                 q[key] = pt[key]
         pts.append(q)

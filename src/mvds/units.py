@@ -28,6 +28,7 @@ __all__ = [
     "format_quantity",
     "parse",
     "parse_angular_frequency",
+    "parse_rate",
     "registry",
 ]
 
@@ -78,6 +79,7 @@ _EXAMPLES = {
     "N/m": "1e5 N/mm",
     "kg": "0.2 kg",
     "m/s": "0.01 mm/s",
+    "rad/m": "1 deg/30 m",
     "": "0.08",
 }
 
@@ -249,6 +251,61 @@ def parse_angular_frequency(value, name: str = "frequency") -> float:
                                 "e.g. '18 rad/s'")
             return hz * 2.0 * math.pi
     return parse(value, "rad/s", name)
+
+
+def parse_rate(value, name: str = "rate") -> float:
+    """An angle per length as drillers write it (a dogleg, build or walk rate), in rad/m.
+
+    ``"1 deg/30 m"``, ``"deg/30m"``, ``"3 deg/100 ft"``, ``"0.5 deg/(10 m)"``: the text after
+    the last ``/`` is the length the angle is turned over (a bare unit means one of it), the
+    text before it the angle (a bare ``deg`` means 1 deg). Without a ``/`` the text is one
+    quantity of dimension angle per length (``"1e-3 rad m^-1"``).
+
+    Parameters
+    ----------
+    value : str
+        The rate.
+    name : str
+        Parameter name used in error messages.
+
+    Returns
+    -------
+    float
+        rad/m.
+
+    Raises
+    ------
+    UnitError
+        Not an angle per length ("2 Hz", "3 deg"), a zero or negative length, not finite.
+    """
+    example = _EXAMPLES["rad/m"]
+    if not isinstance(value, str):
+        raise UnitError(f"{name}: {value!r} is not a rate; write an angle per length, e.g. "
+                        f"{example!r}")
+    text = value.strip()
+    angle, slash, length = text.rpartition("/")
+    if not slash:
+        try:
+            return parse(text, "rad/m", name)
+        except UnitError:
+            raise UnitError(f"{name}: {text!r} is not an angle per length; e.g. {example!r} "
+                            "or '3 deg/100 ft'") from None
+    length = length.strip()
+    if length.startswith("(") and length.endswith(")"):
+        length = length[1:-1].strip()
+
+    def _with_number(part):
+        return part if _LEADING_NUMBER.match(part) else f"1 {part}"
+
+    try:
+        a = parse(_with_number(angle.strip()), "rad", name)
+        ell = parse(_with_number(length), "m", name)
+    except UnitError as exc:
+        raise UnitError(f"{name}: {text!r} is not an angle per length ({exc}); e.g. "
+                        f"{example!r}") from None
+    if not ell > 0:
+        raise UnitError(f"{name}: {text!r}: the length must be > 0; e.g. {example!r}")
+    return a / ell
 
 
 def format_quantity(value_si: float, si_unit: str, display_unit: str, digits: int = 4) -> str:

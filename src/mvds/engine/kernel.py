@@ -460,6 +460,7 @@ def run_kernel(p, s, sh, fn, buf):
     th = m.theta0
     om = m.omega0
     rules.start(led, th, om)
+    rules.start_steering(led, 0.0, th, om, cfg)
     stick, sgn = rules.initial_mode(th, om, m, sh, fn)
     rules.start_section(led, ring, th, om, stick, sgn, cfg)
     rules.arm_rules(led, t, th, om, m, cfg, sh, fn)

@@ -100,13 +100,13 @@ class EarlyRule(enum.IntEnum):
 N_P = 18
 # --- settings vector s -----------------------------------------------------------------------
 (S_TEND, S_RTOL, S_ATOL, S_HMAX, S_SETTLE, S_EARLY, S_RECORD, S_MAXSTEPS, S_STOP_DECIDED,
- S_LAPS, S_H0, S_SECTION, S_FLOOR) = range(13)
-N_S = 13
+ S_LAPS, S_H0, S_SECTION, S_FLOOR, S_STEER) = range(14)
+N_S = 14
 # --- result vector r -------------------------------------------------------------------------
 (R_OUTCOME, R_TDECIDED, R_SETTLED, R_STABLE, R_MAXDEFL, R_THMIN, R_THMAX, R_NSTEPS, R_NEVENTS,
  R_DIRECTION, R_TEND, R_LASTAMP, R_NREC, R_OVERFLOW, R_NSTICK, R_EARLY, R_SECPERIOD,
- R_SECCOUNT) = range(18)
-N_R = 18
+ R_SECCOUNT, R_SCOS, R_SSIN, R_STIME) = range(21)
+N_R = 21
 #: Longest orbit the stroboscopic-section rule looks for, in forcing periods
 #: (:func:`mvds.engine.rules.on_section`), and the ring of section samples it keeps.
 SECTION_MAX_PERIOD = 24
@@ -349,6 +349,10 @@ class KernelSettings:
         A lower bound of the shell speed for all t >= 0, rad/s, when the energy seal applies
         (Coulomb friction, constant contact force, no bearing or mud torque; see
         :func:`mvds.engine.rules.on_seal`); NaN: the rule is off.
+    steering_from : float
+        Start of the steering window, s: from then on the run integrates cos(theta) and
+        sin(theta) over time (:func:`mvds.engine.rules.on_step`; :mod:`mvds.steering`).
+        NaN: off.
     """
 
     t_end: float
@@ -364,6 +368,7 @@ class KernelSettings:
     first_step: float
     section_period: float = 0.0
     speed_floor: float = math.nan
+    steering_from: float = math.nan
 
     def pack(self) -> np.ndarray:
         """The float64 vector ``s`` (length :data:`N_S`) the kernels take."""
@@ -381,7 +386,7 @@ class KernelSettings:
         v = [float(x) for x in np.asarray(s, dtype=float)[:N_S]]
         return cls(v[S_TEND], v[S_RTOL], v[S_ATOL], v[S_HMAX], v[S_SETTLE], v[S_EARLY] > 0.5,
                    v[S_RECORD] > 0.5, int(v[S_MAXSTEPS]), v[S_STOP_DECIDED] > 0.5, v[S_LAPS],
-                   v[S_H0], v[S_SECTION], v[S_FLOOR])
+                   v[S_H0], v[S_SECTION], v[S_FLOOR], v[S_STEER])
 
 
 #: The settings vector as compiled code reads it (flags as booleans).
@@ -403,7 +408,7 @@ def unpack_settings(s):
     """
     return Config(s[S_TEND], s[S_RTOL], s[S_ATOL], s[S_HMAX], s[S_SETTLE], s[S_EARLY] > 0.5,
                   s[S_RECORD] > 0.5, int(s[S_MAXSTEPS]), s[S_STOP_DECIDED] > 0.5, s[S_LAPS],
-                  s[S_H0], s[S_SECTION], s[S_FLOOR])
+                  s[S_H0], s[S_SECTION], s[S_FLOOR], s[S_STEER])
 
 
 @dataclass(frozen=True)
@@ -442,6 +447,10 @@ class KernelResult:
         Forcing periods of the periodic orbit that decided the run (0: not decided so).
     section_count : int
         Stroboscopic-section samples taken after t = 0 (forcing periods simulated).
+    steering_cos, steering_sin : float
+        Integrals of cos(theta) and sin(theta) over the steering window, s (0: no window).
+    steering_time : float
+        Length of the steering window the run covered, s (0: no window).
     """
 
     outcome: OutcomeKind
@@ -462,6 +471,9 @@ class KernelResult:
     early: EarlyRule
     section_period: int = 0
     section_count: int = 0
+    steering_cos: float = 0.0
+    steering_sin: float = 0.0
+    steering_time: float = 0.0
 
     @classmethod
     def from_row(cls, r) -> KernelResult:
@@ -481,7 +493,7 @@ class KernelResult:
                    v[R_MAXDEFL], v[R_THMIN], v[R_THMAX], int(v[R_NSTEPS]), int(v[R_NEVENTS]),
                    v[R_DIRECTION], v[R_TEND], v[R_LASTAMP], int(v[R_NREC]),
                    v[R_OVERFLOW] != 0.0, int(v[R_NSTICK]), EarlyRule(int(v[R_EARLY])),
-                   int(v[R_SECPERIOD]), int(v[R_SECCOUNT]))
+                   int(v[R_SECPERIOD]), int(v[R_SECCOUNT]), v[R_SCOS], v[R_SSIN], v[R_STIME])
 
 
 _COLUMNS = {f.name: i for i, f in enumerate(fields(KernelResult))}
@@ -539,6 +551,11 @@ LEDGER = np.dtype([
     ("t_sec", np.float64), ("sec_k", np.int64), ("sec_p", np.int64),
     # the top rule (passing theta = pi decides "rotates"): armed, and the code it records
     ("top_rule", np.bool_), ("top_code", np.float64),
+    # the steering window (rules.on_step): its start, the integrals of cos and sin theta
+    # and the time covered, and the previous state (t, theta, omega_E)
+    ("sw_from", np.float64), ("sw_cos", np.float64), ("sw_sin", np.float64),
+    ("sw_time", np.float64), ("sw_t", np.float64), ("sw_th", np.float64),
+    ("sw_om", np.float64),
 ])
 
 
@@ -595,6 +612,9 @@ def pack_result(led, t, capacity):
     r[R_EARLY] = led.early_flag
     r[R_SECPERIOD] = led.sec_p
     r[R_SECCOUNT] = led.sec_k
+    r[R_SCOS] = led.sw_cos
+    r[R_SSIN] = led.sw_sin
+    r[R_STIME] = led.sw_time
     return r
 
 

@@ -194,6 +194,7 @@ def run_scipy(p, s, sh, fn):
     ring = new_ring()
     t, th, om = 0.0, float(m.theta0), float(m.omega0)
     rules.start(led, th, om)
+    rules.start_steering(led, 0.0, th, om, cfg)
     stick, sgn = rules.initial_mode(th, om, m, sh, fn)
     rules.start_section(led, ring, th, om, stick, sgn, cfg)
     rules.arm_rules(led, t, th, om, m, cfg, sh, fn)

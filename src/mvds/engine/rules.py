@@ -254,10 +254,84 @@ def arm_turn(led, om):
 
 
 @njit(cache=True)
+def start_steering(led, t, th, om, cfg):
+    """Open the steering window of a run (``cfg.steering_from``, NaN: none) at its start
+    state (t s, theta rad, omega_E rad/s); :func:`on_step` integrates from there.
+
+    Parameters
+    ----------
+    led : LEDGER record
+        The run's ledger (:data:`mvds.engine.layout.LEDGER`), updated in place.
+    t, th, om : float
+        Start time (s), theta (rad), omega_E (rad/s).
+    cfg : Config
+        Run settings (:func:`mvds.engine.layout.unpack_settings`).
+    """
+    led.sw_from = cfg.steering_from
+    led.sw_cos = 0.0
+    led.sw_sin = 0.0
+    led.sw_time = 0.0
+    led.sw_t = t
+    led.sw_th = th
+    led.sw_om = om
+
+
+@njit(cache=True)
+def _hermite(t0, th0, om0, t1, th1, om1, tx):
+    """theta and omega_E at tx in [t0, t1] on the cubic Hermite interpolant of the two
+    states (omega_E = theta')."""
+    h = t1 - t0
+    x = (tx - t0) / h
+    d = (th1 - th0) / h
+    # theta(x) = th0 + h x (om0 + x (c2 + x c3)) with the Hermite coefficients
+    c2 = 3.0 * d - 2.0 * om0 - om1
+    c3 = om0 + om1 - 2.0 * d
+    th = th0 + h * x * (om0 + x * (c2 + x * c3))
+    om = om0 + x * (2.0 * c2 + 3.0 * x * c3)
+    return th, om
+
+
+@njit(cache=True)
+def _steer(led, t0, th0, om0, t1, th1, om1):
+    """Add the integrals of cos(theta) and sin(theta) over [t0, t1] by the trapezoidal rule
+    with its end correction, h/2 (f0 + f1) + h^2/12 (f0' - f1') (exact for cubics: error
+    O(h^5) per step; f' = -sin(theta) omega_E for cos, cos(theta) omega_E for sin)."""
+    h = t1 - t0
+    if h <= 0.0:
+        return
+    c0 = math.cos(th0)
+    s0 = math.sin(th0)
+    c1 = math.cos(th1)
+    s1 = math.sin(th1)
+    k = h * h / 12.0
+    led.sw_cos += 0.5 * h * (c0 + c1) + k * (-s0 * om0 + s1 * om1)
+    led.sw_sin += 0.5 * h * (s0 + s1) + k * (c0 * om0 - c1 * om1)
+    led.sw_time += h
+
+
+@njit(cache=True)
+def _steering_step(led, t, th, om):
+    """The steering window's part of :func:`on_step`: the interval since the previous state,
+    or its part after the window's start (the state there from the Hermite interpolant)."""
+    t0 = led.sw_t
+    if t > led.sw_from and t > t0:
+        th0 = led.sw_th
+        om0 = led.sw_om
+        if t0 < led.sw_from:
+            th0, om0 = _hermite(t0, th0, om0, t, th, om, led.sw_from)
+            t0 = led.sw_from
+        _steer(led, t0, th0, om0, t, th, om)
+    led.sw_t = t
+    led.sw_th = th
+    led.sw_om = om
+
+
+@njit(cache=True)
 def on_step(led, t, th, om):
     """Bookkeeping after every accepted step, scan step or event of both integrators: the
-    range of theta. A rule that samples the state as the run goes (a stroboscopic section,
-    a step budget) belongs here.
+    range of theta, and the steering window's integrals (:func:`start_steering`). A rule
+    that samples the state as the run goes (a stroboscopic section, a step budget) belongs
+    here.
 
     Parameters
     ----------
@@ -272,6 +346,8 @@ def on_step(led, t, th, om):
     """
     led.th_min = min(led.th_min, th)
     led.th_max = max(led.th_max, th)
+    if led.sw_from == led.sw_from:  # a window is open (NaN: none)
+        _steering_step(led, t, th, om)
 
 
 @njit(cache=True)

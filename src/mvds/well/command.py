@@ -1,0 +1,236 @@
+"""``mvds well``: the steering curve of a platform and the well it drills."""
+
+from __future__ import annotations
+
+import math
+import sys
+
+from ..errors import CLIError, ParameterError
+
+__all__ = ["plan_of", "register", "run"]
+
+_HELP = "steering curve and the well it drills: inclination and drift over depth"
+_DESCRIPTION = ("The platform's steering vector s = <exp(i theta)> over the well's inclination "
+                "(one steering run per grid point, the jump at the critical angle located by "
+                "bisection), then the borehole direction over measured depth under the "
+                "formation's push, the tool's correction B s(I) and the pendulum drop, "
+                "surveyed by minimum curvature. docs/theory.md, section 23.")
+
+
+def plan_of(args):
+    """The :class:`mvds.well.model.WellPlan` of the well options."""
+    from .. import units
+    from .model import WellPlan
+
+    def rate(text, name):
+        return 0.0 if text is None else units.parse_rate(text, name)
+
+    def length(text, name, default):
+        return default if text is None else units.parse(text, "m", name)
+
+    try:
+        return WellPlan(
+            formation_tendency=rate(args.formation_tendency, "--formation-tendency"),
+            tool_build=rate(args.tool_build, "--tool-build"),
+            depth=length(args.depth, "--depth", 3000.0),
+            formation_azimuth=(0.0 if args.formation_azimuth is None else
+                               units.parse(args.formation_azimuth, "rad",
+                                           "--formation-azimuth")),
+            pendulum=rate(args.pendulum, "--pendulum"),
+            kickoff_depth=length(args.kickoff_depth, "--kickoff-depth", 0.0),
+            step=length(args.step, "--step", 1.0),
+            survey_interval=length(args.survey_interval, "--survey-interval", 30.0),
+            rotation=args.rotation)
+    except ParameterError as exc:  # name the option, not the field
+        msg = str(exc)
+        for field, opt in (("formation_tendency", "--formation-tendency"),
+                           ("tool_build", "--tool-build"), ("kickoff_depth", "--kickoff-depth"),
+                           ("survey_interval", "--survey-interval"),
+                           ("formation_azimuth", "--formation-azimuth"),
+                           ("pendulum", "--pendulum"), ("depth", "--depth"), ("step", "--step")):
+            if msg.startswith(field + " "):
+                msg = opt + msg[len(field):]
+                break
+        raise ParameterError(msg) from None
+
+
+def _grid(args):
+    """The steering curve's inclination grid (rad) of --max-inclination and
+    --inclination-step."""
+    import numpy as np
+
+    from .. import units
+
+    top = (math.radians(14.0) if args.max_inclination is None
+           else units.parse(args.max_inclination, "rad", "--max-inclination"))
+    step = (math.radians(0.1) if args.inclination_step is None
+            else units.parse(args.inclination_step, "rad", "--inclination-step"))
+    if not 0 < top <= math.pi / 2:
+        raise CLIError(f"--max-inclination {args.max_inclination}: must be > 0 and at most "
+                       "90 deg")
+    if not 0 < step <= top:
+        raise CLIError(f"--inclination-step {args.inclination_step}: must be > 0 and at most "
+                       "--max-inclination")
+    n = round(top / step)
+    if n > 5000:
+        raise CLIError(f"--inclination-step {args.inclination_step}: {n} grid points, more "
+                       "than 5000; take a coarser step")
+    return np.linspace(0.0, top, max(n, 1) + 1)
+
+
+def _horizon(args, drive) -> tuple[float, float | None]:
+    """The steering runs' horizon and window, s (default: the curve's duration, or the speed
+    file's or drill string's duration: its stick-slip is what the window must average)."""
+    from .. import units
+    from .curve import CURVE_DURATION
+
+    if args.duration is not None:
+        duration = units.parse(args.duration, "s", "--duration")
+    elif drive.profile is not None:
+        duration = float(drive.profile.duration)
+    else:
+        duration = CURVE_DURATION
+    window = (None if args.steering_window is None
+              else units.parse(args.steering_window, "s", "--steering-window"))
+    return duration, window
+
+
+def run(args) -> int:
+    """The ``mvds well`` subcommand.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed options of :func:`register`.
+    """
+    import time
+
+    from ..files import output_dir
+    from ..options import build, check_executor, dumps, run_options
+    from .curve import curve
+    from .model import drill
+
+    if args.formation_tendency is None or args.tool_build is None:
+        raise CLIError("mvds well needs --formation-tendency (e.g. '1 deg/30 m') and "
+                       "--tool-build (the tool's dogleg capability, e.g. '3 deg/30 m')")
+    plan = plan_of(args)
+    check_executor(args.workers, args.scheduler)
+    design, op = build(args)
+    ro = run_options(args, op)
+    drive = ro.drive
+    grid = _grid(args)
+    duration, window = _horizon(args, drive)
+    out = None if args.out is None else output_dir(args.out, "--out")
+    t0 = time.perf_counter()
+    c = curve(design, drive, grid, friction=ro.friction, contact=ro.contact,
+              duration=duration, window=window, workers=args.workers, scheduler=args.scheduler,
+              progress=sys.stderr.isatty() and not args.json)
+    t1 = time.perf_counter()
+    res = drill(c, plan)
+    t2 = time.perf_counter()
+    summary = res.summary()
+    summary["elapsed_s"] = {"steering_curve": t1 - t0, "well": t2 - t1}
+    written = []
+    if out is not None:
+        written = write_outputs(res, out)
+        (out / "summary.json").write_text(dumps(summary))
+        written.append(out / "summary.json")
+    if args.json:
+        summary["files"] = [str(w) for w in written]
+        print(dumps(summary))
+        return 0
+    _print(summary, res, written)
+    return 0
+
+
+def write_outputs(res, out) -> list:
+    """survey.csv, well.nc and the figures of a well in folder ``out``."""
+    from .figures import figures
+
+    files = [out / "survey.csv", out / "well.nc"]
+    res.survey.to_csv(files[0], index=False)
+    res.to_dataset().to_netcdf(files[1], engine="scipy")
+    return files + figures(res, out)
+
+
+def _print(s: dict, res, written) -> None:
+    p, st = s["plan"], s["steering"]
+    print("mvds well: the steering curve and the well it drills")
+    print(f"  drive: {st['drive']}; steering window {st['window_s']:.4g} s of "
+          f"{st['duration_s']:.4g} s per run; {len(st['inclination_deg'])} curve points")
+    for j in st["jumps"]:
+        print(f"  steering jumps at {j['inclination_deg']:.3f} deg: |s| "
+              f"{math.hypot(*j['below']):.3f} below, {math.hypot(*j['above']):.3f} above "
+              f"(e = {j['above'][0]:.3f}, w = {j['above'][1]:.3f})")
+    print(f"  formation {p['formation_tendency_deg_per_30m']:.4g} deg/30 m toward "
+          f"{p['formation_azimuth_deg']:.4g} deg; tool {p['tool_build_deg_per_30m']:.4g} "
+          f"deg/30 m at |s| = 1; pendulum {p['pendulum_deg_per_30m']:.4g} deg/30 m; shell "
+          f"{p['rotation']}")
+    eq = s["equilibrium_inclination_deg"]
+    print("  equilibrium inclination: " + (s["equilibrium"] if eq is None or eq == 0 else
+                                           f"{eq:.3f} deg ({s['equilibrium']})"))
+    print(f"  at TD {p['depth_m']:g} m MD: inclination {s['inclination_at_td_deg']:.3f} deg, "
+          f"azimuth {s['azimuth_at_td_deg']:.1f} deg, TVD {s['tvd_at_td_m']:.1f} m; lateral "
+          f"drift {s['lateral_drift_m']:.1f} m (N {s['north_at_td_m']:.1f}, E "
+          f"{s['east_at_td_m']:.1f})")
+    print(f"  largest inclination {s['max_inclination_deg']:.3f} deg; largest dogleg "
+          f"{s['max_dls_deg_per_30m']:.3f} deg/30 m")
+    if s["beyond_curve"]:
+        print(f"  warning: the well went past the curve's top ({st['inclination_deg'][-1]:g} "
+              "deg), where the curve's last value was used; raise --max-inclination",
+              file=sys.stderr)
+    e = s["elapsed_s"]
+    print(f"  steering curve {e['steering_curve']:.2f} s, well {e['well']:.2f} s")
+    for w in written:
+        print(f"  wrote {w}")
+
+
+def register(subparsers):
+    """Add the ``well`` subcommand to the ``mvds`` argument parser.
+
+    Parameters
+    ----------
+    subparsers : argparse._SubParsersAction
+        The ``mvds`` subcommand collection.
+    """
+    from ..options import add_design_options, add_vibration_options
+
+    p = subparsers.add_parser("well", help=_HELP, description=_DESCRIPTION)
+    add_design_options(p)
+    p.add_argument("--speed", metavar="SPEED", help='shell speed (default "120 rpm")')
+    add_vibration_options(p)
+    w = p.add_argument_group("the well (rates: an angle per length, e.g. '1 deg/30 m', "
+                             "'deg/100ft')")
+    w.add_argument("--formation-tendency", metavar="RATE",
+                   help="the formation's push toward the up-dip azimuth (required)")
+    w.add_argument("--formation-azimuth", metavar="ANGLE",
+                   help='the up-dip azimuth from north (default "0 deg")')
+    w.add_argument("--tool-build", metavar="RATE",
+                   help="the tool's dogleg capability at |s| = 1 (required)")
+    w.add_argument("--pendulum", metavar="RATE",
+                   help='pendulum drop at sin I = 1 (default "0 deg/30 m")')
+    w.add_argument("--depth", metavar="LENGTH", help='measured depth of TD (default "3000 m")')
+    w.add_argument("--kickoff-depth", metavar="LENGTH",
+                   help='vertical down to here (default "0 m")')
+    w.add_argument("--step", metavar="LENGTH", help='integration step (default "1 m")')
+    w.add_argument("--survey-interval", metavar="LENGTH",
+                   help='distance between survey stations (default "30 m")')
+    w.add_argument("--rotation", choices=["clockwise", "counterclockwise"], default="clockwise",
+                   help="the shell's sense seen looking down the hole (default clockwise)")
+    c = p.add_argument_group("the steering curve")
+    c.add_argument("--max-inclination", metavar="ANGLE",
+                   help='top of the curve\'s grid (default "14 deg")')
+    c.add_argument("--inclination-step", metavar="ANGLE",
+                   help='grid step (default "0.1 deg")')
+    c.add_argument("--steering-window", metavar="TIME",
+                   help="averaging window at the end of each run (default: the second half, "
+                        "whole forcing periods under a periodic input)")
+    c.add_argument("--workers", type=int, metavar="N",
+                   help="local worker processes for the curve (default 0: in this process)")
+    c.add_argument("--scheduler", metavar="ADDRESS",
+                   help="run the curve on a Dask distributed scheduler, e.g. tcp://host:8786")
+    p.add_argument("--json", action="store_true", help="print one JSON summary")
+    p.add_argument("--out", metavar="DIR",
+                   help="write survey.csv, well.nc, summary.json and figures here")
+    p.set_defaults(func=run)
+    return p

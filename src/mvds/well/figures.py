@@ -1,0 +1,127 @@
+"""Figures of a well: inclination over depth, the plan view, and the steering curve in polar
+form; and the sign convention of the tool's correction (docs/theory.md, section 23)."""
+
+from __future__ import annotations
+
+import math
+import pathlib
+
+import numpy as np
+
+__all__ = ["figures", "plot_convention", "plot_inclination", "plot_plan", "plot_steering"]
+
+
+def plot_inclination(res, ax=None):
+    """Inclination (deg) against measured depth (m, down), with the equilibrium inclination
+    and the steering curve's jumps."""
+    from ..plotting import _axes
+
+    ax = _axes(ax)
+    p = res.path
+    ax.plot(np.degrees(p["inclination"]), p["md"], "k-", lw=1.2, label="well")
+    if res.equilibrium is not None and res.equilibrium > 0:
+        ax.axvline(math.degrees(res.equilibrium), color="C3", ls="--", lw=1.0,
+                   label=f"equilibrium {math.degrees(res.equilibrium):.2f} deg")
+    for j in res.curve.jumps:
+        ax.axvline(math.degrees(j["inclination"]), color="C0", ls=":", lw=1.0,
+                   label=f"steering jump {math.degrees(j['inclination']):.2f} deg")
+    ax.set_ylim(p["md"][-1], 0.0)
+    ax.set_xlabel("inclination (deg)")
+    ax.set_ylabel("measured depth (m)")
+    ax.set_title("inclination over depth")
+    ax.grid(alpha=0.3)
+    ax.legend(loc="lower left", fontsize=8)
+    return ax
+
+
+def plot_plan(res, ax=None):
+    """Plan view: north against east (m) of the survey, the surface location and TD."""
+    from ..plotting import _axes
+
+    ax = _axes(ax)
+    sv = res.survey
+    ax.plot(sv["east_m"], sv["north_m"], "k.-", lw=1.0, ms=3)
+    ax.plot([0.0], [0.0], "o", color="C2", label="surface location")
+    ax.plot([sv["east_m"].iloc[-1]], [sv["north_m"].iloc[-1]], "s", color="C3",
+            label=f"TD: drift {math.hypot(sv['east_m'].iloc[-1], sv['north_m'].iloc[-1]):.1f} m")
+    ax.set_xlabel("east (m)")
+    ax.set_ylabel("north (m)")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_title("plan view")
+    ax.grid(alpha=0.3)
+    ax.legend(loc="best", fontsize=8)
+    return ax
+
+
+def plot_steering(curve, ax=None):
+    """The steering curve in polar form: tool-face offset arg s (angle) and abs(s) (radius),
+    coloured by inclination."""
+    import matplotlib.pyplot as plt
+
+    if ax is None:
+        _f, ax = plt.subplots(subplot_kw={"projection": "polar"}, figsize=(6.0, 6.0),
+                              layout="constrained")
+    s = curve.efficiency + 1j * curve.walk
+    m = ax.scatter(np.angle(s), np.abs(s), c=np.degrees(curve.inclination), s=10,
+                   cmap="viridis")
+    ax.figure.colorbar(m, ax=ax, label="inclination (deg)", shrink=0.8)
+    ax.set_rmax(1.0)
+    ax.set_theta_zero_location("N")
+    ax.set_theta_direction(-1)  # positive offsets toward the shell's (clockwise) sense
+    ax.set_title("steering curve s(I): angle = tool-face offset, radius = |s|")
+    return ax
+
+
+def plot_convention(ax=None):
+    """The sign convention, looking down the hole: the high side up, the block at theta from
+    the low side in the shell's (clockwise) sense, the correction toward it."""
+    from ..plotting import _axes
+
+    ax = _axes(ax)
+    phi = np.linspace(0, 2 * np.pi, 200)
+    ax.plot(np.cos(phi), np.sin(phi), "k-", lw=1.5)
+    theta = math.radians(40.0)
+    # looking down the hole, high side up; clockwise from the low side (down) goes to the left
+    bx, by = -math.sin(theta), -math.cos(theta)
+    ax.annotate("", xy=(0, 1.25), xytext=(0, 0), arrowprops={"arrowstyle": "->"})
+    ax.text(0.05, 1.2, "high side h", fontsize=9)
+    ax.annotate("", xy=(1.25, 0), xytext=(0, 0), arrowprops={"arrowstyle": "->"})
+    ax.text(1.0, 0.07, "right r = t x h", fontsize=9)
+    ax.plot([0, 0], [0, -1], "k:", lw=1.0)
+    ax.text(0.05, -1.15, "low side (theta = 0)", fontsize=9)
+    ax.plot([0, bx], [0, by], color="C3", lw=3)
+    ax.text(bx - 0.5, by - 0.1, "block at theta", color="C3", fontsize=9)
+    ax.annotate("", xy=(0.8 * bx, 0.8 * by), xytext=(0, 0),
+                arrowprops={"arrowstyle": "-|>", "color": "C0", "lw": 2})
+    ax.text(0.25 * bx - 0.9, 0.5 * by, "correction\n-(e h + w r)", color="C0", fontsize=9)
+    arc = np.linspace(-np.pi / 2, -np.pi / 2 - theta, 30)
+    ax.plot(0.45 * np.cos(arc), 0.45 * np.sin(arc), color="C3", lw=1)
+    arc2 = np.linspace(np.pi / 2, -np.pi / 2 + 0.3, 40)
+    ax.plot(1.12 * np.cos(arc2), 1.12 * np.sin(arc2), color="0.5", lw=1)
+    ax.annotate("", xy=(1.12 * np.cos(arc2[-1]), 1.12 * np.sin(arc2[-1])),
+                xytext=(1.12 * np.cos(arc2[-2]), 1.12 * np.sin(arc2[-2])),
+                arrowprops={"arrowstyle": "->", "color": "0.5"})
+    ax.text(0.85, -0.9, "shell turns\nclockwise", color="0.4", fontsize=9)
+    ax.set_aspect("equal")
+    ax.set_xlim(-1.6, 1.6)
+    ax.set_ylim(-1.4, 1.4)
+    ax.axis("off")
+    ax.set_title("looking down the hole (sigma = +1)")
+    return ax
+
+
+def figures(res, out) -> list[pathlib.Path]:
+    """inclination.png, plan_view.png and steering_curve.png of a well in folder ``out``."""
+    import matplotlib.pyplot as plt
+
+    out = pathlib.Path(out)
+    files = []
+    for name, draw in (("inclination.png", lambda: plot_inclination(res)),
+                       ("plan_view.png", lambda: plot_plan(res)),
+                       ("steering_curve.png", lambda: plot_steering(res.curve))):
+        ax = draw()
+        path = out / name
+        ax.figure.savefig(path, dpi=130)
+        plt.close(ax.figure)
+        files.append(path)
+    return files

@@ -1,0 +1,391 @@
+"""The well a platform drills: the borehole direction over measured depth under the
+formation's push, the tool's correction and the pendulum drop (docs/theory.md, section 23).
+
+Coordinates: north, east, down (NED), measured depth s along the hole. The borehole direction
+is the unit vector t = (sin I cos A, sin I sin A, cos I) (inclination I, azimuth A from
+north, clockwise seen from above). Its high-side vector is h = dt/dI = (cos I cos A,
+cos I sin A, -sin I) and its right side, seen looking down the hole, r = t x h =
+(-sin A, cos A, 0). The direction turns by the sum of three curvature vectors normal to t:
+
+    dt/ds = F (d - (d . t) t)                      formation push (Eq. W1)
+          - B (e(I) h + sigma w(I) r)              the platform's correction (Eq. W2)
+          - P sin(I) h                             pendulum drop (Eq. W3)
+
+with F the formation tendency toward the up-dip azimuth A_f (d = (cos A_f, sin A_f, 0)), B the
+tool's dogleg capability at abs(s) = 1, s(I) = e + i w the steering curve
+(:mod:`mvds.well.curve`), sigma = +1 for a shell turning clockwise seen looking down the hole
+(the drill string's sense; -1 counter-clockwise), and P the pendulum rate at sin I = 1. The
+block hangs toward the low side and is dragged by theta in the shell's sense; the rib
+opposite it pushes on the high-side wall, so the bit is pushed toward the block: tool face
+180 deg + sigma theta from the high side, whose mean over the window is -(e h + sigma w r).
+At I = 0 there is no high side: the tool and the pendulum act from I > 0.
+
+The direction is integrated by fixed-step RK4 in s (the steering curve jumps at the critical
+angle: fixed steps chatter across the jump by about B ds, the right behaviour of a
+discontinuous right-hand side, where adaptive steps would stall); positions by the minimum
+curvature method between survey stations (:func:`minimum_curvature`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import ParameterError
+
+__all__ = ["MAX_DEPTH", "MAX_STEPS", "WellPlan", "WellResult", "equilibrium", "integrate",
+           "minimum_curvature"]
+
+#: Deepest well accepted, m (the deepest wells drilled are about 12 km).
+MAX_DEPTH = 20_000.0
+#: Most integration steps of one well.
+MAX_STEPS = 2_000_000
+#: Largest rate accepted (formation, tool, pendulum), rad/m (60 deg/30 m).
+MAX_RATE = math.radians(60.0) / 30.0
+_PER_30M = 30.0
+
+
+@dataclass(frozen=True)
+class WellPlan:
+    """What the well is drilled through and how (SI).
+
+    Parameters
+    ----------
+    formation_tendency : float
+        F, the formation's push toward the up-dip azimuth, rad/m (>= 0).
+    tool_build : float
+        B, the tool's dogleg capability at abs(s) = 1, rad/m (> 0).
+    depth : float
+        Measured depth of the well's end (TD), m.
+    formation_azimuth : float
+        A_f, the up-dip azimuth, rad from north (default 0).
+    pendulum : float
+        P, the pendulum drop rate at sin I = 1, rad/m (default 0).
+    kickoff_depth : float
+        The well is vertical down to here, m (default 0).
+    step : float
+        Integration step in measured depth, m (default 1).
+    survey_interval : float
+        Distance between survey stations, m (default 30).
+    rotation : {"clockwise", "counterclockwise"}
+        The shell's sense seen looking down the hole (default clockwise, a drill string's).
+    """
+
+    formation_tendency: float
+    tool_build: float
+    depth: float = 3000.0
+    formation_azimuth: float = 0.0
+    pendulum: float = 0.0
+    kickoff_depth: float = 0.0
+    step: float = 1.0
+    survey_interval: float = 30.0
+    rotation: str = "clockwise"
+
+    def __post_init__(self):
+        def bad(name, v, rule):
+            raise ParameterError(f"{name} = {v!r} is not allowed: {rule}")
+
+        def per30(v):
+            return f"{math.degrees(v) * _PER_30M:.6g} deg/30 m"
+
+        for name in ("formation_tendency", "tool_build", "pendulum"):
+            v = getattr(self, name)
+            if not isinstance(v, (int, float)) or not math.isfinite(v) or v < 0:
+                bad(name, v, "must be a finite rate >= 0 (rad/m; e.g. '1 deg/30 m')")
+            if v > MAX_RATE:
+                bad(name, per30(v), f"must be at most {per30(MAX_RATE)}")
+        if not self.tool_build > 0:
+            bad("tool_build", self.tool_build, "must be > 0 (the tool's dogleg capability "
+                "at |s| = 1, e.g. '3 deg/30 m')")
+        if not (isinstance(self.depth, (int, float)) and 0 < self.depth <= MAX_DEPTH):
+            bad("depth", self.depth, f"must be > 0 and at most {MAX_DEPTH:g} m")
+        if not (isinstance(self.kickoff_depth, (int, float))
+                and 0 <= self.kickoff_depth < self.depth):
+            bad("kickoff_depth", self.kickoff_depth, f"must be >= 0 and below the depth "
+                f"({self.depth:g} m)")
+        if not (isinstance(self.formation_azimuth, (int, float))
+                and math.isfinite(self.formation_azimuth)):
+            bad("formation_azimuth", self.formation_azimuth, "must be a finite angle")
+        if not (isinstance(self.step, (int, float)) and 0 < self.step <= 100.0):
+            bad("step", self.step, "must be > 0 and at most 100 m")
+        if (self.depth - self.kickoff_depth) / self.step > MAX_STEPS:
+            bad("step", self.step, f"gives {(self.depth - self.kickoff_depth) / self.step:.3g} "
+                f"steps over the well, more than {MAX_STEPS:.0e}; take a longer step")
+        if not (isinstance(self.survey_interval, (int, float))
+                and self.step <= self.survey_interval <= self.depth):
+            bad("survey_interval", self.survey_interval,
+                f"must be at least the step ({self.step:g} m) and at most the depth")
+        if self.rotation not in ("clockwise", "counterclockwise"):
+            bad("rotation", self.rotation, "use 'clockwise' or 'counterclockwise'")
+
+    @property
+    def sigma(self) -> float:
+        """+1 for a shell turning clockwise (looking down the hole), -1 otherwise."""
+        return 1.0 if self.rotation == "clockwise" else -1.0
+
+    def to_dict(self) -> dict:
+        """The plan with rates in deg/30 m and angles in deg (JSON-ready)."""
+        return {"formation_tendency_deg_per_30m": math.degrees(self.formation_tendency) * 30,
+                "tool_build_deg_per_30m": math.degrees(self.tool_build) * 30,
+                "pendulum_deg_per_30m": math.degrees(self.pendulum) * 30,
+                "formation_azimuth_deg": math.degrees(self.formation_azimuth),
+                "depth_m": self.depth, "kickoff_depth_m": self.kickoff_depth,
+                "step_m": self.step, "survey_interval_m": self.survey_interval,
+                "rotation": self.rotation}
+
+
+def equilibrium(curve, plan: WellPlan):
+    """The equilibrium inclination I*: where the correction balances the push.
+
+    In a steady state the net curvature vanishes. With the well's azimuth A = A_f + phi free,
+    the right-side balance gives sin(phi) = -sigma B w / F and the high-side balance
+
+        g(I) = B e(I) + P sin(I) - F cos(I) sqrt(1 - (B w(I) / F)^2) = 0      (Eq. W4)
+
+    (the square root taken as 0 where B abs(w) > F). Without pendulum and at cos I = 1 this is
+    abs(s(I*)) B = F. I* is the first I on the curve where g turns >= 0 (linear between the
+    curve's points; at a jump, the jump).
+
+    Parameters
+    ----------
+    curve : mvds.well.curve.SteeringCurve
+    plan : WellPlan
+
+    Returns
+    -------
+    float or None
+        I*, rad (0 when F = 0: the well stays vertical); None when g < 0 over the whole curve
+        (the tool cannot hold the well).
+    """
+    if plan.formation_tendency == 0.0:
+        return 0.0
+    g = balance(curve.inclination, curve.efficiency, curve.walk, plan)
+    ok = np.flatnonzero(g >= 0.0)
+    if ok.size == 0:
+        return None
+    k = int(ok[0])
+    if k == 0:
+        return float(curve.inclination[0])
+    a, b = curve.inclination[k - 1], curve.inclination[k]
+    return float(a + (b - a) * (-g[k - 1]) / (g[k] - g[k - 1]))
+
+
+def balance(inc, e, w, plan: WellPlan):
+    """g(I) of Eq. (W4), rad/m, at inclinations ``inc`` (rad) with steering ``e``, ``w``."""
+    F, B, P = plan.formation_tendency, plan.tool_build, plan.pendulum
+    inc = np.asarray(inc, dtype=float)
+    ratio = np.clip(B * np.asarray(w) / F, -1.0, 1.0) if F > 0 else np.zeros_like(inc)
+    return B * np.asarray(e) + P * np.sin(inc) - F * np.cos(inc) * np.sqrt(1.0 - ratio**2)
+
+
+def _rate(t, plan: WellPlan, inc_grid, e_grid, w_grid):
+    """dt/ds of Eqs. (W1-W3) at direction t (3 floats), rad/m."""
+    tx, ty, tz = t
+    F, Af = plan.formation_tendency, plan.formation_azimuth
+    dx, dy = math.cos(Af), math.sin(Af)
+    dt = dx * tx + dy * ty
+    kx, ky, kz = F * (dx - dt * tx), F * (dy - dt * ty), -F * dt * tz
+    sh = math.hypot(tx, ty)
+    if sh > 1e-12:
+        inc = math.atan2(sh, tz)
+        ca, sa = tx / sh, ty / sh
+        e = float(np.interp(inc, inc_grid, e_grid))
+        w = float(np.interp(inc, inc_grid, w_grid))
+        a = -plan.tool_build * e - plan.pendulum * sh  # along the high side h
+        b = -plan.sigma * plan.tool_build * w  # along the right side r
+        kx += a * tz * ca - b * sa
+        ky += a * tz * sa + b * ca
+        kz += -a * sh
+    return kx, ky, kz
+
+
+def _unit(v):
+    n = math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
+    return v[0] / n, v[1] / n, v[2] / n
+
+
+def integrate(curve, plan: WellPlan):
+    """The direction and position over measured depth (RK4, step ``plan.step``).
+
+    Parameters
+    ----------
+    curve : mvds.well.curve.SteeringCurve
+        s(I) (linear between its points, its end values beyond them).
+    plan : WellPlan
+
+    Returns
+    -------
+    dict of ndarray
+        ``md`` (m), ``inclination``, ``azimuth`` (rad; azimuth 0 while vertical), and the
+        positions ``north``, ``east``, ``tvd`` (m) integrated with the direction (RK4: an
+        independent check of :func:`minimum_curvature`).
+    """
+    ig, eg, wg = curve.inclination, curve.efficiency, curve.walk
+    n = math.ceil((plan.depth - plan.kickoff_depth) / plan.step - 1e-9)
+    md = np.empty(n + 2)
+    dirs = np.empty((n + 2, 3))
+    pos = np.empty((n + 2, 3))
+    md[0], dirs[0], pos[0] = 0.0, (0.0, 0.0, 1.0), (0.0, 0.0, 0.0)
+    md[1], dirs[1], pos[1] = plan.kickoff_depth, (0.0, 0.0, 1.0), (0.0, 0.0, plan.kickoff_depth)
+    t, p, s = (0.0, 0.0, 1.0), (0.0, 0.0, plan.kickoff_depth), plan.kickoff_depth
+    for k in range(n):
+        h = min(plan.step, plan.depth - s)
+        k1 = _rate(t, plan, ig, eg, wg)
+        t2 = _unit(tuple(t[i] + 0.5 * h * k1[i] for i in range(3)))
+        k2 = _rate(t2, plan, ig, eg, wg)
+        t3 = _unit(tuple(t[i] + 0.5 * h * k2[i] for i in range(3)))
+        k3 = _rate(t3, plan, ig, eg, wg)
+        t4 = _unit(tuple(t[i] + h * k3[i] for i in range(3)))
+        k4 = _rate(t4, plan, ig, eg, wg)
+        t_new = _unit(tuple(t[i] + h / 6.0 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i])
+                            for i in range(3)))
+        p = tuple(p[i] + h / 6.0 * (t[i] + 2 * t2[i] + 2 * t3[i] + t_new[i]) for i in range(3))
+        t, s = t_new, s + h
+        md[k + 2], dirs[k + 2], pos[k + 2] = s, t, p
+    start = 0 if plan.kickoff_depth > 0 else 1
+    md, dirs, pos = md[start:], dirs[start:], pos[start:]
+    inc = np.arctan2(np.hypot(dirs[:, 0], dirs[:, 1]), dirs[:, 2])
+    azi = np.mod(np.arctan2(dirs[:, 1], dirs[:, 0]), 2 * math.pi)
+    azi = np.where(inc > 1e-12, azi, 0.0)
+    return {"md": md, "inclination": inc, "azimuth": azi, "north": pos[:, 0],
+            "east": pos[:, 1], "tvd": pos[:, 2]}
+
+
+def minimum_curvature(md, inc, azi):
+    """Positions of survey stations by the minimum curvature method (the industry
+    standard: a circular arc between stations; SPE-84246).
+
+    Parameters
+    ----------
+    md, inc, azi : array_like
+        Measured depth (m), inclination and azimuth (rad) of the stations, from the surface.
+
+    Returns
+    -------
+    dict of ndarray
+        ``tvd``, ``north``, ``east`` (m, the first station at 0, 0, its md as TVD: vertical
+        above it) and ``dls`` (dogleg severity of the interval ending at each station,
+        rad/m; 0 at the first).
+    """
+    md, inc, azi = (np.asarray(x, dtype=float) for x in (md, inc, azi))
+    i1, i2, a1, a2 = inc[:-1], inc[1:], azi[:-1], azi[1:]
+    cos_dl = np.cos(i2 - i1) - np.sin(i1) * np.sin(i2) * (1.0 - np.cos(a2 - a1))
+    dl = np.arccos(np.clip(cos_dl, -1.0, 1.0))
+    small = dl < 1e-9
+    rf = np.where(small, 1.0 + dl**2 / 12.0, 2.0 / np.where(small, 1.0, dl) * np.tan(dl / 2))
+    dmd = np.diff(md)
+    dn = 0.5 * dmd * (np.sin(i1) * np.cos(a1) + np.sin(i2) * np.cos(a2)) * rf
+    de = 0.5 * dmd * (np.sin(i1) * np.sin(a1) + np.sin(i2) * np.sin(a2)) * rf
+    dv = 0.5 * dmd * (np.cos(i1) + np.cos(i2)) * rf
+    zero = np.zeros(1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        dls = np.where(dmd > 0, dl / dmd, 0.0)
+    return {"tvd": md[0] + np.concatenate([zero, np.cumsum(dv)]),
+            "north": np.concatenate([zero, np.cumsum(dn)]),
+            "east": np.concatenate([zero, np.cumsum(de)]),
+            "dls": np.concatenate([zero, dls])}
+
+
+@dataclass(frozen=True)
+class WellResult:
+    """A drilled well: the survey, the path, the steering curve used, the plan.
+
+    Parameters
+    ----------
+    plan : WellPlan
+    curve : mvds.well.curve.SteeringCurve
+    path : dict of ndarray
+        :func:`integrate`'s output.
+    survey : pandas.DataFrame
+        Stations: md_m, inclination_deg, azimuth_deg, tvd_m, north_m, east_m,
+        dls_deg_per_30m (minimum curvature).
+    equilibrium : float or None
+        I*, rad (:func:`equilibrium`).
+    """
+
+    plan: WellPlan
+    curve: object
+    path: dict
+    survey: object
+    equilibrium: float | None
+
+    def summary(self) -> dict:
+        """The numbers a drilling engineer signs off on (JSON-ready)."""
+        sv = self.survey
+        last = sv.iloc[-1]
+        inc_max = float(np.degrees(self.path["inclination"]).max())
+        top = math.degrees(float(self.curve.inclination[-1]))
+        eq = self.equilibrium
+        return {
+            "equilibrium_inclination_deg": None if eq is None else math.degrees(eq),
+            "equilibrium": ("the well stays vertical (no formation push)"
+                            if self.plan.formation_tendency == 0 else
+                            "none: the tool cannot hold the well" if eq is None else
+                            "the correction balances the push (Eq. W4)"),
+            "inclination_at_td_deg": float(last["inclination_deg"]),
+            "azimuth_at_td_deg": float(last["azimuth_deg"]),
+            "max_inclination_deg": inc_max,
+            "lateral_drift_m": float(math.hypot(last["north_m"], last["east_m"])),
+            "tvd_at_td_m": float(last["tvd_m"]),
+            "north_at_td_m": float(last["north_m"]), "east_at_td_m": float(last["east_m"]),
+            "max_dls_deg_per_30m": float(sv["dls_deg_per_30m"].max()),
+            "beyond_curve": inc_max > top + 1e-9,
+            "plan": self.plan.to_dict(),
+            "steering": self.curve.to_dict(),
+        }
+
+    def to_dataset(self):
+        """Survey and steering curve as one xarray.Dataset (dims ``station``, ``inclination``)."""
+        import xarray as xr
+
+        sv = self.survey
+        ds = xr.Dataset({c: ("station", sv[c].to_numpy()) for c in sv.columns if c != "md_m"},
+                        coords={"md_m": ("station", sv["md_m"].to_numpy())})
+        cds = self.curve.to_dataset()
+        ds = ds.merge(cds.rename({v: f"steering_{v}" for v in cds.data_vars}))
+        ds.attrs.update({k: (v if not isinstance(v, bool) else int(v))
+                         for k, v in self.plan.to_dict().items()})
+        ds.attrs.update({"window_s": self.curve.window, "duration_s": self.curve.duration,
+                         "drive": self.curve.drive,
+                         "jumps_deg": [math.degrees(j["inclination"])
+                                       for j in self.curve.jumps]})
+        if self.equilibrium is not None:
+            ds.attrs["equilibrium_inclination_deg"] = math.degrees(self.equilibrium)
+        return ds
+
+
+def stations(path: dict, plan: WellPlan):
+    """The survey stations of a path: every ``survey_interval`` from the surface, the
+    kickoff and TD; positions by :func:`minimum_curvature` (a pandas.DataFrame)."""
+    import pandas as pd
+
+    md = path["md"]
+    marks = np.arange(0.0, plan.depth, plan.survey_interval)
+    marks = np.union1d(np.append(marks, plan.depth), [plan.kickoff_depth])
+    idx = np.unique(np.clip(np.searchsorted(md, marks - 1e-9), 0, md.size - 1))
+    if idx[0] != 0:
+        idx = np.r_[0, idx]
+    st_md, st_inc, st_azi = md[idx], path["inclination"][idx], path["azimuth"][idx]
+    mc = minimum_curvature(st_md, st_inc, st_azi)
+    return pd.DataFrame({"md_m": st_md, "inclination_deg": np.degrees(st_inc),
+                         "azimuth_deg": np.degrees(st_azi), "tvd_m": mc["tvd"],
+                         "north_m": mc["north"], "east_m": mc["east"],
+                         "dls_deg_per_30m": np.degrees(mc["dls"]) * _PER_30M})
+
+
+def drill(curve, plan: WellPlan) -> WellResult:
+    """The well drilled with a steering curve under a plan.
+
+    Parameters
+    ----------
+    curve : mvds.well.curve.SteeringCurve
+    plan : WellPlan
+
+    Returns
+    -------
+    WellResult
+    """
+    path = integrate(curve, plan)
+    return WellResult(plan, curve, path, stations(path, plan), equilibrium(curve, plan))
