@@ -107,7 +107,7 @@ def run(args) -> int:
 
     from ..files import output_dir
     from ..options import build, check_executor, dumps, run_options
-    from .curve import curve
+    from .curve import steering_curve, window_of
     from .model import drill
 
     if args.formation_tendency is None or args.tool_build is None:
@@ -120,9 +120,10 @@ def run(args) -> int:
     drive = ro.drive
     grid = _grid(args)
     duration, window = _horizon(args, drive)
+    window_of(design, drive, float(grid[-1]), ro.friction, ro.contact, duration, window)
     out = None if args.out is None else output_dir(args.out, "--out")
     t0 = time.perf_counter()
-    c = curve(design, drive, grid, friction=ro.friction, contact=ro.contact,
+    c = steering_curve(design, drive, grid, friction=ro.friction, contact=ro.contact,
               duration=duration, window=window, workers=args.workers, scheduler=args.scheduler,
               progress=sys.stderr.isatty() and not args.json)
     t1 = time.perf_counter()

@@ -13,7 +13,7 @@ import numpy as np
 from ..errors import ParameterError
 from ..steering import window_start
 
-__all__ = ["CURVE_DURATION", "JUMP", "JUMP_TOLERANCE", "SteeringCurve", "curve"]
+__all__ = ["CURVE_DURATION", "JUMP", "JUMP_TOLERANCE", "SteeringCurve", "steering_curve"]
 
 
 #: Default horizon of a steering curve's runs, s (the window: its second half).
@@ -134,7 +134,7 @@ def _bisect_jumps(design, drive, inc, vec, *, friction, contact, duration, windo
     return extra, jumps
 
 
-def curve(design=None, drive=None, inclinations=None, *, friction=None, contact=None,
+def steering_curve(design=None, drive=None, inclinations=None, *, friction=None, contact=None,
           duration: float = CURVE_DURATION, window: float | None = None, jump: float = JUMP,
           tolerance: float = JUMP_TOLERANCE, workers: int | None = None, scheduler=None,
           progress: bool = False) -> SteeringCurve:
@@ -179,8 +179,7 @@ def curve(design=None, drive=None, inclinations=None, *, friction=None, contact=
     inc = (np.radians(np.round(np.arange(0.0, 14.0 + 1e-9, 0.1), 10)) if inclinations is None
            else np.asarray(inclinations, dtype=float).ravel())
     _check_curve(inc, duration, jump, tolerance)
-    period = _drive_period(design, drive, float(inc[-1]), friction, contact, duration)
-    t0 = window_start(period, duration, window)
+    t0 = window_of(design, drive, float(inc[-1]), friction, contact, duration, window)
     run = MapRun("steering", ("inclination",),
                  [("inclination", inc, "rad", "well inclination")], _points(drive, inc, window),
                  design, drive.speed, friction, contact, horizon=duration, quantity="steering")
@@ -196,16 +195,30 @@ def curve(design=None, drive=None, inclinations=None, *, friction=None, contact=
                          float(duration), float(duration - t0), drive.label())
 
 
-def _drive_period(design, drive, inclination, friction, contact, duration) -> float:
-    """The period of the drive and its contact force at one inclination (0: none;
-    :func:`mvds.simulation.input_period`), for the window."""
+def window_of(design, drive, inclination, friction, contact, duration, window) -> float:
+    """The start of the steering window of the curve's runs, s (:func:`window_start` with the
+    period of the drive and its contact force at ``inclination``, rad;
+    :func:`mvds.simulation.input_period`). Raises ParameterError for a window that is too
+    short or too long, before any run.
+
+    Parameters
+    ----------
+    design, drive, friction, contact
+        As for :func:`steering_curve`.
+    inclination : float
+        An inclination of the grid, rad.
+    duration : float
+        The runs' horizon, s.
+    window : float or None
+        The window asked for, s (None: the default).
+    """
     from ..parameters import SolverSettings
     from ..simulation import input_period, kernel_inputs
 
     fn = kernel_inputs(design, drive.operation(inclination), friction=friction,
                        contact=contact, solver=SolverSettings(duration=duration), record=False,
                        drive=drive)[3]
-    return input_period(drive, fn)
+    return window_start(input_period(drive, fn), duration, window)
 
 
 def _check_curve(inc, duration, jump, tolerance) -> None:

@@ -145,8 +145,10 @@ def equilibrium(curve, plan: WellPlan):
         g(I) = B e(I) + P sin(I) - F cos(I) sqrt(1 - (B w(I) / F)^2) = 0      (Eq. W4)
 
     (the square root taken as 0 where B abs(w) > F). Without pendulum and at cos I = 1 this is
-    abs(s(I*)) B = F. I* is the first I on the curve where g turns >= 0 (linear between the
-    curve's points; at a jump, the jump).
+    abs(s(I*)) B = F. I* is the first I on the curve where g turns >= 0, with s linear between
+    the curve's points as the trajectory uses it (Brent's method inside the interval; at a
+    jump, inside its bisected bracket: the jump). At a jump the well slides along I* with the
+    tool's mean a mix of the two sides (Filippov), whose sideways balance sets the azimuth.
 
     Parameters
     ----------
@@ -168,8 +170,14 @@ def equilibrium(curve, plan: WellPlan):
     k = int(ok[0])
     if k == 0:
         return float(curve.inclination[0])
-    a, b = curve.inclination[k - 1], curve.inclination[k]
-    return float(a + (b - a) * (-g[k - 1]) / (g[k] - g[k - 1]))
+    from scipy.optimize import brentq
+
+    def g_at(inc):
+        e, w = curve.at(inc)
+        return float(balance(inc, e, w, plan))
+
+    a, b = float(curve.inclination[k - 1]), float(curve.inclination[k])
+    return float(brentq(g_at, a, b, xtol=1e-12)) if g[k] > 0 else b
 
 
 def balance(inc, e, w, plan: WellPlan):
