@@ -76,7 +76,7 @@ MODELS = {
 }
 
 _TABLES = {
-    "requirement": "max_critical_deviation, speeds",
+    "requirement": "max_critical_deviation, max_inclination, max_lateral_drift, speeds",
     "torsional": "vibration cases, Eq. (33)",
     "axial": "vibration cases, Eq. (35)",
     "uncertain": "design fields known within [low, high]",
@@ -87,7 +87,12 @@ _TABLES = {
     "search": "optimiser settings",
     "friction": "friction law of the simulations (law, its parameters)",
     "drive": "[[drive]] operating conditions (instead of speeds x vibration cases)",
+    "well": "the well of max_inclination / max_lateral_drift (formation_tendency, "
+            "tool_build, depth, ...; mvds well)",
 }
+#: Keys of the [well] table that set the steering curve of the well check (the rest are
+#: :data:`mvds.well.model.WELL_KEYS`): its top and step.
+CURVE_KEYS = {"curve_top": math.radians(14.0), "curve_step": math.radians(0.1)}
 
 #: ``mvds design --quick``: the [search] settings of a first look.
 QUICK = {"population": 2, "generations": 2, "uncertain_points": 2,
@@ -165,6 +170,19 @@ class DesignSpec:
         ``[[drive]]`` operating conditions (:func:`mvds.studies.spec.drive_table`): each
         case is one whole condition (its own speed, vibration, speed file or drill string),
         instead of every vibration case at every speed; ``speeds`` is then ``(nan,)``.
+    well : mvds.well.WellPlan, optional
+        The ``[well]`` table: the well the requirements ``max_inclination`` and
+        ``max_lateral_drift`` are checked on.
+    well_requirements : dict
+        ``max_inclination`` (rad) and ``max_lateral_drift`` (m), as given.
+    critical_requirement : float or None
+        ``max_critical_deviation`` as given (rad; None when only well requirements are).
+        :attr:`max_critical_deviation` is the requirement the search uses: the smallest of
+        it, ``max_inclination`` and asin(``max_lateral_drift`` / (depth - kickoff)) (a well
+        that holds above its critical angle parks there, and drifts at most sin I per metre:
+        docs/theory.md, section 23.6).
+    curve : (float, float)
+        Top and step of the steering curve of the well check, rad.
     """
 
     max_critical_deviation: float
@@ -180,6 +198,10 @@ class DesignSpec:
     source: str = "spec"
     friction: object = None
     drives: tuple = ()
+    well: object = None
+    well_requirements: dict = field(default_factory=dict)
+    critical_requirement: float | None = None
+    curve: tuple = (CURVE_KEYS["curve_top"], CURVE_KEYS["curve_step"])
 
     @classmethod
     def from_file(cls, path) -> DesignSpec:
@@ -228,19 +250,16 @@ class DesignSpec:
                                  + ", ".join(_TABLES))
         req = specmod.table(data, "requirement", where, required=True)
         w = f"{where} [requirement]"
-        specmod.check_keys(req, ("max_critical_deviation", "speeds"), w)
-        if "max_critical_deviation" not in req:
-            raise ParameterError(f"{w}: needs max_critical_deviation (e.g. \"3 deg\")")
-        from ..parameters import Operation
-
-        try:
-            _, crit = Operation.parse_value("deviation", req["max_critical_deviation"])
-        except ParameterError as exc:
-            raise ParameterError(f"{w}: max_critical_deviation: {exc}") from None
-        if not 0 < crit <= math.pi / 2:
-            raise ParameterError(f"{w}: max_critical_deviation = "
-                                 f"{req['max_critical_deviation']!r} is not allowed: must be "
-                                 "> 0 and <= 90 deg")
+        specmod.check_keys(req, ("max_critical_deviation", "max_inclination",
+                                 "max_lateral_drift", "speeds"), w)
+        well, well_req, curve = _well_requirements(data, req, where)
+        given = None
+        if "max_critical_deviation" in req:
+            given = _angle_requirement(req, "max_critical_deviation", w)
+        elif not well_req:
+            raise ParameterError(f"{w}: needs max_critical_deviation (e.g. \"3 deg\") or a "
+                                 "well requirement (max_inclination, max_lateral_drift)")
+        crit = _search_requirement(given, well, well_req)
         raw_speeds = req.get("speeds", ["120 rpm"])
         if not isinstance(raw_speeds, list) or not raw_speeds:
             raise ParameterError(f"{w}: speeds = {raw_speeds!r} is not allowed: give a list, "
@@ -327,7 +346,8 @@ class DesignSpec:
                                      "model = \"simulation\"")
             friction = specmod.friction_table(data["friction"], f"{where} [friction]")
         return cls(crit, speeds, tuple(tors), tuple(axial), uncertain, bounds, base,
-                   tuple(constraints), objective, search, where, friction, drives)
+                   tuple(constraints), objective, search, where, friction, drives, well,
+                   well_req, given, curve)
 
     @property
     def cases(self) -> list[tuple[str, object, object]]:
@@ -381,6 +401,83 @@ class DesignSpec:
                     out.append(f"{label}{at}: the shell reverses (its speed reaches "
                                f"{floor * 30 / math.pi:.4g} r/min)")
         return out
+
+
+def _angle_requirement(req: dict, key: str, where: str) -> float:
+    """A requirement angle of ``[requirement]`` (rad), > 0 and <= 90 deg."""
+    from ..parameters import Operation
+
+    try:
+        _, v = Operation.parse_value("deviation", req[key])
+    except ParameterError as exc:
+        raise ParameterError(f"{where}: {key}: {exc}") from None
+    if not 0 < v <= math.pi / 2:
+        raise ParameterError(f"{where}: {key} = {req[key]!r} is not allowed: must be > 0 and "
+                             "<= 90 deg")
+    return v
+
+
+def _well_requirements(data: dict, req: dict, where: str):
+    """The ``[well]`` plan, the well requirements (max_inclination rad, max_lateral_drift m)
+    and the check's curve (top, step rad); a well requirement needs ``[well]``."""
+    from ..units import UnitError, parse
+
+    w = f"{where} [requirement]"
+    out = {}
+    if "max_inclination" in req:
+        out["max_inclination"] = _angle_requirement(req, "max_inclination", w)
+    if "max_lateral_drift" in req:
+        try:
+            drift = parse(req["max_lateral_drift"], "m", "max_lateral_drift")
+        except UnitError as exc:
+            raise ParameterError(f"{w}: {exc}") from None
+        if not (math.isfinite(drift) and drift > 0):
+            raise ParameterError(f"{w}: max_lateral_drift = {req['max_lateral_drift']!r} is "
+                                 "not allowed: must be a length > 0")
+        out["max_lateral_drift"] = drift
+    if "well" not in data:
+        if out:
+            raise ParameterError(f"{w}: {', '.join(out)} needs a [well] table (the well: "
+                                 "formation_tendency, tool_build, depth; see the user guide)")
+        return None, {}, tuple(CURVE_KEYS.values())
+    from ..well.model import plan_from_table
+
+    tab = dict(specmod.table(data, "well", where))
+    curve = []
+    for key, default in CURVE_KEYS.items():
+        raw = tab.pop(key, None)
+        if raw is None:
+            curve.append(default)
+            continue
+        try:
+            v = parse(raw, "rad", key)
+        except UnitError as exc:
+            raise ParameterError(f"{where} [well]: {exc}") from None
+        if not 0 < v <= math.pi / 2:
+            raise ParameterError(f"{where} [well]: {key} = {raw!r} is not allowed: must be "
+                                 "> 0 and <= 90 deg")
+        curve.append(v)
+    if curve[1] > curve[0] or curve[0] / curve[1] > 5000:
+        raise ParameterError(f"{where} [well]: curve_step must be at most curve_top and give "
+                             "at most 5000 points")
+    plan = plan_from_table(tab, f"{where} [well]")
+    if not out:
+        raise ParameterError(f"{where} [well]: a well needs a requirement on it in "
+                             "[requirement]: max_inclination or max_lateral_drift")
+    return plan, out, tuple(curve)
+
+
+def _search_requirement(given, well, well_req: dict) -> float:
+    """The critical angle the search must keep below: the smallest of ``given``,
+    max_inclination and asin(max_lateral_drift / (depth - kickoff)) (docs/theory.md,
+    section 23.6)."""
+    bounds = [] if given is None else [given]
+    if "max_inclination" in well_req:
+        bounds.append(well_req["max_inclination"])
+    if "max_lateral_drift" in well_req:
+        run = well.depth - well.kickoff_depth
+        bounds.append(math.asin(min(1.0, well_req["max_lateral_drift"] / run)))
+    return min(bounds)
 
 
 def _drive_cases(data: dict, where: str, base_dir) -> tuple:
@@ -671,6 +768,9 @@ class DesignResult:
         Internal: the search's problem and cache, used by :meth:`uncertain_curves`.
     files : list of pathlib.Path
         Files written by :meth:`write` (empty until then).
+    wells : list of mvds.well.WellResult
+        With a ``[well]``: the well of the best design under each speed and case
+        (:func:`well_check`; ``best["well"]`` summarises them).
     """
 
     spec: DesignSpec
@@ -685,6 +785,7 @@ class DesignResult:
     verification: object = None
     _problem: object = None
     files: list = field(default_factory=list)
+    wells: list = field(default_factory=list)
 
     def to_xarray(self):
         """The ranked candidates as a dataset.
@@ -731,6 +832,13 @@ class DesignResult:
             "model": self.spec.search.model,
             "requirement": {
                 "max_critical_deviation_deg": math.degrees(self.spec.max_critical_deviation),
+                "max_critical_deviation_given_deg": (
+                    None if self.spec.critical_requirement is None
+                    else math.degrees(self.spec.critical_requirement)),
+                "max_inclination_deg": (math.degrees(self.spec.well_requirements[
+                    "max_inclination"]) if "max_inclination" in self.spec.well_requirements
+                    else None),
+                "max_lateral_drift_m": self.spec.well_requirements.get("max_lateral_drift"),
                 "speeds_rpm": [d.speed * 30 / math.pi for d in self.spec.drives]
                 if self.spec.drives else [w * 30 / math.pi for w in self.spec.speeds],
                 "drives": [d.to_dict() for d in self.spec.drives] or None,
@@ -743,6 +851,7 @@ class DesignResult:
                 "block_mass_kg": b["block_mass"],
                 "derived": b["derived"],
                 "constraints": b["constraints"],
+                "well": b.get("well"),
             },
             "evaluations": self.evaluations,
             "simulations": self.simulations,
@@ -770,6 +879,18 @@ class DesignResult:
                        f"{math.degrees(b['screening_worst']):.4f} deg at the screening points")
         out += [f"case {r}: check that the case is meant at that speed"
                 for r in self.spec.reversing_cases()]
+        sp = self.spec
+        if sp.well is not None:
+            out.append(f"the search keeps the worst critical angle at or below "
+                       f"{math.degrees(sp.max_critical_deviation):.4g} deg, the smallest of "
+                       "max_critical_deviation, max_inclination and asin(max_lateral_drift / "
+                       "(depth - kickoff)): a well that holds above its critical angle parks "
+                       "there and drifts at most sin(I) per metre (docs/theory.md, section "
+                       "23.6); the well check drills the best design's well under every case")
+            w = b.get("well") or {}
+            out += [f"well requirement {r['name']} = {r['limit']:.4g} {r['unit']} not met: "
+                    f"{r['value']:.4g} {r['unit']} ({w.get('worst_case')})"
+                    for r in w.get("requirements", []) if not r["met"]]
         if b["worst_critical_deviation"] >= math.pi / 2:
             out.append("the best design has no critical deviation angle at its worst case (it "
                        "rotates at every deviation up to 90 deg): counted as 90 deg")
@@ -869,7 +990,8 @@ class DesignResult:
         list of pathlib.Path
             ``candidates.csv``, ``candidates.nc`` (ranked), ``front.png`` (trade-off),
             ``best_design.toml``, ``verification.png`` (critical angle over the uncertain
-            ranges and the Fig. 11 map of the best design).
+            ranges and the Fig. 11 map of the best design); with a ``[well]`` also
+            ``well_survey.csv`` and ``well.png`` (the worst case of the well check).
         """
         import matplotlib
 
@@ -908,8 +1030,28 @@ class DesignResult:
         fig.savefig(out / "verification.png", dpi=130)
         plt.close(fig)
         files.append(out / "verification.png")
+        if self.wells:
+            files += self._write_well(out)
         self.files = files
         return files
+
+    def _write_well(self, out) -> list[pathlib.Path]:
+        """well_survey.csv and well.png of the worst case of the well check."""
+        import matplotlib.pyplot as plt
+
+        from ..well.figures import plot_inclination, plot_plan
+
+        w = self.best["well"]
+        k = [r["case"] for r in w["cases"]].index(w["worst_case"])
+        res = self.wells[k]
+        res.survey.to_csv(out / "well_survey.csv", index=False)
+        fig, axes = plt.subplots(1, 2, figsize=(11.0, 4.4), layout="constrained")
+        plot_inclination(res, ax=axes[0])
+        plot_plan(res, ax=axes[1])
+        axes[0].set_title(f"the best design's well: {w['worst_case']}")
+        fig.savefig(out / "well.png", dpi=130)
+        plt.close(fig)
+        return [out / "well_survey.csv", out / "well.png"]
 
 
 def _clean(obj):
@@ -1176,6 +1318,12 @@ def _solve(sp: DesignSpec, workers, scheduler, verify: bool, t0: float) -> Desig
         cons.append({"name": f"{kind}_{qty}", "limit": limit, "value": der[qty],
                      "met": bool(g <= 1e-9)})
     meets = bool(reported <= sp.max_critical_deviation and all(c["met"] for c in cons))
+    well_info, wells = None, []
+    if sp.well is not None:
+        well_info, wells = well_check(sp, best_design, workers, scheduler)
+        meets = meets and well_info["met"]
+        prob.simulations += well_info["simulations"]
+        stages["well_check"] = time.perf_counter() - t0 - sum(stages.values())
     worst_case = {"uncertain": ufields, "speed_rad_s": speed, "speed_rpm": speed * 30 / math.pi,
                   "case": label,
                   "torsional": None if tors is None else tors.to_dict(),
@@ -1185,7 +1333,8 @@ def _solve(sp: DesignSpec, workers, scheduler, verify: bool, t0: float) -> Desig
     best = {"design": dict(zip(prob.names, x_best.tolist(), strict=True)),
             "worst_critical_deviation": float(reported), "screening_worst": rec["worst"],
             "confirmed_worst": float(worst_v), "worst_case": worst_case,
-            "block_mass": der["block_mass"], "derived": der, "constraints": cons}
+            "block_mass": der["block_mass"], "derived": der, "constraints": cons,
+            "well": well_info}
     optimizer = {"method": "scipy.optimize.differential_evolution (vectorized), analytic "
                            "warm start, bound snap, minimize_scalar worst-case check",
                  **de_info, "population": npop, "seed": st.seed,
@@ -1197,7 +1346,75 @@ def _solve(sp: DesignSpec, workers, scheduler, verify: bool, t0: float) -> Desig
                  "stage_times_s": stages}
     return DesignResult(sp, best, best_design, meets, table, prob.evaluations,
                         prob.simulations, time.perf_counter() - t0, optimizer, verification,
-                        prob)
+                        prob, wells=wells)
+
+
+def well_check(sp: DesignSpec, design: Design, workers=0, scheduler=None):
+    """The well a design drills under every speed and case of a spec (its ``[well]``): one
+    steering curve per condition (:func:`mvds.well.steering_curve`, the spec's friction), at
+    the design's worst-case uncertain values (``design``), and the well requirements checked
+    on the worst of them (the largest inclination, the largest drift).
+
+    Parameters
+    ----------
+    sp : DesignSpec
+        With a ``well``.
+    design : Design
+        The design with its uncertain fields at their worst case.
+    workers, scheduler
+        Where the curves' runs go (:meth:`mvds.sweep.MapRun.run`).
+
+    Returns
+    -------
+    (dict, list of mvds.well.WellResult)
+        ``plan``, ``cases`` (per condition: ``case``, ``equilibrium_inclination_deg``,
+        ``inclination_at_td_deg``, ``max_inclination_deg``, ``lateral_drift_m``,
+        ``steering_jumps_deg``), ``worst_case`` (the case of the largest inclination),
+        ``requirements`` (``name``, ``unit`` (deg or m), ``limit``, ``value``, ``met``),
+        ``met``,
+        ``simulations``; and the wells, in the order of ``cases``.
+    """
+    from ..well import drill, steering_curve
+    from ..well.curve import CURVE_DURATION
+
+    top, step = sp.curve
+    grid = np.linspace(0.0, top, max(1, round(top / step)) + 1)
+    rows, wells, runs = [], [], 0
+    for j in range(len(sp.speeds)):
+        for c, (label, _t, _a) in enumerate(sp.cases):
+            drive = sp.drive(j, c)
+            duration = (float(drive.profile.duration) if drive.profile is not None
+                        else CURVE_DURATION)
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", RangeWarning)
+                curve = steering_curve(design, drive, grid, friction=sp.friction,
+                                       duration=duration, workers=workers,
+                                       scheduler=scheduler)
+            res = drill(curve, sp.well)
+            s = res.summary()
+            at = "" if sp.drives else f" at {drive.speed * 30 / math.pi:.4g} r/min"
+            rows.append({"case": label + at,
+                         "equilibrium_inclination_deg": s["equilibrium_inclination_deg"],
+                         "inclination_at_td_deg": s["inclination_at_td_deg"],
+                         "max_inclination_deg": s["max_inclination_deg"],
+                         "lateral_drift_m": s["lateral_drift_m"],
+                         "steering_jumps_deg": [j_["inclination_deg"]
+                                                for j_ in s["steering"]["jumps"]]})
+            wells.append(res)
+            runs += curve.runs
+    worst = max(range(len(rows)), key=lambda k: rows[k]["max_inclination_deg"])
+    reqs = []
+    for key, limit in sp.well_requirements.items():
+        if key == "max_inclination":
+            value, limit, unit = max(r["max_inclination_deg"] for r in rows), \
+                math.degrees(limit), "deg"
+        else:
+            value, unit = max(r["lateral_drift_m"] for r in rows), "m"
+        reqs.append({"name": key, "unit": unit, "limit": limit, "value": value,
+                     "met": bool(value <= limit)})
+    return ({"plan": sp.well.to_dict(), "cases": rows, "worst_case": rows[worst]["case"],
+             "requirements": reqs, "met": all(r["met"] for r in reqs), "simulations": runs},
+            wells)
 
 
 def _confirm(prob: _Problem, x: np.ndarray, rec: dict, minimize_scalar, points: int = 9,
@@ -1286,6 +1503,24 @@ def _table(prob: _Problem):
 
 
 # -------------------------------------------------------------------------------------- CLI
+
+
+def _print_well(w) -> None:
+    """The well check's lines of the ``mvds design`` report."""
+    if not w:
+        return
+    p = w["plan"]
+    print(f"  the well ({p['depth_m']:g} m, formation {p['formation_tendency_deg_per_30m']:.4g}"
+          f" deg/30 m, tool {p['tool_build_deg_per_30m']:.4g} deg/30 m):")
+    for r in w["cases"]:
+        eq = r["equilibrium_inclination_deg"]
+        print(f"    {r['case']}: parks at "
+              + ("- (the tool cannot hold it)" if eq is None else f"{eq:.3f} deg")
+              + f", largest inclination {r['max_inclination_deg']:.3f} deg, drift "
+              f"{r['lateral_drift_m']:.1f} m")
+    for r in w["requirements"]:
+        print(f"    {r['name']} {r['limit']:.4g} {r['unit']}: {r['value']:.4g} {r['unit']} "
+              f"({'met' if r['met'] else 'NOT MET'})")
 
 
 def register(sub):
@@ -1384,6 +1619,7 @@ def run(args) -> int:
           + ("" if res.spec.drives else f"{wc['speed_rpm']:.4g} r/min, ")
           + wc["case"] + (f", {unc}" if unc else ""))
     print(f"  block mass {b['block_mass_kg']:.4g} kg")
+    _print_well(b.get("well"))
     from ..units import factor
 
     for c in b["constraints"]:

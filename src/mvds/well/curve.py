@@ -46,6 +46,8 @@ class SteeringCurve:
         Averaging window, s.
     drive : str
         The drive's label.
+    runs : int
+        Steering runs simulated (the grid and the bisection).
     """
 
     inclination: np.ndarray
@@ -56,6 +58,7 @@ class SteeringCurve:
     duration: float
     window: float
     drive: str = ""
+    runs: int = 0
 
     @property
     def magnitude(self) -> np.ndarray:
@@ -111,11 +114,13 @@ def _bisect_jumps(design, drive, inc, vec, *, friction, contact, duration, windo
     lo, hi = inc[ks].copy(), inc[ks + 1].copy()
     s_lo, s_hi = s[ks].copy(), s[ks + 1].copy()
     o_lo, o_hi = vec[ks, 2].copy(), vec[ks + 1, 2].copy()
+    runs = 0
     while ks.size and (hi - lo).max() > tolerance:
         mid = 0.5 * (lo + hi)
         res = quantities.STEERING.compute(design, drive.speed, _points(drive, mid, window),
                                           friction=friction, contact=contact,
                                           horizon=duration, tolerance=0.0, scan=3)
+        runs += mid.size
         sm = res["efficiency"] + 1j * res["walk"]
         left = np.abs(sm - s_lo) <= np.abs(sm - s_hi)  # the midpoint belongs to the left
         busy = (hi - lo) > tolerance
@@ -131,7 +136,7 @@ def _bisect_jumps(design, drive, inc, vec, *, friction, contact, duration, windo
                    "below": (float(zl.real), float(zl.imag)),
                    "above": (float(zh.real), float(zh.imag))}
                   for a, b, zl, zh in zip(lo, hi, s_lo, s_hi, strict=True))
-    return extra, jumps
+    return extra, jumps, runs
 
 
 def steering_curve(design=None, drive=None, inclinations=None, *, friction=None, contact=None,
@@ -186,13 +191,14 @@ def steering_curve(design=None, drive=None, inclinations=None, *, friction=None,
     ds = run.run(workers=workers, scheduler=scheduler, progress=progress,
                  chunk=max(1, math.ceil(inc.size / 8)))
     vec = np.stack([ds.efficiency.values, ds.walk.values, ds.outcome.values], axis=1)
-    extra, jumps = _bisect_jumps(design, drive, inc, vec, friction=friction,
+    extra, jumps, runs = _bisect_jumps(design, drive, inc, vec, friction=friction,
                                  contact=contact, duration=duration, window=window,
                                  jump=jump, tolerance=tolerance)
     rows = sorted([*zip(inc, vec[:, 0], vec[:, 1], vec[:, 2], strict=True), *extra])
     arr = np.array(rows, dtype=float).reshape(-1, 4)
     return SteeringCurve(arr[:, 0], arr[:, 1], arr[:, 2], arr[:, 3].astype(int), jumps,
-                         float(duration), float(duration - t0), drive.label())
+                         float(duration), float(duration - t0), drive.label(),
+                         int(inc.size + runs))
 
 
 def window_of(design, drive, inclination, friction, contact, duration, window) -> float:

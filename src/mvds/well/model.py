@@ -397,3 +397,49 @@ def drill(curve, plan: WellPlan) -> WellResult:
     """
     path = integrate(curve, plan)
     return WellResult(plan, curve, path, stations(path, plan), equilibrium(curve, plan))
+
+
+#: Keys of a ``[well]`` table (:func:`plan_from_table`) and their kinds.
+WELL_KEYS = {"formation_tendency": "rate", "tool_build": "rate", "pendulum": "rate",
+             "depth": "m", "kickoff_depth": "m", "step": "m", "survey_interval": "m",
+             "formation_azimuth": "rad", "rotation": "text"}
+
+
+def plan_from_table(tab: dict, where: str) -> WellPlan:
+    """A :class:`WellPlan` from a ``[well]`` table of text values with units (rates as
+    ``"1 deg/30 m"``); ``formation_tendency`` and ``tool_build`` are required.
+
+    Parameters
+    ----------
+    tab : dict
+        Key -> value.
+    where : str
+        Prefix of error messages (the file and table).
+
+    Returns
+    -------
+    WellPlan
+    """
+    from .. import units
+
+    unknown = sorted(set(tab) - set(WELL_KEYS))
+    if unknown:
+        raise ParameterError(f"{where}: unknown key(s) {unknown}; allowed: "
+                             + ", ".join(WELL_KEYS))
+    missing = [k for k in ("formation_tendency", "tool_build") if k not in tab]
+    if missing:
+        raise ParameterError(f"{where}: needs {' and '.join(missing)} (angles per length, e.g. "
+                             "\"1 deg/30 m\")")
+    values = {}
+    try:
+        for key, raw in tab.items():
+            kind = WELL_KEYS[key]
+            if kind == "rate":
+                values[key] = units.parse_rate(raw, key)
+            elif kind == "text":
+                values[key] = str(raw)
+            else:
+                values[key] = units.parse(raw, kind, key)
+        return WellPlan(**values)
+    except (ParameterError, units.UnitError) as exc:
+        raise ParameterError(f"{where}: {exc}") from None
