@@ -774,9 +774,10 @@ def speed_map_figure(ds, path) -> list[pathlib.Path]:
 
 def study_figure(ds, path) -> list[pathlib.Path]:
     """A study grid: line plot over one swept parameter, heat map over two (first two dims
-    otherwise, the rest at their first value) of the quantity's figure variable
-    (:attr:`mvds.quantities.PointQuantity.plot`: the critical angle, the largest deflection
-    angle of a response map, the steering efficiency).
+    otherwise, the rest at their first value) of the quantity's figure variable (the map's
+    ``plot_variable`` and ``plot_label`` attrs, :attr:`mvds.quantities.PointQuantity.plot`:
+    the critical angle, the largest deflection angle of a response map, the steering
+    efficiency).
 
     Parameters
     ----------
@@ -787,9 +788,8 @@ def study_figure(ds, path) -> list[pathlib.Path]:
     """
     import matplotlib.pyplot as plt
 
-    from . import quantities
-
-    var, label = quantities.get(ds.attrs.get("quantity", "critical_deviation")).plot
+    var = ds.attrs.get("plot_variable", "critical_deviation")
+    label = ds.attrs.get("plot_label", "critical deviation angle (deg)")
     da = ds[var]
     da = np.degrees(da) if da.attrs.get("units") == "rad" else da
     extra = {d: 0 for d in da.dims[2:]}

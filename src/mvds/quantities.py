@@ -265,7 +265,7 @@ def steering_rows(design, speed, points, *, friction, contact, horizon):
     from . import steering as _steering
     from .batch import _point_rows
     from .engine.kernel import run_rows
-    from .engine.layout import S_STEER
+    from .engine.layout import set_steering
     from .parameters import SolverSettings
     from .simulation import check_budget, input_period
 
@@ -277,7 +277,7 @@ def steering_rows(design, speed, points, *, friction, contact, horizon):
                                               solver.duration, points[i].get("window"))
                        for i, pt in enumerate(rows.points)])
     S = S.copy()
-    S[:, S_STEER] = starts
+    set_steering(S, starts)
     _notice.first_run()
     R = run_rows(P, S, SH, FN)
     check_budget(R, solver.duration)

@@ -19,7 +19,6 @@ from .dynamics import excitation as _exc
 from .dynamics import laws as _laws
 from .engine import kernel as _kernel
 from .engine.layout import (
-    S_STEER,
     EarlyRule,
     KernelParams,
     KernelResult,
@@ -27,6 +26,8 @@ from .engine.layout import (
     OutcomeKind,
     result_column,
     set_deviation,
+    set_steering,
+    steering_start,
 )
 from .errors import RunError
 from .parameters import (
@@ -496,7 +497,8 @@ def simulate(design: Design | None = None, operation: Operation | None = None, *
                                        initial_speed=initial_speed, record=record, drive=drive)
     if steering is not False:
         window = None if steering is True else float(steering)
-        s[S_STEER] = _steering.window_start(input_period(drive, fn), solver.duration, window)
+        set_steering(s, _steering.window_start(input_period(drive, fn), solver.duration,
+                                               window))
     torsional, axial, profile = drive.torsional, drive.axial, drive.profile
     _notice.first_run()
     if method == "compiled":
@@ -548,7 +550,7 @@ def simulate(design: Design | None = None, operation: Operation | None = None, *
                             "friction_law": friction.law})
     vector = None
     if steering is not False:
-        vector = _steering.from_rows(r[None, :], [s[S_STEER]], solver.duration)[0]
+        vector = _steering.from_rows(r[None, :], [steering_start(s)], solver.duration)[0]
         meta["steering_window_s"] = vector.window_s
     return SimulationResult(_outcome(r), traj, design, operation, meta,
                             info["axial_response"], vector)

@@ -125,7 +125,18 @@ def window_start(period: float, duration: float, window: float | None = None) ->
 
 
 def run_solver(solver):
-    """``solver`` for a steering run: to its horizon, through every lap."""
+    """``solver`` for a steering run: to its horizon, through every lap.
+
+    Parameters
+    ----------
+    solver : SolverSettings
+        The run's settings.
+
+    Returns
+    -------
+    SolverSettings
+        With ``stop_when_decided = False`` and :data:`LAPS_ALL` laps.
+    """
     return dataclasses.replace(solver, stop_when_decided=False, laps=LAPS_ALL)
 
 

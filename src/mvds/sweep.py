@@ -78,6 +78,7 @@ def _dataset(res, dims, coords, attrs, quantity=None):
     ds = xr.Dataset(data, coords={name: (name, vals, {"units": u, "long_name": ln})
                                   for name, vals, u, ln in coords})
     ds.attrs.update({"mvds_version": __version__, "quantity": quantity.name,
+                     "plot_variable": quantity.plot[0], "plot_label": quantity.plot[1],
                      "horizon_s": res["horizon"], "tolerance_rad": res["tolerance"], **attrs})
     return ds
 

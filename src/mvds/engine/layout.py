@@ -60,6 +60,8 @@ __all__ = [
     "result_index",
     "set_deviation",
     "set_eccentric",
+    "set_steering",
+    "steering_start",
     "unpack_params",
     "unpack_settings",
 ]
@@ -312,6 +314,32 @@ def set_deviation(P: np.ndarray, P90: np.ndarray, deviation) -> None:
     s = np.sin(deviation)
     P[:, P_TE] = P90[:, P_TE] * s
     P[:, P_TB] = P90[:, P_TB] * s
+
+
+def set_steering(S: np.ndarray, start) -> None:
+    """Open the steering window of settings rows ``S`` (shape (n, N_S), or one vector of
+    length N_S) at ``start`` (s; NaN: none), in place (:class:`KernelSettings`
+    ``steering_from``).
+
+    Parameters
+    ----------
+    S : ndarray
+        Settings rows or one settings vector.
+    start : float or ndarray, shape (n,)
+        Window start per row, s.
+    """
+    S[..., S_STEER] = start
+
+
+def steering_start(s: np.ndarray):
+    """The steering window's start of a settings vector or rows (s; NaN: none).
+
+    Parameters
+    ----------
+    s : ndarray
+        A settings vector (N_S,) or rows (n, N_S).
+    """
+    return s[..., S_STEER]
 
 
 @dataclass(frozen=True)

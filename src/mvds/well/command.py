@@ -18,7 +18,13 @@ _DESCRIPTION = ("The platform's steering vector s = <exp(i theta)> over the well
 
 
 def plan_of(args):
-    """The :class:`mvds.well.model.WellPlan` of the well options."""
+    """The :class:`mvds.well.model.WellPlan` of the well options.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed options of :func:`register`.
+    """
     from .. import units
     from .model import WellPlan
 

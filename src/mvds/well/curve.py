@@ -66,8 +66,14 @@ class SteeringCurve:
         return np.hypot(self.efficiency, self.walk)
 
     def at(self, inclination):
-        """(e, w) at ``inclination`` (rad; linear between the curve's points, its end values
-        outside them)."""
+        """(e, w) at ``inclination`` (linear between the curve's points, its end values
+        outside them).
+
+        Parameters
+        ----------
+        inclination : float or ndarray
+            I, rad.
+        """
         return (np.interp(inclination, self.inclination, self.efficiency),
                 np.interp(inclination, self.inclination, self.walk))
 

@@ -13,7 +13,13 @@ __all__ = ["figures", "plot_convention", "plot_inclination", "plot_plan", "plot_
 
 def plot_inclination(res, ax=None):
     """Inclination (deg) against measured depth (m, down), with the equilibrium inclination
-    and the steering curve's jumps."""
+    and the steering curve's jumps.
+
+    Parameters
+    ----------
+    res : mvds.well.WellResult
+    ax : matplotlib.axes.Axes, optional
+    """
     from ..plotting import _axes
 
     ax = _axes(ax)
@@ -35,7 +41,13 @@ def plot_inclination(res, ax=None):
 
 
 def plot_plan(res, ax=None):
-    """Plan view: north against east (m) of the survey, the surface location and TD."""
+    """Plan view: north against east (m) of the survey, the surface location and TD.
+
+    Parameters
+    ----------
+    res : mvds.well.WellResult
+    ax : matplotlib.axes.Axes, optional
+    """
     from ..plotting import _axes
 
     ax = _axes(ax)
@@ -55,7 +67,13 @@ def plot_plan(res, ax=None):
 
 def plot_steering(curve, ax=None):
     """The steering curve in polar form: tool-face offset arg s (angle) and abs(s) (radius),
-    coloured by inclination."""
+    coloured by inclination.
+
+    Parameters
+    ----------
+    curve : mvds.well.SteeringCurve
+    ax : matplotlib polar Axes, optional
+    """
     import matplotlib.pyplot as plt
 
     if ax is None:
@@ -74,7 +92,12 @@ def plot_steering(curve, ax=None):
 
 def plot_convention(ax=None):
     """The sign convention, looking down the hole: the high side up, the block at theta from
-    the low side in the shell's (clockwise) sense, the correction toward it."""
+    the low side in the shell's (clockwise) sense, the correction toward it.
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes, optional
+    """
     from ..plotting import _axes
 
     ax = _axes(ax)
@@ -111,7 +134,13 @@ def plot_convention(ax=None):
 
 
 def figures(res, out) -> list[pathlib.Path]:
-    """inclination.png, plan_view.png and steering_curve.png of a well in folder ``out``."""
+    """inclination.png, plan_view.png and steering_curve.png of a well in folder ``out``.
+
+    Parameters
+    ----------
+    res : mvds.well.WellResult
+    out : str or pathlib.Path
+    """
     import matplotlib.pyplot as plt
 
     out = pathlib.Path(out)
