@@ -713,7 +713,7 @@ def _one_line_warnings(message, category, filename, lineno, file=None, line=None
 
 
 #: Subcommands that run the compiled engine (the cold-cache notice is for them).
-_ENGINE_COMMANDS = ("simulate", "critical", "map", "reproduce", "startup", "design",
+_ENGINE_COMMANDS = ("simulate", "critical", "map", "reproduce", "startup", "design", "well",
                     "sensitivity", "uncertainty", "selftest")
 
 

@@ -291,6 +291,7 @@ class DesignSpec:
         fixed = {}
         for key, raw in specmod.table(data, "fixed", where).items():
             fname, v = specmod.design_value(key, raw, f"{where} [fixed]")
+            specmod.warn_table1(fname, v, v, f"{where} [fixed]")
             fixed[fname] = v
         for a, b, na, nb in ((fixed, bounds, "fixed", "bounds"),
                              (fixed, uncertain, "fixed", "uncertain"),

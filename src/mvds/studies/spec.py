@@ -39,6 +39,7 @@ __all__ = [
     "speed_value",
     "table",
     "vibration_cases",
+    "warn_table1",
 ]
 
 
@@ -158,6 +159,38 @@ def design_value(key: str, raw, where: str) -> tuple[str, float]:
     return name, float(si)
 
 
+def warn_table1(name: str, lo: float, hi: float, where: str) -> None:
+    """One :class:`~mvds.parameters.RangeWarning` when the values ``lo`` .. ``hi`` (SI) of a
+    spec's field reach outside the paper's Table 1 range (the study then goes where the
+    paper's model was not checked). The simulations and samples that follow do not warn
+    again: a spec warns once per field and table, where it is read.
+
+    Parameters
+    ----------
+    name : str
+        Field name.
+    lo, hi : float
+        The smallest and largest value the spec gives the field, SI.
+    where : str
+        Message prefix (the file and table).
+    """
+    from ..presets import TABLE1_RANGES
+    from ..units import factor
+
+    if name not in TABLE1_RANGES:
+        return
+    tlo, thi = TABLE1_RANGES[name]
+    tol = 1e-9 * max(abs(tlo), abs(thi))
+    if lo >= tlo - tol and hi <= thi + tol:
+        return
+    sp = Design.spec(name)
+    f = factor(sp.unit, sp.display) if sp.unit else 1.0
+    shown = f"{lo * f:g}" if lo == hi else f"{lo * f:g} .. {hi * f:g}"
+    unit = f" {sp.display}" if sp.display else ""
+    warnings.warn(f"{where}: {name} = {shown}{unit} reaches outside the paper's Table 1 "
+                  f"range [{tlo * f:g}, {thi * f:g}]{unit}", RangeWarning, stacklevel=2)
+
+
 def check_corners(base: Design, ranges: dict, where: str = "") -> None:
     """Every corner of the box of ``ranges`` on ``base`` must be a valid design: the rules
     that join fields (mu_s >= mu_p, r_E < r_S), checked after the spec's values are merged.
@@ -214,6 +247,7 @@ def design_range(key: str, raw, where: str) -> tuple[str, float, float]:
     _, hi = design_value(key, raw[1], where)
     if not lo < hi:
         raise ParameterError(f"{where}: {key} = {raw!r} is not allowed: low must be below high")
+    warn_table1(name, lo, hi, where)
     return name, lo, hi
 
 

@@ -1,0 +1,42 @@
+"""A spec file warns once per field that reaches outside the paper's Table 1 ranges, where
+it is read, and the search that follows adds no more warnings (issue 22: range warnings
+were printed 3-9 times per design run, then not at all)."""
+
+import warnings
+
+from mvds.parameters import RangeWarning
+from mvds.studies import design as D
+
+SPEC = {
+    "requirement": {"max_critical_deviation": "3 deg", "speeds": ["120 rpm"]},
+    "uncertain": {"valve_friction": [0.05, 0.12]},
+    "bounds": {"block_radius": ["30 mm", "46 mm"], "valve_pressure": ["0.5 MPa", "3 MPa"]},
+    "fixed": {"valve_static_friction": 0.15, "block_length": "1.6 m"},
+    "search": {"model": "alpha_crit_stiction", "population": 2, "generations": 1,
+               "uncertain_points": 2},
+}
+
+
+def _range_warnings(fn):
+    with warnings.catch_warnings(record=True) as got:
+        warnings.simplefilter("always")
+        out = fn()
+    return out, [str(w.message) for w in got if issubclass(w.category, RangeWarning)]
+
+
+def test_each_field_beyond_table1_warns_once_at_reading():
+    sp, msgs = _range_warnings(lambda: D.DesignSpec.from_mapping(SPEC))
+    assert len(msgs) == 3, msgs
+    assert any("[uncertain]: valve_friction = 0.05 .. 0.12 reaches outside" in m
+               and m.endswith("[0.05, 0.1]") for m in msgs)
+    assert any("[bounds]: valve_pressure = 0.5 .. 3 MPa" in m for m in msgs)
+    assert any("[fixed]: block_length = 1600 mm" in m for m in msgs)
+    _res, again = _range_warnings(lambda: D.solve(sp))
+    assert again == []
+
+
+def test_ranges_inside_table1_do_not_warn():
+    inside = {**SPEC, "uncertain": {"valve_friction": [0.06, 0.1]},
+              "bounds": {"block_radius": ["30 mm", "46 mm"]}, "fixed": {}}
+    _sp, msgs = _range_warnings(lambda: D.DesignSpec.from_mapping(inside))
+    assert msgs == []
