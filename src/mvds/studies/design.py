@@ -874,6 +874,17 @@ class DesignResult:
             out.append(f"a simulated/analytic critical angle ratio of {r:.3f} was seen, below "
                        f"the screening factor {SCREEN_RATIO}: the analytic screen may have "
                        "discarded feasible designs")
+        n_scr = int(self.table["screened"].sum()) if "screened" in self.table else 0
+        if n_scr:
+            out.append(f"{n_scr} candidate(s) were screened out by the analytic bound and not "
+                       f"simulated: their worst_critical_deviation (candidates.csv, "
+                       f"screened = True) is {SCREEN_RATIO:g} x the analytic critical angle, a "
+                       "lower bound of the simulated one")
+        if self.spec.objective == "block_mass" and self.spec.search.model == "simulation":
+            out.append(f"a candidate meets the requirement when its screening worst case plus "
+                       f"the search tolerance ({math.degrees(self.spec.search.tolerance):g} deg:"
+                       " its bracket) is at most max_critical_deviation; the best design is "
+                       "then re-simulated at the default tolerance")
         if b["confirmed_worst"] > b["screening_worst"] + 1e-12:
             out.append(f"the worst case lies inside the uncertain range: "
                        f"{math.degrees(b['confirmed_worst']):.4f} deg against "
@@ -1088,11 +1099,18 @@ def plot_front(result: DesignResult, ax=None):
     ax = _axes(ax)
     df = result.table
     sim = df[~df["screened"]]
+    scr = df[df["screened"]]
+    if len(scr):  # not simulated: their value is the analytic screen's lower bound
+        ax.scatter(scr["block_mass"], np.degrees(scr["worst_critical_deviation"]), s=12,
+                   facecolors="none", edgecolors="0.6",
+                   label=f"screened, not simulated ({SCREEN_RATIO:g} x analytic bound)")
     m = sim["block_mass"].to_numpy()
     y = np.degrees(sim["worst_critical_deviation"].to_numpy())
     ok = sim["constraints_met"].to_numpy()
-    ax.scatter(m[ok], y[ok], s=10, c="tab:blue", label="candidates (constraints met)")
-    ax.scatter(m[~ok], y[~ok], s=10, c="0.7", label="candidates (constraints violated)")
+    if ok.any():
+        ax.scatter(m[ok], y[ok], s=10, c="tab:blue", label="candidates (constraints met)")
+    if (~ok).any():
+        ax.scatter(m[~ok], y[~ok], s=10, c="0.7", label="candidates (constraints violated)")
     order = np.argsort(m[ok])
     mf, yf = m[ok][order], y[ok][order]
     front = np.minimum.accumulate(yf) == yf if yf.size else np.zeros(0, bool)
@@ -1125,25 +1143,31 @@ def plot_uncertain(result: DesignResult, ax=None, points: int = 9):
     matplotlib.axes.Axes
     """
     from ..plotting import _axes
+    from ..units import factor
 
     ax = _axes(ax)
     curves = result.uncertain_curves(points)
     labels = [c[0] for c in result.spec.cases]
-    for k, (grid, v) in curves.items():
+    for i, (k, (grid, v)) in enumerate(curves.items()):
         s = Design.spec(k)
-        from ..units import factor
-
         f = factor(s.unit, s.display) if s.unit else 1.0
         lo, hi = grid[0], grid[-1]
         t = (grid - lo) / (hi - lo)
         for c, lab in enumerate(labels):
-            ax.plot(t, np.degrees(v[:, c]), "o-", ms=3,
-                    label=f"{lab}, {k} {lo * f:.4g}-{hi * f:.4g} {s.display}".rstrip())
-    if not curves:
+            ax.plot(t, np.degrees(v[:, c]), "o-", ms=3, label=f"{lab}, over {k}")
+        # each range on its own axis, in its unit (the curves share the 0-1 position)
+        sec = ax.secondary_xaxis(-0.16 * i, functions=(
+            lambda t_, lo=lo, hi=hi, f=f: (lo + t_ * (hi - lo)) * f,
+            lambda x_, lo=lo, hi=hi, f=f: (x_ / f - lo) / (hi - lo)))
+        sec.set_xlabel(f"{k} ({s.display})" if s.display else k)
+    if curves:
+        ax.set_xticks([])
+        ax.set_xlim(-0.02, 1.02)
+    else:
         ax.text(0.5, 0.5, "no uncertain ranges", ha="center", transform=ax.transAxes)
+        ax.set_xlabel("no uncertain ranges")
     ax.axhline(math.degrees(result.spec.max_critical_deviation), color="k", ls="--", lw=0.8,
                label="requirement")
-    ax.set_xlabel("position in the uncertain range (0: low, 1: high)")
     ax.set_ylabel("critical deviation angle (deg)")
     ax.set_title("best design over the uncertain range")
     ax.legend(fontsize=7)
