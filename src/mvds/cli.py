@@ -141,7 +141,7 @@ def _cmd_simulate(args) -> int:
     out = None if args.out is None else output_dir(args.out, "--out")
     from .units import parse
 
-    window = (True if args.steering_window is None
+    window = ("auto" if args.steering_window is None
               else parse(args.steering_window, "s", "--steering-window"))
     res = simulate(design, operation, drive=drive, friction=friction, contact=contact,
                    solver=solver, steering=window)
@@ -151,6 +151,10 @@ def _cmd_simulate(args) -> int:
     if not band > 0:
         raise CLIError(f"--band {args.band}: must be > 0")
     d["steering"] = res.steering(band)
+    if res.steering_vector is None:
+        d["steering"]["note"] = ("no steering average: the run is too short for a window of "
+                                 "a whole forcing period and a shell revolution (give a "
+                                 "longer --duration)")
     written = []
     if out is not None:
         from . import plotting
@@ -209,6 +213,8 @@ def _print_simulation(res, d, design, operation, drive, friction, contact, solve
               f"({st['reference_deg']:.3f} deg): first at "
               f"{_s(st['first_within_band_s'], 'never')}, stays from "
               f"{_s(st['stays_within_band_s'], 'never (outside at the end)')}")
+    if st.get("note"):
+        print(f"  steering: {st['note']}")
     if st.get("efficiency") is not None:
         print(f"  steering over the last {st['window_s']:.4g} s: efficiency "
               f"{st['efficiency']:.3f}, walk {st['walk']:.3f}, |s| {st['magnitude']:.3f}, "

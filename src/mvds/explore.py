@@ -35,6 +35,7 @@ import os
 import pathlib
 import queue
 import signal
+import sys
 import tempfile
 import time
 import warnings
@@ -1040,7 +1041,10 @@ def serve(host: str = "127.0.0.1", port: int = 5006, show: bool = True):  # prag
     url = f"http://{'127.0.0.1' if host in ('', '0.0.0.0') else host}:{port}/"
     server.start()
 
+    terminated = []
+
     def stop(*_args):  # SIGTERM: stop like Ctrl+C, so the worker processes are ended
+        terminated.append(True)
         server.io_loop.add_callback(server.io_loop.stop)
 
     signal.signal(signal.SIGTERM, stop)
@@ -1057,3 +1061,7 @@ def serve(host: str = "127.0.0.1", port: int = 5006, show: bool = True):  # prag
         for ex in list(_LIVE):
             ex.close()
         server.stop()
+        if terminated:  # workers ended, files removed: skip the interpreter's slow teardown
+            sys.stdout.flush()
+            sys.stderr.flush()
+            os._exit(0)

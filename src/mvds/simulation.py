@@ -445,7 +445,7 @@ def simulate(design: Design | None = None, operation: Operation | None = None, *
              contact: ContactModel | None = None, solver: SolverSettings | None = None,
              initial_angle: float = 0.0, initial_speed: float = 0.0, record: bool = True,
              method: str = "compiled", drive: Drive | None = None,
-             steering: bool | float = False) -> SimulationResult:
+             steering: bool | float | str = False) -> SimulationResult:
     """Simulate the block released at ``initial_angle`` (rad, default: the low side) with
     ``initial_speed`` (rad/s) in a shell turning at ``operation.speed`` (+ vibration/profile),
     or driven by ``drive``.
@@ -474,10 +474,13 @@ def simulate(design: Design | None = None, operation: Operation | None = None, *
         The operating condition (:class:`mvds.drive.Drive`), instead of ``torsional``,
         ``axial`` and ``profile``; its constant speed is the operation's (default operation:
         :meth:`Drive.operation` at 7.04 deg).
-    steering : bool or float
+    steering : bool, float or "auto"
         Average the steering vector (:mod:`mvds.steering`) over the default window (True)
         or over the last ``steering`` seconds; the run then goes to its horizon through every
-        lap (:func:`mvds.steering.run_solver`). The result's ``steering_vector``.
+        lap (:func:`mvds.steering.run_solver`). The result's ``steering_vector``. ``"auto"``:
+        the default window where the run is long enough for one (at least two forcing
+        periods under a periodic input, one shell revolution in the window), else none
+        (``steering_vector`` None).
     """
     design = Design() if design is None else design
     if operation is None:
@@ -496,9 +499,15 @@ def simulate(design: Design | None = None, operation: Operation | None = None, *
                                        solver=solver, initial_angle=initial_angle,
                                        initial_speed=initial_speed, record=record, drive=drive)
     if steering is not False:
-        window = None if steering is True else float(steering)
-        set_steering(s, _steering.window_start(input_period(drive, fn), solver.duration,
-                                               window))
+        window = None if steering in (True, "auto") else float(steering)
+        try:
+            start = _steering.window_start(input_period(drive, fn), solver.duration, window)
+            _steering.revolution_check(drive, solver.duration - start)
+            set_steering(s, start)
+        except ParameterError:
+            if steering != "auto":
+                raise
+            steering = False  # too short for a window: no steering average
     torsional, axial, profile = drive.torsional, drive.axial, drive.profile
     _notice.first_run()
     if method == "compiled":

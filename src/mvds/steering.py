@@ -32,7 +32,8 @@ import numpy as np
 
 from .errors import ParameterError
 
-__all__ = ["LAPS_ALL", "Steering", "from_rows", "run_solver", "window_start"]
+__all__ = ["LAPS_ALL", "Steering", "from_rows", "revolution_check", "run_solver",
+           "window_start"]
 
 #: Laps a steering run may turn (it runs to its horizon: a rotating block keeps turning).
 LAPS_ALL = 1e12
@@ -180,3 +181,23 @@ def from_rows(R: np.ndarray, starts, duration: float) -> list[Steering]:
             f"{duration:g} s, with the block not held: its window cannot be averaged")
     return [Steering(float(ci / w), float(si / w), float(w), float(t0))
             for ci, si, w, t0 in zip(c, s, window, starts, strict=True)]
+
+
+def revolution_check(drive, window: float) -> None:
+    """Refuse a steering window shorter than one revolution of the shell at the drive's mean
+    speed: shorter, the average cannot tell a block that holds from one that turns with the
+    shell.
+
+    Parameters
+    ----------
+    drive : Drive
+        The operating condition (its constant speed plus the mean of its profile).
+    window : float
+        The window, s.
+    """
+    w = abs(drive.speed + (float(np.mean(drive.profile.speeds)) if drive.profile is not None
+                           else 0.0))
+    if w > 0 and window < 2 * math.pi / w * (1 - 1e-12):
+        raise ParameterError(f"steering window = {window:.4g} s is not allowed: shorter than "
+                             f"one revolution of the shell ({2 * math.pi / w:.4g} s at "
+                             f"{w * 30 / math.pi:.4g} r/min); lengthen the duration")

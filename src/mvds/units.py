@@ -291,6 +291,9 @@ def parse_rate(value, name: str = "rate") -> float:
             raise UnitError(f"{name}: {text!r} is not an angle per length; e.g. {example!r} "
                             "or '3 deg/100 ft'") from None
     length = length.strip()
+    if not angle.strip() or not length:
+        raise UnitError(f"{name}: {text!r} needs an angle before '/' and a length after it; "
+                        f"e.g. {example!r}")
     if length.startswith("(") and length.endswith(")"):
         length = length[1:-1].strip()
 

@@ -42,6 +42,19 @@ def test_well_text_report(capsys):
     assert "steering jumps at 6.97" in text
     assert "equilibrium inclination: 6.97" in text
     assert "lateral drift" in text
+    # a shell at rest: the block holds on the low side, the well stays vertical (I* = 0)
+    assert main(["well", "--formation-tendency", "1 deg/30 m", "--tool-build", "3 deg/30 m",
+                 "--speed", "0 rpm", *FAST]) == 0
+    assert "equilibrium inclination: 0.000 deg" in capsys.readouterr().out
+
+
+def test_the_grid_keeps_its_step(capsys):
+    assert main(["well", "--formation-tendency", "1 deg/30 m", "--tool-build", "3 deg/30 m",
+                 "--max-inclination", "8 deg", "--inclination-step", "3 deg", "--duration",
+                 "60 s", "--depth", "300 m", "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    grid = [round(a, 9) for a in d["steering"]["inclination_deg"]]
+    assert {0.0, 3.0, 6.0, 8.0} <= set(grid)
 
 
 @pytest.mark.parametrize("argv", [
@@ -66,6 +79,11 @@ def test_well_text_report(capsys):
     ["--formation-tendency", "1 deg/30 m", "--tool-build", "3 deg/30 m", "--workers", "-1"],
     ["--formation-tendency", "1 deg/30 m", "--tool-build", "3 deg/30 m",
      "--deviation", "3 deg"],
+    ["--formation-tendency", "1 deg/30 m", "--tool-build", "3 deg/30 m",
+     "--duration", "1e-9 s"],
+    ["--formation-tendency", "/30 m", "--tool-build", "3 deg/30 m"],
+    ["--formation-tendency", "1 deg/30 m", "--tool-build", "3 deg/30 m",
+     "--formation-azimuth", "1e300 deg"],
 ])
 def test_bad_well_input_is_one_line_and_exit_2(argv, capsys, tmp_path):
     out = tmp_path / "never"
@@ -91,3 +109,13 @@ def test_simulate_reports_the_steering_vector(capsys, tmp_path):
     text = capsys.readouterr().out
     assert "steering over the last 40 s: efficiency" in text
     assert main(["simulate", "--steering-window", "400 s"]) == 2
+
+
+def test_a_run_too_short_for_a_window_reports_no_steering(capsys):
+    argv = ["simulate", "--duration", "0.5 s", "--torsional-amplitude", "720 deg/s",
+            "--torsional-frequency", "2 Hz"]
+    assert main([*argv, "--json"]) == 0
+    st = json.loads(capsys.readouterr().out)["steering"]
+    assert "efficiency" not in st and "too short for a window" in st["note"]
+    assert main([*argv, "--steering-window", "0.2 s"]) == 2  # asked for: refused
+    assert "shorter than one forcing period" in capsys.readouterr().err

@@ -83,12 +83,13 @@ def test_well_check_is_the_well_of_the_best_design():
     row = w["cases"][0]
     assert row["max_inclination_deg"] == pytest.approx(ref["max_inclination_deg"], rel=1e-12)
     assert row["lateral_drift_m"] == pytest.approx(ref["lateral_drift_m"], rel=1e-12)
+    assert row["max_lateral_drift_m"] == pytest.approx(ref["max_lateral_drift_m"], rel=1e-12)
     # the well parks at the worst critical angle the search kept below its bound
     assert row["equilibrium_inclination_deg"] == pytest.approx(
         math.degrees(res.best["worst_critical_deviation"]), abs=0.02)
     req = {r["name"]: r for r in w["requirements"]}
-    assert req["max_lateral_drift"]["value"] == pytest.approx(ref["lateral_drift_m"])
-    assert req["max_lateral_drift"]["met"] == (ref["lateral_drift_m"] <= 150.0)
+    assert req["max_lateral_drift"]["value"] == pytest.approx(ref["max_lateral_drift_m"])
+    assert req["max_lateral_drift"]["met"] == (ref["max_lateral_drift_m"] <= 150.0)
     assert res.meets_spec == (res.best["worst_critical_deviation"]
                               <= res.spec.max_critical_deviation and w["met"])
     s = res.summary()

@@ -103,7 +103,7 @@ def test_window_average_converges_with_the_duration():
             for T in (100.0, 200.0, 400.0, 800.0)]
     e = np.array([v.efficiency for v in vals])
     d = np.abs(np.diff(e))
-    assert d[-1] < 5e-3
+    assert d[-1] < 1e-4  # 0.77015 at 400 and 800 s (theory section 23.1)
     assert d[-1] <= d[0] + 1e-12
 
 
@@ -134,3 +134,31 @@ def test_a_drive_with_a_speed_profile_averages_within_it():
                    steering=True, record=False)
     assert res.steering_vector.window_s == pytest.approx(20.0)
     assert res.steering_vector.magnitude > 0.9
+
+
+def test_hermite_cut_and_corrected_trapezoid_on_known_functions():
+    from mvds.engine import rules
+    from mvds.engine.layout import new_ledger
+
+    # theta(t) = 0.3 + 0.5 t - 0.2 t^2 + 0.05 t^3 is reproduced exactly by the cut
+    def th(t):
+        return 0.3 + 0.5 * t - 0.2 * t**2 + 0.05 * t**3
+
+    def om(t):
+        return 0.5 - 0.4 * t + 0.15 * t**2
+
+    for tx in (0.0, 0.37, 1.3, 2.0):
+        a, b = rules._hermite(0.0, th(0.0), om(0.0), 2.0, th(2.0), om(2.0), tx)
+        assert a == pytest.approx(th(tx), abs=1e-14) and b == pytest.approx(om(tx), abs=1e-14)
+    # the rule's error falls like h^4 on theta = 1.7 t (exact integral of cos, sin)
+    errs = []
+    for n in (8, 16, 32):
+        ledger = new_ledger()  # zeroed: the integrals start at 0
+        t = np.linspace(0.0, 3.0, n + 1)
+        for a, b in zip(t[:-1], t[1:], strict=True):
+            rules._steer(ledger[0], a, 1.7 * a, 1.7, b, 1.7 * b, 1.7)
+        led = ledger[0]
+        exact = (math.sin(5.1) / 1.7, (1 - math.cos(5.1)) / 1.7)
+        errs.append(max(abs(led["sw_cos"] - exact[0]), abs(led["sw_sin"] - exact[1])))
+        assert led["sw_time"] == pytest.approx(3.0)
+    assert errs[0] / errs[1] > 14 and errs[1] / errs[2] > 14

@@ -212,3 +212,39 @@ def test_curve_refuses_bad_grids():
                  [0.0, math.nan]):
         with pytest.raises(ParameterError, match="inclinations"):
             C.steering_curve(Design(), Drive.of(4 * math.pi), np.array(grid))
+
+
+def test_push_alone_positions_follow_the_closed_form():
+    # I = gd(F s): north = ln(cosh(F s)) / F, TVD = gd(F s) / F
+    F = 2 * PER30
+    res = M.drill(const_curve(0.0, 0.0), M.WellPlan(F, 1e-12, depth=1200.0, step=2.0))
+    s = res.path["md"]
+    np.testing.assert_allclose(res.path["north"], np.log(np.cosh(F * s)) / F, atol=1e-9)
+    np.testing.assert_allclose(res.path["tvd"], 2 * np.arctan(np.tanh(F * s / 2)) / F,
+                               atol=1e-9)
+    sv = res.survey
+    md = sv["md_m"].to_numpy()
+    # minimum curvature takes arcs of constant curvature between stations 30 m apart; the
+    # curvature F cos I varies along them: 1e-4 of the distance
+    np.testing.assert_allclose(sv["north_m"], np.log(np.cosh(F * md)) / F, rtol=2e-4,
+                               atol=1e-9)
+
+
+def test_a_steep_continuous_stretch_is_not_a_jump():
+    grid = np.radians([0.0, 6.5, 7.0, 7.5, 10.0])
+    c = C.steering_curve(Design(), Drive.of(4 * math.pi), grid)
+    assert len(c.jumps) == 1
+    assert math.degrees(c.jumps[0]["inclination"]) == pytest.approx(6.974, abs=0.005)
+
+
+def test_a_coarse_step_warns_of_the_chatter():
+    with pytest.warns(UserWarning, match="chatters by about"):
+        M.drill(const_curve(0.5, 0.0), M.WellPlan(PER30, 3 * PER30, depth=600.0, step=50.0))
+
+
+def test_default_survey_interval_follows_the_step_and_the_depth():
+    assert M.WellPlan(PER30, PER30).survey_interval == 30.0
+    assert M.WellPlan(PER30, PER30, depth=10.0).survey_interval == 10.0
+    assert M.WellPlan(PER30, PER30, step=50.0).survey_interval == 50.0
+    with pytest.raises(ParameterError, match="formation_azimuth"):
+        M.WellPlan(PER30, PER30, formation_azimuth=1e300)

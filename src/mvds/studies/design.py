@@ -1393,9 +1393,11 @@ def well_check(sp: DesignSpec, design: Design, workers=0, scheduler=None):
     -------
     (dict, list of mvds.well.WellResult)
         ``plan``, ``cases`` (per condition: ``case``, ``equilibrium_inclination_deg``,
-        ``inclination_at_td_deg``, ``max_inclination_deg``, ``lateral_drift_m``,
-        ``steering_jumps_deg``), ``worst_case`` (the case of the largest inclination),
-        ``requirements`` (``name``, ``unit`` (deg or m), ``limit``, ``value``, ``met``),
+        ``inclination_at_td_deg``, ``max_inclination_deg``, ``lateral_drift_m`` (at TD),
+        ``max_lateral_drift_m`` (the largest over the stations), ``steering_jumps_deg``),
+        ``worst_case`` (the case of the most violated requirement), ``requirements``
+        (``name``, ``unit`` (deg or m), ``limit``, ``value``, the ``case`` of the worst value,
+        ``met``),
         ``met``,
         ``simulations``; and the wells, in the order of ``cases``.
     """
@@ -1423,21 +1425,22 @@ def well_check(sp: DesignSpec, design: Design, workers=0, scheduler=None):
                          "inclination_at_td_deg": s["inclination_at_td_deg"],
                          "max_inclination_deg": s["max_inclination_deg"],
                          "lateral_drift_m": s["lateral_drift_m"],
+                         "max_lateral_drift_m": s["max_lateral_drift_m"],
                          "steering_jumps_deg": [j_["inclination_deg"]
                                                 for j_ in s["steering"]["jumps"]]})
             wells.append(res)
             runs += curve.runs
-    worst = max(range(len(rows)), key=lambda k: rows[k]["max_inclination_deg"])
     reqs = []
     for key, limit in sp.well_requirements.items():
-        if key == "max_inclination":
-            value, limit, unit = max(r["max_inclination_deg"] for r in rows), \
-                math.degrees(limit), "deg"
-        else:
-            value, unit = max(r["lateral_drift_m"] for r in rows), "m"
-        reqs.append({"name": key, "unit": unit, "limit": limit, "value": value,
-                     "met": bool(value <= limit)})
-    return ({"plan": sp.well.to_dict(), "cases": rows, "worst_case": rows[worst]["case"],
+        col, unit = (("max_inclination_deg", "deg") if key == "max_inclination"
+                     else ("max_lateral_drift_m", "m"))
+        limit = math.degrees(limit) if unit == "deg" else limit
+        k = max(range(len(rows)), key=lambda k, col=col: rows[k][col])
+        reqs.append({"name": key, "unit": unit, "limit": limit, "value": rows[k][col],
+                     "case": rows[k]["case"], "met": bool(rows[k][col] <= limit)})
+    # the worst case: the condition of the most violated (or least met) requirement
+    worst = max(reqs, key=lambda r: r["value"] / r["limit"])["case"]
+    return ({"plan": sp.well.to_dict(), "cases": rows, "worst_case": worst,
              "requirements": reqs, "met": all(r["met"] for r in reqs), "simulations": runs},
             wells)
 
@@ -1541,8 +1544,8 @@ def _print_well(w) -> None:
         eq = r["equilibrium_inclination_deg"]
         print(f"    {r['case']}: parks at "
               + ("- (the tool cannot hold it)" if eq is None else f"{eq:.3f} deg")
-              + f", largest inclination {r['max_inclination_deg']:.3f} deg, drift "
-              f"{r['lateral_drift_m']:.1f} m")
+              + f", largest inclination {r['max_inclination_deg']:.3f} deg, largest drift "
+              f"{r['max_lateral_drift_m']:.1f} m")
     for r in w["requirements"]:
         print(f"    {r['name']} {r['limit']:.4g} {r['unit']}: {r['value']:.4g} {r['unit']} "
               f"({'met' if r['met'] else 'NOT MET'})")

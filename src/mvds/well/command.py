@@ -45,7 +45,7 @@ def plan_of(args):
             pendulum=rate(args.pendulum, "--pendulum"),
             kickoff_depth=length(args.kickoff_depth, "--kickoff-depth", 0.0),
             step=length(args.step, "--step", 1.0),
-            survey_interval=length(args.survey_interval, "--survey-interval", 30.0),
+            survey_interval=length(args.survey_interval, "--survey-interval", None),
             rotation=args.rotation)
     except ParameterError as exc:  # name the option, not the field
         msg = str(exc)
@@ -77,11 +77,12 @@ def _grid(args):
     if not 0 < step <= top:
         raise CLIError(f"--inclination-step {args.inclination_step}: must be > 0 and at most "
                        "--max-inclination")
-    n = round(top / step)
+    n = math.floor(top / step * (1 + 1e-12))
     if n > 5000:
         raise CLIError(f"--inclination-step {args.inclination_step}: {n} grid points, more "
                        "than 5000; take a coarser step")
-    return np.linspace(0.0, top, max(n, 1) + 1)
+    grid = step * np.arange(n + 1)
+    return grid if top - grid[-1] <= 1e-9 * top else np.append(grid, top)
 
 
 def _horizon(args, drive) -> tuple[float, float | None]:
@@ -113,6 +114,7 @@ def run(args) -> int:
 
     from ..files import output_dir
     from ..options import build, check_executor, dumps, run_options
+    from ..steering import revolution_check
     from .curve import steering_curve, window_of
     from .model import drill
 
@@ -126,7 +128,8 @@ def run(args) -> int:
     drive = ro.drive
     grid = _grid(args)
     duration, window = _horizon(args, drive)
-    window_of(design, drive, float(grid[-1]), ro.friction, ro.contact, duration, window)
+    t0 = window_of(design, drive, float(grid[-1]), ro.friction, ro.contact, duration, window)
+    revolution_check(drive, duration - t0)
     out = None if args.out is None else output_dir(args.out, "--out")
     t0 = time.perf_counter()
     c = steering_curve(design, drive, grid, friction=ro.friction, contact=ro.contact,
@@ -174,12 +177,15 @@ def _print(s: dict, res, written) -> None:
           f"deg/30 m at |s| = 1; pendulum {p['pendulum_deg_per_30m']:.4g} deg/30 m; shell "
           f"{p['rotation']}")
     eq = s["equilibrium_inclination_deg"]
-    print("  equilibrium inclination: " + (s["equilibrium"] if eq is None or eq == 0 else
-                                           f"{eq:.3f} deg ({s['equilibrium']})"))
+    print("  equilibrium inclination: " + (
+        s["equilibrium"] if eq is None or p["formation_tendency_deg_per_30m"] == 0
+        else f"{eq:.3f} deg ({s['equilibrium']})"))
     print(f"  at TD {p['depth_m']:g} m MD: inclination {s['inclination_at_td_deg']:.3f} deg, "
           f"azimuth {s['azimuth_at_td_deg']:.1f} deg, TVD {s['tvd_at_td_m']:.1f} m; lateral "
           f"drift {s['lateral_drift_m']:.1f} m (N {s['north_at_td_m']:.1f}, E "
-          f"{s['east_at_td_m']:.1f})")
+          f"{s['east_at_td_m']:.1f})"
+          + (f"; largest drift {s['max_lateral_drift_m']:.1f} m"
+             if s["max_lateral_drift_m"] > s["lateral_drift_m"] + 0.05 else ""))
     print(f"  largest inclination {s['max_inclination_deg']:.3f} deg; largest dogleg "
           f"{s['max_dls_deg_per_30m']:.3f} deg/30 m")
     if s["beyond_curve"]:

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ParameterError
-from ..steering import window_start
+from ..steering import revolution_check, window_start
 
 __all__ = ["CURVE_DURATION", "JUMP", "JUMP_TOLERANCE", "SteeringCurve", "steering_curve"]
 
@@ -138,10 +138,13 @@ def _bisect_jumps(design, drive, inc, vec, *, friction, contact, duration, windo
         o_hi = np.where(busy & ~left, res["outcome"], o_hi)
     extra = [(a, z.real, z.imag, o) for a, z, o in zip(lo, s_lo, o_lo, strict=True)]
     extra += [(a, z.real, z.imag, o) for a, z, o in zip(hi, s_hi, o_hi, strict=True)]
+    # a bracket whose ends no longer differ by more than ``jump`` was a steep but continuous
+    # stretch: its points join the curve, it is not a jump
     jumps = tuple({"inclination": float(0.5 * (a + b)), "width": float(b - a),
                    "below": (float(zl.real), float(zl.imag)),
                    "above": (float(zh.real), float(zh.imag))}
-                  for a, b, zl, zh in zip(lo, hi, s_lo, s_hi, strict=True))
+                  for a, b, zl, zh in zip(lo, hi, s_lo, s_hi, strict=True)
+                  if abs(zh - zl) > jump)
     return extra, jumps, runs
 
 
@@ -191,6 +194,7 @@ def steering_curve(design=None, drive=None, inclinations=None, *, friction=None,
            else np.asarray(inclinations, dtype=float).ravel())
     _check_curve(inc, duration, jump, tolerance)
     t0 = window_of(design, drive, float(inc[-1]), friction, contact, duration, window)
+    revolution_check(drive, duration - t0)
     run = MapRun("steering", ("inclination",),
                  [("inclination", inc, "rad", "well inclination")], _points(drive, inc, window),
                  design, drive.speed, friction, contact, horizon=duration, quantity="steering")

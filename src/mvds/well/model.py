@@ -67,8 +67,9 @@ class WellPlan:
         The well is vertical down to here, m (default 0).
     step : float
         Integration step in measured depth, m (default 1).
-    survey_interval : float
-        Distance between survey stations, m (default 30).
+    survey_interval : float or None
+        Distance between survey stations, m (default None: 30 m, or the step if longer, at
+        most the depth).
     rotation : {"clockwise", "counterclockwise"}
         The shell's sense seen looking down the hole (default clockwise, a drill string's).
     """
@@ -80,10 +81,14 @@ class WellPlan:
     pendulum: float = 0.0
     kickoff_depth: float = 0.0
     step: float = 1.0
-    survey_interval: float = 30.0
+    survey_interval: float | None = None
     rotation: str = "clockwise"
 
     def __post_init__(self):
+        if self.survey_interval is None and isinstance(self.depth, (int, float)) \
+                and isinstance(self.step, (int, float)):
+            object.__setattr__(self, "survey_interval",
+                               min(max(30.0, float(self.step)), float(self.depth)))
         def bad(name, v, rule):
             raise ParameterError(f"{name} = {v!r} is not allowed: {rule}")
 
@@ -106,8 +111,9 @@ class WellPlan:
             bad("kickoff_depth", self.kickoff_depth, f"must be >= 0 and below the depth "
                 f"({self.depth:g} m)")
         if not (isinstance(self.formation_azimuth, (int, float))
-                and math.isfinite(self.formation_azimuth)):
-            bad("formation_azimuth", self.formation_azimuth, "must be a finite angle")
+                and abs(self.formation_azimuth) <= 2 * math.pi):
+            bad("formation_azimuth", self.formation_azimuth, "must be an angle within "
+                "-360 .. 360 deg")
         if not (isinstance(self.step, (int, float)) and 0 < self.step <= 100.0):
             bad("step", self.step, "must be > 0 and at most 100 m")
         if (self.depth - self.kickoff_depth) / self.step > MAX_STEPS:
@@ -249,14 +255,14 @@ def integrate(curve, plan: WellPlan):
         k4 = _rate(t4, plan, ig, eg, wg)
         t_new = _unit(tuple(t[i] + h / 6.0 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i])
                             for i in range(3)))
-        p = tuple(p[i] + h / 6.0 * (t[i] + 2 * t2[i] + 2 * t3[i] + t_new[i]) for i in range(3))
+        p = tuple(p[i] + h / 6.0 * (t[i] + 2 * t2[i] + 2 * t3[i] + t4[i]) for i in range(3))
         t, s = t_new, s + h
         md[k + 2], dirs[k + 2], pos[k + 2] = s, t, p
     start = 0 if plan.kickoff_depth > 0 else 1
     md, dirs, pos = md[start:], dirs[start:], pos[start:]
     inc = np.arctan2(np.hypot(dirs[:, 0], dirs[:, 1]), dirs[:, 2])
     azi = np.mod(np.arctan2(dirs[:, 1], dirs[:, 0]), 2 * math.pi)
-    azi = np.where(inc > 1e-12, azi, 0.0)
+    azi = np.where((inc > 1e-12) & (azi < 2 * math.pi - 1e-12), azi, 0.0)
     return {"md": md, "inclination": inc, "azimuth": azi, "north": pos[:, 0],
             "east": pos[:, 1], "tvd": pos[:, 2]}
 
@@ -336,8 +342,9 @@ class WellResult:
             "azimuth_at_td_deg": float(last["azimuth_deg"]),
             "max_inclination_deg": inc_max,
             "lateral_drift_m": float(math.hypot(last["north_m"], last["east_m"])),
+            "max_lateral_drift_m": float(np.hypot(sv["north_m"], sv["east_m"]).max()),
             "tvd_at_td_m": float(last["tvd_m"]),
-            "north_at_td_m": float(last["north_m"]), "east_at_td_m": float(last["east_m"]),
+            "north_at_td_m": _tidy(last["north_m"]), "east_at_td_m": _tidy(last["east_m"]),
             "max_dls_deg_per_30m": float(sv["dls_deg_per_30m"].max()),
             "beyond_curve": inc_max > top + 1e-9,
             "plan": self.plan.to_dict(),
@@ -362,6 +369,12 @@ class WellResult:
         if self.equilibrium is not None:
             ds.attrs["equilibrium_inclination_deg"] = math.degrees(self.equilibrium)
         return ds
+
+
+def _tidy(v) -> float:
+    """A position for people: below a micrometre is 0 (no "-0.0" from rounding)."""
+    v = float(v)
+    return 0.0 if abs(v) < 1e-6 else v
 
 
 def stations(path: dict, plan: WellPlan):
@@ -395,6 +408,14 @@ def drill(curve, plan: WellPlan) -> WellResult:
     -------
     WellResult
     """
+    import warnings
+
+    chatter = plan.tool_build * plan.step
+    if chatter > math.radians(0.5):
+        warnings.warn(f"step = {plan.step:g} m: across a jump of the steering curve the well "
+                      f"chatters by about B * step = {math.degrees(chatter):.3g} deg; a step "
+                      f"below {math.radians(0.5) / plan.tool_build:.3g} m keeps it under "
+                      "0.5 deg", stacklevel=2)
     path = integrate(curve, plan)
     return WellResult(plan, curve, path, stations(path, plan), equilibrium(curve, plan))
 
