@@ -6,6 +6,7 @@ reference integrator (a second integrator with the same rules), an independent q
 the recorded trajectory, and single simulations for the batched map quantity.
 """
 
+import itertools
 import math
 
 import numpy as np
@@ -155,7 +156,7 @@ def test_hermite_cut_and_corrected_trapezoid_on_known_functions():
     for n in (8, 16, 32):
         ledger = new_ledger()  # zeroed: the integrals start at 0
         t = np.linspace(0.0, 3.0, n + 1)
-        for a, b in zip(t[:-1], t[1:], strict=True):
+        for a, b in itertools.pairwise(t):
             rules._steer(ledger[0], a, 1.7 * a, 1.7, b, 1.7 * b, 1.7)
         led = ledger[0]
         exact = (math.sin(5.1) / 1.7, (1 - math.cos(5.1)) / 1.7)
