@@ -714,8 +714,26 @@ def _add_output_parsers(sub) -> None:
     pl.set_defaults(func=_cmd_plot)
 
 
+#: Warnings held back until the command's input is accepted (:func:`_release_warnings`):
+#: a refused input prints its one error line alone.
+_HELD: dict = {"hold": True, "lines": []}
+
+
 def _one_line_warnings(message, category, filename, lineno, file=None, line=None):
-    print(f"mvds: warning: {message}", file=sys.stderr)
+    text = f"mvds: warning: {message}"
+    if _HELD["hold"]:
+        _HELD["lines"].append(text)
+    else:
+        print(text, file=sys.stderr)
+
+
+def _release_warnings() -> None:
+    """Print the held warnings and print later ones at once: the input was accepted (the
+    engine starts, or the command ended without error)."""
+    _HELD["hold"] = False
+    for text in _HELD["lines"]:
+        print(text, file=sys.stderr)
+    _HELD["lines"].clear()
 
 
 #: Subcommands that run the compiled engine (the cold-cache notice is for them).
@@ -730,6 +748,7 @@ def _compile_notice() -> None:
     :func:`mvds._notice.on_first_run`, so that bad input is refused in one line first)."""
     from . import _jit, _notice
 
+    _release_warnings()  # the input was accepted: the engine starts
     if _notice.engine_cold():
         print(f"mvds: compiling the simulation engine, once per installation (about "
               f"{_jit.COMPILE_SECONDS} s on 2 cores; later runs start at once; "
@@ -755,18 +774,23 @@ def main(argv=None) -> int:
     from .errors import MvdsError
 
     warnings.showwarning = _one_line_warnings
+    _HELD["hold"], _HELD["lines"] = True, []
     try:
         parser = _parser()
         args = parser.parse_args(argv)
         if not getattr(args, "command", None):
             parser.print_help()
             return 0
-        if args.command in _ENGINE_COMMANDS:
-            from . import _notice
+        from . import _notice
 
-            _notice.on_first_run(_compile_notice)
-        return args.func(args)
+        _notice.on_first_run(_compile_notice if args.command in _ENGINE_COMMANDS
+                             else _release_warnings)
+        code = args.func(args)
+        _release_warnings()
+        return code
     except (CLIError, MvdsError) as exc:
+        _HELD["lines"].clear()  # the error line alone: warnings about refused input go
+        _HELD["hold"] = False
         print(f"mvds: error: {' '.join(str(exc).split())}", file=sys.stderr)
         return 2
     except BrokenPipeError:  # output piped into e.g. `head`: stop quietly

@@ -88,11 +88,18 @@ def test_one_default_speed_120_rpm(capsys):
         assert '"120 rpm"' in capsys.readouterr().out
 
 
-def test_simulate_stops_after_one_lap_as_the_api(capsys):
+def test_simulate_runs_as_the_api_with_its_steering_window(capsys):
+    # mvds simulate averages the steering vector (issue 21), so a rotating block is simulated
+    # through its laps to the horizon, as simulate(steering="auto") does
     assert main(["simulate", "--deviation", "6.5 deg", "--json"]) == 0
     d = json.loads(capsys.readouterr().out)
-    assert d["outcome"] == "rotates"
-    assert d["inputs"]["solver"]["laps"] == SolverSettings().laps
+    ref = simulate(Design(), Operation(deviation=math.radians(6.5), speed=4 * math.pi),
+                   steering="auto",
+                   record=False)
+    assert d["outcome"] == ref.outcome.kind == "rotates"
+    assert d["inputs"]["solver"]["laps"] == ref.meta["solver"]["laps"] > SolverSettings().laps
+    assert d["simulated_time_s"] == pytest.approx(ref.outcome.simulated_time)
+    assert d["steering"]["efficiency"] == pytest.approx(ref.steering_vector.efficiency)
 
 
 def test_simulate_prints_steering_metrics(capsys):

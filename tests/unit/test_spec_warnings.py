@@ -40,3 +40,18 @@ def test_ranges_inside_table1_do_not_warn():
               "bounds": {"block_radius": ["30 mm", "46 mm"]}, "fixed": {}}
     _sp, msgs = _range_warnings(lambda: D.DesignSpec.from_mapping(inside))
     assert msgs == []
+
+
+def test_the_cli_prints_warnings_of_accepted_input_and_only_the_error_of_refused(
+        tmp_path, capsys):
+    from mvds.cli import main
+
+    f = tmp_path / "s.toml"
+    f.write_text('[output]\nquantity = "alpha_c"\n[ranges]\nvalve_friction = [0.05, 0.12]\n')
+    assert main(["sensitivity", "--spec", str(f), "--samples", "64", "--json",
+                 "--set", "valve_static_friction=0.15"]) == 0
+    err = capsys.readouterr().err.splitlines()
+    assert len(err) == 1 and err[0].startswith("mvds: warning:") and "Table 1" in err[0]
+    assert main(["sensitivity", "--spec", str(f), "--samples", "64", "--json"]) == 2
+    err = capsys.readouterr().err.splitlines()
+    assert len(err) == 1 and err[0].startswith("mvds: error:")
