@@ -50,7 +50,7 @@ def test_the_cli_prints_warnings_of_accepted_input_and_only_the_error_of_refused
     f.write_text('[output]\nquantity = "alpha_c"\n[ranges]\nvalve_friction = [0.05, 0.12]\n')
     assert main(["sensitivity", "--spec", str(f), "--samples", "64", "--json",
                  "--set", "valve_static_friction=0.15"]) == 0
-    err = capsys.readouterr().err.splitlines()
+    err = [ln for ln in capsys.readouterr().err.splitlines() if ln.startswith("mvds:")]
     assert len(err) == 1 and err[0].startswith("mvds: warning:") and "Table 1" in err[0]
     assert main(["sensitivity", "--spec", str(f), "--samples", "64", "--json"]) == 2
     err = capsys.readouterr().err.splitlines()

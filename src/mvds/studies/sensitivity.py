@@ -31,11 +31,12 @@ from __future__ import annotations
 import argparse
 import math
 import time
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..parameters import Design, ParameterError
+from ..parameters import Design, ParameterError, RangeWarning
 from . import _output as uo
 from . import spec as sp
 from .evaluate import QUANTITIES, Conditions, evaluate
@@ -450,8 +451,12 @@ def sensitivity(ranges: dict, quantity: str = "alpha_c", base: Design | None = N
         X = morris_sample.sample(problem, samples, num_levels=num_levels, seed=seed)
     t1 = time.perf_counter()
     changes = {n: X[:, i] for i, n in enumerate(names)}
-    ev = evaluate(quantity, base, changes, cond, workers=workers, scheduler=scheduler,
-                  chunk=chunk, progress=progress)
+    for i, n in enumerate(names):  # the ranges bound every sample: one warning per range
+        sp.warn_table1(n, *problem["bounds"][i], "sensitivity [ranges]")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RangeWarning)
+        ev = evaluate(quantity, base, changes, cond, workers=workers, scheduler=scheduler,
+                      chunk=chunk, progress=progress)
     t2 = time.perf_counter()
     values = ev.values
     bad = ev.no_solution
@@ -527,7 +532,7 @@ def load_spec(path) -> tuple[dict, str, Conditions, str | None]:
                              '[low, high], e.g. block_radius = ["36 mm", "44 mm"]')
     ranges = {}
     for key, raw in ranges_raw.items():
-        name, lo, hi = sp.design_range(key, raw, f"{where} [ranges]")
+        name, lo, hi = sp.design_range(key, raw, f"{where} [ranges]", warn=False)
         if name in ranges:
             raise ParameterError(f"{where} [ranges]: {name} given twice ({key!r})")
         ranges[name] = (lo, hi)

@@ -221,7 +221,7 @@ def check_corners(base: Design, ranges: dict, where: str = "") -> None:
         raise ParameterError(f"{pre}at a corner of the ranges, {exc}") from None
 
 
-def design_range(key: str, raw, where: str) -> tuple[str, float, float]:
+def design_range(key: str, raw, where: str, warn: bool = True) -> tuple[str, float, float]:
     """Parse a range ``[low, high]`` of a design field.
 
     Parameters
@@ -232,6 +232,9 @@ def design_range(key: str, raw, where: str) -> tuple[str, float, float]:
         Two values with units, low strictly below high.
     where : str
         Message prefix.
+    warn : bool
+        Warn when the range reaches outside Table 1 (:func:`warn_table1`; False: the study
+        warns itself).
 
     Returns
     -------
@@ -247,7 +250,8 @@ def design_range(key: str, raw, where: str) -> tuple[str, float, float]:
     _, hi = design_value(key, raw[1], where)
     if not lo < hi:
         raise ParameterError(f"{where}: {key} = {raw!r} is not allowed: low must be below high")
-    warn_table1(name, lo, hi, where)
+    if warn:
+        warn_table1(name, lo, hi, where)
     return name, lo, hi
 
 
