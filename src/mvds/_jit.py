@@ -93,7 +93,7 @@ def installed() -> bool:
 
 #: Compile time of the engine on a cold cache, as measured on the reference machine (2 cores;
 #: the first ``mvds critical`` after ``pip install``), s: what the notice announces.
-COMPILE_SECONDS = 50
+COMPILE_SECONDS = 30
 
 
 def cache_is_warm(dispatchers) -> bool | None:

@@ -26,6 +26,14 @@ A law without modes (``regularized``, Eq. 31) is integrated as one smooth, stiff
 same method.
 
 Inputs and outputs are the packed arrays of :mod:`mvds.engine.layout`.
+
+Compile time (the first run after installing, issue 22): no call passes a constant where the
+callee is also called with a variable (numba types a constant argument as a literal and
+compiles the callee once more for it; such constants are computed instead, with a comment),
+and result rows are copied element by element (a row assignment compiles numba's shape
+checks and their messages). Measured cold ``mvds critical`` on 2 cores: 44-46 s before, 31 s
+after. (Dropping the CPython wrappers of the integrator's helpers would save 1.7 s more, but
+a helper called from Python then crashes the interpreter; the tests call them.)
 """
 
 from __future__ import annotations
@@ -306,12 +314,15 @@ def _first_event(t, th, om, k1, h, g, relmin, st, end, sgn, led, m, sh, fn):
             which = ev
             state = (thb, omb, kb)
     if which == EV_MIN:
+        # EV_REL computed, not written: numba types a constant argument as a literal and
+        # compiles the callee a second time for it (the engine's compile time, issue 22)
+        rel = which - EV_MIN + EV_REL
         thm, omm, km = state
-        g_rel_m = _event_value(EV_REL, t + h_ev, thm, omm, km, sgn, led, m, sh)
+        g_rel_m = _event_value(rel, t + h_ev, thm, omm, km, sgn, led, m, sh)
         if g_rel_m <= 0.0:
-            x = _dense_root(EV_REL, t, th, om, k1, h, st, fa[EV_REL], h_ev / h, g_rel_m, sgn,
+            x = _dense_root(rel, t, th, om, k1, h, st, fa[EV_REL], h_ev / h, g_rel_m, sgn,
                             led, m, sh, fn)
-            h_ev, thb, omb, kb = _polish(EV_REL, t, th, om, k1, x * h, fa[EV_REL], h_ev,
+            h_ev, thb, omb, kb = _polish(rel, t, th, om, k1, x * h, fa[EV_REL], h_ev,
                                          g_rel_m, state, sgn, led, m, sh, fn)
             which = EV_REL
             state = (thb, omb, kb)
@@ -403,7 +414,8 @@ def slip_step(t, th, om, k1, h, h_resume, at_min, sgn, led, m, cfg, sh, fn, buf,
     # a minimum of the relative velocity inside the step: g_min > 0 at the start, <= 0 at the
     # end (the start value only when the end value asks for it)
     relmin = (not at_min and g[EV_MIN] <= 0.0
-              and _event_value(EV_MIN, t, th, om, k1, sgn, led, m, sh) > 0.0)
+              and _event_value(led.n_steps * 0 + EV_MIN, t, th, om, k1, sgn, led, m, sh)
+              > 0.0)  # EV_MIN computed: see _first_event
     if triggered or relmin:
         return _event_step(t, th, om, k1, h, h_resume, g, relmin, st, (th1, om1, k7), sgn,
                            led, m, cfg, sh, fn, buf, ring)
@@ -413,9 +425,9 @@ def slip_step(t, th, om, k1, h, h_resume, at_min, sgn, led, m, cfg, sh, fn, buf,
     k1 = k7
     rules.on_step(led, t, th, om)
     rules.arm_turn(led, om)
+    stick = to_bp and not to_bp  # False, computed: see _first_event
     if cfg.record:
-        record_state(buf, led, t, th, om, False, sgn, m, sh, fn)
-    stick = False
+        record_state(buf, led, t, th, om, stick, sgn, m, sh, fn)
     if to_bp and knot and m.modes:
         stick, sgn, flipped = rules.on_knot(t, th, om, sgn, m, sh, fn)
         if flipped:
@@ -468,7 +480,7 @@ def run_kernel(p, s, sh, fn, buf):
         record_state(buf, led, 0.0, th, om, stick, sgn, m, sh, fn)
     h = cfg.first_step
     k1 = accel(t, th, om, sgn, m, sh, fn)
-    at_min = False
+    at_min = stick and not stick  # False, computed: a literal compiles slip_step twice
     h_resume = 0.0
     while t < cfg.t_end and led.n_steps < cfg.max_steps:
         if stick:
@@ -510,7 +522,9 @@ def run_batch(P, S, sh, fn):
     out = np.empty((n, N_R))
     dummy = np.empty((0, 7))
     for i in prange(n):
-        out[i] = run_kernel(P[i], S[i], sh, fn, dummy)
+        r = run_kernel(P[i], S[i], sh, fn, dummy)
+        for j in range(N_R):  # elementwise: a row assignment compiles numba's shape checks
+            out[i, j] = r[j]
     return out
 
 
@@ -535,5 +549,7 @@ def run_rows(P, S, SH, FN):
     out = np.empty((n, N_R))
     dummy = np.empty((0, 7))
     for i in prange(n):
-        out[i] = run_kernel(P[i], S[i], SH[i], FN[i], dummy)
+        r = run_kernel(P[i], S[i], SH[i], FN[i], dummy)
+        for j in range(N_R):  # elementwise: a row assignment compiles numba's shape checks
+            out[i, j] = r[j]
     return out

@@ -414,7 +414,8 @@ def start_section(led, ring, th, om, stick, sgn, cfg):
     led.sec_k = 0
     led.sec_p = 0
     if cfg.section_period > 0.0:
-        _store(ring, 0, led, th, om, stick, sgn)
+        _store(ring, led.sec_k, led, th, om, stick, sgn)  # 0, computed (a literal would
+        # compile _store twice: numba types constant arguments as literals)
         led.t_sec = cfg.section_period
     else:
         led.t_sec = math.inf
@@ -1002,7 +1003,8 @@ def _stick_turn(led, t, th_s, phi_s, m, cfg, sh, fn, buf):
     if not settled:
         on_seal(led, t, th, om, m, cfg, fn)
     if cfg.record:
-        record(buf, led, t, th, om, om, fn_value(t, fn), t_need(t, th, m, sh, fn), True)
+        record(buf, led, t, th, om, om, fn_value(t, fn), t_need(t, th, m, sh, fn),
+               cfg.record)  # True here, computed (see start_section)
     return t, th, om, settled
 
 
@@ -1042,7 +1044,8 @@ def _stick_event(t, th_s, phi_s, sgn, led, m, cfg, sh, fn, buf):
     led.n_events += 1
     on_step(led, t, th, om)
     if cfg.record:
-        record(buf, led, t, th, om, om, fn_value(t, fn), t_need(t, th, m, sh, fn), True)
+        record(buf, led, t, th, om, om, fn_value(t, fn), t_need(t, th, m, sh, fn),
+               cfg.record)  # True here, computed (see start_section)
     if _lap_passed(led, th):
         on_lap(led, t, th)
         return th, om, True, sgn, led.laps >= cfg.laps
@@ -1119,8 +1122,9 @@ def stick_phase(t, th, om, sgn, led, m, cfg, sh, fn, buf, ring):
         om = shell_speed(t - 1e-13 * (1.0 + t), sh) if at_knot else w1
         on_step(led, t, th, om)
         if cfg.record:
-            record(buf, led, t, th, om, om, fn_value(t, fn), t_need(t, th, m, sh, fn), True)
-        at_section(led, ring, t, th, om, True, sgn, cfg)
+            record(buf, led, t, th, om, om, fn_value(t, fn), t_need(t, th, m, sh, fn),
+               cfg.record)  # True here, computed (see start_section)
+        at_section(led, ring, t, th, om, cfg.record or not cfg.record, sgn, cfg)  # True
         if finished(led, cfg):
             break
         if at_knot:
