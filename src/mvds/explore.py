@@ -1047,7 +1047,10 @@ def serve(host: str = "127.0.0.1", port: int = 5006, show: bool = True):  # prag
         terminated.append(True)
         server.io_loop.add_callback(server.io_loop.stop)
 
-    signal.signal(signal.SIGTERM, stop)
+    try:  # through the event loop, which wakes at once (a plain handler waited 2-5 s)
+        server.io_loop.asyncio_loop.add_signal_handler(signal.SIGTERM, stop)
+    except (AttributeError, NotImplementedError, RuntimeError):
+        signal.signal(signal.SIGTERM, stop)
     print(f"mvds explore: serving the design explorer at {url} (Ctrl+C to stop)", flush=True)
     if show:
         import webbrowser
