@@ -412,13 +412,17 @@ class SpeedProfile(ShellTerm):
         """
         import io
 
+        from . import units
         from .files import read_text
         from .parameters import MAX_SPEED
 
         text = read_text(path, "speed file")
         where = f"speed file {str(path)!r}"
-        rows = [(k + 1, r) for k, r in enumerate(csv.reader(io.StringIO(text)))
-                if r and "".join(r).strip() and not r[0].lstrip().startswith("#")]
+        try:
+            rows = [(k + 1, r) for k, r in enumerate(csv.reader(io.StringIO(text)))
+                    if r and "".join(r).strip() and not r[0].lstrip().startswith("#")]
+        except csv.Error as exc:  # e.g. a field over the csv module's 128 KiB
+            raise ParameterError(f"{where}: not a CSV of two columns ({exc})") from None
         if len(rows) < 2 or len(rows[0][1]) != 2:
             raise ParameterError(f"{where}: needs a header of two columns (e.g. time_s,rpm) "
                                  "and at least one row of two numbers")
@@ -427,8 +431,8 @@ class SpeedProfile(ShellTerm):
         data = []
         for line, r in rows[1:]:
             try:
-                if len(r) != 2:
-                    raise ValueError
+                if len(r) != 2 or not all(units.plain_number(x) for x in r):
+                    raise ValueError  # float() also reads "1_20" as 120: plain decimals only
                 t, w = float(r[0]), float(r[1])
             except ValueError:
                 raise ParameterError(f"{where}, line {line}: expected two numbers (time, "

@@ -13,7 +13,13 @@ from typing import Any
 
 from .errors import ParameterError
 
-__all__ = ["load_toml_file", "output_dir", "read_text"]
+__all__ = ["MAX_FILE_BYTES", "MAX_TOML_DEPTH", "load_toml_file", "output_dir", "read_text"]
+
+#: Largest input file read, bytes (10 MiB: a speed file of 10 Hz samples over a week is
+#: 6 MiB; a design, spec, study or drill-string file is a few KiB).
+MAX_FILE_BYTES = 10 * 2**20
+#: Deepest nesting of tables and arrays accepted in a TOML file (mvds's own files nest 3).
+MAX_TOML_DEPTH = 32
 
 
 def read_text(path, what: str = "file") -> str:
@@ -45,9 +51,13 @@ def read_text(path, what: str = "file") -> str:
     if not p.is_file():
         raise ParameterError(f"{what} {str(p)!r} is not a regular file (a directory?)")
     try:
-        data = p.read_bytes()
+        with p.open("rb") as f:  # never more than the bound into memory
+            data = f.read(MAX_FILE_BYTES + 1)
     except OSError as exc:
         raise ParameterError(f"{what} {str(p)!r} cannot be read: {exc.strerror}") from None
+    if len(data) > MAX_FILE_BYTES:
+        raise ParameterError(f"{what} {str(p)!r} is larger than {MAX_FILE_BYTES // 2**20} MiB, "
+                             "the largest input file mvds reads")
     try:
         return data.decode("utf-8")
     except UnicodeDecodeError as exc:
@@ -78,10 +88,46 @@ def load_toml_file(path, what: str = "file") -> dict[str, Any]:
     import tomllib
 
     text = read_text(path, what)
+    depth = _nesting(text)
+    if depth > MAX_TOML_DEPTH:
+        raise ParameterError(f"{what} {str(path)!r} nests tables or arrays {depth} deep; at "
+                             f"most {MAX_TOML_DEPTH} are allowed")
     try:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ParameterError(f"{what} {str(path)!r} is not valid TOML: {exc}") from None
+    except RecursionError:  # a nesting the linear scan under-counts (quotes in strings)
+        raise ParameterError(f"{what} {str(path)!r} nests too deep to read") from None
+
+
+def _nesting(text: str) -> int:
+    """An upper bound of the bracket nesting of a TOML text (inline tables and arrays),
+    outside strings and comments, in one linear pass: ``tomllib`` recurses per level and
+    a file nested ~500 deep raised RecursionError."""
+    depth = best = 0
+    quote = ""
+    i, n = 0, len(text)
+    while i < n:
+        c = text[i]
+        if quote:
+            if c == "\\" and quote == '"':
+                i += 2
+                continue
+            if c == quote:
+                quote = ""
+        elif c in "\"'":
+            quote = c
+        elif c == "#":
+            j = text.find("\n", i)
+            i = n if j < 0 else j
+            continue
+        elif c in "[{":
+            depth += 1
+            best = max(best, depth)
+        elif c in "]}":
+            depth = max(0, depth - 1)
+        i += 1
+    return best
 
 
 def output_dir(path, what: str = "--out") -> pathlib.Path:

@@ -29,6 +29,7 @@ __all__ = [
     "parse",
     "parse_angular_frequency",
     "parse_rate",
+    "plain_number",
     "registry",
 ]
 
@@ -83,9 +84,33 @@ _EXAMPLES = {
     "": "0.08",
 }
 
-_NUMBER = re.compile(r"^\s*[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?\s*$")
-_LEADING_NUMBER = re.compile(r"^\s*[-+]?(\d+\.?\d*|\.\d+|nan|inf)([eE][-+]?\d+)?",
+# Unambiguous number patterns (``\d+(\.\d*)?``, not ``\d+\.?\d*``, whose two digit runs
+# split a long number in quadratically many ways before a failed match: 20,000 digits took
+# 24 s): every match or refusal is linear in the text's length.
+_NUMBER = re.compile(r"^\s*[-+]?(\d+(\.\d*)?|\.\d+)([eE][-+]?\d+)?\s*$")
+_LEADING_NUMBER = re.compile(r"^\s*[-+]?(\d+(\.\d*)?|\.\d+|nan|inf)([eE][-+]?\d+)?",
                              re.IGNORECASE)
+#: Longest quantity text accepted, characters ("1.2345e-3 N*mm*s/rad" is 20).
+MAX_LENGTH = 200
+
+
+def plain_number(text: str) -> bool:
+    """True if ``text`` is one plain decimal number (``12``, ``-1.5e-3``, ``.5``; no ``1_20``,
+    ``nan`` or ``inf``, which ``float()`` accepts), in time linear in its length.
+
+    Parameters
+    ----------
+    text : str
+        The text.
+    """
+    return len(text) <= MAX_LENGTH and _NUMBER.match(text) is not None
+
+
+def _check_length(text: str, name: str, example: str) -> None:
+    """Refuse a quantity text longer than :data:`MAX_LENGTH` before any parsing."""
+    if len(text) > MAX_LENGTH:
+        raise UnitError(f"{name}: a value of {len(text)} characters is not allowed: at most "
+                        f"{MAX_LENGTH} (one number and its unit, e.g. {example!r})")
 _UNIT_TOKEN = re.compile(r"\s+|\*\*|[*/^()]"
                          r"|[A-Za-z_%\u00b0\u00b5\u03bc\u03a9][\w\u00b0\u00b5\u03bc\u03a9]*"
                          r"|[-+]?\d+(\.\d+)?")
@@ -157,6 +182,7 @@ def parse(value, unit: str, name: str = "value") -> float:
         )
     if not isinstance(value, str):
         raise UnitError(f"{name}: {value!r} is not a quantity (e.g. {example!r})")
+    _check_length(value, name, example)
     text = value.strip()
     if not text:
         raise UnitError(f"{name}: empty value (e.g. {example!r})")
@@ -234,6 +260,8 @@ def parse_angular_frequency(value, name: str = "frequency") -> float:
     UnitError
         Unreadable text, a wrong dimension, a non-finite value or an ambiguous ``1/s``.
     """
+    if isinstance(value, str):
+        _check_length(value, name, "18 rad/s")
     if isinstance(value, str) and value.strip() and not _NUMBER.match(value.strip()):
         ureg = registry()
         _check_form(value.strip(), name, "18 rad/s")
@@ -282,6 +310,7 @@ def parse_rate(value, name: str = "rate") -> float:
     if not isinstance(value, str):
         raise UnitError(f"{name}: {value!r} is not a rate; write an angle per length, e.g. "
                         f"{example!r}")
+    _check_length(value, name, example)
     text = value.strip()
     angle, slash, length = text.rpartition("/")
     if not slash:

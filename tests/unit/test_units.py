@@ -63,3 +63,26 @@ def test_factor_and_format():
     assert units.factor("m", "mm") == pytest.approx(1000.0)
     assert units.format_quantity(0.04, "m", "mm") == "40 mm"
     assert units.format_quantity(float("nan"), "m", "mm") == "n/a"
+
+
+def test_a_value_longer_than_the_bound_is_refused_before_parsing():
+    from mvds.units import MAX_LENGTH, UnitError, parse, parse_angular_frequency, parse_rate
+
+    long = "1" * 20_000 + " mm"
+    for fn, args in ((parse, (long, "m", "r_E")), (parse_rate, (long, "tool_build")),
+                     (parse_angular_frequency, (long, "B"))):
+        with pytest.raises(UnitError, match=f"20003 characters is not allowed: at most "
+                                            f"{MAX_LENGTH}"):
+            fn(*args)
+    assert parse("1" * 150 + "e-150 mm", "m", "x") == pytest.approx(1.1111111111e-4, rel=1e-9)
+
+
+def test_the_number_patterns_read_every_form_once():
+    # digits, a point, digits, an exponent: one way to split each (no backtracking blow-up)
+    from mvds.units import _LEADING_NUMBER, _NUMBER
+
+    for text, ok in (("12", True), ("12.", True), ("12.5", True), (".5", True), ("1e3", True),
+                     ("-1.5E-3", True), ("1.2.3", False), (".", False), ("1e", False),
+                     ("1" * 50_000 + "x", False), ("1" * 50_000, True)):
+        assert bool(_NUMBER.match(text)) is ok, text[:20]
+    assert _LEADING_NUMBER.match("1" * 50_000 + "x").end() == 50_000

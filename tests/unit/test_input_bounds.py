@@ -1,0 +1,54 @@
+"""Bounds on what mvds reads (issue 23 item 1): files over MAX_FILE_BYTES, TOML nested past
+MAX_TOML_DEPTH, CSV fields past the csv module's limit, numbers float() reads but a person
+would not write ("1_20"), and values past units.MAX_LENGTH; each one line, exit 2."""
+
+import pytest
+
+from mvds.cli import main
+from mvds.errors import ParameterError
+from mvds.files import MAX_FILE_BYTES, MAX_TOML_DEPTH, _nesting, load_toml_file
+
+
+def _refused(argv, capsys, fragment):
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("mvds: error:") and fragment in err[0], err
+
+
+def test_a_file_over_the_bound_is_refused_without_reading_it_whole(tmp_path, capsys):
+    f = tmp_path / "big.toml"
+    with f.open("wb") as out:
+        out.truncate(MAX_FILE_BYTES + 1)  # sparse: 10 MiB + 1 of zeros
+    _refused(["design", "--spec", str(f)], capsys, "larger than 10 MiB")
+    _refused(["analyze", "--config", str(f)], capsys, "larger than 10 MiB")
+
+
+def test_toml_nested_past_the_bound_is_refused(tmp_path, capsys):
+    f = tmp_path / "deep.toml"
+    f.write_text("x = " + "[" * 600 + "]" * 600 + "\n")
+    with pytest.raises(ParameterError, match=f"600 deep; at most {MAX_TOML_DEPTH}"):
+        load_toml_file(f, "spec file")
+    for cmd in (["design", "--spec"], ["sensitivity", "--spec"], ["uncertainty", "--spec"],
+                ["map", "study", "--study"], ["analyze", "--config"],
+                ["drillstring", "--config"]):
+        _refused([*cmd, str(f)], capsys, "deep")
+
+
+def test_the_nesting_scan_skips_strings_and_comments():
+    assert _nesting('a = [[1, 2], {b = "x[[[["}]  # [[[[[\n[t]\n[[u]]\nx = 1\n') == 2
+    assert _nesting("a = 'x[[[['\nb = [1]\n") == 1
+
+
+def test_speed_file_fields_are_plain_numbers_and_bounded(tmp_path, capsys):
+    f = tmp_path / "s.csv"
+    f.write_text("time_s,rpm\n0,1_20\n10,120\n")
+    _refused(["critical", "--speed-file", str(f)], capsys, "line 2: expected two numbers")
+    f.write_text('time_s,rpm\n0,"' + "1" * 200_000 + '"\n')
+    _refused(["critical", "--speed-file", str(f)], capsys, "not a CSV of two columns")
+
+
+def test_a_huge_value_on_the_command_line_is_refused_at_once(capsys):
+    _refused(["analyze", "--set", "block_radius=" + "4" * 1_000_000 + " mm"], capsys,
+             "characters is not allowed")
+    _refused(["well", "--formation-tendency", "1" * 5000 + " deg/30 m", "--tool-build",
+              "3 deg/30 m"], capsys, "characters is not allowed")
