@@ -19,7 +19,7 @@ import warnings
 import numpy as np
 
 from .errors import CLIError
-from .options import DEFAULT_SPEED, check_executor
+from .options import DEFAULT_SPEED, check_executor, scheduler_arg, workers_arg
 from .options import add_design_options as _add_design_options
 from .options import add_friction_option as _add_friction_option
 from .options import add_vibration_options as _add_vibration_options
@@ -677,10 +677,10 @@ def _add_map_parser(sub) -> None:
     mp.add_argument("--duration", metavar="TIME", help='horizon per simulation (default 20 s)')
     mp.add_argument("--tolerance", metavar="ANGLE", help='bracket width (default "0.005 deg")')
     mp.add_argument("--quick", action="store_true", help="coarse grid (same figures)")
-    mp.add_argument("--workers", type=int, metavar="N",
+    mp.add_argument("--workers", type=workers_arg, metavar="N",
                     help="local worker processes (default 0: in this process, on all cores "
                     "with numba threads)")
-    mp.add_argument("--scheduler", metavar="ADDRESS",
+    mp.add_argument("--scheduler", metavar="ADDRESS", type=scheduler_arg,
                     help="run on an existing Dask distributed scheduler, e.g. tcp://host:8786")
     mp.add_argument("--chunk", type=int, default=32, metavar="N",
                     help="grid points per task (default 32)")

@@ -431,14 +431,17 @@ class SpeedProfile(ShellTerm):
         data = []
         for line, r in rows[1:]:
             try:
-                if len(r) != 2 or not all(units.plain_number(x) for x in r):
-                    raise ValueError  # float() also reads "1_20" as 120: plain decimals only
+                if len(r) != 2:
+                    raise ValueError
                 t, w = float(r[0]), float(r[1])
             except ValueError:
                 raise ParameterError(f"{where}, line {line}: expected two numbers (time, "
                                      f"speed), got {','.join(r)!r}") from None
             if not (math.isfinite(t) and math.isfinite(w)):
                 raise ParameterError(f"{where}, line {line}: {','.join(r)!r} is not finite")
+            if not all(units.plain_number(x.strip()) for x in r):  # float() reads 1_20 as 120
+                raise ParameterError(f"{where}, line {line}: expected two plain decimal "
+                                     f"numbers (time, speed), got {','.join(r)!r}")
             data.append((t * f_t, w * f_w))
         arr = np.array(data)
         bad = np.flatnonzero((arr[:, 1] < 0) | (arr[:, 1] > MAX_SPEED))

@@ -482,16 +482,79 @@ def check_executor(workers, scheduler) -> None:
     scheduler : str or None
         ``--scheduler``.
     """
-    import os
-
     from .errors import CLIError
 
-    max_workers = max(64, 4 * (os.cpu_count() or 1))
-    if workers is not None and not 0 <= workers <= max_workers:
+    if workers is not None and not 0 <= workers <= max_workers():
         raise CLIError(f"--workers {workers}: must be 0 (in this process) .. "
-                       f"{max_workers} (local processes)")
+                       f"{max_workers()} (local processes)")
     if workers is not None and scheduler is not None:
         raise CLIError("--workers and --scheduler exclude each other (the scheduler's "
                        "workers do the work)")
     if scheduler is not None and not scheduler.strip():
         raise CLIError("--scheduler: an empty address; give e.g. tcp://host:8786")
+
+
+def max_workers() -> int:
+    """The most local worker processes a command starts: max(64, 4 x cores)."""
+    import os
+
+    return max(64, 4 * (os.cpu_count() or 1))
+
+
+def workers_arg(text: str) -> int:
+    """argparse type of ``--workers``: an integer 0 .. :func:`max_workers`.
+
+    Parameters
+    ----------
+    text : str
+        The option's text.
+    """
+    try:
+        n = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+    if not 0 <= n <= max_workers():
+        raise argparse.ArgumentTypeError(f"{n} is not allowed: must be 0 (in this process) .. "
+                                         f"{max_workers()} (local processes)")
+    return n
+
+
+def seed_arg(text: str) -> int:
+    """argparse type of ``--seed``: an integer 0 .. 2^63 - 1.
+
+    Parameters
+    ----------
+    text : str
+        The option's text.
+    """
+    try:
+        n = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+    if not 0 <= n < 2**63:
+        raise argparse.ArgumentTypeError(f"{n} is not allowed: must be 0 .. 2^63 - 1")
+    return n
+
+
+def scheduler_arg(text: str) -> str:
+    """argparse type of ``--scheduler``: a Dask scheduler address, ``[protocol://]host:port``
+    with a port 1-65535 (whether it answers is known only when connecting).
+
+    Parameters
+    ----------
+    text : str
+        The option's text.
+    """
+    from urllib.parse import urlsplit
+
+    addr = text.strip()
+    try:
+        parts = urlsplit(addr if "://" in addr else f"tcp://{addr}")
+        port = parts.port
+    except ValueError:
+        port = None
+        parts = None
+    if not addr or parts is None or not parts.hostname or port is None or not 0 < port < 65536:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a scheduler address; give "
+                                         "[protocol://]host:port, e.g. tcp://host:8786")
+    return addr

@@ -42,7 +42,7 @@ def test_the_nesting_scan_skips_strings_and_comments():
 def test_speed_file_fields_are_plain_numbers_and_bounded(tmp_path, capsys):
     f = tmp_path / "s.csv"
     f.write_text("time_s,rpm\n0,1_20\n10,120\n")
-    _refused(["critical", "--speed-file", str(f)], capsys, "line 2: expected two numbers")
+    _refused(["critical", "--speed-file", str(f)], capsys, "line 2: expected two plain decimal")
     f.write_text('time_s,rpm\n0,"' + "1" * 200_000 + '"\n')
     _refused(["critical", "--speed-file", str(f)], capsys, "not a CSV of two columns")
 
@@ -52,3 +52,29 @@ def test_a_huge_value_on_the_command_line_is_refused_at_once(capsys):
              "characters is not allowed")
     _refused(["well", "--formation-tendency", "1" * 5000 + " deg/30 m", "--tool-build",
               "3 deg/30 m"], capsys, "characters is not allowed")
+
+
+@pytest.mark.parametrize(("argv", "fragment"), [
+    (["sensitivity", "--spec", "examples/sensitivity_table1.toml", "--seed", "-1"],
+     "--seed: -1 is not allowed"),
+    (["uncertainty", "--spec", "examples/uncertainty_friction.toml", "--seed", "2e3"],
+     "--seed: '2e3' is not an integer"),
+    (["design", "--spec", "examples/design_spec.toml", "--workers", "100000"],
+     "--workers: 100000 is not allowed"),
+    (["design", "--spec", "examples/design_spec.toml", "--scheduler", "garbage"],
+     "--scheduler: 'garbage' is not a scheduler address"),
+    (["map", "torsional", "--quick", "--scheduler", "tcp://host"], "not a scheduler address"),
+    (["well", "--formation-tendency", "1 deg/30 m", "--tool-build", "3 deg/30 m",
+      "--workers", "-2"], "--workers: -2 is not allowed"),
+    (["startup", "--static-friction-points", "5"], "needs --static-friction-range"),
+])
+def test_executor_and_sampler_options_are_checked_before_any_work(argv, fragment, capsys):
+    _refused(argv, capsys, fragment)
+
+
+def test_an_analytic_design_refuses_workers(tmp_path, capsys):
+    f = tmp_path / "a.toml"
+    f.write_text('[requirement]\nmax_critical_deviation = "3 deg"\n[bounds]\n'
+                 'block_radius = ["30 mm", "46 mm"]\n[search]\nmodel = "alpha_crit"\n')
+    _refused(["design", "--spec", str(f), "--workers", "2"], capsys, "is analytic")
+    assert main(["design", "--spec", str(f), "--json"]) == 0

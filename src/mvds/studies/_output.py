@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..options import scheduler_arg, seed_arg, workers_arg
 from ..parameters import Design, ParameterError, load_toml
 from . import spec as sp
 from .evaluate import QUANTITIES, Conditions
@@ -186,8 +187,8 @@ def add_spec_arguments(p: argparse.ArgumentParser, spec_help: str = "TOML spec f
     p.add_argument("--spec", metavar="FILE", required=True, help=spec_help)
     p.add_argument("--out", metavar="DIR", help=out_help)
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
-    p.add_argument("--workers", type=int, default=0, metavar="N", help=workers_help)
-    p.add_argument("--scheduler", metavar="ADDRESS",
+    p.add_argument("--workers", type=workers_arg, default=0, metavar="N", help=workers_help)
+    p.add_argument("--scheduler", metavar="ADDRESS", type=scheduler_arg,
                    help="run the simulations on a Dask scheduler, e.g. tcp://host:8786")
 
 
@@ -196,7 +197,7 @@ def add_common_arguments(p: argparse.ArgumentParser, samples_help: str) -> None:
     :func:`add_spec_arguments`, the sample size and seed, and the fixed design."""
     add_spec_arguments(p)
     p.add_argument("--samples", type=int, metavar="N", help=samples_help)
-    p.add_argument("--seed", type=int, default=0, metavar="N",
+    p.add_argument("--seed", type=seed_arg, default=0, metavar="N",
                    help="seed of the sampler (default 0: reproducible)")
     p.add_argument("--config", metavar="FILE",
                    help="TOML design file for the fixed fields (default: Table 2)")

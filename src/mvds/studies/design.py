@@ -1615,6 +1615,13 @@ def run(args) -> int:
     if args.workers is not None and args.workers < 0:
         raise ParameterError(f"--workers {args.workers}: must be >= 0 (0: in this process)")
     spec = DesignSpec.from_file(args.spec)
+    if spec.search.model != "simulation" and (args.workers or args.scheduler) \
+            and spec.well is None:
+        raise ParameterError(f"--workers/--scheduler run simulations; [search] model = "
+                             f"{spec.search.model!r} is analytic (numpy, in this process)")
+    if args.workers and args.scheduler:
+        raise ParameterError("--workers and --scheduler exclude each other (the scheduler's "
+                             "workers do the work)")
     if args.quick:
         import dataclasses
 

@@ -656,8 +656,8 @@ def register(subparsers):
                         "drive's, --speed the surface speed (docs/theory.md, section 22)")
     p.add_argument("--static-friction-range", nargs=2, metavar=("LO", "HI"),
                    help="worst case over mu_s in [LO, HI] (default: the design's mu_s only)")
-    p.add_argument("--static-friction-points", type=int, default=5, metavar="N",
-                   help="mu_s values in the range, ends included (default 5)")
+    p.add_argument("--static-friction-points", type=int, metavar="N",
+                   help="mu_s values in --static-friction-range, ends included (default 5)")
     add_friction_option(p)
     p.add_argument("--tolerance", metavar="ANGLE",
                    help='bisection bracket width (default "0.005 deg")')
@@ -697,6 +697,9 @@ def run(args) -> int:
     settling = (SETTLING_TIME if args.settling_time is None
                 else _parse(args.settling_time, "s", "--settling-time"))
     mu_range = None
+    if args.static_friction_points is not None and args.static_friction_range is None:
+        raise ParameterError("--static-friction-points needs --static-friction-range (the "
+                             "points are spread over it)")
     if args.static_friction_range is not None:
         mu_range = tuple(Design.parse_value("valve_static_friction", v)[1]
                          for v in args.static_friction_range)
@@ -706,7 +709,8 @@ def run(args) -> int:
 
         string = DrillString.from_toml(args.drillstring)
     kw = dict(static_friction_range=mu_range,
-              static_friction_points=args.static_friction_points,
+              static_friction_points=(5 if args.static_friction_points is None
+                                      else args.static_friction_points),
               friction=friction_model(args), tolerance=tol, settling_time=settling,
               string=string)
     plan = plan_startup(design, speed, ramps, **kw)

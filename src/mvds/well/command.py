@@ -206,7 +206,7 @@ def register(subparsers):
     subparsers : argparse._SubParsersAction
         The ``mvds`` subcommand collection.
     """
-    from ..options import add_design_options, add_vibration_options
+    from ..options import add_design_options, add_vibration_options, scheduler_arg, workers_arg
 
     p = subparsers.add_parser("well", help=_HELP, description=_DESCRIPTION)
     add_design_options(p)
@@ -238,9 +238,9 @@ def register(subparsers):
     c.add_argument("--steering-window", metavar="TIME",
                    help="averaging window at the end of each run (default: the second half, "
                         "whole forcing periods under a periodic input)")
-    c.add_argument("--workers", type=int, metavar="N",
+    c.add_argument("--workers", type=workers_arg, metavar="N",
                    help="local worker processes for the curve (default 0: in this process)")
-    c.add_argument("--scheduler", metavar="ADDRESS",
+    c.add_argument("--scheduler", metavar="ADDRESS", type=scheduler_arg,
                    help="run the curve on a Dask distributed scheduler, e.g. tcp://host:8786")
     p.add_argument("--json", action="store_true", help="print one JSON summary")
     p.add_argument("--out", metavar="DIR",
