@@ -19,6 +19,7 @@ import warnings
 import numpy as np
 
 from .errors import CLIError
+from .files import save_csv, save_netcdf, save_text
 from .options import DEFAULT_SPEED, check_executor, scheduler_arg, workers_arg
 from .options import add_design_options as _add_design_options
 from .options import add_friction_option as _add_friction_option
@@ -160,11 +161,11 @@ def _cmd_simulate(args) -> int:
         from . import plotting
 
         df = res.trajectory.to_dataframe()
-        df.to_csv(out / "trajectory.csv")
-        res.trajectory.to_xarray().to_netcdf(out / "trajectory.nc", engine="scipy")
+        save_csv(df, out / "trajectory.csv")
+        save_netcdf(res.trajectory.to_xarray(), out / "trajectory.nc")
         written = [out / "trajectory.csv", out / "trajectory.nc"]
         written += plotting.simulation_figures(res, out)
-        (out / "result.json").write_text(_dumps(d))
+        save_text(out / "result.json", _dumps(d))
         written.append(out / "result.json")
     if args.json:
         d["files"] = [str(w) for w in written]
@@ -406,12 +407,12 @@ def _write_map(ds, out, pm, kind: str, speed: float) -> list:
     """NetCDF, CSV and the figures of one map; returns the paths written."""
     from . import plotting
 
-    ds.to_netcdf(out / f"{pm.stem}.nc", engine="scipy")
+    save_netcdf(ds, out / f"{pm.stem}.nc")
     df = ds.to_dataframe()
     for var in ds.data_vars:  # every angle also in degrees
         if ds[var].attrs.get("units") == "rad" and var in df:
             df[f"{var}_deg"] = np.degrees(df[var])
-    df.to_csv(out / f"{pm.stem}.csv")
+    save_csv(df, out / f"{pm.stem}.csv")
     return [out / f"{pm.stem}.nc", out / f"{pm.stem}.csv",
             *plotting.map_outputs(kind, ds, out, pm.stem, pm.title, severity=pm.severity,
                                   speed=speed)]

@@ -7,13 +7,15 @@ what it was expected to be, so the CLI prints one line and exits with status 2.
 
 from __future__ import annotations
 
+import contextlib
 import os
 import pathlib
 from typing import Any
 
 from .errors import ParameterError
 
-__all__ = ["MAX_FILE_BYTES", "MAX_TOML_DEPTH", "load_toml_file", "output_dir", "read_text"]
+__all__ = ["MAX_FILE_BYTES", "MAX_TOML_DEPTH", "atomic", "load_toml_file", "output_dir",
+           "read_text", "save_csv", "save_figure", "save_netcdf", "save_text"]
 
 #: Largest input file read, bytes (10 MiB: a speed file of 10 Hz samples over a week is
 #: 6 MiB; a design, spec, study or drill-string file is a few KiB).
@@ -163,3 +165,88 @@ def output_dir(path, what: str = "--out") -> pathlib.Path:
     if not os.access(p, os.W_OK | os.X_OK):
         raise ParameterError(f"{what} {str(p)!r} is not writable; choose another folder")
     return p
+
+
+# ------------------------------------------------------------------ atomic outputs
+@contextlib.contextmanager
+def atomic(path):
+    """Write a file under a temporary name in its folder and rename it into place when the
+    writer returns: an interrupted run (kill -9, a full disk, an exception) never leaves a
+    truncated file under the final name, only a ``.<name>.<pid>.tmp<suffix>`` that a rerun
+    overwrites. The temporary name keeps the suffix (matplotlib and xarray read the format
+    from it).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The final file.
+
+    Yields
+    ------
+    pathlib.Path
+        The temporary file to write.
+    """
+    path = pathlib.Path(path)
+    tmp = path.with_name(f".{path.stem}.{os.getpid()}.tmp{path.suffix}")
+    try:
+        yield tmp
+        os.replace(tmp, path)
+    finally:
+        with contextlib.suppress(OSError):
+            tmp.unlink()
+
+
+def save_text(path, text: str) -> pathlib.Path:
+    """Write ``text`` (UTF-8) to ``path`` atomically (:func:`atomic`).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+    text : str
+    """
+    with atomic(path) as tmp:
+        tmp.write_text(text, encoding="utf-8")
+    return pathlib.Path(path)
+
+
+def save_netcdf(ds, path) -> pathlib.Path:
+    """Write an xarray.Dataset to NetCDF (scipy engine) atomically (:func:`atomic`).
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+    path : str or os.PathLike
+    """
+    with atomic(path) as tmp:
+        ds.to_netcdf(tmp, engine="scipy")
+    return pathlib.Path(path)
+
+
+def save_csv(df, path, **kw) -> pathlib.Path:
+    """Write a pandas.DataFrame to CSV atomically (:func:`atomic`; ``kw`` as ``to_csv``).
+
+    Parameters
+    ----------
+    df : pandas.DataFrame
+    path : str or os.PathLike
+    **kw
+        ``DataFrame.to_csv`` options.
+    """
+    with atomic(path) as tmp:
+        df.to_csv(tmp, **kw)
+    return pathlib.Path(path)
+
+
+def save_figure(fig, path, **kw) -> pathlib.Path:
+    """Save a matplotlib figure atomically (:func:`atomic`; ``kw`` as ``savefig``).
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+    path : str or os.PathLike
+    **kw
+        ``Figure.savefig`` options.
+    """
+    with atomic(path) as tmp:
+        fig.savefig(tmp, **kw)
+    return pathlib.Path(path)

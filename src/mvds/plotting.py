@@ -16,6 +16,7 @@ import numpy as np
 import pandas as pd
 
 from . import curves
+from .files import save_csv, save_figure
 
 __all__ = [
     "map_context",
@@ -272,7 +273,7 @@ def theory_figures(design, out, target_deg: float | None = None) -> list[pathlib
             warnings.simplefilter("ignore", RangeWarning)  # Fig. 5 sweeps Table 1 exactly
             data = data_fn(design)
         csv = out / f"{stem}.csv"
-        data.to_csv(csv, index=False)
+        save_csv(data, csv, index=False)
         if stem == "fig05_sensitivity":
             ax = plot_fn(data, marker=curves.fig5_marker(design), target_deg=target_deg)
         else:
@@ -280,7 +281,7 @@ def theory_figures(design, out, target_deg: float | None = None) -> list[pathlib
         ax.set_title(ax.get_title() + "\n" + curves.design_caption(design.to_dict()),
                      fontsize=9)
         png = out / f"{stem}.png"
-        ax.figure.savefig(png, dpi=130)
+        save_figure(ax.figure, png, dpi=130)
         plt.close(ax.figure)
         written += [png, csv]
     return written
@@ -521,7 +522,7 @@ def simulation_figures(result, out) -> list[pathlib.Path]:
 
     def save(fig, name):
         path = out / name
-        fig.savefig(path, dpi=130)
+        save_figure(fig, path, dpi=130)
         plt.close(fig)
         written.append(path)
 
@@ -663,11 +664,11 @@ def map_figures(ds, out, stem: str, title: str, severity: str | None = None,
     title = f"{title}\n{map_context(ds)}"
     ax = plot_map_surface(ds, title=title)
     paths.append(out / f"{stem}_surface.png")
-    ax.figure.savefig(paths[-1], dpi=130)
+    save_figure(ax.figure, paths[-1], dpi=130)
     plt.close(ax.figure)
     ax = plot_map_heat(ds, title=title, severity=severity, speed=speed)
     paths.append(out / f"{stem}_heatmap.png")
-    ax.figure.savefig(paths[-1], dpi=130)
+    save_figure(ax.figure, paths[-1], dpi=130)
     plt.close(ax.figure)
     return paths
 
@@ -710,7 +711,7 @@ def map_outputs(kind: str, ds, out, stem: str, title: str, severity: str | None 
 
         ax = plot_map_heat(ds, var="difference", title=title + ": difference to torsional only")
         written.append(out / f"{stem}_difference.png")
-        ax.figure.savefig(written[-1], dpi=130)
+        save_figure(ax.figure, written[-1], dpi=130)
         plt.close(ax.figure)
     return written
 
@@ -767,7 +768,7 @@ def speed_map_figure(ds, path) -> list[pathlib.Path]:
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
     path = pathlib.Path(path)
-    ax.figure.savefig(path, dpi=130)
+    save_figure(ax.figure, path, dpi=130)
     plt.close(ax.figure)
     return [path]
 
@@ -810,6 +811,6 @@ def study_figure(ds, path) -> list[pathlib.Path]:
     ax.set_title(f"study: {ds.attrs.get('study_file', '')}")
     ax.grid(alpha=0.3)
     path = pathlib.Path(path)
-    ax.figure.savefig(path, dpi=130)
+    save_figure(ax.figure, path, dpi=130)
     plt.close(ax.figure)
     return [path]

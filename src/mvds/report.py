@@ -31,6 +31,7 @@ import numpy as np
 
 from . import analytic, plotting
 from . import maps as _maps
+from .files import save_csv, save_figure, save_netcdf, save_text
 from .parameters import AxialVibration, Design, Operation, SolverSettings, TorsionalVibration
 from .presets import PAPER_HIGH_SPEED, PAPER_LOW_SPEED, SPEED_120_RPM
 from .search import critical_deviation
@@ -651,7 +652,7 @@ def reproduce(out, design: Design | None = None, quick: bool = False, progress=p
                else f"{a:g} deg at {speed} rad/s does not rotate")
         add(plotting.simulation_figures(res, out / fig),
             Caption("Fig. 9" if fig.startswith("fig09") else "Fig. 10", paper, shown, "", row))
-        res.trajectory.to_dataframe().to_csv(out / fig / "trajectory.csv")
+        save_csv(res.trajectory.to_dataframe(), out / fig / "trajectory.csv")
     progress("torsional cases (Fig. 12)")
     for name, (A, B), paper in (
             ("fig12_720-720cos18t", (720, 18.0), "under 720 - 720 cos 18t deg/s the critical "
@@ -670,7 +671,7 @@ def reproduce(out, design: Design | None = None, quick: bool = False, progress=p
                     f"{deg(r.upper):.4f} deg, where the block {res.outcome.kind}.", "",
                     f"case {name.split('_', 1)[1].replace('-', ' - ').replace('cos', ' cos ')}"
                     .replace("  ", " ")))
-        res.trajectory.to_dataframe().to_csv(out / name / "trajectory.csv")
+        save_csv(res.trajectory.to_dataframe(), out / name / "trajectory.csv")
     progress("axial responses (Fig. 14)")
     cm = ContactModel()
     f0 = analytic.valve_contact_force(d)
@@ -679,7 +680,7 @@ def reproduce(out, design: Design | None = None, quick: bool = False, progress=p
                                 cm.max_penetration, E, F)
         axes = plotting.plot_axial(resp)
         p = out / f"fig14_E{E * 1e3:g}mm_F{F:g}.png"
-        axes[0].figure.savefig(p, dpi=110)
+        save_figure(axes[0].figure, p, dpi=110)
         add([p], Caption(
             "Fig. 14", f"under axial vibration E = {E * 1e3:g} mm, F = {F:g} rad/s the plate "
             "valve's acceleration and the contact force fluctuate about the static 454 N.",
@@ -690,14 +691,15 @@ def reproduce(out, design: Design | None = None, quick: bool = False, progress=p
             "contact force without vibration (P pi r_p^2 + m_a g cos alpha)"))
         import pandas as pd
 
-        pd.DataFrame({"t_s": resp.t, "housing_acceleration_m_s2": resp.housing_acceleration,
-                      "valve_acceleration_m_s2": resp.valve_acceleration,
-                      "contact_force_N": resp.contact_force}).to_csv(p.with_suffix(".csv"),
-                                                                      index=False)
+        save_csv(pd.DataFrame({"t_s": resp.t,
+                               "housing_acceleration_m_s2": resp.housing_acceleration,
+                               "valve_acceleration_m_s2": resp.valve_acceleration,
+                               "contact_force_N": resp.contact_force}),
+                 p.with_suffix(".csv"), index=False)
     maps = {}
     progress("Fig. 11 map")
     maps["torsional"] = _maps.torsional_run(d, W, *_tors_grid(quick)).run()
-    maps["torsional"].to_netcdf(out / "fig11_torsional.nc", engine="scipy")
+    save_netcdf(maps["torsional"], out / "fig11_torsional.nc")
     c11 = np.degrees(maps["torsional"].critical_deviation.values)
     add(plotting.map_figures(maps["torsional"], out, "fig11_torsional", "Fig. 11",
                              severity="torsional", speed=W),
@@ -709,7 +711,7 @@ def reproduce(out, design: Design | None = None, quick: bool = False, progress=p
                 "no effect for A < 500 deg/s and B < 8"))
     progress("Fig. 13 map")
     maps["axial"] = _maps.axial_run(d, W, *_axial_grid(quick)).run()
-    maps["axial"].to_netcdf(out / "fig13_axial.nc", engine="scipy")
+    save_netcdf(maps["axial"], out / "fig13_axial.nc")
     c13 = np.degrees(maps["axial"].critical_deviation.values)
     add(plotting.map_figures(maps["axial"], out, "fig13_axial", "Fig. 13", severity="axial"),
         Caption("Fig. 13", "the critical angle over E = 0-10 mm and F = 10-100 rad/s: axial "
@@ -721,7 +723,7 @@ def reproduce(out, design: Design | None = None, quick: bool = False, progress=p
     for level, (E, F) in _maps.PAPER_AXIAL_LEVELS.items():
         ds = _maps.torsional_run(d, W, *_tors_grid(quick), axial=AxialVibration(E, F, 0.0)).run()
         _maps.coupled_difference(ds, maps["torsional"])
-        ds.to_netcdf(out / f"fig15_{level}.nc", engine="scipy")
+        save_netcdf(ds, out / f"fig15_{level}.nc")
         diff = float(np.nanmax(np.abs(ds.difference.values)))
         add(plotting.map_figures(ds, out, f"fig15_{level}", f"Fig. 15 ({level} axial)",
                                  severity="torsional", speed=W),
@@ -758,8 +760,8 @@ def reproduce(out, design: Design | None = None, quick: bool = False, progress=p
           *[f"- **{k}**: {v}\n" for k, v in IMPLICATIONS.items()],
           "\n## Figures\n",
           *[f"![{p.stem}]({p.relative_to(out)})\n\n*{caps[p].text()}*\n" for p in figs]]
-    (out / "report.md").write_text("\n".join(md))
-    (out / "report.html").write_text(_html(
+    save_text(out / "report.md", "\n".join(md))
+    save_text(out / "report.html", _html(
         [("Numbers", rows, f"Run in {elapsed:.1f} s. {head}")], figs, readings, caps))
     return {"elapsed_s": elapsed, "rows": rows, "readings": readings,
             "figures": [str(p) for p in figs], "reproduced": n_rep, "statements": len(rows),

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from ..errors import CLIError, ParameterError
+from ..files import save_netcdf, save_text
 
 __all__ = ["register", "run", "string_settings"]
 
@@ -110,7 +111,7 @@ def run(args) -> int:
     written = []
     if out is not None:
         written = write_outputs(r, out)
-        (out / "summary.json").write_text(dumps(summary))
+        save_text(out / "summary.json", dumps(summary))
         written.append(out / "summary.json")
     if args.json:
         summary["files"] = [str(w) for w in written]
@@ -131,8 +132,8 @@ def write_outputs(r, out) -> list:
     from .figures import figures
 
     files = [out / "bit_speed.csv", out / "drillstring.nc"]
-    files[0].write_text(r.speed_csv())
-    r.to_dataset().to_netcdf(files[1], engine="scipy")
+    save_text(files[0], r.speed_csv())
+    save_netcdf(r.to_dataset(), files[1])
     return files + figures(r, out)
 
 

@@ -6,6 +6,8 @@ from __future__ import annotations
 import math
 import pathlib
 
+from ..files import save_figure
+
 __all__ = ["figures", "plot_space_time", "plot_time_series"]
 
 _RPM = 30.0 / math.pi
@@ -78,11 +80,11 @@ def figures(run, out) -> list[pathlib.Path]:
     out = pathlib.Path(out)
     paths = [out / "drillstring_time.png", out / "drillstring_space_time.png"]
     axes = plot_time_series(run)
-    axes[0].figure.savefig(paths[0], dpi=130)
+    save_figure(axes[0].figure, paths[0], dpi=130)
     plt.close(axes[0].figure)
     if run.frame_time.size:
         ax = plot_space_time(run)
-        ax.figure.savefig(paths[1], dpi=130)
+        save_figure(ax.figure, paths[1], dpi=130)
         plt.close(ax.figure)
     else:
         paths.pop()

@@ -45,6 +45,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .. import analytic
+from ..files import save_csv, save_figure, save_netcdf, save_text
 from ..parameters import Design, ParameterError, RangeWarning
 from . import spec as specmod
 from .evaluate import Conditions, evaluate
@@ -1017,15 +1018,15 @@ class DesignResult:
         files = []
         df = self.table.copy()
         df["worst_critical_deviation_deg"] = np.degrees(df["worst_critical_deviation"])
-        df.to_csv(out / "candidates.csv", index_label="rank")
+        save_csv(df, out / "candidates.csv", index_label="rank")
         files.append(out / "candidates.csv")
-        self.to_xarray().to_netcdf(out / "candidates.nc", engine="scipy")
+        save_netcdf(self.to_xarray(), out / "candidates.nc")
         files.append(out / "candidates.nc")
         ax = plot_front(self)
-        ax.figure.savefig(out / "front.png", dpi=130)
+        save_figure(ax.figure, out / "front.png", dpi=130)
         plt.close(ax.figure)
         files.append(out / "front.png")
-        (out / "best_design.toml").write_text(self.design_toml())
+        save_text(out / "best_design.toml", self.design_toml())
         files.append(out / "best_design.toml")
         fig, axes = plt.subplots(1, 2, figsize=(11.0, 4.2), layout="constrained")
         plot_uncertain(self, ax=axes[0])
@@ -1039,7 +1040,7 @@ class DesignResult:
                 workers=workers, scheduler=scheduler, chunk=max(1, A.size * B.size))
         plotting.plot_map_heat(ds, ax=axes[1], severity="torsional", speed=w,
                                title=f"best design, Fig. 11 map at {w * 30 / math.pi:.4g} r/min")
-        fig.savefig(out / "verification.png", dpi=130)
+        save_figure(fig, out / "verification.png", dpi=130)
         plt.close(fig)
         files.append(out / "verification.png")
         if self.wells:
@@ -1056,12 +1057,12 @@ class DesignResult:
         w = self.best["well"]
         k = [r["case"] for r in w["cases"]].index(w["worst_case"])
         res = self.wells[k]
-        res.survey.to_csv(out / "well_survey.csv", index=False)
+        save_csv(res.survey, out / "well_survey.csv", index=False)
         fig, axes = plt.subplots(1, 2, figsize=(11.0, 4.4), layout="constrained")
         plot_inclination(res, ax=axes[0])
         plot_plan(res, ax=axes[1])
         axes[0].set_title(f"the best design's well: {w['worst_case']}")
-        fig.savefig(out / "well.png", dpi=130)
+        save_figure(fig, out / "well.png", dpi=130)
         plt.close(fig)
         return [out / "well_survey.csv", out / "well.png"]
 

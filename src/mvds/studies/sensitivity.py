@@ -36,6 +36,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..files import save_csv, save_figure, save_netcdf
 from ..parameters import Design, ParameterError, RangeWarning
 from . import _output as uo
 from . import spec as sp
@@ -625,10 +626,10 @@ def run(args) -> int:
         out = pathlib.Path(args.out)
         out.mkdir(parents=True, exist_ok=True)
         ds = res.to_xarray()
-        ds.to_netcdf(out / "sensitivity.nc", engine="scipy")
+        save_netcdf(ds, out / "sensitivity.nc")
         keys = [*next(iter(res.indices.values())), "lower", "upper",
                 *(k for k in ds.data_vars if k.startswith("no_solution_"))]
-        ds[keys].to_dataframe().to_csv(out / "sensitivity_indices.csv")
+        save_csv(ds[keys].to_dataframe(), out / "sensitivity_indices.csv")
         import matplotlib
 
         matplotlib.use("Agg", force=False)
@@ -638,7 +639,7 @@ def run(args) -> int:
         for which, stem in (("output", "sensitivity"), ("no_solution", "sensitivity_no_solution")):
             if which == "output" or res.no_solution_indices is not None:
                 fig = res.plot(which=which).figure
-                fig.savefig(out / f"{stem}.png", dpi=130)
+                save_figure(fig, out / f"{stem}.png", dpi=130)
                 plt.close(fig)
                 res.files.append(out / f"{stem}.png")
     if args.json:

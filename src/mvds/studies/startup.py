@@ -39,6 +39,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from .. import analytic
+from ..files import save_csv, save_figure
 from ..options import add_friction_option
 from ..parameters import (
     MAX_DURATION,
@@ -422,9 +423,9 @@ class StartupPlan:
 
         out = pathlib.Path(out)
         out.mkdir(parents=True, exist_ok=True)
-        self.to_dataframe().to_csv(out / "startup.csv", index=False)
+        save_csv(self.to_dataframe(), out / "startup.csv", index=False)
         ax = self.plot()
-        ax.figure.savefig(out / "startup.png", dpi=130)
+        save_figure(ax.figure, out / "startup.png", dpi=130)
         import matplotlib.pyplot as plt
 
         plt.close(ax.figure)

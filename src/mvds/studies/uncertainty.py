@@ -30,6 +30,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..files import save_csv, save_figure, save_netcdf
 from ..parameters import Design, ParameterError
 from . import _output as uo
 from . import spec as sp
@@ -731,9 +732,9 @@ def run(args) -> int:
         out = pathlib.Path(args.out)
         out.mkdir(parents=True, exist_ok=True)
         ds = res.to_xarray()
-        ds.to_netcdf(out / "uncertainty.nc", engine="scipy")
-        ds.drop_dims("n").to_dataframe().to_csv(out / "uncertainty_samples.csv")
-        ds.drop_dims("sample").to_dataframe().to_csv(out / "uncertainty_convergence.csv")
+        save_netcdf(ds, out / "uncertainty.nc")
+        save_csv(ds.drop_dims("n").to_dataframe(), out / "uncertainty_samples.csv")
+        save_csv(ds.drop_dims("sample").to_dataframe(), out / "uncertainty_convergence.csv")
         import matplotlib
 
         matplotlib.use("Agg", force=False)
@@ -742,7 +743,7 @@ def run(args) -> int:
         for stem, draw in (("uncertainty_distribution", res.plot),
                            ("uncertainty_convergence", lambda: plot_convergence(res))):
             fig = draw().figure
-            fig.savefig(out / f"{stem}.png", dpi=130)
+            save_figure(fig, out / f"{stem}.png", dpi=130)
             plt.close(fig)
         res.files = [out / "uncertainty.nc", out / "uncertainty_samples.csv",
                      out / "uncertainty_convergence.csv", out / "uncertainty_distribution.png",

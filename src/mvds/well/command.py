@@ -6,6 +6,7 @@ import math
 import sys
 
 from ..errors import CLIError, ParameterError
+from ..files import save_csv, save_netcdf, save_text
 
 __all__ = ["plan_of", "register", "run"]
 
@@ -143,7 +144,7 @@ def run(args) -> int:
     written = []
     if out is not None:
         written = write_outputs(res, out)
-        (out / "summary.json").write_text(dumps(summary))
+        save_text(out / "summary.json", dumps(summary))
         written.append(out / "summary.json")
     if args.json:
         summary["files"] = [str(w) for w in written]
@@ -158,8 +159,8 @@ def write_outputs(res, out) -> list:
     from .figures import figures
 
     files = [out / "survey.csv", out / "well.nc"]
-    res.survey.to_csv(files[0], index=False)
-    res.to_dataset().to_netcdf(files[1], engine="scipy")
+    save_csv(res.survey, files[0], index=False)
+    save_netcdf(res.to_dataset(), files[1])
     return files + figures(res, out)
 
 

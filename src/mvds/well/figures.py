@@ -8,6 +8,8 @@ import pathlib
 
 import numpy as np
 
+from ..files import save_figure
+
 __all__ = ["figures", "plot_convention", "plot_inclination", "plot_plan", "plot_steering"]
 
 
@@ -150,7 +152,7 @@ def figures(res, out) -> list[pathlib.Path]:
                        ("steering_curve.png", lambda: plot_steering(res.curve))):
         ax = draw()
         path = out / name
-        ax.figure.savefig(path, dpi=130)
+        save_figure(ax.figure, path, dpi=130)
         plt.close(ax.figure)
         files.append(path)
     return files
