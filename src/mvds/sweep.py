@@ -195,6 +195,41 @@ def _task(payload: dict, start: int, stop: int) -> dict:
 _MAP_VARS = quantities.CRITICAL.names
 
 
+def chunk_seal(fingerprint: str, index: int, data: dict, names) -> int:
+    """The seal of a stored chunk: a 64-bit BLAKE2b digest of the run's fingerprint, the
+    chunk's index and its values (every variable, in order, as stored). Zarr's CRC32C of a
+    chunk proves it is intact but not where it belongs; the seal binds it to its place and
+    its run, so swapped chunks, or a chunk copied from another store, are recomputed.
+
+    Parameters
+    ----------
+    fingerprint : str
+        :meth:`MapRun.fingerprint`.
+    index : int
+        The chunk's index.
+    data : dict
+        Variable -> the chunk's values.
+    names : sequence of str
+        The variables, in order.
+
+    Returns
+    -------
+    int
+        The digest as an unsigned 64-bit integer.
+    """
+    import hashlib
+
+    h = hashlib.blake2b(digest_size=8)
+    h.update(fingerprint.encode())
+    h.update(int(index).to_bytes(8, "little"))
+    for name in names:
+        a = np.ascontiguousarray(np.asarray(data[name]))
+        h.update(name.encode())
+        h.update(a.dtype.str.encode())
+        h.update(a.tobytes())
+    return int.from_bytes(h.digest(), "little")
+
+
 class _MemoryStore(dict):
     """The arrays of a map run without a store: the same item and ``attrs`` interface as the
     Zarr group :meth:`MapRun.run` writes to."""
@@ -204,6 +239,7 @@ class _MemoryStore(dict):
         for v in variables:
             self[v.name] = np.full(n, v.fill, dtype=np.int64 if v.dtype == "i8" else float)
         self["done"] = np.zeros(math.ceil(n / chunk), dtype=bool)
+        self["seal"] = np.zeros(math.ceil(n / chunk), dtype=np.uint64)
         self.attrs = attrs
 
 
@@ -369,11 +405,18 @@ class MapRun:
                     f"{self._refusal(path, attrs.get('settings', {}))}; refusing to resume "
                     "into it (choose another --out, or run with the same parameters)")
             try:
-                arrays = {name: g[name] for name in (*self.quantity.names, "done")}
+                arrays = {name: g[name] for name in (*self.quantity.names, "done", "seal")}
             except Exception as exc:  # an array's metadata gone or unreadable
                 raise damaged(exc) from None
+            odd = [f"{k}/c/{f.name}" for k in arrays if (root / k / "c").is_dir()
+                   for f in (root / k / "c").iterdir() if f.is_symlink() or not f.is_file()]
+            if odd:
+                raise RunError(f"store {str(path)!r} is damaged ({odd[0]} is not a chunk "
+                               "file: a directory or a link); remove it or choose another "
+                               "--out")
             bad = [k for k, a in arrays.items()
-                   if a.shape != ((n,) if k != "done" else (math.ceil(n / attrs["chunk"]),))]
+                   if a.shape != ((n,) if k not in ("done", "seal")
+                                  else (math.ceil(n / attrs["chunk"]),))]
             if bad:
                 raise RunError(f"store {str(path)!r} is damaged (array {bad[0]!r} has the wrong "
                                "shape); remove it or choose another --out")
@@ -386,9 +429,11 @@ class MapRun:
         for v in self.quantity.variables:
             g.create_array(v.name, shape=(n,), chunks=(chunk,), dtype=v.dtype,
                            fill_value=v.fill, **codec)
-        # completion flags: one chunk each, written after the chunk's data
+        # completion flags and seals (chunk_seal): one chunk each, written after the data
         g.create_array("done", shape=(math.ceil(n / chunk),), chunks=(1,), dtype="bool",
                        fill_value=False, compressors=[Crc32cCodec()])
+        g.create_array("seal", shape=(math.ceil(n / chunk),), chunks=(1,), dtype="uint64",
+                       fill_value=0, compressors=[Crc32cCodec()])
         g.attrs.update({"fingerprint": fp, "kind": self.kind, "points": n, "chunk": chunk,
                         "settings": self.settings()})
         return g
@@ -413,8 +458,9 @@ class MapRun:
         for i in range(nchunks):
             try:
                 flag = bool(g["done"][i])
-            except Exception:  # a damaged flag: not known to be complete
-                flag = False
+            except Exception:  # a damaged flag: not known to be complete; rewritten below
+                damaged.append(i)
+                continue
             if not flag:
                 continue
             ok = all(i in present[name] for name in names)
@@ -422,7 +468,9 @@ class MapRun:
                 sl = slice(i * chunk, min(n, (i + 1) * chunk))
                 try:
                     data = {name: g[name][sl] for name in names}
-                    ok = self.quantity.complete(data)
+                    ok = (self.quantity.complete(data)
+                          and int(g["seal"][i]) == chunk_seal(g.attrs["fingerprint"], i, data,
+                                                              names))
                 except Exception:  # checksum mismatch, truncated or undecodable chunk
                     ok = False
             (done if ok else damaged).append(i)
@@ -483,12 +531,18 @@ class MapRun:
         failures = {}
 
         targets = self._writers(g)
+        fp = g.attrs["fingerprint"]
+        dtypes = {v.name: np.int64 if v.dtype == "i8" else np.float64
+                  for v in self.quantity.variables}
 
         def write(res):
             sl = slice(res["start"], res["stop"])
+            i = res["start"] // chunk
+            vals = {name: np.asarray(res[name], dtype=dtypes[name]) for name in targets}
             for name, arr in targets.items():
-                arr[sl] = res[name]
-            g["done"][res["start"] // chunk] = True  # after the data: completion record
+                arr[sl] = vals[name]
+            g["seal"][i] = chunk_seal(fp, i, vals, self.quantity.names)
+            g["done"][i] = True  # after the data and its seal: completion record
             if bar is not None:
                 bar.update(1)
 

@@ -123,3 +123,53 @@ def test_refused_resume_names_the_parameter_that_differs(store):
     other = sweep.torsional_run(amplitudes=A + 0.1, frequencies=B, horizon=5.0)
     with pytest.raises(ParameterError, match="grid points differ"):
         other.run(store=store, resume=True, workers=0, chunk=CHUNK)
+
+
+def test_swapped_chunks_are_recomputed(store, reference, monkeypatch):
+    """Two intact chunks exchanged: each checksum holds, but the seal binds a chunk to its
+    index and run (issue 23: 10 of 50 points were silently wrong)."""
+    for var in sweep._MAP_VARS:
+        a, b = _chunk_file(store, var, 0), _chunk_file(store, var, 2)
+        da, db = a.read_bytes(), b.read_bytes()
+        a.write_bytes(db)
+        b.write_bytes(da)
+    ds, starts = _resume_counting(store, monkeypatch)
+    assert starts == [0, 4]  # exactly the two swapped chunks
+    np.testing.assert_array_equal(ds.critical_deviation.values,
+                                  reference.critical_deviation.values)
+
+
+def test_a_chunk_from_another_run_is_recomputed(tmp_path, store, reference, monkeypatch):
+    other = tmp_path / "other.zarr"
+    sweep.torsional_run(amplitudes=A, frequencies=B, horizon=6.0).run(store=other, workers=0,
+                                                                      chunk=CHUNK)
+    for var in sweep._MAP_VARS:  # chunk 1 of a run with another horizon, and its seal
+        _chunk_file(store, var, 1).write_bytes(_chunk_file(other, var, 1).read_bytes())
+    _chunk_file(store, "seal", 1).write_bytes(_chunk_file(other, "seal", 1).read_bytes())
+    ds, starts = _resume_counting(store, monkeypatch)
+    assert starts == [2]
+    np.testing.assert_array_equal(ds.critical_deviation.values,
+                                  reference.critical_deviation.values)
+
+
+@pytest.mark.parametrize("damage", ["bitflip", "directory", "empty"])
+def test_damaged_flags_and_seals_are_recomputed(store, reference, monkeypatch, damage):
+    for var in ("done", "seal"):
+        f = _chunk_file(store, var, 1)
+        if damage == "bitflip":
+            raw = bytearray(f.read_bytes())
+            raw[0] ^= 0xFF
+            f.write_bytes(bytes(raw))
+        elif damage == "directory":
+            f.unlink()
+            f.mkdir()
+        else:
+            f.write_bytes(b"")
+    try:
+        ds, starts = _resume_counting(store, monkeypatch)
+    except (RunError, ParameterError) as exc:  # refused in one line is allowed too
+        assert "\n" not in str(exc)
+        return
+    assert 2 in starts
+    np.testing.assert_array_equal(ds.critical_deviation.values,
+                                  reference.critical_deviation.values)
