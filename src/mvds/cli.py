@@ -371,10 +371,19 @@ def _cmd_map(args) -> int:
         read_text(args.study, "study file")  # exists, is a file, readable, UTF-8
     elif args.study is not None:
         raise CLIError("--study is only for 'mvds map study'")
+    if args.worst_phase and args.kind not in ("torsional", "coupled"):
+        raise CLIError(f"--worst-phase is for the maps with a torsional term (torsional, "
+                       f"coupled), not {args.kind!r} (a study file: quantity = "
+                       "\"critical_worst_phase\")")
     maps = _maps.paper_maps(args.kind, design, speed, quick=args.quick, study=args.study,
                             friction=(None if args.kind == "study" and not _friction_given(args)
                                       else _friction_model(args)), horizon=horizon,
                             tolerance=tol)
+    if args.worst_phase:
+        from . import quantities
+
+        for pm in maps:
+            pm.run.quantity = quantities.WORST_PHASE
     out = None if args.out is None else output_dir(args.out, "--out")
     progress = sys.stderr.isatty() and not args.json
     results, written, elapsed = {}, [], 0.0
@@ -678,6 +687,10 @@ def _add_map_parser(sub) -> None:
     mp.add_argument("--duration", metavar="TIME", help='horizon per simulation (default 20 s)')
     mp.add_argument("--tolerance", metavar="ANGLE", help='bracket width (default "0.005 deg")')
     mp.add_argument("--quick", action="store_true", help="coarse grid (same figures)")
+    mp.add_argument("--worst-phase", action="store_true",
+                    help="torsional, coupled: the critical angle at the worst phase C of "
+                         "Eq. (33) per point (12 phases, then a batched refinement) instead of "
+                         "C = 0; the map keeps the C = 0 value and the worst phase too")
     mp.add_argument("--workers", type=workers_arg, metavar="N",
                     help="local worker processes (default 0: in this process, on all cores "
                     "with numba threads)")

@@ -335,3 +335,104 @@ STEERING = register(PointQuantity(
     summarise=lambda results: {**_outcome_counts(results), **_steering_range(results)},
     describe=lambda summary: [*_describe_outcomes(summary), _describe_steering(summary)],
 ))
+
+
+# ------------------------------------------------------------------ the worst torsional phase
+#: Phases over one cycle the worst-phase quantity samples, and its refinement rounds.
+WORST_PHASE_POINTS = 12
+WORST_PHASE_ROUNDS = 5
+
+
+def _with_phase(drive, c):
+    """``drive`` with the phase of its one torsional term set to ``c`` (rad); None when it
+    has no torsional term with an amplitude (the phase does not matter there)."""
+    import dataclasses
+
+    from .drive import Drive
+    from .parameters import TorsionalVibration
+
+    ks = [k for k, t in enumerate(drive.shell)
+          if isinstance(t, TorsionalVibration) and t.amplitude > 0]
+    if len(ks) != 1:
+        return None
+    shell = list(drive.shell)
+    shell[ks[0]] = dataclasses.replace(shell[ks[0]], phase=float(c % (2 * math.pi)))
+    return Drive(tuple(shell), drive.axial)
+
+
+def _worst_phase(design, speed, points, *, friction, contact, horizon, tolerance, scan):
+    """The critical angle at the worst phase C of each point's torsional term: a scan of
+    :data:`WORST_PHASE_POINTS` phases for all points in one batched search, then
+    :data:`WORST_PHASE_ROUNDS` rounds of a batched ternary search between the worst sample's
+    neighbours (the bracket shrinks to (2/3)^5 of two sample steps, 5 deg)."""
+    from .batch import search_many
+    from .simulation import point_drive
+
+    drives = [point_drive(pt, speed) for pt in points]
+    n, P = len(points), WORST_PHASE_POINTS
+    phases = np.linspace(0.0, 2 * math.pi, P, endpoint=False)
+    vib = [_with_phase(d, 0.0) is not None for d in drives]
+    sims = np.zeros(n, dtype=np.int64)
+
+    def batch(pairs):  # [(point index, phase or None)] -> critical angles
+        pts = []
+        for i, c in pairs:
+            pt = {k: v for k, v in points[i].items() if k not in ("drive", "torsional",
+                                                                 "speed", "profile", "axial")}
+            pt["drive"] = drives[i] if c is None else _with_phase(drives[i], c)
+            pts.append(pt)
+        r = search_many(design, speed, pts, friction=friction, contact=contact,
+                        horizon=horizon, tolerance=tolerance, scan=scan)
+        for (i, _c), s in zip(pairs, r["simulations"], strict=True):
+            sims[i] += int(s)
+        return np.asarray(r["critical"], dtype=float), r
+
+    pairs = [(i, c) for i in range(n) for c in (phases if vib[i] else [None])]
+    crit, first = batch(pairs)
+    worst = np.full(n, np.nan)
+    at_zero = np.full(n, np.nan)
+    best_c = np.zeros(n)
+    trans = np.zeros(n, dtype=np.int64)
+    k = 0
+    for i in range(n):
+        m = P if vib[i] else 1
+        v = crit[k:k + m]
+        at_zero[i] = v[0]
+        trans[i] = int(np.max(np.asarray(first["transitions"])[k:k + m]))
+        if np.isfinite(v).any():
+            j = int(np.nanargmax(v))
+            worst[i], best_c[i] = v[j], (phases[j] if vib[i] else 0.0)
+        k += m
+    step = 2 * math.pi / P
+    lo, hi = best_c - step, best_c + step
+    todo = [i for i in range(n) if vib[i] and np.isfinite(worst[i])]
+    for _ in range(WORST_PHASE_ROUNDS if todo else 0):
+        m1 = lo + (hi - lo) / 3
+        m2 = hi - (hi - lo) / 3
+        v, _r = batch([(i, c) for i in todo for c in (m1[i], m2[i])])
+        for q, i in enumerate(todo):
+            a, b = v[2 * q], v[2 * q + 1]
+            for c, val in ((m1[i], a), (m2[i], b)):
+                if np.isfinite(val) and val > worst[i]:
+                    worst[i], best_c[i] = val, c
+            if not np.isfinite(b) or (np.isfinite(a) and a >= b):
+                hi[i] = m2[i]
+            else:
+                lo[i] = m1[i]
+    return {"critical_deviation": worst, "worst_phase": np.mod(best_c, 2 * math.pi),
+            "critical_at_zero_phase": at_zero, "transitions": trans, "simulations": sims}
+
+
+WORST_PHASE = register(PointQuantity(
+    "critical_worst_phase",
+    "the critical deviation angle at the worst phase C of the torsional term (Eq. 33): "
+    f"{WORST_PHASE_POINTS} phases, then a batched ternary refinement",
+    (Variable("critical_deviation", "f8", "rad",
+              "critical deviation angle at the worst torsional phase"),
+     Variable("worst_phase", "f8", "rad", "the worst phase C of Eq. (33)"),
+     Variable("critical_at_zero_phase", "f8", "rad", "critical deviation angle at C = 0"),
+     Variable("transitions", "i8", "1", "largest outcome changes in a coarse scan"),
+     Variable("simulations", "i8", "1", "simulations of the point")),
+    _worst_phase,
+    lambda data: bool(np.all(np.asarray(data["simulations"]) >= 1)),
+))
