@@ -530,21 +530,7 @@ class MapRun:
                        unit="chunk", desc=f"map {self.kind}")
         failures = {}
 
-        targets = self._writers(g)
-        fp = g.attrs["fingerprint"]
-        dtypes = {v.name: np.int64 if v.dtype == "i8" else np.float64
-                  for v in self.quantity.variables}
-
-        def write(res):
-            sl = slice(res["start"], res["stop"])
-            i = res["start"] // chunk
-            vals = {name: np.asarray(res[name], dtype=dtypes[name]) for name in targets}
-            for name, arr in targets.items():
-                arr[sl] = vals[name]
-            g["seal"][i] = chunk_seal(fp, i, vals, self.quantity.names)
-            g["done"][i] = True  # after the data and its seal: completion record
-            if bar is not None:
-                bar.update(1)
+        write = self._chunk_writer(g, chunk, bar)
 
         bounds = {i: (i * chunk, min(n, (i + 1) * chunk)) for i in todo}
         try:
@@ -562,6 +548,27 @@ class MapRun:
         ds.attrs["elapsed_s"] = time.perf_counter() - t0
         ds.attrs["damaged_chunks_recomputed"] = len(damaged)
         return ds
+
+    def _chunk_writer(self, g, chunk: int, bar):
+        """The function that stores one computed chunk: its data, then its seal
+        (:func:`chunk_seal`), then its completion flag."""
+        targets = self._writers(g)
+        fp = g.attrs["fingerprint"]
+        dtypes = {v.name: np.int64 if v.dtype == "i8" else np.float64
+                  for v in self.quantity.variables}
+
+        def write(res):
+            sl = slice(res["start"], res["stop"])
+            i = res["start"] // chunk
+            vals = {name: np.asarray(res[name], dtype=dtypes[name]) for name in targets}
+            for name, arr in targets.items():
+                arr[sl] = vals[name]
+            g["seal"][i] = chunk_seal(fp, i, vals, self.quantity.names)
+            g["done"][i] = True  # after the data and its seal: completion record
+            if bar is not None:
+                bar.update(1)
+
+        return write
 
     def _writers(self, g) -> dict:
         """The quantity's arrays to write chunks into. Arrays opened from a store forget their

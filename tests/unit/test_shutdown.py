@@ -82,8 +82,8 @@ def test_unreachable_scheduler_is_one_line_with_advice(capsys):
     with pytest.raises(RunError, match=r"cannot reach the Dask scheduler .* without --scheduler"):
         _tiny().run(scheduler="tcp://127.0.0.1:9", connect_timeout=1.0)
     assert main(["map", "torsional", "--quick", "--scheduler", "not an address"]) == 2
-    err = capsys.readouterr().err
-    assert len(err.strip().splitlines()) == 1 and "cannot reach the Dask scheduler" in err
+    err = capsys.readouterr().err  # refused before any work: not an address at all
+    assert len(err.strip().splitlines()) == 1 and "is not a scheduler address" in err
 
 
 def _local_cluster(**kw):

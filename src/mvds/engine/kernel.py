@@ -407,15 +407,13 @@ def slip_step(t, th, om, k1, h, h_resume, at_min, sgn, led, m, cfg, sh, fn, buf,
         return t, th, om, k1, h * max(0.2, 0.9 * err ** -0.2), h_resume, at_min, False, sgn, \
             False
     g = _events(t + h, th1, om1, k7, sgn, led, m, sh)
-    triggered = False
-    for ev in range(EV_MIN):
-        if g[ev] <= 0.0:
-            triggered = True
+    triggered = (g[EV_REL] <= 0.0 or g[EV_TURN] <= 0.0 or g[EV_UP] <= 0.0
+                 or g[EV_DOWN] <= 0.0 or g[EV_TOP] <= 0.0)  # any event but EV_MIN
     # a minimum of the relative velocity inside the step: g_min > 0 at the start, <= 0 at the
     # end (the start value only when the end value asks for it)
+    ev_min = led.n_steps * 0 + EV_MIN  # computed, not a literal: see _first_event
     relmin = (not at_min and g[EV_MIN] <= 0.0
-              and _event_value(led.n_steps * 0 + EV_MIN, t, th, om, k1, sgn, led, m, sh)
-              > 0.0)  # EV_MIN computed: see _first_event
+              and _event_value(ev_min, t, th, om, k1, sgn, led, m, sh) > 0.0)
     if triggered or relmin:
         return _event_step(t, th, om, k1, h, h_resume, g, relmin, st, (th1, om1, k7), sgn,
                            led, m, cfg, sh, fn, buf, ring)
