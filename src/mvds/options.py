@@ -89,11 +89,14 @@ def build(args):
     op : dict
         Operation fields given (``deviation`` rad, ``speed`` rad/s).
     """
-    from .parameters import Design, Operation, ParameterError, load_toml
+    from .parameters import Design, Operation, ParameterError, is_static_ratio, load_toml
 
     allowed = OPERATION_USE[args.command]
+    ratio = {}  # mu_s / mu_d, by where it came from
     if args.config is not None:
         design_map, op_map = load_toml(args.config)
+        if "valve_static_friction_ratio" in design_map:
+            ratio["config file"] = design_map.pop("valve_static_friction_ratio")
         sources = {**{Design.spec(k).name: ("config file", k) for k in design_map},
                    **{Operation.spec(k).name: ("config file", k) for k in op_map}}
         design_map = {Design.spec(k).name: v for k, v in design_map.items()}
@@ -115,6 +118,12 @@ def build(args):
 
     for item in args.set:
         key, value = _split_set(item)
+        if is_static_ratio(key):
+            if "command line" in ratio:
+                raise ParameterError("valve_static_friction_ratio given twice on the command "
+                                     "line; keep one")
+            ratio["command line"] = value
+            continue
         if _friction_key(key):
             if "friction" not in vars(args):
                 raise ParameterError(f"--set {key}: a friction-law parameter does not apply to "
@@ -140,6 +149,7 @@ def build(args):
                    else "it takes no operation parameters")
             raise ParameterError(f"{shown} does not apply to 'mvds {args.command}' ({why}; "
                                  f"{use})")
+    design_map = _static_ratio(design_map, ratio, sources)
     design = Design.from_mapping(design_map)
     op = {}
     for key, raw in op_map.items():
@@ -147,6 +157,28 @@ def build(args):
         op[name] = si
     Operation(**op)  # validate the ranges (deviation 0..90 deg, speed 0..MAX_SPEED)
     return design, op
+
+
+def _static_ratio(design_map: dict, ratio: dict, sources: dict) -> dict:
+    """mu_s from ``valve_static_friction_ratio`` (``ratio``: where -> value as typed): the
+    command line overrides the config file, a ratio overrides a mu_s of the other level and
+    the other way round; both at one level is an error."""
+    from .parameters import ParameterError, parse_static_ratio, resolve_static_ratio
+
+    if not ratio:
+        return design_map
+    level = "command line" if "command line" in ratio else "config file"
+    mu_s_from = sources.get("valve_static_friction", (None,))[0]
+    if mu_s_from == level:
+        raise ParameterError(f"valve_static_friction and valve_static_friction_ratio both "
+                             f"given on the {level}: mu_s is either a value or a ratio of "
+                             "mu_d; keep one")
+    if mu_s_from == "command line":  # --set mu_s overrides the config file's ratio
+        return design_map
+    r = parse_static_ratio(ratio[level], "--set valve_static_friction_ratio"
+                           if level == "command line" else "config file")
+    rest = {k: v for k, v in design_map.items() if k != "valve_static_friction"}
+    return resolve_static_ratio(rest, r, level)
 
 
 def _split_set(item: str) -> tuple[str, str]:

@@ -32,6 +32,7 @@ __all__ = [
     "MAX_FREQUENCY",
     "MAX_SPEED",
     "MAX_TOLERANCE",
+    "STATIC_RATIO_KEYS",
     "AxialVibration",
     "ContactModel",
     "Design",
@@ -43,10 +44,14 @@ __all__ = [
     "SolverSettings",
     "TorsionalVibration",
     "check_search_option",
+    "is_static_ratio",
     "load_toml",
     "paper",
     "parse_initial_angle",
     "parse_search_option",
+    "parse_static_ratio",
+    "resolve_static_ratio",
+    "static_ratio_changes",
     "table1_sample",
 ]
 
@@ -516,7 +521,8 @@ class Design(_Params):
         if ms is not None:
             raise ParameterError(
                 f"valve_static_friction = {ms:g} is not allowed: Coulomb friction needs "
-                f"valve_static_friction >= valve_friction = {md:g} (set mu_s too)"
+                f"valve_static_friction >= valve_friction = {md:g} (set mu_s too, or "
+                "valve_static_friction_ratio)"
             )
         self._warn_ranges()
 
@@ -528,7 +534,7 @@ class Design(_Params):
             if out.any():
                 spec = self.spec(name)
                 f = units.factor(spec.unit, spec.display)
-                what = (f"{float(v) * f:g} {spec.display}" if v.ndim == 0
+                what = (f"{float(v) * f:g} {spec.display}".rstrip() if v.ndim == 0
                         else f"{int(out.sum())} of {v.size} values")
                 warnings.warn(
                     f"{name} = {what} is outside the paper's Table 1 range "
@@ -1018,6 +1024,100 @@ class SolverSettings(_Params):
     max_points: float = 20000.0
 
 
+#: Input names of mu_s given as a ratio of mu_d (what users think in: "mu_s/mu_d = 1.25").
+STATIC_RATIO_KEYS = ("valve_static_friction_ratio", "mu_s/mu_d")
+
+
+def is_static_ratio(key: str) -> bool:
+    """True if ``key`` names mu_s as a ratio of mu_d (:data:`STATIC_RATIO_KEYS`).
+
+    Parameters
+    ----------
+    key : str
+        An input name.
+    """
+    return key.strip() in STATIC_RATIO_KEYS
+
+
+def parse_static_ratio(raw, where: str = "valve_static_friction_ratio") -> float:
+    """mu_s / mu_d as typed: a finite number >= 1 (Coulomb friction needs mu_s >= mu_d).
+
+    Parameters
+    ----------
+    raw : str or float
+        The value (dimensionless).
+    where : str
+        Message prefix.
+
+    Returns
+    -------
+    float
+    """
+    try:
+        r = units.parse(raw, "", where)
+    except units.UnitError as exc:
+        raise ParameterError(str(exc)) from None
+    if not (math.isfinite(r) and 1.0 <= r <= 100.0):
+        raise ParameterError(f"{where}: valve_static_friction_ratio = {raw!r} is not allowed: "
+                             "mu_s / mu_d must be within 1 .. 100 (mu_s >= mu_d)")
+    return r
+
+
+def static_ratio_changes(changes: dict, base, ratio) -> dict:
+    """``changes`` with mu_s = ``ratio`` x mu_d for every design (mu_d from ``changes`` where
+    it varies, else ``base``'s): the rule of ``valve_static_friction_ratio``, applied to each
+    sample or candidate of a study, not once to the base design.
+
+    Parameters
+    ----------
+    changes : dict
+        Design field -> values (SI).
+    base : Design
+        The fields not in ``changes``.
+    ratio : float or None
+        mu_s / mu_d (None: ``changes`` unchanged).
+
+    Returns
+    -------
+    dict
+    """
+    if ratio is None:
+        return changes
+    if "valve_static_friction" in changes:
+        raise ParameterError("valve_static_friction and valve_static_friction_ratio both "
+                             "given: mu_s is either a value or a ratio of mu_d; keep one")
+    mu_d = changes.get("valve_friction", base.valve_friction)
+    return {**changes, "valve_static_friction": ratio * np.asarray(mu_d, dtype=float)
+            if np.ndim(mu_d) else ratio * float(mu_d)}
+
+
+def resolve_static_ratio(design_map: dict, ratio, where: str) -> dict:
+    """A design mapping (field name -> text or number) with mu_s set from ``ratio`` x its
+    mu_d (Table 2's when not given); ``ratio`` None: unchanged.
+
+    Parameters
+    ----------
+    design_map : dict
+        Field name -> value as typed.
+    ratio : float or None
+        mu_s / mu_d.
+    where : str
+        Message prefix (what gave both).
+
+    Returns
+    -------
+    dict
+    """
+    if ratio is None:
+        return design_map
+    if "valve_static_friction" in design_map:
+        raise ParameterError(f"{where}: valve_static_friction and valve_static_friction_ratio "
+                             "both given: mu_s is either a value or a ratio of mu_d; keep one")
+    mu_d = (Design.parse_value("valve_friction", design_map["valve_friction"])[1]
+            if "valve_friction" in design_map else Design().valve_friction)
+    return {**design_map, "valve_static_friction": ratio * mu_d}
+
+
 def load_toml(path) -> tuple[dict[str, Any], dict[str, Any]]:
     """Read a design file: returns the (design, operation) mappings of text values.
 
@@ -1047,6 +1147,13 @@ def load_toml(path) -> tuple[dict[str, Any], dict[str, Any]]:
     seen: dict[str, str] = {}
 
     def put(cls, key, value, where):
+        if cls is Design and is_static_ratio(key):  # mu_s as a ratio of mu_d
+            if "valve_static_friction_ratio" in seen:
+                raise ParameterError(f"config file {str(path)!r}: valve_static_friction_ratio "
+                                     "given twice; keep one")
+            seen["valve_static_friction_ratio"] = key
+            design["valve_static_friction_ratio"] = value
+            return
         if not cls.knows(key):
             raise ParameterError(
                 f"config file {str(path)!r}: unknown parameter {key!r}{where}; allowed: "
@@ -1068,7 +1175,7 @@ def load_toml(path) -> tuple[dict[str, Any], dict[str, Any]]:
             cls = Design if key == "design" else Operation
             for k, v in value.items():
                 put(cls, k, v, f" in [{key}]")
-        elif Design.knows(key):
+        elif Design.knows(key) or is_static_ratio(key):
             put(Design, key, value, "")
         elif Operation.knows(key):
             put(Operation, key, value, "")

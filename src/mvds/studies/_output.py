@@ -148,7 +148,36 @@ def base_design(config: str | None, sets) -> Design:
     Design
         A scalar design (SI).
     """
+    design, _ratio = base_design_and_ratio(config, sets)
+    return design
+
+
+def base_design_and_ratio(config: str | None, sets) -> tuple[Design, float | None]:
+    """:func:`base_design` and the ``valve_static_friction_ratio`` given (mu_s / mu_d, from
+    the command line, else the config file; None), which a study applies to every sample
+    (:func:`mvds.parameters.static_ratio_changes`).
+
+    Parameters
+    ----------
+    config : str or None
+        TOML design file.
+    sets : list of str
+        ``NAME=VALUE`` overrides.
+
+    Returns
+    -------
+    (Design, float or None)
+    """
+    from ..parameters import is_static_ratio, parse_static_ratio
+
     design_map, op_map = ({}, {}) if not config else load_toml(config)
+    ratio = None
+    if "valve_static_friction_ratio" in design_map:
+        ratio = parse_static_ratio(design_map.pop("valve_static_friction_ratio"),
+                                   f"--config {config!r}")
+        if "valve_static_friction" in {Design.spec(k).name for k in design_map}:
+            raise ParameterError(f"--config {config!r}: valve_static_friction and "
+                                 "valve_static_friction_ratio both given; keep one")
     if op_map:
         raise ParameterError(f"--config {config!r}: operating values {sorted(op_map)} are "
                              "not used here; give the speed in the spec's [output] table")
@@ -161,13 +190,30 @@ def base_design(config: str | None, sets) -> Design:
             raise ParameterError(f"--set {item!r}: expected NAME=VALUE, e.g. "
                                  'block_radius="45 mm"')
         key, value = (s.strip() for s in item.split("=", 1))
+        if is_static_ratio(key):  # overrides a config mu_s or ratio
+            if "valve_static_friction_ratio" in given:
+                raise ParameterError("valve_static_friction_ratio given twice on the command "
+                                     "line; keep one")
+            given["valve_static_friction_ratio"] = key
+            ratio = parse_static_ratio(value, "--set valve_static_friction_ratio")
+            design_map.pop("valve_static_friction", None)
+            continue
         name = Design.spec(key).name  # raises for an unknown name, listing the allowed ones
         if name in given:
             raise ParameterError(f"{name} given twice on the command line (--set "
                                  f"{given[name]} and --set {key}); keep one")
         given[name] = key
         design_map[name] = value
-    return Design.from_mapping(design_map)
+        if name == "valve_static_friction":  # --set mu_s overrides a config ratio
+            if "valve_static_friction_ratio" in given:
+                raise ParameterError("valve_static_friction and valve_static_friction_ratio "
+                                     "both given on the command line; keep one")
+            ratio = None
+    if ratio is not None:
+        design_map = {**design_map, "valve_static_friction": ratio * (
+            Design.parse_value("valve_friction", design_map["valve_friction"])[1]
+            if "valve_friction" in design_map else Design().valve_friction)}
+    return Design.from_mapping(design_map), ratio
 
 
 def add_spec_arguments(p: argparse.ArgumentParser, spec_help: str = "TOML spec file "

@@ -46,7 +46,14 @@ import numpy as np
 
 from .. import analytic
 from ..files import save_csv, save_figure, save_netcdf, save_text
-from ..parameters import Design, ParameterError, RangeWarning
+from ..parameters import (
+    Design,
+    ParameterError,
+    RangeWarning,
+    is_static_ratio,
+    parse_static_ratio,
+    static_ratio_changes,
+)
 from . import spec as specmod
 from .evaluate import Conditions, evaluate
 
@@ -184,6 +191,9 @@ class DesignSpec:
         docs/theory.md, section 23.6).
     curve : (float, float)
         Top and step of the steering curve of the well check, rad.
+    static_ratio : float, optional
+        ``[fixed] valve_static_friction_ratio``: mu_s = ratio x mu_d for every candidate and
+        uncertain point (mu_d may be a bound or uncertain).
     """
 
     max_critical_deviation: float
@@ -203,6 +213,7 @@ class DesignSpec:
     well_requirements: dict = field(default_factory=dict)
     critical_requirement: float | None = None
     curve: tuple = (CURVE_KEYS["curve_top"], CURVE_KEYS["curve_step"])
+    static_ratio: float | None = None
 
     @classmethod
     def from_file(cls, path) -> DesignSpec:
@@ -290,7 +301,11 @@ class DesignSpec:
             raise ParameterError(f"{where} [bounds]: needs at least one free design variable, "
                                  "e.g. block_radius = [\"30 mm\", \"46 mm\"]")
         fixed = {}
+        ratio = None
         for key, raw in specmod.table(data, "fixed", where).items():
+            if is_static_ratio(key):  # mu_s follows every candidate's mu_d
+                ratio = parse_static_ratio(raw, f"{where} [fixed]")
+                continue
             fname, v = specmod.design_value(key, raw, f"{where} [fixed]")
             specmod.warn_table1(fname, v, v, f"{where} [fixed]")
             fixed[fname] = v
@@ -304,8 +319,12 @@ class DesignSpec:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", RangeWarning)
             try:
-                base = Design().replace(**fixed)
-                specmod.check_corners(base, {**bounds, **uncertain})
+                if ratio is not None and ("valve_static_friction" in {**fixed, **bounds,
+                                                                      **uncertain}):
+                    raise ParameterError("valve_static_friction and "
+                                         "valve_static_friction_ratio both given; keep one")
+                base = Design().replace(**static_ratio_changes(fixed, Design(), ratio))
+                specmod.check_corners(base, {**bounds, **uncertain}, ratio=ratio)
             except ParameterError as exc:
                 raise ParameterError(f"{where}: {exc}") from None
         constraints = []
@@ -349,7 +368,7 @@ class DesignSpec:
             friction = specmod.friction_table(data["friction"], f"{where} [friction]")
         return cls(crit, speeds, tuple(tors), tuple(axial), uncertain, bounds, base,
                    tuple(constraints), objective, search, where, friction, drives, well,
-                   well_req, given, curve)
+                   well_req, given, curve, ratio)
 
     @property
     def cases(self) -> list[tuple[str, object, object]]:
@@ -580,10 +599,11 @@ class _Problem:
         ch = {k: np.repeat(X[:, i], p) for i, k in enumerate(self.names)}
         for j, k in enumerate(self.unames):
             ch[k] = np.tile(U[:, j], n)
-        return ch
+        return static_ratio_changes(ch, self.spec.base, self.spec.static_ratio)
 
     def derived(self, X: np.ndarray) -> dict:
-        ch = {k: X[:, i] for i, k in enumerate(self.names)}
+        ch = static_ratio_changes({k: X[:, i] for i, k in enumerate(self.names)},
+                                  self.spec.base, self.spec.static_ratio)
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", RangeWarning)
             d = self.spec.base.replace(**ch)
@@ -1320,8 +1340,9 @@ def _solve(sp: DesignSpec, workers, scheduler, verify: bool, t0: float) -> Desig
     ufields = dict(zip(prob.unames, worst_u.tolist(), strict=True))
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RangeWarning)
-        best_design = sp.base.replace(**dict(zip(prob.names, x_best.tolist(), strict=True)),
-                                      **ufields)
+        best_design = sp.base.replace(**static_ratio_changes(
+            {**dict(zip(prob.names, x_best.tolist(), strict=True)), **ufields}, sp.base,
+            sp.static_ratio))
     stages["worst_case_confirmation"] = time.perf_counter() - t0 - sum(stages.values())
     verification = None
     reported = worst_v

@@ -196,7 +196,8 @@ def _designs(base: Design, changes: dict) -> tuple[Design, dict, int]:
 
 def evaluate(quantity: str, base: Design | None = None, changes: dict | None = None,
              conditions: Conditions | None = None, *, workers: int | None = 0,
-             scheduler=None, chunk: int | None = None, progress: bool = False) -> Evaluation:
+             scheduler=None, chunk: int | None = None, progress: bool = False,
+             static_ratio: float | None = None) -> Evaluation:
     """Evaluate ``quantity`` for every design ``base`` + ``changes``.
 
     Parameters
@@ -219,6 +220,9 @@ def evaluate(quantity: str, base: Design | None = None, changes: dict | None = N
         Designs per task (default: all at once in-process, a few tasks per worker otherwise).
     progress : bool
         Show a progress bar (simulated only).
+    static_ratio : float, optional
+        mu_s / mu_d of every design (``valve_static_friction_ratio``): mu_s follows each
+        design's mu_d (:func:`mvds.parameters.static_ratio_changes`).
 
     Returns
     -------
@@ -232,7 +236,10 @@ def evaluate(quantity: str, base: Design | None = None, changes: dict | None = N
     if base.shape != ():
         raise ParameterError("evaluate: base must be a scalar Design; put arrays in changes")
     cond = Conditions() if conditions is None else conditions
-    design, arrays, n = _designs(base, dict(changes or {}))
+    from ..parameters import static_ratio_changes
+
+    design, arrays, n = _designs(base, static_ratio_changes(dict(changes or {}), base,
+                                                            static_ratio))
     t0 = time.perf_counter()
     if quantity in ("alpha_c", "alpha_crit"):
         with np.errstate(invalid="ignore"), warnings.catch_warnings():

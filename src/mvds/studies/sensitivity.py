@@ -358,7 +358,8 @@ def sensitivity(ranges: dict, quantity: str = "alpha_c", base: Design | None = N
                 samples: int | None = None, seed: int | None = 0, second_order: bool = False,
                 nan_policy: str = "refuse", num_levels: int = 4, conf_level: float = 0.95,
                 resamples: int = 100, workers: int | None = 0, scheduler=None,
-                chunk: int | None = None, progress: bool = False) -> SensitivityResult:
+                chunk: int | None = None, progress: bool = False,
+                static_ratio: float | None = None) -> SensitivityResult:
     """Global sensitivity indices of ``quantity`` over uniform design ranges.
 
     Parameters
@@ -394,6 +395,8 @@ def sensitivity(ranges: dict, quantity: str = "alpha_c", base: Design | None = N
     workers, scheduler, chunk, progress
         Passed to :func:`mvds.studies.evaluate.evaluate` (``critical_deviation``).
 
+    static_ratio : float, optional
+        mu_s / mu_d of every sample (``valve_static_friction_ratio``; :func:`evaluate`).
     Returns
     -------
     SensitivityResult
@@ -457,7 +460,7 @@ def sensitivity(ranges: dict, quantity: str = "alpha_c", base: Design | None = N
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RangeWarning)
         ev = evaluate(quantity, base, changes, cond, workers=workers, scheduler=scheduler,
-                      chunk=chunk, progress=progress)
+                      chunk=chunk, progress=progress, static_ratio=static_ratio)
     t2 = time.perf_counter()
     values = ev.values
     bad = ev.no_solution
@@ -602,8 +605,8 @@ def run(args) -> int:
     ranges, quantity, cond, policy = load_spec(args.spec)
     policy = args.nan_policy or policy or "refuse"
     uo.check_parallel(args, quantity)
-    base = uo.base_design(args.config, args.set)
-    sp.check_corners(base, ranges, f"spec file {str(args.spec)!r} [ranges]")
+    base, ratio = uo.base_design_and_ratio(args.config, args.set)
+    sp.check_corners(base, ranges, f"spec file {str(args.spec)!r} [ranges]", ratio)
     n = DEFAULT_SAMPLES[args.method] if args.samples is None else args.samples
     d = len(ranges)
     if args.method == "sobol":
@@ -621,7 +624,7 @@ def run(args) -> int:
                       seed=args.seed, second_order=args.second_order, nan_policy=policy,
                       resamples=args.resamples, workers=args.workers, scheduler=args.scheduler,
                       chunk=uo.progress_chunk(evals, show, args.workers, args.scheduler),
-                      progress=show)
+                      progress=show, static_ratio=ratio)
     if args.out:
         out = pathlib.Path(args.out)
         out.mkdir(parents=True, exist_ok=True)

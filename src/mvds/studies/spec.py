@@ -191,7 +191,7 @@ def warn_table1(name: str, lo: float, hi: float, where: str) -> None:
                   f"range [{tlo * f:g}, {thi * f:g}]{unit}", RangeWarning, stacklevel=2)
 
 
-def check_corners(base: Design, ranges: dict, where: str = "") -> None:
+def check_corners(base: Design, ranges: dict, where: str = "", ratio=None) -> None:
     """Every corner of the box of ``ranges`` on ``base`` must be a valid design: the rules
     that join fields (mu_s >= mu_p, r_E < r_S), checked after the spec's values are merged.
 
@@ -203,7 +203,11 @@ def check_corners(base: Design, ranges: dict, where: str = "") -> None:
         field -> (low, high), SI.
     where : str
         Message prefix (the file and table).
+    ratio : float, optional
+        mu_s / mu_d of every design (``valve_static_friction_ratio``): mu_s follows mu_d.
     """
+    from ..parameters import static_ratio_changes
+
     names = list(ranges)
     if not names:
         return
@@ -214,8 +218,9 @@ def check_corners(base: Design, ranges: dict, where: str = "") -> None:
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", RangeWarning)
-            base.replace(**{k: np.where(idx[i] == 0, ranges[k][0], ranges[k][1])
-                            for i, k in enumerate(names)})
+            base.replace(**static_ratio_changes(
+                {k: np.where(idx[i] == 0, ranges[k][0], ranges[k][1])
+                 for i, k in enumerate(names)}, base, ratio))
     except ParameterError as exc:
         pre = f"{where}: " if where else ""
         raise ParameterError(f"{pre}at a corner of the ranges, {exc}") from None

@@ -467,7 +467,8 @@ def uncertainty(distributions: dict, quantity: str = "alpha_c", base: Design | N
                 replicates: int = DEFAULT_REPLICATES, threshold: float | None = None,
                 quantiles=QUANTILES, conf_level: float = 0.95, workers: int | None = 0,
                 scheduler=None, chunk: int | None = None,
-                progress: bool = False) -> UncertaintyResult:
+                progress: bool = False,
+                static_ratio: float | None = None) -> UncertaintyResult:
     """Propagate input distributions to ``quantity``.
 
     Parameters
@@ -499,6 +500,8 @@ def uncertainty(distributions: dict, quantity: str = "alpha_c", base: Design | N
     workers, scheduler, chunk, progress
         Passed to :func:`mvds.studies.evaluate.evaluate` (``critical_deviation``).
 
+    static_ratio : float, optional
+        mu_s / mu_d of every sample (``valve_static_friction_ratio``; :func:`evaluate`).
     Returns
     -------
     UncertaintyResult
@@ -567,7 +570,7 @@ def uncertainty(distributions: dict, quantity: str = "alpha_c", base: Design | N
                     f"design cannot take: {exc} (use truncnorm, or narrow the distribution)"
                 ) from None
     ev = evaluate(quantity, base, inputs, cond, workers=workers, scheduler=scheduler,
-                  chunk=chunk, progress=progress)
+                  chunk=chunk, progress=progress, static_ratio=static_ratio)
     y = np.where(ev.no_solution, np.inf, np.degrees(ev.values))
     thr = None if threshold is None else math.degrees(threshold)
     pooled = _estimates(y, quantiles, thr)
@@ -716,7 +719,7 @@ def run(args) -> int:
 
     dists, quantity, cond, thr = load_spec(args.spec)
     uo.check_parallel(args, quantity)
-    base = uo.base_design(args.config, args.set)
+    base, ratio = uo.base_design_and_ratio(args.config, args.set)
     n = DEFAULT_SAMPLES if args.samples is None else args.samples
     kind = "searches" if quantity == "critical_deviation" else "evaluations"
     show = quantity == "critical_deviation" and uo.progress_wanted(args)
@@ -727,7 +730,7 @@ def run(args) -> int:
                       sampler=args.sampler, replicates=args.replicates, threshold=thr,
                       workers=args.workers, scheduler=args.scheduler,
                       chunk=uo.progress_chunk(n, show, args.workers, args.scheduler),
-                      progress=show)
+                      progress=show, static_ratio=ratio)
     if args.out:
         out = pathlib.Path(args.out)
         out.mkdir(parents=True, exist_ok=True)
