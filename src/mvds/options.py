@@ -533,6 +533,17 @@ def max_workers() -> int:
     return max(64, 4 * (os.cpu_count() or 1))
 
 
+def _int_arg(text: str, lo: int, hi: int, rule: str) -> int:
+    """An integer option in ``lo`` .. ``hi``, else an argparse error naming ``rule``."""
+    try:
+        n = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+    if not lo <= n <= hi:
+        raise argparse.ArgumentTypeError(f"{n} is not allowed: must be {rule}")
+    return n
+
+
 def workers_arg(text: str) -> int:
     """argparse type of ``--workers``: an integer 0 .. :func:`max_workers`.
 
@@ -541,14 +552,8 @@ def workers_arg(text: str) -> int:
     text : str
         The option's text.
     """
-    try:
-        n = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
-    if not 0 <= n <= max_workers():
-        raise argparse.ArgumentTypeError(f"{n} is not allowed: must be 0 (in this process) .. "
-                                         f"{max_workers()} (local processes)")
-    return n
+    return _int_arg(text, 0, max_workers(),
+                    f"0 (in this process) .. {max_workers()} (local processes)")
 
 
 def seed_arg(text: str) -> int:
@@ -559,13 +564,7 @@ def seed_arg(text: str) -> int:
     text : str
         The option's text.
     """
-    try:
-        n = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
-    if not 0 <= n < 2**63:
-        raise argparse.ArgumentTypeError(f"{n} is not allowed: must be 0 .. 2^63 - 1")
-    return n
+    return _int_arg(text, 0, 2**63 - 1, "0 .. 2^63 - 1")
 
 
 def scheduler_arg(text: str) -> str:
@@ -590,3 +589,35 @@ def scheduler_arg(text: str) -> str:
         raise argparse.ArgumentTypeError(f"{text!r} is not a scheduler address; give "
                                          "[protocol://]host:port, e.g. tcp://host:8786")
     return addr
+
+
+def finish(summary: dict, written: list, out, as_json: bool, report, name: str) -> int:
+    """The end of a command with ``--out`` and ``--json``: ``summary`` written to
+    ``out/name`` (atomically) and listed with the other files, then printed as JSON or by
+    ``report(written)``; returns the exit status 0.
+
+    Parameters
+    ----------
+    summary : dict
+        The command's summary.
+    written : list of pathlib.Path
+        Files already written.
+    out : pathlib.Path or None
+        The output folder (None: nothing written).
+    as_json : bool
+        ``--json``.
+    report : callable
+        ``report(written)`` prints the text report.
+    name : str
+        File name of the summary in ``out``.
+    """
+    from .files import save_text
+
+    if out is not None:
+        written = [*written, save_text(out / name, dumps(summary))]
+    if as_json:
+        summary["files"] = [str(w) for w in written]
+        print(dumps(summary))
+        return 0
+    report(written)
+    return 0

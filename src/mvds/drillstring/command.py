@@ -95,7 +95,7 @@ def run(args) -> int:
         Parsed options of :func:`register`.
     """
     from ..files import output_dir
-    from ..options import dumps
+    from ..options import finish
     from .run import simulate
 
     string, speed, duration = load(args)
@@ -108,17 +108,9 @@ def run(args) -> int:
         from .run import stick_slip_threshold
 
         summary["stick_slip_threshold"] = stick_slip_threshold(string, duration=duration)
-    written = []
-    if out is not None:
-        written = write_outputs(r, out)
-        save_text(out / "summary.json", dumps(summary))
-        written.append(out / "summary.json")
-    if args.json:
-        summary["files"] = [str(w) for w in written]
-        print(dumps(summary))
-        return 0
-    _print(summary, string, written)
-    return 0
+    written = [] if out is None else write_outputs(r, out)
+    return finish(summary, written, out, args.json,
+                  lambda files: _print(summary, string, files), "summary.json")
 
 
 def write_outputs(r, out) -> list:

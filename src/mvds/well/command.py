@@ -6,7 +6,7 @@ import math
 import sys
 
 from ..errors import CLIError, ParameterError
-from ..files import save_csv, save_netcdf, save_text
+from ..files import save_csv, save_netcdf
 
 __all__ = ["plan_of", "register", "run"]
 
@@ -114,7 +114,7 @@ def run(args) -> int:
     import time
 
     from ..files import output_dir
-    from ..options import build, check_executor, dumps, run_options
+    from ..options import build, check_executor, finish, run_options
     from ..steering import revolution_check
     from .curve import steering_curve, window_of
     from .model import drill
@@ -141,17 +141,9 @@ def run(args) -> int:
     t2 = time.perf_counter()
     summary = res.summary()
     summary["elapsed_s"] = {"steering_curve": t1 - t0, "well": t2 - t1}
-    written = []
-    if out is not None:
-        written = write_outputs(res, out)
-        save_text(out / "summary.json", dumps(summary))
-        written.append(out / "summary.json")
-    if args.json:
-        summary["files"] = [str(w) for w in written]
-        print(dumps(summary))
-        return 0
-    _print(summary, res, written)
-    return 0
+    written = [] if out is None else write_outputs(res, out)
+    return finish(summary, written, out, args.json,
+                  lambda files: _print(summary, res, files), "summary.json")
 
 
 def write_outputs(res, out) -> list:
