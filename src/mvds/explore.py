@@ -125,9 +125,18 @@ def parse_design(texts: dict[str, str]):
     range_warnings : list of str
         The :class:`RangeWarning` messages (values outside Table 1).
     """
+    from .parameters import parse_static_ratio, resolve_static_ratio
+
+    texts = dict(texts)
+    ratio = _blank(texts.pop("valve_static_friction_ratio", None))
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", RangeWarning)
         try:
+            if ratio is not None:  # mu_s = ratio x mu_p: the mu_s box is not read
+                texts.pop("valve_static_friction", None)
+                texts = resolve_static_ratio(
+                    texts, parse_static_ratio(ratio, "valve_static_friction_ratio"),
+                    "the design")
             design = Design.from_mapping(texts)
         except ParameterError as exc:
             return None, str(exc), []
@@ -584,6 +593,13 @@ class Explorer:
                             description=spec.description)
             w.param.watch(lambda _e: self.update_design(), "value")
             self.fields[spec.name] = w
+        ratio = self._input("valve_static_friction_ratio",
+                            "valve_static_friction_ratio (mu_s/mu_d) [blank: mu_s as typed; a "
+                            "value sets mu_s = ratio x mu_p]", "",
+                            description="mu_s given as a ratio of mu_p (>= 1); the mu_s box "
+                                        "above is then not used")
+        ratio.param.watch(lambda _e: self.update_design(), "value")
+        self.fields["valve_static_friction_ratio"] = ratio
         self.design_status = self._html("design-status")
         self.readout = self._html("readout")
         self.fig2, c2 = self._fig_pane("fig02_theta_c")
@@ -707,6 +723,9 @@ class Explorer:
                                          "design)</div>")
             return
         self.design = design
+        if (texts.get("valve_static_friction_ratio") or "").strip():
+            warns = [*warns, f"mu_s = {design.valve_static_friction:.6g} from the ratio (the "
+                             "mu_s box is not used)"]
         self.design_status.object = "".join(
             f'<div class="mvds-range-warning" style="color:#8a6d00">warning: {_esc(w)}</div>'
             for w in warns) or '<div id="mvds-design-ok" style="color:#1b5e20">design OK</div>'

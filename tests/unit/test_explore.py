@@ -244,3 +244,14 @@ def test_the_running_status_says_when_the_engine_compiles(monkeypatch):
     assert _notice.engine_cold() is False
     monkeypatch.setattr(_jit, "cache_is_warm", lambda dispatchers: None)  # cannot ask
     assert _notice.engine_cold() is False
+
+
+def test_the_explorer_takes_mu_s_as_a_ratio():
+    design, error, _w = explore.parse_design({"valve_friction": "0.12",
+                                              "valve_static_friction": "0.1",
+                                              "valve_static_friction_ratio": "1.25"})
+    assert error is None and design.valve_static_friction == pytest.approx(0.15)
+    design, error, _w = explore.parse_design({"valve_static_friction_ratio": "0.5"})
+    assert design is None and "within 1 .. 100" in error
+    design, error, _w = explore.parse_design({"valve_static_friction_ratio": "  "})
+    assert error is None and design.valve_static_friction == pytest.approx(0.1)  # Table 2
