@@ -567,6 +567,17 @@ def seed_arg(text: str) -> int:
     return _int_arg(text, 0, 2**63 - 1, "0 .. 2^63 - 1")
 
 
+def budget_arg(text: str) -> int:
+    """argparse type of ``--max-evaluations``: an integer 1 .. 2^62.
+
+    Parameters
+    ----------
+    text : str
+        The option's text.
+    """
+    return _int_arg(text, 1, 2**62, "1 .. 2^62")
+
+
 def scheduler_arg(text: str) -> str:
     """argparse type of ``--scheduler``: a Dask scheduler address, ``[protocol://]host:port``
     with a port 1-65535 (whether it answers is known only when connecting).

@@ -78,3 +78,34 @@ def test_an_analytic_design_refuses_workers(tmp_path, capsys):
                  'block_radius = ["30 mm", "46 mm"]\n[search]\nmodel = "alpha_crit"\n')
     _refused(["design", "--spec", str(f), "--workers", "2"], capsys, "is analytic")
     assert main(["design", "--spec", str(f), "--json"]) == 0
+
+
+@pytest.mark.parametrize(("argv", "fragment"), [
+    (["sensitivity", "--spec", "examples/sensitivity_table1.toml", "--samples", str(2**30)],
+     "8,589,934,592 evaluations of alpha_c asked (N = 1,073,741,824 x 8), over the budget"),
+    (["sensitivity", "--spec", "examples/sensitivity_table1.toml", "--method", "morris",
+      "--samples", str(2**40)], "over the budget of 16,777,216"),
+    (["uncertainty", "--spec", "examples/uncertainty_friction.toml", "--samples", str(2**34)],
+     "17,179,869,184 evaluations"),
+    (["uncertainty", "--spec", "examples/uncertainty_friction_simulated.toml", "--samples",
+      str(2**20)], "searches of critical_deviation asked, over the budget of 100,000"),
+    (["sensitivity", "--spec", "examples/sensitivity_table1.toml", "--samples", "64",
+      "--resamples", str(10**9)], "10 .. 10,000"),
+    (["sensitivity", "--spec", "examples/sensitivity_table1.toml", "--samples", "64",
+      "--max-evaluations", "10"], "over the budget of 10"),
+])
+def test_study_budgets_are_checked_before_anything_starts(argv, fragment, capsys):
+    assert main(argv) == 2
+    captured = capsys.readouterr()
+    err = captured.err.strip().splitlines()
+    assert len(err) == 1 and fragment in err[0], err
+    assert captured.out == ""  # not even the announcement
+
+
+def test_a_raised_budget_runs():
+    from mvds.studies.sensitivity import sensitivity
+
+    with pytest.raises(ParameterError, match="over the budget of 100"):
+        sensitivity({"block_radius": (0.036, 0.044)}, samples=64, max_evaluations=100)
+    res = sensitivity({"block_radius": (0.036, 0.044)}, samples=64, max_evaluations=192)
+    assert res.evaluations == 192

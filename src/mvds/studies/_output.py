@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..options import scheduler_arg, seed_arg, workers_arg
+from ..options import budget_arg, scheduler_arg, seed_arg, workers_arg
 from ..parameters import Design, ParameterError, load_toml
 from . import spec as sp
 from .evaluate import QUANTITIES, Conditions
@@ -133,6 +133,42 @@ def parse_output(data: dict, where: str, extra_keys=(), path=None) -> Output:
     return Output(quantity, cond, {k: out[k] for k in extra_keys if k in out})
 
 
+#: What a study may ask before it starts, unless raised (``max_evaluations``,
+#: ``--max-evaluations``): closed-form evaluations (2^24 designs: ~130 MB per varied field
+#: and a few seconds) and simulated critical-angle searches (about 25 simulations each; 10^5
+#: searches are hours on 2 cores).
+ANALYTIC_BUDGET = 2**24
+SEARCH_BUDGET = 100_000
+#: Bootstrap resamples of the Sobol confidence intervals, at most.
+RESAMPLE_BUDGET = 10_000
+
+
+def check_work(study: str, n: int, quantity: str, limit: int | None = None,
+               how: str = "") -> None:
+    """Refuse, before any work, a study that asks more evaluations than its budget.
+
+    Parameters
+    ----------
+    study : str
+        The study's name, for the message.
+    n : int
+        Evaluations it would run (designs x conditions).
+    quantity : str
+        ``critical_deviation`` (searches) or a closed form.
+    limit : int, optional
+        The budget asked for instead of :data:`SEARCH_BUDGET` / :data:`ANALYTIC_BUDGET`.
+    how : str
+        How ``n`` came about (``"N = 2^30 x (D + 2) = 3"``), for the message.
+    """
+    sim = quantity == "critical_deviation"
+    cap = (SEARCH_BUDGET if sim else ANALYTIC_BUDGET) if limit is None else int(limit)
+    if n > cap:
+        raise ParameterError(
+            f"{study}: {n:,} {'searches' if sim else 'evaluations'} of {quantity} asked"
+            + (f" ({how})" if how else "") + f", over the budget of {cap:,}; lower the "
+            "samples, or raise the budget (max_evaluations, --max-evaluations)")
+
+
 def base_design(config: str | None, sets) -> Design:
     """The fixed part of the design: Table 2, then ``--config FILE``, then ``--set``.
 
@@ -245,6 +281,10 @@ def add_common_arguments(p: argparse.ArgumentParser, samples_help: str) -> None:
     p.add_argument("--samples", type=int, metavar="N", help=samples_help)
     p.add_argument("--seed", type=seed_arg, default=0, metavar="N",
                    help="seed of the sampler (default 0: reproducible)")
+    p.add_argument("--max-evaluations", type=budget_arg, metavar="N",
+                   help=f"budget of the study, checked before it starts (default "
+                        f"{SEARCH_BUDGET:,} simulated searches, {ANALYTIC_BUDGET:,} "
+                        "closed-form evaluations)")
     p.add_argument("--config", metavar="FILE",
                    help="TOML design file for the fixed fields (default: Table 2)")
     p.add_argument("--set", metavar="NAME=VALUE", action="append", default=[],

@@ -359,7 +359,8 @@ def sensitivity(ranges: dict, quantity: str = "alpha_c", base: Design | None = N
                 nan_policy: str = "refuse", num_levels: int = 4, conf_level: float = 0.95,
                 resamples: int = 100, workers: int | None = 0, scheduler=None,
                 chunk: int | None = None, progress: bool = False,
-                static_ratio: float | None = None) -> SensitivityResult:
+                static_ratio: float | None = None,
+                max_evaluations: int | None = None) -> SensitivityResult:
     """Global sensitivity indices of ``quantity`` over uniform design ranges.
 
     Parameters
@@ -397,6 +398,9 @@ def sensitivity(ranges: dict, quantity: str = "alpha_c", base: Design | None = N
 
     static_ratio : float, optional
         mu_s / mu_d of every sample (``valve_static_friction_ratio``; :func:`evaluate`).
+    max_evaluations : int, optional
+        The budget instead of :data:`mvds.studies._output.SEARCH_BUDGET` (simulated) or
+        ``ANALYTIC_BUDGET``; the study is refused before it starts when it would ask more.
     Returns
     -------
     SensitivityResult
@@ -433,8 +437,13 @@ def sensitivity(ranges: dict, quantity: str = "alpha_c", base: Design | None = N
                              "Sobol sequence loses its balance")
     if not (0.0 < conf_level < 1.0):
         raise ParameterError(f"conf_level = {conf_level!r} is not allowed: in (0, 1)")
-    if int(resamples) != resamples or resamples < 10:
-        raise ParameterError(f"resamples = {resamples!r} is not allowed: an integer >= 10")
+    if int(resamples) != resamples or not 10 <= resamples <= uo.RESAMPLE_BUDGET:
+        raise ParameterError(f"resamples = {resamples!r} is not allowed: an integer in "
+                             f"10 .. {uo.RESAMPLE_BUDGET:,}")
+    per = (2 * len(ranges) + 2 if second_order else len(ranges) + 2) if method == "sobol" \
+        else len(ranges) + 1
+    uo.check_work("sensitivity", samples * per, quantity, max_evaluations,
+                  f"N = {samples:,} x {per}")
     if method == "morris" and (int(num_levels) != num_levels or num_levels < 2
                                or num_levels % 2):
         raise ParameterError(f"num_levels = {num_levels!r} is not allowed: an even integer "
@@ -615,6 +624,11 @@ def run(args) -> int:
         if args.second_order:
             raise ParameterError("--second-order is for --method sobol")
         evals = n * (d + 1)
+    uo.check_work("sensitivity", evals, quantity, args.max_evaluations, f"N = {n:,} x "
+                  f"{evals // n}")  # before the announcement: nothing starts
+    if not 10 <= args.resamples <= uo.RESAMPLE_BUDGET:
+        raise ParameterError(f"--resamples {args.resamples} is not allowed: an integer in "
+                             f"10 .. {uo.RESAMPLE_BUDGET:,}")
     kind = "searches" if quantity == "critical_deviation" else "evaluations"
     show = quantity == "critical_deviation" and uo.progress_wanted(args)
     if args.method != "sobol" or uo.is_power_of_two(n):
@@ -624,7 +638,8 @@ def run(args) -> int:
                       seed=args.seed, second_order=args.second_order, nan_policy=policy,
                       resamples=args.resamples, workers=args.workers, scheduler=args.scheduler,
                       chunk=uo.progress_chunk(evals, show, args.workers, args.scheduler),
-                      progress=show, static_ratio=ratio)
+                      progress=show, static_ratio=ratio,
+                      max_evaluations=args.max_evaluations)
     if args.out:
         out = pathlib.Path(args.out)
         out.mkdir(parents=True, exist_ok=True)

@@ -468,7 +468,8 @@ def uncertainty(distributions: dict, quantity: str = "alpha_c", base: Design | N
                 quantiles=QUANTILES, conf_level: float = 0.95, workers: int | None = 0,
                 scheduler=None, chunk: int | None = None,
                 progress: bool = False,
-                static_ratio: float | None = None) -> UncertaintyResult:
+                static_ratio: float | None = None,
+                max_evaluations: int | None = None) -> UncertaintyResult:
     """Propagate input distributions to ``quantity``.
 
     Parameters
@@ -502,6 +503,9 @@ def uncertainty(distributions: dict, quantity: str = "alpha_c", base: Design | N
 
     static_ratio : float, optional
         mu_s / mu_d of every sample (``valve_static_friction_ratio``; :func:`evaluate`).
+    max_evaluations : int, optional
+        The budget instead of :data:`mvds.studies._output.SEARCH_BUDGET` (simulated) or
+        ``ANALYTIC_BUDGET``; the study is refused before it starts when it would ask more.
     Returns
     -------
     UncertaintyResult
@@ -526,6 +530,7 @@ def uncertainty(distributions: dict, quantity: str = "alpha_c", base: Design | N
         raise ParameterError(f"samples = {samples!r} is not allowed: an integer >= 2 x "
                              f"replicates = {2 * replicates}")
     samples, replicates = int(samples), int(replicates)
+    uo.check_work("uncertainty", samples, quantity, max_evaluations)
     if samples % replicates:
         raise ParameterError(f"samples = {samples} is not allowed: must be a multiple of "
                              f"replicates = {replicates}")
@@ -721,6 +726,7 @@ def run(args) -> int:
     uo.check_parallel(args, quantity)
     base, ratio = uo.base_design_and_ratio(args.config, args.set)
     n = DEFAULT_SAMPLES if args.samples is None else args.samples
+    uo.check_work("uncertainty", n, quantity, args.max_evaluations)  # before anything starts
     kind = "searches" if quantity == "critical_deviation" else "evaluations"
     show = quantity == "critical_deviation" and uo.progress_wanted(args)
     uo.announce(args, f"mvds uncertainty: {n} {kind} of {uo.DESCRIBE[quantity]} "
@@ -730,7 +736,8 @@ def run(args) -> int:
                       sampler=args.sampler, replicates=args.replicates, threshold=thr,
                       workers=args.workers, scheduler=args.scheduler,
                       chunk=uo.progress_chunk(n, show, args.workers, args.scheduler),
-                      progress=show, static_ratio=ratio)
+                      progress=show, static_ratio=ratio,
+                      max_evaluations=args.max_evaluations)
     if args.out:
         out = pathlib.Path(args.out)
         out.mkdir(parents=True, exist_ok=True)
