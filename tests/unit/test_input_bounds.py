@@ -109,3 +109,16 @@ def test_a_raised_budget_runs():
         sensitivity({"block_radius": (0.036, 0.044)}, samples=64, max_evaluations=100)
     res = sensitivity({"block_radius": (0.036, 0.044)}, samples=64, max_evaluations=192)
     assert res.evaluations == 192
+
+
+@pytest.mark.parametrize("cmd", [["design", "--spec", "examples/design_spec.toml", "--quick"],
+                                 ["sensitivity", "--spec", "examples/sensitivity_table1.toml",
+                                  "--samples", "64"],
+                                 ["uncertainty", "--spec", "examples/uncertainty_friction.toml",
+                                  "--samples", "64"],
+                                 ["startup"]])
+def test_out_is_checked_before_the_study(cmd, tmp_path, capsys):
+    f = tmp_path / "a_file"
+    f.write_text("")
+    _refused([*cmd, "--out", str(f)], capsys, "is an existing file")
+    _refused([*cmd, "--out", ""], capsys, "an empty path is not allowed")

@@ -1637,6 +1637,10 @@ def run(args) -> int:
     if args.workers is not None and args.workers < 0:
         raise ParameterError(f"--workers {args.workers}: must be >= 0 (0: in this process)")
     spec = DesignSpec.from_file(args.spec)
+    if args.out is not None:  # checked before the search, not after it
+        from ..files import output_dir
+
+        output_dir(args.out, "--out")
     if spec.search.model != "simulation" and (args.workers or args.scheduler) \
             and spec.well is None:
         raise ParameterError(f"--workers/--scheduler run simulations; [search] model = "
@@ -1650,7 +1654,7 @@ def run(args) -> int:
         spec = dataclasses.replace(spec, search=dataclasses.replace(
             spec.search, **QUICK))
     res = solve(spec, workers=args.workers, scheduler=args.scheduler)
-    if args.out:
+    if args.out is not None:
         res.write(args.out, workers=args.workers, scheduler=args.scheduler)
     s = res.summary()
     if args.json:

@@ -614,6 +614,10 @@ def run(args) -> int:
     ranges, quantity, cond, policy = load_spec(args.spec)
     policy = args.nan_policy or policy or "refuse"
     uo.check_parallel(args, quantity)
+    if args.out is not None:  # checked before any work
+        from ..files import output_dir
+
+        output_dir(args.out, "--out")
     base, ratio = uo.base_design_and_ratio(args.config, args.set)
     sp.check_corners(base, ranges, f"spec file {str(args.spec)!r} [ranges]", ratio)
     n = DEFAULT_SAMPLES[args.method] if args.samples is None else args.samples
@@ -640,7 +644,7 @@ def run(args) -> int:
                       chunk=uo.progress_chunk(evals, show, args.workers, args.scheduler),
                       progress=show, static_ratio=ratio,
                       max_evaluations=args.max_evaluations)
-    if args.out:
+    if args.out is not None:
         out = pathlib.Path(args.out)
         out.mkdir(parents=True, exist_ok=True)
         ds = res.to_xarray()

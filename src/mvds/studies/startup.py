@@ -688,6 +688,10 @@ def run(args) -> int:
     from ..parameters import Operation
 
     design, op = _build(args)
+    if args.out is not None:  # checked before any work
+        from ..files import output_dir
+
+        output_dir(args.out, "--out")
     speed = op.get("speed", SPEED_120_RPM)
     ramps = (DEFAULT_RAMP_TIMES if not args.ramp_time else
              [_parse(r, "s", "--ramp-time") for r in args.ramp_time])
@@ -723,7 +727,7 @@ def run(args) -> int:
         dwell = plan_startup(design, speed, ramps, dwell_speed=ws, dwell_time=td, **kw)
         summary["dwell"] = dwell.summary()
     written = []
-    if args.out:
+    if args.out is not None:
         written = plan.write(args.out)
         if dwell is not None:
             import pathlib

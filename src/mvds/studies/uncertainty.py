@@ -724,6 +724,10 @@ def run(args) -> int:
 
     dists, quantity, cond, thr = load_spec(args.spec)
     uo.check_parallel(args, quantity)
+    if args.out is not None:  # checked before any work
+        from ..files import output_dir
+
+        output_dir(args.out, "--out")
     base, ratio = uo.base_design_and_ratio(args.config, args.set)
     n = DEFAULT_SAMPLES if args.samples is None else args.samples
     uo.check_work("uncertainty", n, quantity, args.max_evaluations)  # before anything starts
@@ -738,7 +742,7 @@ def run(args) -> int:
                       chunk=uo.progress_chunk(n, show, args.workers, args.scheduler),
                       progress=show, static_ratio=ratio,
                       max_evaluations=args.max_evaluations)
-    if args.out:
+    if args.out is not None:
         out = pathlib.Path(args.out)
         out.mkdir(parents=True, exist_ok=True)
         ds = res.to_xarray()
