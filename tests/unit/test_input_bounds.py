@@ -122,3 +122,15 @@ def test_out_is_checked_before_the_study(cmd, tmp_path, capsys):
     f.write_text("")
     _refused([*cmd, "--out", str(f)], capsys, "is an existing file")
     _refused([*cmd, "--out", ""], capsys, "an empty path is not allowed")
+
+
+@pytest.mark.parametrize(("search", "fragment"), [
+    ({"horizon": "1e9 s"}, "<= 10000 s"), ({"population": 10**9}, "2 .. 100"),
+    ({"uncertain_points": 10**6}, "2 .. 17"), ({"generations": 5000}, "0 .. 1,000")])
+def test_design_search_settings_are_bounded(search, fragment):
+    from mvds.studies import design as D
+
+    with pytest.raises(ParameterError, match=fragment):
+        D.DesignSpec.from_mapping({"requirement": {"max_critical_deviation": "3 deg"},
+                                   "bounds": {"block_radius": ["30 mm", "46 mm"]},
+                                   "search": search})

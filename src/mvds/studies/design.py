@@ -523,13 +523,15 @@ def _search_settings(tab: dict, where: str) -> SearchSettings:
             "model")
     specmod.check_keys(tab, keys, where)
     out = {}
-    for key, lo in (("population", 2), ("generations", 0), ("seed", 0),
-                    ("uncertain_points", 2)):
+    # upper bounds: the search's size is population x variables x generations x
+    # uncertain_points^m x speeds x cases searches; these keep it to what a run can finish
+    for key, lo, hi in (("population", 2, 100), ("generations", 0, 1000),
+                        ("seed", 0, 2**63 - 1), ("uncertain_points", 2, 17)):
         if key in tab:
             v = tab[key]
-            if isinstance(v, bool) or not isinstance(v, int) or v < lo:
+            if isinstance(v, bool) or not isinstance(v, int) or not lo <= v <= hi:
                 raise ParameterError(f"{where}: {key} = {v!r} is not allowed: must be an "
-                                     f"integer >= {lo}")
+                                     f"integer in {lo} .. {hi:,}")
             out[key] = v
     from ..units import UnitError, parse
 
@@ -541,9 +543,11 @@ def _search_settings(tab: dict, where: str) -> SearchSettings:
                                      "be > 0 and <= 1 deg")
         if "horizon" in tab:
             out["horizon"] = parse(tab["horizon"], "s", "horizon")
-            if not (math.isfinite(out["horizon"]) and out["horizon"] > 0):
+            from ..parameters import MAX_DURATION
+
+            if not (math.isfinite(out["horizon"]) and 0 < out["horizon"] <= MAX_DURATION):
                 raise ParameterError(f"horizon = {tab['horizon']!r} is not allowed: must be "
-                                     "> 0 s")
+                                     f"> 0 and <= {MAX_DURATION:g} s")
     except (UnitError, ParameterError) as exc:
         raise ParameterError(f"{where}: {exc}") from None
     if "model" in tab:
