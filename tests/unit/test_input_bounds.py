@@ -134,3 +134,12 @@ def test_design_search_settings_are_bounded(search, fragment):
         D.DesignSpec.from_mapping({"requirement": {"max_critical_deviation": "3 deg"},
                                    "bounds": {"block_radius": ["30 mm", "46 mm"]},
                                    "search": search})
+
+
+def test_startup_plans_are_bounded(capsys):
+    _refused(["startup", "--static-friction-range", "0.1", "0.12",
+              "--static-friction-points", str(10**9)], capsys, "2 .. 100")
+    argv = ["startup"]
+    for i in range(150):
+        argv += ["--ramp-time", f"{i + 1} s"]
+    _refused(argv, capsys, "150 ramp times is not allowed: at most 100")

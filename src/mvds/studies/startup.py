@@ -478,6 +478,11 @@ def plot_startup(plan: StartupPlan, ax=None):
     return ax
 
 
+#: Ramp times, and static-friction values, one plan takes at most (each ramp x value is a
+#: critical-angle search; 100 x 100 is about an hour on 2 cores).
+MAX_RAMPS = 100
+
+
 def plan_startup(design: Design | None = None, speed: float = SPEED_120_RPM,
                  ramp_times=DEFAULT_RAMP_TIMES, *, dwell_speed: float = 0.0,
                  dwell_time: float = 0.0, static_friction_range=None,
@@ -533,6 +538,9 @@ def plan_startup(design: Design | None = None, speed: float = SPEED_120_RPM,
     times = np.unique(np.asarray([float(t) for t in np.atleast_1d(ramp_times)], dtype=float))
     if times.size == 0:
         raise ParameterError("ramp_times: give at least one ramp time (s)")
+    if times.size > MAX_RAMPS:
+        raise ParameterError(f"ramp_times: {times.size} ramp times is not allowed: at most "
+                             f"{MAX_RAMPS} (each is a critical-angle search)")
     for t in times:
         _check_schedule(speed, float(t), dwell_speed, dwell_time)
     tolerance = check_search_option("tolerance", tolerance)  # 0 < tolerance <= 1 deg
@@ -552,9 +560,10 @@ def plan_startup(design: Design | None = None, speed: float = SPEED_120_RPM,
         if not (math.isfinite(lo) and math.isfinite(hi) and lo <= hi):
             raise ParameterError(f"static_friction_range = ({lo!r}, {hi!r}) is not allowed: "
                                  "need finite low <= high")
-        if int(static_friction_points) != static_friction_points or static_friction_points < 2:
+        if int(static_friction_points) != static_friction_points \
+                or not 2 <= static_friction_points <= MAX_RAMPS:
             raise ParameterError(f"static_friction_points = {static_friction_points!r} is not "
-                                 "allowed: must be an integer >= 2")
+                                 f"allowed: must be an integer in 2 .. {MAX_RAMPS}")
         mus = np.unique(np.linspace(lo, hi, int(static_friction_points)))
     for m in mus:  # validates mu_s (one clear message per bad value)
         design.replace(valve_static_friction=float(m))
