@@ -205,6 +205,11 @@ def register(subparsers):
     add_design_options(p)
     p.add_argument("--speed", metavar="SPEED", help='shell speed (default "120 rpm")')
     add_vibration_options(p)
+    for action in p._actions:  # the well's own default horizon
+        if action.dest == "duration":
+            action.help = ('simulated time of each steering run (default "300 s"; under '
+                           "--speed-file or --drillstring the profile's duration, whose "
+                           "second half the window averages)")
     w = p.add_argument_group("the well (rates: an angle per length, e.g. '1 deg/30 m', "
                              "'deg/100ft')")
     w.add_argument("--formation-tendency", metavar="RATE",
