@@ -210,6 +210,9 @@ def register(subparsers):
             action.help = ('simulated time of each steering run (default "300 s"; under '
                            "--speed-file or --drillstring the profile's duration, whose "
                            "second half the window averages)")
+        elif action.dest == "string_duration":
+            action.help = ('simulated time of the --drillstring run (default "80 s"): also '
+                           "the steering runs' horizon")
     w = p.add_argument_group("the well (rates: an angle per length, e.g. '1 deg/30 m', "
                              "'deg/100ft')")
     w.add_argument("--formation-tendency", metavar="RATE",
