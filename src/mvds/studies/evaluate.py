@@ -197,7 +197,7 @@ def _designs(base: Design, changes: dict) -> tuple[Design, dict, int]:
 def evaluate(quantity: str, base: Design | None = None, changes: dict | None = None,
              conditions: Conditions | None = None, *, workers: int | None = 0,
              scheduler=None, chunk: int | None = None, progress: bool = False,
-             static_ratio: float | None = None) -> Evaluation:
+             static_ratio: float | None = None, phases=None) -> Evaluation:
     """Evaluate ``quantity`` for every design ``base`` + ``changes``.
 
     Parameters
@@ -223,6 +223,9 @@ def evaluate(quantity: str, base: Design | None = None, changes: dict | None = N
     static_ratio : float, optional
         mu_s / mu_d of every design (``valve_static_friction_ratio``): mu_s follows each
         design's mu_d (:func:`mvds.parameters.static_ratio_changes`).
+    phases : array_like, optional
+        ``critical_deviation`` only: the phase C of the drive's one torsional term (Eq. 33)
+        for each design, rad (None: the drive's own).
 
     Returns
     -------
@@ -248,14 +251,28 @@ def evaluate(quantity: str, base: Design | None = None, changes: dict | None = N
                  else analytic.alpha_crit(design, cond.speed, stiction=cond.stiction))
         values = np.broadcast_to(np.asarray(v, dtype=float), (n,)).copy()
         return Evaluation(quantity, values, 0, None, time.perf_counter() - t0)
-    return _simulated(base, arrays, n, cond, workers, scheduler, chunk, progress, t0)
+    return _simulated(base, arrays, n, cond, workers, scheduler, chunk, progress, t0, phases)
 
 
-def _simulated(base, arrays, n, cond, workers, scheduler, chunk, progress, t0) -> Evaluation:
+def _point_drives(drive, n: int, phases):
+    """The drive of each of ``n`` designs: ``drive``, or it at each of ``phases`` (rad)."""
+    if phases is None:
+        return [drive] * n
+    from ..quantities import _with_phase
+
+    phases = np.broadcast_to(np.asarray(phases, dtype=float), (n,))
+    if _with_phase(drive, 0.0) is None:
+        raise ParameterError("phases: the drive has no single torsional term with an "
+                             "amplitude whose phase could vary")
+    return [_with_phase(drive, float(c)) for c in phases]
+
+
+def _simulated(base, arrays, n, cond, workers, scheduler, chunk, progress, t0,
+               phases=None) -> Evaluation:
     from ..sweep import MapRun
 
-    drive = cond.effective_drive()
-    points = [{"design": {k: float(a[i]) for k, a in arrays.items()}, "drive": drive}
+    drives = _point_drives(cond.effective_drive(), n, phases)
+    points = [{"design": {k: float(a[i]) for k, a in arrays.items()}, "drive": drives[i]}
               for i in range(n)]
     if chunk is None:
         if scheduler is None and not workers:  # in this process: one parallel batch

@@ -219,9 +219,12 @@ class UncertaintyResult:
         Level of the Student-t confidence intervals.
     search : dict
         Simulated only (else empty): ``horizon_s`` (s), ``search_tolerance_deg`` (deg),
-        ``nonmonotonic`` searches.
+        ``nonmonotonic`` searches, and under one torsional term ``torsional_phase`` (how its
+        phase was taken).
     files : list of pathlib.Path
         Files written by ``mvds uncertainty --out`` (empty otherwise).
+    phases : numpy.ndarray or None
+        The torsional phase C of each sample, rad, when it was sampled (else None).
     """
 
     quantity: str
@@ -241,6 +244,7 @@ class UncertaintyResult:
     conf_level: float = 0.95
     search: dict = field(default_factory=dict)
     files: list = field(default_factory=list)
+    phases: np.ndarray | None = None
 
     @property
     def samples(self) -> int:
@@ -469,7 +473,8 @@ def uncertainty(distributions: dict, quantity: str = "alpha_c", base: Design | N
                 scheduler=None, chunk: int | None = None,
                 progress: bool = False,
                 static_ratio: float | None = None,
-                max_evaluations: int | None = None) -> UncertaintyResult:
+                max_evaluations: int | None = None,
+                torsional_phase: str = "uniform") -> UncertaintyResult:
     """Propagate input distributions to ``quantity``.
 
     Parameters
@@ -506,6 +511,10 @@ def uncertainty(distributions: dict, quantity: str = "alpha_c", base: Design | N
     max_evaluations : int, optional
         The budget instead of :data:`mvds.studies._output.SEARCH_BUDGET` (simulated) or
         ``ANALYTIC_BUDGET``; the study is refused before it starts when it would ask more.
+    torsional_phase : {"uniform", "fixed"}
+        ``critical_deviation`` under one torsional term (Eq. 33): its phase C is one more
+        uncertain input, uniform over [0, 2 pi), sampled with the others (default; nobody
+        knows where in the vibration cycle the block starts), or the term's own.
     Returns
     -------
     UncertaintyResult
@@ -561,8 +570,17 @@ def uncertainty(distributions: dict, quantity: str = "alpha_c", base: Design | N
         dists[name] = dist
     base = Design() if base is None else base
     cond = Conditions() if conditions is None else conditions
+    if torsional_phase not in ("uniform", "fixed"):
+        raise ParameterError(f"torsional_phase = {torsional_phase!r} is not allowed: use "
+                             "'uniform' or 'fixed'")
+    from ..quantities import _with_phase
+
+    sample_phase = (torsional_phase == "uniform" and quantity == "critical_deviation"
+                    and _with_phase(cond.effective_drive(), 0.0) is not None)
     t0 = time.perf_counter()
-    u = _unit_points(sampler, len(dists), m, replicates, seed).reshape(samples, len(dists))
+    d = len(dists) + (1 if sample_phase else 0)
+    u = _unit_points(sampler, d, m, replicates, seed).reshape(samples, d)
+    phases = 2 * math.pi * u[:, -1] if sample_phase else None
     inputs = {n: np.asarray(d.ppf(u[:, j]), dtype=float) for j, (n, d) in
               enumerate(dists.items())}
     for n, v in inputs.items():  # a clear message if a tail leaves the physical range
@@ -575,7 +593,7 @@ def uncertainty(distributions: dict, quantity: str = "alpha_c", base: Design | N
                     f"design cannot take: {exc} (use truncnorm, or narrow the distribution)"
                 ) from None
     ev = evaluate(quantity, base, inputs, cond, workers=workers, scheduler=scheduler,
-                  chunk=chunk, progress=progress, static_ratio=static_ratio)
+                  chunk=chunk, progress=progress, static_ratio=static_ratio, phases=phases)
     y = np.where(ev.no_solution, np.inf, np.degrees(ev.values))
     thr = None if threshold is None else math.degrees(threshold)
     pooled = _estimates(y, quantiles, thr)
@@ -619,9 +637,13 @@ def uncertainty(distributions: dict, quantity: str = "alpha_c", base: Design | N
             conv[f"q_{q:g}_se"].append(_se(e[f"q{q:g}"]))
         conv["probability_below_se"].append(_se(e["probability_below"]) if thr is not None
                                             else math.nan)
+    search = uo.search_info(ev, cond)
+    if quantity == "critical_deviation" and _with_phase(cond.effective_drive(), 0.0):
+        search["torsional_phase"] = ("uniform over [0, 360) deg, one per sample"
+                                     if sample_phase else "fixed (the term's own)")
     return UncertaintyResult(quantity, dists, inputs, ev.values, replicates, sampler, seed,
                              threshold, st, conv, cond, base, ev.simulations,
-                             time.perf_counter() - t0, conf_level, uo.search_info(ev, cond))
+                             time.perf_counter() - t0, conf_level, search, phases=phases)
 
 
 # ------------------------------------------------------------------------------ spec and CLI
@@ -630,7 +652,7 @@ SPEC_TABLES = {"output": "quantity, speed, vibration, threshold",
                "distributions": "design field -> { distribution = ..., parameters }"}
 
 
-def load_spec(path) -> tuple[dict, str, Conditions, float | None]:
+def load_spec(path) -> tuple[dict, str, Conditions, float | None, str]:
     """Read an uncertainty spec file.
 
     Parameters
@@ -648,11 +670,13 @@ def load_spec(path) -> tuple[dict, str, Conditions, float | None]:
     conditions : Conditions
     threshold : float or None
         rad.
+    torsional_phase : str
+        ``[output] torsional_phase``: "uniform" (default) or "fixed".
     """
     from ..units import parse
 
     data, where = sp.load(path, SPEC_TABLES)
-    out = uo.parse_output(data, where, extra_keys=("threshold",), path=path)
+    out = uo.parse_output(data, where, extra_keys=("threshold", "torsional_phase"), path=path)
     raw = sp.table(data, "distributions", where, required=True)
     if not raw:
         raise ParameterError(f"{where} [distributions]: give at least one design field, e.g. "
@@ -670,7 +694,12 @@ def load_spec(path) -> tuple[dict, str, Conditions, float | None]:
         if not (math.isfinite(thr) and 0.0 < thr <= math.pi / 2):
             raise ParameterError(f"{where} [output]: threshold = {out.extra['threshold']!r} "
                                  "is not allowed: in (0, 90 deg]")
-    return dists, out.quantity, out.conditions, thr
+    phase = out.extra.get("torsional_phase", "uniform")
+    if phase not in ("uniform", "fixed"):
+        raise ParameterError(f"{where} [output]: torsional_phase = {phase!r} is not allowed: "
+                             "use \"uniform\" (default: C is one more uncertain input) or "
+                             "\"fixed\" (the term's own phase)")
+    return dists, out.quantity, out.conditions, thr, phase
 
 
 def register(sub) -> argparse.ArgumentParser:
@@ -722,7 +751,7 @@ def run(args) -> int:
     import json
     import pathlib
 
-    dists, quantity, cond, thr = load_spec(args.spec)
+    dists, quantity, cond, thr, phase = load_spec(args.spec)
     uo.check_parallel(args, quantity)
     if args.out is not None:  # checked before any work
         from ..files import output_dir
@@ -741,7 +770,7 @@ def run(args) -> int:
                       workers=args.workers, scheduler=args.scheduler,
                       chunk=uo.progress_chunk(n, show, args.workers, args.scheduler),
                       progress=show, static_ratio=ratio,
-                      max_evaluations=args.max_evaluations)
+                      max_evaluations=args.max_evaluations, torsional_phase=phase)
     if args.out is not None:
         out = pathlib.Path(args.out)
         out.mkdir(parents=True, exist_ok=True)
