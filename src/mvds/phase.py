@@ -17,12 +17,40 @@ import numpy as np
 
 from .errors import ParameterError
 
-__all__ = ["phase_range"]
+__all__ = ["at_phase", "phase_range"]
 
 #: Phases sampled over one cycle by default.
 DEFAULT_POINTS = 12
 #: Absolute tolerance of the refinement of the worst phase, rad (1 deg).
 PHASE_XTOL = math.radians(1.0)
+
+
+def at_phase(drive, c):
+    """``drive`` with the phase C of its one torsional term (Eq. 33) set to ``c``, rad; None
+    when it has not exactly one torsional term with an amplitude (the phase does not matter,
+    or is ambiguous, there).
+
+    Parameters
+    ----------
+    drive : Drive
+        The operating condition.
+    c : float
+        The phase, rad.
+
+    Returns
+    -------
+    Drive or None
+    """
+    from .drive import Drive
+    from .parameters import TorsionalVibration
+
+    ks = [k for k, t in enumerate(drive.shell)
+          if isinstance(t, TorsionalVibration) and t.amplitude > 0]
+    if len(ks) != 1:
+        return None
+    shell = list(drive.shell)
+    shell[ks[0]] = dataclasses.replace(shell[ks[0]], phase=float(c))
+    return Drive(tuple(shell), drive.axial)
 
 
 def phase_range(design, drive, *, friction=None, contact=None, horizon=None,
@@ -56,7 +84,6 @@ def phase_range(design, drive, *, friction=None, contact=None, horizon=None,
         ``worst_drive`` (the drive at the worst phase).
     """
     from .batch import search_many
-    from .drive import Drive
     from .parameters import TorsionalVibration
     from .search import DEFAULT_TOLERANCE
 
@@ -67,12 +94,9 @@ def phase_range(design, drive, *, friction=None, contact=None, horizon=None,
     if isinstance(points, bool) or not isinstance(points, int) or not 4 <= points <= 360:
         raise ParameterError(f"points = {points!r} is not allowed: an integer in 4..360")
     tol = DEFAULT_TOLERANCE if tolerance is None else tolerance
-    k = drive.shell.index(tors[0])
 
     def with_phase(c):
-        shell = list(drive.shell)
-        shell[k] = dataclasses.replace(tors[0], phase=float(c))
-        return Drive(tuple(shell), drive.axial)
+        return at_phase(drive, c)
 
     count = [0]
 

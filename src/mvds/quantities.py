@@ -344,20 +344,11 @@ WORST_PHASE_ROUNDS = 5
 
 
 def _with_phase(drive, c):
-    """``drive`` with the phase of its one torsional term set to ``c`` (rad); None when it
-    has no torsional term with an amplitude (the phase does not matter there)."""
-    import dataclasses
+    """``drive`` at phase ``c`` (rad, taken mod 2 pi) of its one torsional term, or None
+    (:func:`mvds.phase.at_phase`)."""
+    from .phase import at_phase
 
-    from .drive import Drive
-    from .parameters import TorsionalVibration
-
-    ks = [k for k, t in enumerate(drive.shell)
-          if isinstance(t, TorsionalVibration) and t.amplitude > 0]
-    if len(ks) != 1:
-        return None
-    shell = list(drive.shell)
-    shell[ks[0]] = dataclasses.replace(shell[ks[0]], phase=float(c % (2 * math.pi)))
-    return Drive(tuple(shell), drive.axial)
+    return at_phase(drive, c % (2 * math.pi))
 
 
 def _worst_phase(design, speed, points, *, friction, contact, horizon, tolerance, scan):

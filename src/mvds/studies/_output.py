@@ -204,7 +204,7 @@ def base_design_and_ratio(config: str | None, sets) -> tuple[Design, float | Non
     -------
     (Design, float or None)
     """
-    from ..parameters import is_static_ratio, parse_static_ratio
+    from ..parameters import is_static_ratio, parse_static_ratio, resolve_static_ratio
 
     design_map, op_map = ({}, {}) if not config else load_toml(config)
     ratio = None
@@ -245,10 +245,7 @@ def base_design_and_ratio(config: str | None, sets) -> tuple[Design, float | Non
                 raise ParameterError("valve_static_friction and valve_static_friction_ratio "
                                      "both given on the command line; keep one")
             ratio = None
-    if ratio is not None:
-        design_map = {**design_map, "valve_static_friction": ratio * (
-            Design.parse_value("valve_friction", design_map["valve_friction"])[1]
-            if "valve_friction" in design_map else Design().valve_friction)}
+    design_map = resolve_static_ratio(design_map, ratio, "--set")
     return Design.from_mapping(design_map), ratio
 
 

@@ -1428,7 +1428,7 @@ def well_check(sp: DesignSpec, design: Design, workers=0, scheduler=None):
         ``simulations``; and the wells, in the order of ``cases``.
     """
     from ..well import drill, steering_curve
-    from ..well.curve import CURVE_DURATION
+    from ..well.curve import default_duration
 
     top, step = sp.curve
     grid = np.linspace(0.0, top, max(1, round(top / step)) + 1)
@@ -1436,8 +1436,7 @@ def well_check(sp: DesignSpec, design: Design, workers=0, scheduler=None):
     for j in range(len(sp.speeds)):
         for c, (label, _t, _a) in enumerate(sp.cases):
             drive = sp.drive(j, c)
-            duration = (float(drive.profile.duration) if drive.profile is not None
-                        else CURVE_DURATION)
+            duration = default_duration(drive)
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore", RangeWarning)
                 curve = steering_curve(design, drive, grid, friction=sp.friction,

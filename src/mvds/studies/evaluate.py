@@ -258,7 +258,7 @@ def _point_drives(drive, n: int, phases):
     """The drive of each of ``n`` designs: ``drive``, or it at each of ``phases`` (rad)."""
     if phases is None:
         return [drive] * n
-    from ..quantities import _with_phase
+    from ..phase import at_phase as _with_phase
 
     phases = np.broadcast_to(np.asarray(phases, dtype=float), (n,))
     if _with_phase(drive, 0.0) is None:

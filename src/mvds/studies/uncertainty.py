@@ -573,7 +573,7 @@ def uncertainty(distributions: dict, quantity: str = "alpha_c", base: Design | N
     if torsional_phase not in ("uniform", "fixed"):
         raise ParameterError(f"torsional_phase = {torsional_phase!r} is not allowed: use "
                              "'uniform' or 'fixed'")
-    from ..quantities import _with_phase
+    from ..phase import at_phase as _with_phase
 
     sample_phase = (torsional_phase == "uniform" and quantity == "critical_deviation"
                     and _with_phase(cond.effective_drive(), 0.0) is not None)

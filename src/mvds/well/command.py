@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 import sys
 
-from ..errors import CLIError, ParameterError
+from ..errors import CLIError
 from ..files import save_csv, save_netcdf
 
 __all__ = ["plan_of", "register", "run"]
@@ -19,46 +19,18 @@ _DESCRIPTION = ("The platform's steering vector s = <exp(i theta)> over the well
 
 
 def plan_of(args):
-    """The :class:`mvds.well.model.WellPlan` of the well options.
+    """The :class:`mvds.well.model.WellPlan` of the well options (parsed as a ``[well]``
+    table, :func:`mvds.well.model.plan_from_table`, with messages naming the options).
 
     Parameters
     ----------
     args : argparse.Namespace
         Parsed options of :func:`register`.
     """
-    from .. import units
-    from .model import WellPlan
+    from .model import WELL_KEYS, plan_from_table
 
-    def rate(text, name):
-        return 0.0 if text is None else units.parse_rate(text, name)
-
-    def length(text, name, default):
-        return default if text is None else units.parse(text, "m", name)
-
-    try:
-        return WellPlan(
-            formation_tendency=rate(args.formation_tendency, "--formation-tendency"),
-            tool_build=rate(args.tool_build, "--tool-build"),
-            depth=length(args.depth, "--depth", 3000.0),
-            formation_azimuth=(0.0 if args.formation_azimuth is None else
-                               units.parse(args.formation_azimuth, "rad",
-                                           "--formation-azimuth")),
-            pendulum=rate(args.pendulum, "--pendulum"),
-            kickoff_depth=length(args.kickoff_depth, "--kickoff-depth", 0.0),
-            step=length(args.step, "--step", 1.0),
-            survey_interval=length(args.survey_interval, "--survey-interval", None),
-            rotation=args.rotation)
-    except ParameterError as exc:  # name the option, not the field
-        msg = str(exc)
-        for field, opt in (("formation_tendency", "--formation-tendency"),
-                           ("tool_build", "--tool-build"), ("kickoff_depth", "--kickoff-depth"),
-                           ("survey_interval", "--survey-interval"),
-                           ("formation_azimuth", "--formation-azimuth"),
-                           ("pendulum", "--pendulum"), ("depth", "--depth"), ("step", "--step")):
-            if msg.startswith(field + " "):
-                msg = opt + msg[len(field):]
-                break
-        raise ParameterError(msg) from None
+    tab = {k: getattr(args, k) for k in WELL_KEYS if getattr(args, k) is not None}
+    return plan_from_table(tab, "", {k: "--" + k.replace("_", "-") for k in WELL_KEYS})
 
 
 def _grid(args):
@@ -90,14 +62,10 @@ def _horizon(args, drive) -> tuple[float, float | None]:
     """The steering runs' horizon and window, s (default: the curve's duration, or the speed
     file's or drill string's duration: its stick-slip is what the window must average)."""
     from .. import units
-    from .curve import CURVE_DURATION
+    from .curve import default_duration
 
-    if args.duration is not None:
-        duration = units.parse(args.duration, "s", "--duration")
-    elif drive.profile is not None:
-        duration = float(drive.profile.duration)
-    else:
-        duration = CURVE_DURATION
+    duration = (default_duration(drive) if args.duration is None
+                else units.parse(args.duration, "s", "--duration"))
     window = (None if args.steering_window is None
               else units.parse(args.steering_window, "s", "--steering-window"))
     return duration, window

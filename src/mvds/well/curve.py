@@ -13,7 +13,8 @@ import numpy as np
 from ..errors import ParameterError
 from ..steering import revolution_check, window_start
 
-__all__ = ["CURVE_DURATION", "JUMP", "JUMP_TOLERANCE", "SteeringCurve", "steering_curve"]
+__all__ = ["CURVE_DURATION", "JUMP", "JUMP_TOLERANCE", "SteeringCurve", "default_duration",
+           "steering_curve"]
 
 
 #: Default horizon of a steering curve's runs, s (the window: its second half).
@@ -209,6 +210,17 @@ def steering_curve(design=None, drive=None, inclinations=None, *, friction=None,
     return SteeringCurve(arr[:, 0], arr[:, 1], arr[:, 2], arr[:, 3].astype(int), jumps,
                          float(duration), float(duration - t0), drive.label(),
                          int(inc.size + runs))
+
+
+def default_duration(drive) -> float:
+    """The steering runs' default horizon, s: :data:`CURVE_DURATION`, or under a speed file or
+    drill string the profile's duration (its stick-slip is what the window must average).
+
+    Parameters
+    ----------
+    drive : Drive
+    """
+    return float(drive.profile.duration) if drive.profile is not None else CURVE_DURATION
 
 
 def window_of(design, drive, inclination, friction, contact, duration, window) -> float:

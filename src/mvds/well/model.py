@@ -426,16 +426,19 @@ WELL_KEYS = {"formation_tendency": "rate", "tool_build": "rate", "pendulum": "ra
              "formation_azimuth": "rad", "rotation": "text"}
 
 
-def plan_from_table(tab: dict, where: str) -> WellPlan:
+def plan_from_table(tab: dict, where: str, names: dict | None = None) -> WellPlan:
     """A :class:`WellPlan` from a ``[well]`` table of text values with units (rates as
-    ``"1 deg/30 m"``); ``formation_tendency`` and ``tool_build`` are required.
+    ``"1 deg/30 m"``); ``formation_tendency`` and ``tool_build`` are required. The one parser
+    of a plan: ``mvds well``'s options come here too (:func:`mvds.well.command.plan_of`).
 
     Parameters
     ----------
     tab : dict
         Key -> value.
     where : str
-        Prefix of error messages (the file and table).
+        Prefix of error messages (the file and table; "" for none).
+    names : dict, optional
+        Key -> the name messages use for it (the CLI's option names; default: the key).
 
     Returns
     -------
@@ -443,24 +446,31 @@ def plan_from_table(tab: dict, where: str) -> WellPlan:
     """
     from .. import units
 
+    names = names or {}
+    pre = f"{where}: " if where else ""
     unknown = sorted(set(tab) - set(WELL_KEYS))
     if unknown:
-        raise ParameterError(f"{where}: unknown key(s) {unknown}; allowed: "
+        raise ParameterError(f"{pre}unknown key(s) {unknown}; allowed: "
                              + ", ".join(WELL_KEYS))
     missing = [k for k in ("formation_tendency", "tool_build") if k not in tab]
     if missing:
-        raise ParameterError(f"{where}: needs {' and '.join(missing)} (angles per length, e.g. "
+        raise ParameterError(f"{pre}needs {' and '.join(missing)} (angles per length, e.g. "
                              "\"1 deg/30 m\")")
     values = {}
     try:
         for key, raw in tab.items():
-            kind = WELL_KEYS[key]
+            kind, name = WELL_KEYS[key], names.get(key, key)
             if kind == "rate":
-                values[key] = units.parse_rate(raw, key)
+                values[key] = units.parse_rate(raw, name)
             elif kind == "text":
                 values[key] = str(raw)
             else:
-                values[key] = units.parse(raw, kind, key)
+                values[key] = units.parse(raw, kind, name)
         return WellPlan(**values)
     except (ParameterError, units.UnitError) as exc:
-        raise ParameterError(f"{where}: {exc}") from None
+        msg = str(exc)
+        for key, name in names.items():  # a plan's rule names the field: name it as given
+            if msg.startswith(key + " "):
+                msg = name + msg[len(key):]
+                break
+        raise ParameterError(pre + msg) from None
