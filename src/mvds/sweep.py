@@ -230,6 +230,40 @@ def chunk_seal(fingerprint: str, index: int, data: dict, names) -> int:
     return int.from_bytes(h.digest(), "little")
 
 
+#: The codecs an mvds store is written with (:meth:`MapRun._open_store`); a store naming any
+#: other is refused before Zarr reads it (Zarr would load whatever codec it names).
+STORE_CODECS = frozenset({"bytes", "zstd", "crc32c"})
+#: Largest array metadata file (zarr.json) read from a store, bytes.
+_MAX_META_BYTES = 1 << 16
+
+
+def _check_codecs(root, names) -> None:
+    """Refuse a store whose arrays ``names`` name a codec or storage transformer outside
+    :data:`STORE_CODECS` (read as plain JSON, before Zarr parses anything)."""
+    import json
+
+    for name in names:
+        meta = root / name / "zarr.json"
+        if not meta.is_file() or meta.is_symlink():
+            continue  # a missing array is damage, reported when the store is opened
+        if meta.stat().st_size > _MAX_META_BYTES:
+            raise RunError(f"store {str(root)!r}: {name}/zarr.json is larger than "
+                           f"{_MAX_META_BYTES} bytes, not metadata mvds writes; remove the "
+                           "store or choose another --out")
+        try:
+            doc = json.loads(meta.read_text())
+            codecs = [c["name"] if isinstance(c, dict) else c for c in doc.get("codecs", [])]
+            transformers = doc.get("storage_transformers", [])
+        except (ValueError, TypeError, KeyError, AttributeError, UnicodeDecodeError):
+            continue  # unreadable metadata: damage, reported when the store is opened
+        odd = [c for c in codecs if c not in STORE_CODECS]
+        if odd or transformers:
+            what = f"codec {odd[0]!r}" if odd else "a storage transformer"
+            raise RunError(f"store {str(root)!r}: array {name!r} uses {what}, not one mvds "
+                           f"writes ({', '.join(sorted(STORE_CODECS))}); refusing to open it "
+                           "(remove the store or choose another --out)")
+
+
 class _MemoryStore(dict):
     """The arrays of a map run without a store: the same item and ``attrs`` interface as the
     Zarr group :meth:`MapRun.run` writes to."""
@@ -394,6 +428,7 @@ class MapRun:
                                 f"({type(exc).__name__}: {str(exc).splitlines()[0][:120]}); "
                                 "remove it or choose another --out")
 
+            _check_codecs(root, (*self.quantity.names, "done", "seal"))
             try:
                 g = zarr.open_group(str(path), mode="a")
                 attrs = dict(g.attrs)
@@ -547,6 +582,8 @@ class MapRun:
         ds = self._to_dataset(g)
         ds.attrs["elapsed_s"] = time.perf_counter() - t0
         ds.attrs["damaged_chunks_recomputed"] = len(damaged)
+        # points taken from the store as they were (a resume), not computed in this run
+        ds.attrs["points_reused"] = n - sum(b - a for a, b in bounds.values())
         return ds
 
     def _chunk_writer(self, g, chunk: int, bar):

@@ -111,7 +111,8 @@ def test_simulated_worst_case_is_a_direct_simulation_and_the_worst():
     wc = res.best["worst_case"]
     d = res.best_design
     assert d.valve_friction == wc["uncertain"]["valve_friction"]
-    tors = None if wc["torsional"] is None else TorsionalVibration(math.radians(720), 18.0)
+    tors = None if wc["torsional"] is None else TorsionalVibration(
+        math.radians(720), 18.0, wc["torsional"]["phase"])  # the worst phase's
     direct = critical_deviation(d, wc["speed_rad_s"], torsional=tors,
                                 horizon=5.0 if tors else None)
     assert res.best["worst_critical_deviation"] == pytest.approx(direct.critical_deviation,
@@ -161,7 +162,8 @@ def test_issue_example_full_search():
     assert b["valve_radius"] == pytest.approx(0.010, rel=OPT_RTOL)
     assert res.best["block_mass"] == pytest.approx(40.0, rel=OPT_RTOL)
     wc = res.best["worst_case"]
-    tors = None if wc["torsional"] is None else TorsionalVibration(math.radians(720), 18.0)
+    tors = None if wc["torsional"] is None else TorsionalVibration(
+        math.radians(720), 18.0, wc["torsional"]["phase"])  # the worst phase's
     rho = 11000.0
     other = res.best_design.replace(block_density=rho, block_length=res.best["block_mass"] / (
         math.pi / 2 * rho * res.best_design.block_radius**2))

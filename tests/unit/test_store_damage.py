@@ -173,3 +173,27 @@ def test_damaged_flags_and_seals_are_recomputed(store, reference, monkeypatch, d
     assert 2 in starts
     np.testing.assert_array_equal(ds.critical_deviation.values,
                                   reference.critical_deviation.values)
+
+
+@pytest.mark.parametrize("codec", [{"name": "pickle"}, {"name": "numcodecs.pickle"},
+                                   "gzip"])
+def test_a_store_naming_a_foreign_codec_is_refused_before_zarr_reads_it(store, codec):
+    meta = store / "critical_deviation" / "zarr.json"
+    doc = json.loads(meta.read_text())
+    doc["codecs"].insert(1, codec)
+    meta.write_text(json.dumps(doc))
+    with pytest.raises(RunError, match="not one mvds writes") as exc:
+        _map().run(store=store, resume=True, workers=0, chunk=CHUNK)
+    assert "critical_deviation" in str(exc.value) and "\n" not in str(exc.value)
+
+
+def test_a_storage_transformer_or_huge_metadata_is_refused(store):
+    meta = store / "done" / "zarr.json"
+    doc = json.loads(meta.read_text())
+    doc["storage_transformers"] = [{"name": "sharding_indexed"}]
+    meta.write_text(json.dumps(doc))
+    with pytest.raises(RunError, match="storage transformer"):
+        _map().run(store=store, resume=True, workers=0, chunk=CHUNK)
+    meta.write_text(" " * (sweep._MAX_META_BYTES + 1))
+    with pytest.raises(RunError, match="larger than"):
+        _map().run(store=store, resume=True, workers=0, chunk=CHUNK)

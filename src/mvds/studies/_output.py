@@ -269,6 +269,10 @@ def add_spec_arguments(p: argparse.ArgumentParser, spec_help: str = "TOML spec f
     p.add_argument("--workers", type=workers_arg, default=0, metavar="N", help=workers_help)
     p.add_argument("--scheduler", metavar="ADDRESS", type=scheduler_arg,
                    help="run the simulations on a Dask scheduler, e.g. tcp://host:8786")
+    p.add_argument("--resume", action="store_true",
+                   help="continue the run stored in --out DIR (its searches are kept in "
+                        "DIR/searches as they finish; a killed study resumed gives the "
+                        "results of an uninterrupted one and recomputes nothing finished)")
 
 
 def add_common_arguments(p: argparse.ArgumentParser, samples_help: str) -> None:
@@ -295,6 +299,39 @@ def check_parallel(args, quantity: str) -> None:
     if quantity != "critical_deviation" and (args.workers or args.scheduler):
         raise ParameterError(f"--workers/--scheduler are for quantity = 'critical_deviation'; "
                              f"{quantity!r} is analytic (numpy, one call)")
+
+
+#: The name of the torsional phase C (Eq. 33) as an uncertain input of a study.
+PHASE_NAME = "torsional_phase"
+#: What ``torsional_phase`` may be in a study: the phase sampled over its cycle, or fixed.
+PHASE_RULES = ("uniform", "fixed")
+
+
+def phase_varies(torsional_phase: str, quantity: str, cond: Conditions) -> bool:
+    """Whether a study varies the phase C of its drive's torsional term (Eq. 33): by default
+    (``"uniform"``) for the simulated quantity under exactly one torsional term with an
+    amplitude; never for the closed forms or ``"fixed"``.
+
+    Parameters
+    ----------
+    torsional_phase : {"uniform", "fixed"}
+        The study's rule (``[output] torsional_phase``).
+    quantity : str
+        The study's output quantity.
+    cond : Conditions
+        Its operating conditions.
+
+    Returns
+    -------
+    bool
+    """
+    if torsional_phase not in PHASE_RULES:
+        raise ParameterError(f"torsional_phase = {torsional_phase!r} is not allowed: use "
+                             "'uniform' or 'fixed'")
+    from ..phase import at_phase
+
+    return (torsional_phase == "uniform" and quantity == "critical_deviation"
+            and at_phase(cond.effective_drive(), 0.0) is not None)
 
 
 def announce(args, text: str) -> None:
@@ -329,13 +366,15 @@ def search_info(ev, cond: Conditions) -> dict:
     Returns
     -------
     dict
-        ``horizon_s``, ``search_tolerance_deg``, ``nonmonotonic``.
+        ``horizon_s``, ``search_tolerance_deg``, ``nonmonotonic``, ``searches_reused``
+        (taken from the store of an earlier run by ``--resume``).
     """
     if ev.quantity != "critical_deviation":
         return {}
     return {"horizon_s": ev.extra.get("horizon_s"),
             "search_tolerance_deg": math.degrees(cond.tolerance),
-            "nonmonotonic": int(np.count_nonzero(ev.nonmonotonic))}
+            "nonmonotonic": int(np.count_nonzero(ev.nonmonotonic)),
+            "searches_reused": int(ev.extra.get("points_reused", 0))}
 
 
 def print_search(summary: dict) -> None:
@@ -344,6 +383,9 @@ def print_search(summary: dict) -> None:
         print(f"  simulated: horizon {summary['horizon_s']:g} s per run, bisection tolerance "
               f"{summary['search_tolerance_deg']:g} deg, {summary['nonmonotonic']} searches "
               "not monotonic in the deviation")
+        if summary.get("searches_reused"):
+            print(f"  resumed: {summary['searches_reused']} searches taken from the store of "
+                  "the earlier run")
 
 
 def jsonable(obj):

@@ -56,6 +56,7 @@ from ..parameters import (
 )
 from . import spec as specmod
 from .evaluate import Conditions, evaluate
+from .store import SearchStore
 
 __all__ = [
     "OBJECTIVES",
@@ -104,7 +105,10 @@ CURVE_KEYS = {"curve_top": math.radians(14.0), "curve_step": math.radians(0.1)}
 
 #: ``mvds design --quick``: the [search] settings of a first look.
 QUICK = {"population": 2, "generations": 2, "uncertain_points": 2,
-         "tolerance": math.radians(0.05)}
+         "tolerance": math.radians(0.05), "phase_points": 2}
+#: What ``[search] torsional_phase`` may be: the worst phase C of each torsional case, or the
+#: case's own phase.
+PHASE_RULES = ("worst", "fixed")
 
 #: Relative distance to a bound (of the bound range) below which the polish snaps a variable.
 SNAP_FRACTION = 0.02
@@ -136,6 +140,14 @@ class SearchSettings:
         Simulated duration per run under vibration, s (default: the search's 20 s).
     model : str
         One of :data:`MODELS` (default ``"simulation"``).
+    torsional_phase : {"worst", "fixed"}
+        Simulated cases with one torsional term (Eq. 33): the phase C is an uncertain input
+        whose worst value counts ("worst", default: where in the vibration cycle the block
+        starts is not known; the case's own phase is then ignored), or the case's own
+        ("fixed", the paper's C = 0).
+    phase_points : int
+        "worst": phases per cycle at which every candidate is screened (default 4, 2..36);
+        the best design's worst phase is then refined (:func:`mvds.phase.phase_range`).
     """
 
     population: int = 4
@@ -145,6 +157,8 @@ class SearchSettings:
     tolerance: float = math.radians(0.02)
     horizon: float | None = None
     model: str = "simulation"
+    torsional_phase: str = "worst"
+    phase_points: int = 4
 
 
 @dataclass(frozen=True)
@@ -520,13 +534,14 @@ def _drive_cases(data: dict, where: str, base_dir) -> tuple:
 
 def _search_settings(tab: dict, where: str) -> SearchSettings:
     keys = ("population", "generations", "seed", "uncertain_points", "tolerance", "horizon",
-            "model")
+            "model", "torsional_phase", "phase_points")
     specmod.check_keys(tab, keys, where)
     out = {}
     # upper bounds: the search's size is population x variables x generations x
     # uncertain_points^m x speeds x cases searches; these keep it to what a run can finish
     for key, lo, hi in (("population", 2, 100), ("generations", 0, 1000),
-                        ("seed", 0, 2**63 - 1), ("uncertain_points", 2, 17)):
+                        ("seed", 0, 2**63 - 1), ("uncertain_points", 2, 17),
+                        ("phase_points", 2, 36)):
         if key in tab:
             v = tab[key]
             if isinstance(v, bool) or not isinstance(v, int) or not lo <= v <= hi:
@@ -555,6 +570,12 @@ def _search_settings(tab: dict, where: str) -> SearchSettings:
             raise ParameterError(f"{where}: model = {tab['model']!r} is not allowed: use "
                                  + ", ".join(repr(m) for m in MODELS))
         out["model"] = tab["model"]
+    if "torsional_phase" in tab:
+        if tab["torsional_phase"] not in PHASE_RULES:
+            raise ParameterError(f"{where}: torsional_phase = {tab['torsional_phase']!r} is "
+                                 "not allowed: use 'worst' (the worst phase C of each "
+                                 "torsional case) or 'fixed' (the case's own)")
+        out["torsional_phase"] = tab["torsional_phase"]
     return SearchSettings(**out)
 
 
@@ -569,7 +590,7 @@ def _lobatto(n: int) -> np.ndarray:
 class _Problem:
     """The worst case of many candidates, batched, with a cache of what was evaluated."""
 
-    def __init__(self, spec: DesignSpec, workers=0, scheduler=None):
+    def __init__(self, spec: DesignSpec, workers=0, scheduler=None, store=None):
         self.spec = spec
         self.names = list(spec.bounds)
         self.lo = np.array([spec.bounds[k][0] for k in self.names])
@@ -586,6 +607,7 @@ class _Problem:
             self.upoints = np.zeros((1, 0))
         self.workers = workers
         self.scheduler = scheduler
+        self.store = store  # SearchStore: the searches kept for --resume (None: not kept)
         self.cache: dict[tuple, dict] = {}
         self.order: list[tuple] = []
         self.evaluations = 0  # design x condition searches (or analytic values)
@@ -604,6 +626,39 @@ class _Problem:
         for j, k in enumerate(self.unames):
             ch[k] = np.tile(U[:, j], n)
         return static_ratio_changes(ch, self.spec.base, self.spec.static_ratio)
+
+    def phases(self, drive):
+        """The phases C (rad) at which a case is screened: ``phase_points`` over one cycle
+        when the search takes the worst phase of a simulated case with one torsional term
+        (Eq. 33); None when the phase is the case's own."""
+        st = self.spec.search
+        if st.torsional_phase != "worst" or st.model != "simulation":
+            return None
+        from ..phase import at_phase
+
+        if at_phase(drive, 0.0) is None:
+            return None
+        return np.linspace(0.0, 2 * math.pi, st.phase_points, endpoint=False)
+
+    def _simulated(self, ch: dict, m: int, drive, cond) -> np.ndarray:
+        """Critical angles (rad, NaN where none) of the ``m`` designs ``ch`` under one case;
+        at its worst screening phase when :meth:`phases` gives phases."""
+        cs = self.phases(drive)
+        if cs is None:
+            e = evaluate("critical_deviation", self.spec.base, ch, cond, workers=self.workers,
+                         scheduler=self.scheduler, store=self.store)
+            self.simulations += e.simulations
+            self.evaluations += m
+            return e.values
+        q = cs.size
+        chq = {k: np.repeat(np.broadcast_to(np.asarray(v, float), (m,)), q)
+               for k, v in ch.items()}
+        e = evaluate("critical_deviation", self.spec.base, chq, cond, workers=self.workers,
+                     scheduler=self.scheduler, store=self.store, phases=np.tile(cs, m))
+        self.simulations += e.simulations
+        self.evaluations += m * q
+        # the worst phase of each design; no critical angle at a phase counts as pi / 2
+        return np.where(np.isfinite(e.values), e.values, math.pi / 2).reshape(m, q).max(axis=1)
 
     def derived(self, X: np.ndarray) -> dict:
         ch = static_ratio_changes({k: X[:, i] for i, k in enumerate(self.names)},
@@ -667,16 +722,14 @@ class _Problem:
                     cond = Conditions(drive=drive,
                                       horizon=sp.search.horizon if drive.vibrating else None,
                                       tolerance=tol, friction=sp.friction)
-                    e = evaluate("critical_deviation", sp.base, ch, cond,
-                                 workers=self.workers, scheduler=self.scheduler)
-                    self.simulations += e.simulations
+                    v = self._simulated(ch, n * p, drive, cond)
                 else:
-                    e = evaluate("alpha_crit", sp.base, ch,
+                    v = evaluate("alpha_crit", sp.base, ch,
                                  Conditions(speed=drive.speed,
-                                            stiction=sp.search.model == "alpha_crit_stiction"))
-                self.evaluations += n * p
-                out[:, :, j, c] = np.where(np.isfinite(e.values), e.values,
-                                           math.pi / 2).reshape(n, p)
+                                            stiction=sp.search.model == "alpha_crit_stiction")
+                                 ).values
+                    self.evaluations += n * p
+                out[:, :, j, c] = np.where(np.isfinite(v), v, math.pi / 2).reshape(n, p)
         if sp.search.model == "simulation" and combos is None and not sp.drives:
             a = np.empty((n, p, len(sp.speeds)))
             for j, w in enumerate(sp.speeds):
@@ -916,6 +969,18 @@ class DesignResult:
                        f"{math.degrees(b['screening_worst']):.4f} deg at the screening points")
         out += [f"case {r}: check that the case is meant at that speed"
                 for r in self.spec.reversing_cases()]
+        if b["worst_case"].get("torsional_phase") or (self._problem is not None and any(
+                self._problem.phases(self.spec.drive(j, c)) is not None
+                for j in range(len(self.spec.speeds)) for c in range(len(self.spec.cases)))):
+            out.append(f"the torsional phase C of each case is an uncertain input: every "
+                       f"candidate is screened at {self.spec.search.phase_points} phases per "
+                       "cycle and the best design's worst phase is refined; the worst case "
+                       "is at that phase ([search] torsional_phase = \"fixed\": the case's "
+                       "own)")
+        reused = self.optimizer.get("searches_reused", 0)
+        if reused:
+            out.append(f"resumed: {reused} searches were taken from the store of the earlier "
+                       "run (--out DIR/searches), the others computed now")
         sp = self.spec
         if sp.well is not None:
             out.append(f"the search keeps the worst critical angle at or below "
@@ -1203,7 +1268,7 @@ def plot_uncertain(result: DesignResult, ax=None, points: int = 9):
 
 
 def solve(spec_or_path, *, workers: int | None = 0, scheduler=None,
-          verify: bool = True) -> DesignResult:
+          verify: bool = True, store=None) -> DesignResult:
     """Find the design that best meets a requirement, robust to the uncertain ranges.
 
     Parameters
@@ -1218,6 +1283,11 @@ def solve(spec_or_path, *, workers: int | None = 0, scheduler=None,
     verify : bool
         Re-simulate the best design's worst case with :func:`mvds.search.critical_deviation`
         (default tolerance) and report that value (default True).
+    store : mvds.studies.store.SearchStore, optional
+        Keep the searches of the simulated differential evolution, the polish and the
+        worst-case confirmation in the store's Zarr stores and reuse those a former run of
+        the same spec finished (``mvds design --resume``); the final verification search and
+        the well check are run again.
 
     Returns
     -------
@@ -1239,7 +1309,7 @@ def solve(spec_or_path, *, workers: int | None = 0, scheduler=None,
         except OSError as exc:
             raise ParameterError(f"scheduler {address!r}: cannot connect ({exc})") from None
     try:
-        res = _solve(sp, workers, scheduler, verify, t0)
+        res = _solve(sp, (workers, scheduler, store), verify, t0)
     finally:
         if client is not None:
             client.close()
@@ -1247,11 +1317,12 @@ def solve(spec_or_path, *, workers: int | None = 0, scheduler=None,
     return res
 
 
-def _solve(sp: DesignSpec, workers, scheduler, verify: bool, t0: float) -> DesignResult:
+def _solve(sp: DesignSpec, execution, verify: bool, t0: float) -> DesignResult:
     from scipy.optimize import NonlinearConstraint, differential_evolution, minimize_scalar
     from scipy.stats import qmc
 
-    prob = _Problem(sp, workers, scheduler)
+    workers, scheduler, store = execution
+    prob = _Problem(sp, workers, scheduler, store)
     d = len(prob.names)
     st = sp.search
     bounds = list(zip(prob.lo, prob.hi, strict=True))
@@ -1340,13 +1411,16 @@ def _solve(sp: DesignSpec, workers, scheduler, verify: bool, t0: float) -> Desig
         worst_u, worst_j, worst_c, worst_v = _confirm(prob, x_best, rec, minimize_scalar)
     label = sp.cases[worst_c][0]
     drive = sp.drive(worst_j, worst_c)
-    speed, tors, axv = drive.speed, (drive.torsional or [None])[0], drive.axial
     ufields = dict(zip(prob.unames, worst_u.tolist(), strict=True))
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RangeWarning)
         best_design = sp.base.replace(**static_ratio_changes(
             {**dict(zip(prob.names, x_best.tolist(), strict=True)), **ufields}, sp.base,
             sp.static_ratio))
+        phase_info = None
+        if prob.phases(drive) is not None:  # the worst phase C of the worst case, refined
+            drive, worst_v, phase_info = _worst_phase(prob, best_design, drive, worst_v)
+    speed, tors, axv = drive.speed, (drive.torsional or [None])[0], drive.axial
     stages["worst_case_confirmation"] = time.perf_counter() - t0 - sum(stages.values())
     verification = None
     reported = worst_v
@@ -1380,7 +1454,8 @@ def _solve(sp: DesignSpec, workers, scheduler, verify: bool, t0: float) -> Desig
                   "torsional": None if tors is None else tors.to_dict(),
                   "axial": None if axv is None else axv.to_dict(),
                   "drive": drive.to_dict() if sp.drives else None,
-                  "speed_index": int(worst_j), "case_index": int(worst_c)}
+                  "speed_index": int(worst_j), "case_index": int(worst_c),
+                  "torsional_phase": phase_info}
     best = {"design": dict(zip(prob.names, x_best.tolist(), strict=True)),
             "worst_critical_deviation": float(reported), "screening_worst": rec["worst"],
             "confirmed_worst": float(worst_v), "worst_case": worst_case,
@@ -1394,7 +1469,8 @@ def _solve(sp: DesignSpec, workers, scheduler, verify: bool, t0: float) -> Desig
                  "analytic_start": dict(zip(prob.names, xa.tolist(), strict=True)),
                  "candidates": len(prob.cache),
                  "min_simulated_to_analytic_ratio": prob.screen_ratio_min,
-                 "stage_times_s": stages}
+                 "stage_times_s": stages,
+                 "searches_reused": 0 if store is None else store.reused}
     return DesignResult(sp, best, best_design, meets, table, prob.evaluations,
                         prob.simulations, time.perf_counter() - t0, optimizer, verification,
                         prob, wells=wells)
@@ -1518,6 +1594,27 @@ def _confirm(prob: _Problem, x: np.ndarray, rec: dict, minimize_scalar, points: 
             u[i] = t
             best = (v, j, c)
     return u, best[1], best[2], best[0]
+
+
+def _worst_phase(prob: _Problem, design: Design, drive, value: float):
+    """The worst phase C of the best design's worst case (``[search] torsional_phase =
+    "worst"``): a scan of twice the screening phases over one cycle and a refinement of the
+    worst (:func:`mvds.phase.phase_range`). Returns (the drive at that phase, the worst
+    critical angle, rad, at least ``value``, the screening's; a dict for the summary)."""
+    from ..phase import phase_range
+
+    st = prob.spec.search
+    points = max(8, 2 * st.phase_points)
+    r = phase_range(design, drive, friction=prob.spec.friction,
+                    horizon=st.horizon if drive.vibrating else None, tolerance=st.tolerance,
+                    points=points)
+    prob.simulations += r["simulations"]
+    info = {"rule": "worst", "screening_points": st.phase_points, "refinement_points": points,
+            "worst_phase_deg": math.degrees(r["worst_phase_rad"]),
+            "best_phase_deg": math.degrees(r["best_phase_rad"]),
+            "critical_range_deg": [math.degrees(r["best_critical_rad"]),
+                                   math.degrees(r["worst_critical_rad"])]}
+    return r["worst_drive"], max(value, r["worst_critical_rad"]), info
 
 
 def _table(prob: _Problem):
@@ -1644,6 +1741,8 @@ def run(args) -> int:
         from ..files import output_dir
 
         output_dir(args.out, "--out")
+    store = SearchStore.for_output(args.out, args.resume, "critical_deviation"
+                                   if spec.search.model == "simulation" else spec.search.model)
     if spec.search.model != "simulation" and (args.workers or args.scheduler) \
             and spec.well is None:
         raise ParameterError(f"--workers/--scheduler run simulations; [search] model = "
@@ -1656,7 +1755,7 @@ def run(args) -> int:
 
         spec = dataclasses.replace(spec, search=dataclasses.replace(
             spec.search, **QUICK))
-    res = solve(spec, workers=args.workers, scheduler=args.scheduler)
+    res = solve(spec, workers=args.workers, scheduler=args.scheduler, store=store)
     if args.out is not None:
         res.write(args.out, workers=args.workers, scheduler=args.scheduler)
     s = res.summary()
@@ -1682,6 +1781,12 @@ def run(args) -> int:
           f"requirement {s['requirement']['max_critical_deviation_deg']:.4g} deg) at "
           + ("" if res.spec.drives else f"{wc['speed_rpm']:.4g} r/min, ")
           + wc["case"] + (f", {unc}" if unc else ""))
+    ph = wc.get("torsional_phase")
+    if ph:
+        lo, hi = ph["critical_range_deg"]
+        print(f"  torsional phase: worst C = {ph['worst_phase_deg']:.1f} deg (critical angle "
+              f"{lo:.3f}-{hi:.3f} deg over the phase; [search] torsional_phase = \"fixed\" "
+              "keeps the case's own)")
     print(f"  block mass {b['block_mass_kg']:.4g} kg")
     _print_well(b.get("well"))
     from ..units import factor

@@ -197,7 +197,7 @@ def _designs(base: Design, changes: dict) -> tuple[Design, dict, int]:
 def evaluate(quantity: str, base: Design | None = None, changes: dict | None = None,
              conditions: Conditions | None = None, *, workers: int | None = 0,
              scheduler=None, chunk: int | None = None, progress: bool = False,
-             static_ratio: float | None = None, phases=None) -> Evaluation:
+             static_ratio: float | None = None, phases=None, store=None) -> Evaluation:
     """Evaluate ``quantity`` for every design ``base`` + ``changes``.
 
     Parameters
@@ -226,6 +226,10 @@ def evaluate(quantity: str, base: Design | None = None, changes: dict | None = N
     phases : array_like, optional
         ``critical_deviation`` only: the phase C of the drive's one torsional term (Eq. 33)
         for each design, rad (None: the drive's own).
+    store : mvds.studies.store.SearchStore, optional
+        ``critical_deviation`` only: run the searches into the store's checksummed Zarr
+        stores, reusing every chunk a former run of the same batch finished (resumable
+        studies); ``extra["points_reused"]`` counts them.
 
     Returns
     -------
@@ -251,7 +255,8 @@ def evaluate(quantity: str, base: Design | None = None, changes: dict | None = N
                  else analytic.alpha_crit(design, cond.speed, stiction=cond.stiction))
         values = np.broadcast_to(np.asarray(v, dtype=float), (n,)).copy()
         return Evaluation(quantity, values, 0, None, time.perf_counter() - t0)
-    return _simulated(base, arrays, n, cond, workers, scheduler, chunk, progress, t0, phases)
+    return _simulated(base, arrays, n, cond, (workers, scheduler, chunk, progress, store), t0,
+                      phases)
 
 
 def _point_drives(drive, n: int, phases):
@@ -267,16 +272,16 @@ def _point_drives(drive, n: int, phases):
     return [_with_phase(drive, float(c)) for c in phases]
 
 
-def _simulated(base, arrays, n, cond, workers, scheduler, chunk, progress, t0,
-               phases=None) -> Evaluation:
+def _simulated(base, arrays, n, cond, execution, t0, phases=None) -> Evaluation:
     from ..sweep import MapRun
 
+    workers, scheduler, chunk, progress, store = execution
     drives = _point_drives(cond.effective_drive(), n, phases)
     points = [{"design": {k: float(a[i]) for k, a in arrays.items()}, "drive": drives[i]}
               for i in range(n)]
     if chunk is None:
-        if scheduler is None and not workers:  # in this process: one parallel batch
-            chunk = n
+        if scheduler is None and not workers:  # in this process: one parallel batch, or
+            chunk = n if store is None else max(8, math.ceil(n / 16))  # a resume unit
         else:
             w = workers if workers else 2
             chunk = max(1, math.ceil(n / (4 * w)))
@@ -284,10 +289,13 @@ def _simulated(base, arrays, n, cond, workers, scheduler, chunk, progress, t0,
                  [("design_index", np.arange(n), "1", "design index")], points, base,
                  cond.speed, friction=cond.friction, contact=cond.contact,
                  horizon=cond.horizon, tolerance=cond.tolerance)
+    kw = {"workers": workers, "scheduler": scheduler, "chunk": int(min(chunk, n)),
+          "progress": progress}
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RangeWarning)  # validated (and warned) above
-        ds = run.run(workers=workers, scheduler=scheduler, chunk=int(chunk), progress=progress)
+        ds = run.run(**kw) if store is None else store.run(run, **kw)
     return Evaluation("critical_deviation", ds["critical_deviation"].values.astype(float),
                       int(ds["simulations"].values.sum()),
                       ds["transitions"].values.astype(int), time.perf_counter() - t0,
-                      {"horizon_s": float(ds.attrs["horizon_s"])})
+                      {"horizon_s": float(ds.attrs["horizon_s"]),
+                       "points_reused": int(ds.attrs.get("points_reused", 0))})

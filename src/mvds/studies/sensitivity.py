@@ -41,6 +41,7 @@ from ..parameters import Design, ParameterError, RangeWarning
 from . import _output as uo
 from . import spec as sp
 from .evaluate import QUANTITIES, Conditions, evaluate
+from .store import SearchStore
 
 __all__ = ["METHODS", "NAN_POLICIES", "SensitivityResult", "add_parser", "load_spec",
            "plot_indices", "run", "sensitivity"]
@@ -296,7 +297,9 @@ def plot_indices(result: SensitivityResult, ax=None, which: str = "output"):
     return ax
 
 
-def _problem(ranges: dict) -> dict:
+def _problem(ranges: dict, phase: bool = False) -> dict:
+    """SALib's problem: the design fields of ``ranges`` (SI), then with ``phase`` the
+    torsional phase C over [0, 2 pi) rad."""
     names, bounds = [], []
     for key, rng in ranges.items():
         if not Design.knows(key):
@@ -312,6 +315,9 @@ def _problem(ranges: dict) -> dict:
         bounds.append([lo, hi])
     if not names:
         raise ParameterError("ranges: give at least one design field with a range")
+    if phase:
+        names.append(uo.PHASE_NAME)
+        bounds.append([0.0, 2 * math.pi])
     return {"num_vars": len(names), "names": names, "bounds": bounds}
 
 
@@ -360,7 +366,8 @@ def sensitivity(ranges: dict, quantity: str = "alpha_c", base: Design | None = N
                 resamples: int = 100, workers: int | None = 0, scheduler=None,
                 chunk: int | None = None, progress: bool = False,
                 static_ratio: float | None = None,
-                max_evaluations: int | None = None) -> SensitivityResult:
+                max_evaluations: int | None = None, store=None,
+                torsional_phase: str = "uniform") -> SensitivityResult:
     """Global sensitivity indices of ``quantity`` over uniform design ranges.
 
     Parameters
@@ -401,6 +408,15 @@ def sensitivity(ranges: dict, quantity: str = "alpha_c", base: Design | None = N
     max_evaluations : int, optional
         The budget instead of :data:`mvds.studies._output.SEARCH_BUDGET` (simulated) or
         ``ANALYTIC_BUDGET``; the study is refused before it starts when it would ask more.
+    store : mvds.studies.store.SearchStore, optional
+        Simulated only: keep the searches in the store's checksummed Zarr stores and reuse
+        those a former run finished (``--resume``; :mod:`mvds.studies.store`).
+    torsional_phase : {"uniform", "fixed"}
+        ``critical_deviation`` under one torsional term (Eq. 33): its phase C is one more
+        input, ``torsional_phase``, uniform over [0, 2 pi) rad (default: where in the
+        vibration cycle the block starts is not known, and the indices say how much it
+        matters), or the term's own.
+
     Returns
     -------
     SensitivityResult
@@ -440,8 +456,10 @@ def sensitivity(ranges: dict, quantity: str = "alpha_c", base: Design | None = N
     if int(resamples) != resamples or not 10 <= resamples <= uo.RESAMPLE_BUDGET:
         raise ParameterError(f"resamples = {resamples!r} is not allowed: an integer in "
                              f"10 .. {uo.RESAMPLE_BUDGET:,}")
-    per = (2 * len(ranges) + 2 if second_order else len(ranges) + 2) if method == "sobol" \
-        else len(ranges) + 1
+    cond = Conditions() if conditions is None else conditions
+    vary_phase = uo.phase_varies(torsional_phase, quantity, cond)
+    d = len(ranges) + vary_phase
+    per = (2 * d + 2 if second_order else d + 2) if method == "sobol" else d + 1
     uo.check_work("sensitivity", samples * per, quantity, max_evaluations,
                   f"N = {samples:,} x {per}")
     if method == "morris" and (int(num_levels) != num_levels or num_levels < 2
@@ -449,8 +467,7 @@ def sensitivity(ranges: dict, quantity: str = "alpha_c", base: Design | None = N
         raise ParameterError(f"num_levels = {num_levels!r} is not allowed: an even integer "
                              ">= 2")
     base = Design() if base is None else base
-    cond = Conditions() if conditions is None else conditions
-    problem = _problem(ranges)
+    problem = _problem(ranges, vary_phase)
     names = problem["names"]
     t0 = time.perf_counter()
     if method == "sobol":
@@ -463,13 +480,15 @@ def sensitivity(ranges: dict, quantity: str = "alpha_c", base: Design | None = N
 
         X = morris_sample.sample(problem, samples, num_levels=num_levels, seed=seed)
     t1 = time.perf_counter()
-    changes = {n: X[:, i] for i, n in enumerate(names)}
-    for i, n in enumerate(names):  # the ranges bound every sample: one warning per range
+    fields = names[:len(ranges)]  # the design fields; the phase (if varied) comes last
+    changes = {n: X[:, i] for i, n in enumerate(fields)}
+    for i, n in enumerate(fields):  # the ranges bound every sample: one warning per range
         sp.warn_table1(n, *problem["bounds"][i], "sensitivity [ranges]")
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RangeWarning)
         ev = evaluate(quantity, base, changes, cond, workers=workers, scheduler=scheduler,
-                      chunk=chunk, progress=progress, static_ratio=static_ratio)
+                      chunk=chunk, progress=progress, static_ratio=static_ratio, store=store,
+                      phases=X[:, -1] if vary_phase else None)
     t2 = time.perf_counter()
     values = ev.values
     bad = ev.no_solution
@@ -508,7 +527,7 @@ def sensitivity(ranges: dict, quantity: str = "alpha_c", base: Design | None = N
                              seed, nan_policy, cond, base, ev.simulations, t3 - t0,
                              conf_level, int(resamples),
                              {"sample": t1 - t0, "evaluate": t2 - t1, "analyse": t3 - t2},
-                             uo.search_info(ev, cond))
+                             _search(ev, cond, quantity, vary_phase))
 
 
 
@@ -518,7 +537,18 @@ SPEC_TABLES = {"output": "quantity, speed, vibration, nan_policy",
                "ranges": "design field -> [low, high]"}
 
 
-def load_spec(path) -> tuple[dict, str, Conditions, str | None]:
+def _search(ev, cond, quantity, vary_phase) -> dict:
+    """:func:`mvds.studies._output.search_info`, and how the torsional phase was taken."""
+    from ..phase import at_phase
+
+    search = uo.search_info(ev, cond)
+    if quantity == "critical_deviation" and at_phase(cond.effective_drive(), 0.0):
+        search[uo.PHASE_NAME] = ("an input, uniform over [0, 360) deg" if vary_phase
+                                 else "fixed (the term's own)")
+    return search
+
+
+def load_spec(path) -> tuple[dict, str, Conditions, str | None, str]:
     """Read a sensitivity spec file.
 
     Parameters
@@ -536,9 +566,12 @@ def load_spec(path) -> tuple[dict, str, Conditions, str | None]:
     conditions : Conditions
     nan_policy : str or None
         From the spec (None if not given).
+    torsional_phase : str
+        ``[output] torsional_phase``: "uniform" (default: the phase C is an input) or
+        "fixed".
     """
     data, where = sp.load(path, SPEC_TABLES)
-    out = uo.parse_output(data, where, extra_keys=("nan_policy",), path=path)
+    out = uo.parse_output(data, where, extra_keys=("nan_policy", uo.PHASE_NAME), path=path)
     ranges_raw = sp.table(data, "ranges", where, required=True)
     if not ranges_raw:
         raise ParameterError(f"{where} [ranges]: give at least one design field = "
@@ -553,7 +586,12 @@ def load_spec(path) -> tuple[dict, str, Conditions, str | None]:
     if policy is not None and policy not in NAN_POLICIES:
         raise ParameterError(f"{where} [output]: nan_policy = {policy!r} is not allowed: use "
                              "one of " + ", ".join(NAN_POLICIES))
-    return ranges, out.quantity, out.conditions, policy
+    phase = out.extra.get(uo.PHASE_NAME, "uniform")
+    if phase not in uo.PHASE_RULES:
+        raise ParameterError(f"{where} [output]: torsional_phase = {phase!r} is not allowed: "
+                             "use 'uniform' (the phase C an input over [0, 360) deg) or "
+                             "'fixed' (the term's own)")
+    return ranges, out.quantity, out.conditions, policy, phase
 
 
 def register(sub) -> argparse.ArgumentParser:
@@ -611,17 +649,18 @@ def run(args) -> int:
     import json
     import pathlib
 
-    ranges, quantity, cond, policy = load_spec(args.spec)
+    ranges, quantity, cond, policy, phase = load_spec(args.spec)
     policy = args.nan_policy or policy or "refuse"
     uo.check_parallel(args, quantity)
     if args.out is not None:  # checked before any work
         from ..files import output_dir
 
         output_dir(args.out, "--out")
+    store = SearchStore.for_output(args.out, args.resume, quantity)
     base, ratio = uo.base_design_and_ratio(args.config, args.set)
     sp.check_corners(base, ranges, f"spec file {str(args.spec)!r} [ranges]", ratio)
     n = DEFAULT_SAMPLES[args.method] if args.samples is None else args.samples
-    d = len(ranges)
+    d = len(ranges) + uo.phase_varies(phase, quantity, cond)
     if args.method == "sobol":
         evals = n * ((2 * d + 2) if args.second_order else (d + 2))
     else:
@@ -637,13 +676,16 @@ def run(args) -> int:
     show = quantity == "critical_deviation" and uo.progress_wanted(args)
     if args.method != "sobol" or uo.is_power_of_two(n):
         uo.announce(args, f"mvds sensitivity: {evals} {kind} of {uo.DESCRIBE[quantity]} "
-                          f"({args.method}, {d} parameters, N = {n})")
+                          f"({args.method}, {len(ranges)} parameters"
+                          + (" and the torsional phase" if d > len(ranges) else "")
+                          + f", N = {n})")
     res = sensitivity(ranges, quantity, base, cond, method=args.method, samples=args.samples,
                       seed=args.seed, second_order=args.second_order, nan_policy=policy,
                       resamples=args.resamples, workers=args.workers, scheduler=args.scheduler,
                       chunk=uo.progress_chunk(evals, show, args.workers, args.scheduler),
                       progress=show, static_ratio=ratio,
-                      max_evaluations=args.max_evaluations)
+                      max_evaluations=args.max_evaluations, store=store,
+                      torsional_phase=phase)
     if args.out is not None:
         out = pathlib.Path(args.out)
         out.mkdir(parents=True, exist_ok=True)

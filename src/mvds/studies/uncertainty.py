@@ -35,6 +35,7 @@ from ..parameters import Design, ParameterError
 from . import _output as uo
 from . import spec as sp
 from .evaluate import QUANTITIES, Conditions, evaluate
+from .store import SearchStore
 
 __all__ = ["DISTRIBUTIONS", "SAMPLERS", "Distribution", "UncertaintyResult", "add_parser",
            "load_spec", "plot_convergence", "plot_distribution", "run", "uncertainty"]
@@ -474,7 +475,7 @@ def uncertainty(distributions: dict, quantity: str = "alpha_c", base: Design | N
                 progress: bool = False,
                 static_ratio: float | None = None,
                 max_evaluations: int | None = None,
-                torsional_phase: str = "uniform") -> UncertaintyResult:
+                torsional_phase: str = "uniform", store=None) -> UncertaintyResult:
     """Propagate input distributions to ``quantity``.
 
     Parameters
@@ -515,6 +516,10 @@ def uncertainty(distributions: dict, quantity: str = "alpha_c", base: Design | N
         ``critical_deviation`` under one torsional term (Eq. 33): its phase C is one more
         uncertain input, uniform over [0, 2 pi), sampled with the others (default; nobody
         knows where in the vibration cycle the block starts), or the term's own.
+    store : mvds.studies.store.SearchStore, optional
+        Simulated only: keep the searches in the store's checksummed Zarr stores and reuse
+        those a former run finished (``--resume``; :mod:`mvds.studies.store`).
+
     Returns
     -------
     UncertaintyResult
@@ -570,13 +575,9 @@ def uncertainty(distributions: dict, quantity: str = "alpha_c", base: Design | N
         dists[name] = dist
     base = Design() if base is None else base
     cond = Conditions() if conditions is None else conditions
-    if torsional_phase not in ("uniform", "fixed"):
-        raise ParameterError(f"torsional_phase = {torsional_phase!r} is not allowed: use "
-                             "'uniform' or 'fixed'")
     from ..phase import at_phase as _with_phase
 
-    sample_phase = (torsional_phase == "uniform" and quantity == "critical_deviation"
-                    and _with_phase(cond.effective_drive(), 0.0) is not None)
+    sample_phase = uo.phase_varies(torsional_phase, quantity, cond)
     t0 = time.perf_counter()
     d = len(dists) + (1 if sample_phase else 0)
     u = _unit_points(sampler, d, m, replicates, seed).reshape(samples, d)
@@ -593,7 +594,8 @@ def uncertainty(distributions: dict, quantity: str = "alpha_c", base: Design | N
                     f"design cannot take: {exc} (use truncnorm, or narrow the distribution)"
                 ) from None
     ev = evaluate(quantity, base, inputs, cond, workers=workers, scheduler=scheduler,
-                  chunk=chunk, progress=progress, static_ratio=static_ratio, phases=phases)
+                  chunk=chunk, progress=progress, static_ratio=static_ratio, phases=phases,
+                  store=store)
     y = np.where(ev.no_solution, np.inf, np.degrees(ev.values))
     thr = None if threshold is None else math.degrees(threshold)
     pooled = _estimates(y, quantiles, thr)
@@ -757,6 +759,7 @@ def run(args) -> int:
         from ..files import output_dir
 
         output_dir(args.out, "--out")
+    store = SearchStore.for_output(args.out, args.resume, quantity)
     base, ratio = uo.base_design_and_ratio(args.config, args.set)
     n = DEFAULT_SAMPLES if args.samples is None else args.samples
     uo.check_work("uncertainty", n, quantity, args.max_evaluations)  # before anything starts
@@ -770,7 +773,8 @@ def run(args) -> int:
                       workers=args.workers, scheduler=args.scheduler,
                       chunk=uo.progress_chunk(n, show, args.workers, args.scheduler),
                       progress=show, static_ratio=ratio,
-                      max_evaluations=args.max_evaluations, torsional_phase=phase)
+                      max_evaluations=args.max_evaluations, torsional_phase=phase,
+                      store=store)
     if args.out is not None:
         out = pathlib.Path(args.out)
         out.mkdir(parents=True, exist_ok=True)

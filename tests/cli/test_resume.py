@@ -1,0 +1,203 @@
+"""Resumable studies (issue 23 item 4): design, sensitivity and uncertainty keep their
+searches in --out DIR/searches; --resume after kill -9 recomputes nothing that finished and
+gives the results of an uninterrupted run."""
+
+import json
+import os
+import pathlib
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+import xarray as xr
+import zarr
+
+from mvds.cli import main
+from mvds.studies import Conditions, evaluate
+from mvds.studies.store import SearchStore
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+SIMULATED = ('[output]\nquantity = "critical_deviation"\nspeed = "120 rpm"\n'
+             '[distributions]\nvalve_friction = { distribution = "uniform", low = 0.06, '
+             'high = 0.10 }\n')
+#: The per-run facts that differ between two runs of the same study.
+VOLATILE = {"elapsed_s", "searches_reused", "files", "stage_times_s", "elapsed", "timings_s"}
+
+
+def _spec(tmp_path, text, name="s.toml"):
+    f = tmp_path / name
+    f.write_text(text)
+    return str(f)
+
+
+def _stable(obj):
+    """``obj`` without the timings, file lists and reuse counts (equal runs differ there)."""
+    if isinstance(obj, dict):
+        return {k: _stable(v) for k, v in obj.items() if k not in VOLATILE}
+    if isinstance(obj, list):  # the design's note on the searches it reused, too
+        return [_stable(v) for v in obj
+                if not (isinstance(v, str) and v.startswith("resumed:"))]
+    return obj
+
+
+def _one_error(cap, match):
+    err = [ln for ln in cap.err.splitlines() if ln.startswith("mvds: error")]
+    assert len(err) == 1 and match in err[0], cap.err
+    assert "Traceback" not in cap.err
+
+
+def test_resume_is_refused_where_it_does_not_apply(tmp_path, capsys):
+    spec = _spec(tmp_path, SIMULATED)
+    assert main(["uncertainty", "--spec", spec, "--samples", "8", "--resume"]) == 2
+    _one_error(capsys.readouterr(), "--resume needs --out DIR")
+    analytic = _spec(tmp_path, '[distributions]\nvalve_friction = { distribution = '
+                               '"uniform", low = 0.06, high = 0.10 }\n', "a.toml")
+    assert main(["uncertainty", "--spec", analytic, "--out", str(tmp_path / "a"),
+                 "--resume"]) == 2
+    _one_error(capsys.readouterr(), "nothing is stored")
+    assert main(["sensitivity", "--spec", str(ROOT / "examples" / "sensitivity_table1.toml"),
+                 "--resume"]) == 2
+    _one_error(capsys.readouterr(), "--resume needs --out")
+    assert main(["design", "--spec", str(ROOT / "examples" / "design_spec.toml"),
+                 "--resume"]) == 2
+    _one_error(capsys.readouterr(), "--resume needs --out")
+
+
+def test_a_second_run_into_the_same_searches_needs_resume(tmp_path, capsys):
+    spec = _spec(tmp_path, SIMULATED)
+    out = tmp_path / "run"
+    args = ["uncertainty", "--spec", spec, "--samples", "16", "--replicates", "2", "--json",
+            "--out", str(out)]
+    assert main(args) == 0
+    first = json.loads(capsys.readouterr().out)
+    assert first["searches_reused"] == 0
+    assert any((out / "searches").iterdir())
+    assert main(args) == 2  # the searches are there: a plain rerun would mix two runs
+    _one_error(capsys.readouterr(), "use --resume to continue it")
+    ds1 = xr.load_dataset(out / "uncertainty.nc")
+    assert main([*args, "--resume"]) == 0
+    again = json.loads(capsys.readouterr().out)
+    assert again["searches_reused"] == 16  # every search came from the store
+    assert _stable(again) == _stable(first)
+    ds2 = xr.load_dataset(out / "uncertainty.nc")
+    for name in ds1.data_vars:
+        np.testing.assert_array_equal(ds1[name].values, ds2[name].values)
+
+
+def test_an_unfinished_batch_is_completed_from_its_finished_chunks(tmp_path):
+    """What a kill leaves (some chunks done, one half-written, one flag unset) resumes to the
+    values of an uninterrupted evaluation, reusing exactly the finished chunks."""
+    ch = {"valve_pressure": np.linspace(0.5e6, 1.2e6, 40)}
+    cond = Conditions()
+    ref = evaluate("critical_deviation", None, ch, cond)
+    store = SearchStore(tmp_path / "searches")
+    evaluate("critical_deviation", None, ch, cond, store=store)
+    (path,) = list((tmp_path / "searches").iterdir())
+    g = zarr.open_group(str(path), mode="a")
+    chunk = int(g.attrs["chunk"])
+    nchunks = g["done"].shape[0]
+    assert nchunks >= 3
+    g["done"][1] = False  # the kill came before this chunk's completion flag
+    g["critical_deviation"][chunk:2 * chunk] = np.nan  # ... and cut its data short
+    again = SearchStore(tmp_path / "searches")
+    e = evaluate("critical_deviation", None, ch, cond, store=again)
+    np.testing.assert_array_equal(e.values, ref.values)
+    assert again.reused == 40 - chunk and again.computed == chunk
+    assert e.extra["points_reused"] == 40 - chunk
+
+
+def test_a_store_cut_short_at_its_creation_is_started_afresh(tmp_path):
+    ch = {"valve_pressure": np.linspace(0.5e6, 1.0e6, 9)}
+    store = SearchStore(tmp_path / "searches")
+    ref = evaluate("critical_deviation", None, ch, store=store)
+    (path,) = list((tmp_path / "searches").iterdir())
+    (path / "zarr.json").unlink()  # the group's metadata never written
+    again = SearchStore(tmp_path / "searches")
+    e = evaluate("critical_deviation", None, ch, store=again)
+    np.testing.assert_array_equal(e.values, ref.values)
+    assert again.reused == 0 and again.computed == 9
+
+
+def _done_chunks(searches: pathlib.Path) -> int:
+    total = 0
+    for p in searches.iterdir() if searches.is_dir() else ():
+        try:
+            total += int(np.count_nonzero(zarr.open_group(str(p), mode="r")["done"][:]))
+        except Exception:  # a store being created
+            continue
+    return total
+
+
+def _kill_then_resume(cmd, out: pathlib.Path, outputs):
+    """Run ``cmd --out out`` and kill -9 it once a search chunk is finished; resume; return
+    (the resumed run's JSON, its output datasets)."""
+    proc = subprocess.Popen([*cmd, "--out", str(out)], stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL, start_new_session=True)
+    killed = False
+    deadline = time.time() + 300
+    while time.time() < deadline and proc.poll() is None:
+        time.sleep(0.05)
+        if _done_chunks(out / "searches") >= 1:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+            killed = True
+            break
+    assert killed, "the study finished before it could be interrupted"
+    assert not any((out / f).exists() for f in outputs)  # killed before its outputs
+    res = subprocess.run([*cmd, "--out", str(out), "--resume"], capture_output=True,
+                         text=True, timeout=600)
+    assert res.returncode == 0, res.stderr
+    return json.loads(res.stdout)
+
+
+def _mvds():
+    return str(pathlib.Path(sys.executable).with_name("mvds"))
+
+
+def _compare(resumed, full, out_a, out_b, ncs):
+    assert _stable(resumed) == _stable(full)
+    for nc in ncs:
+        a, b = xr.load_dataset(out_a / nc), xr.load_dataset(out_b / nc)
+        for name in a.data_vars:
+            if name != "elapsed_s":
+                np.testing.assert_array_equal(a[name].values, b[name].values, err_msg=name)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("command", ["uncertainty", "sensitivity"])
+def test_kill_9_then_resume_equals_an_uninterrupted_study(tmp_path, command):
+    spec = str(ROOT / "examples" / "uncertainty_friction_torsional.toml")
+    if command == "uncertainty":
+        cmd = [_mvds(), "uncertainty", "--spec", spec, "--samples", "64", "--replicates",
+               "2", "--json"]
+        nc = "uncertainty.nc"
+    else:
+        spec = _spec(tmp_path, '[output]\nquantity = "critical_deviation"\nspeed = "120 rpm"'
+                               '\n[[output.torsional]]\namplitude = "720 deg/s"\nfrequency = '
+                               '"18 rad/s"\n[ranges]\nvalve_friction = ["0.06", "0.10"]\n'
+                               'valve_pressure = ["0.5 MPa", "1.0 MPa"]\n')
+        cmd = [_mvds(), "sensitivity", "--spec", spec, "--samples", "16", "--json"]
+        nc = "sensitivity.nc"
+    resumed = _kill_then_resume(cmd, tmp_path / "killed", [nc])
+    total = resumed["samples" if command == "uncertainty" else "evaluations"]
+    assert 0 < resumed["searches_reused"] < total
+    full = subprocess.run([*cmd, "--out", str(tmp_path / "full")], capture_output=True,
+                          text=True, timeout=600)
+    assert full.returncode == 0, full.stderr
+    _compare(resumed, json.loads(full.stdout), tmp_path / "killed", tmp_path / "full", [nc])
+
+
+@pytest.mark.slow
+def test_kill_9_then_resume_equals_an_uninterrupted_design(tmp_path):
+    cmd = [_mvds(), "design", "--spec", str(ROOT / "examples" / "design_spec.toml"),
+           "--quick", "--json"]
+    resumed = _kill_then_resume(cmd, tmp_path / "killed", ["candidates.csv"])
+    assert resumed["optimizer"]["searches_reused"] > 0
+    full = subprocess.run([*cmd, "--out", str(tmp_path / "full")], capture_output=True,
+                          text=True, timeout=600)
+    assert full.returncode == 0, full.stderr
+    _compare(resumed, json.loads(full.stdout), tmp_path / "killed", tmp_path / "full",
+             ["candidates.nc"])
