@@ -254,13 +254,13 @@ def _cmd_critical(args) -> int:
     from .search import critical_deviation
 
     design, op = _build(args)
-    worst_phase = _take_worst_phase(args)
+    span = _take_worst_phase(args)
     drive, friction, contact, _solver = _run_options(args, op, search=True)
     speed, profile = drive.speed, drive.profile
     horizon, tol = _search_options(args)  # None: the search's default (after a speed file)
     phases = None
-    if worst_phase:
-        drive, phases = _worst_phase(design, drive, friction, contact, horizon, tol)
+    if span is not None:
+        drive, phases = _worst_phase(design, drive, friction, contact, horizon, tol, span)
     theta0 = 0.0
     if args.initial_angle is not None:
         from .parameters import parse_initial_angle
@@ -298,7 +298,9 @@ def _cmd_critical(args) -> int:
         print(f"  shell speed {speed:.4g} rad/s ({speed * 30 / math.pi:.4g} r/min), friction "
               f"{friction.label()}, {hz}, tolerance {math.degrees(res.tolerance):g} deg")
     if phases is not None:
-        print(f"  over the torsional phase C ({len(phases['phases_deg'])} phases, the worst "
+        lo, hi = phases["span_deg"]
+        part = "" if hi - lo >= 360 - 1e-9 else f" in {lo:g}..{hi:g} deg"
+        print(f"  over the torsional phase C{part} ({len(phases['phases_deg'])} phases, the worst "
               f"refined): {phases['best_critical_deg']:.4f} deg at C = "
               f"{phases['best_phase_deg']:.0f} deg to {phases['worst_critical_deg']:.4f} deg "
               f"at C = {phases['worst_phase_deg']:.1f} deg; below: the worst phase")
@@ -327,26 +329,47 @@ def _cmd_critical(args) -> int:
     return 0
 
 
-def _take_worst_phase(args) -> bool:
-    """True for ``--torsional-phase worst`` (then removed from ``args``: the phase is
-    searched), which needs a torsional term."""
+def _take_worst_phase(args):
+    """The phases to search for ``--torsional-phase worst`` (the whole cycle) or ``LO..HI``
+    (a part of it, e.g. "0 deg..90 deg"; then removed from ``args``: the phase is searched),
+    which need a torsional term; None for a plain phase."""
     text = args.torsional_phase
-    if text is None or text.strip().lower() != "worst":
-        return False
+    if text is None:
+        return None
+    if text.strip().lower() == "worst":
+        span = None
+    elif ".." in text:
+        from .units import UnitError, parse
+
+        parts = text.split("..")
+        if len(parts) != 2:
+            raise CLIError(f"--torsional-phase {text!r} is not allowed: a range is LO..HI, "
+                           'e.g. "0 deg..90 deg"')
+        try:
+            span = tuple(parse(v.strip(), "rad", "--torsional-phase") for v in parts)
+        except UnitError as exc:
+            raise CLIError(f"--torsional-phase {text!r}: {exc} (a range is LO..HI, each with "
+                           'its unit, e.g. "0 deg..90 deg")') from None
+        from .phase import check_span
+
+        check_span(span, "--torsional-phase")
+    else:
+        return None
     args.torsional_phase = None
     if args.torsional_amplitude is None:
-        raise CLIError("--torsional-phase worst needs --torsional-amplitude and "
+        raise CLIError(f"--torsional-phase {text.strip()} needs --torsional-amplitude and "
                        "--torsional-frequency (Eq. 33)")
-    return True
+    return (0.0, 2 * math.pi) if span is None else span
 
 
-def _worst_phase(design, drive, friction, contact, horizon, tol):
+def _worst_phase(design, drive, friction, contact, horizon, tol, span=None):
     """(the drive at the worst torsional phase, the JSON of the phase range) for
-    ``mvds critical --torsional-phase worst`` (:func:`mvds.phase.phase_range`)."""
+    ``mvds critical --torsional-phase worst`` or ``LO..HI`` (:func:`mvds.phase.phase_range`
+    over ``span``, rad)."""
     from .phase import phase_range
 
     r = phase_range(design, drive, friction=friction, contact=contact,
-                    horizon=None if horizon == "auto" else horizon, tolerance=tol)
+                    horizon=None if horizon == "auto" else horizon, tolerance=tol, span=span)
     deg = {k.replace("_rad", "_deg"): (np.degrees(v).tolist() if isinstance(v, np.ndarray)
                                        else math.degrees(v))
            for k, v in r.items() if k.endswith("_rad")}

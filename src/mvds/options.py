@@ -303,7 +303,8 @@ def add_vibration_options(p: argparse.ArgumentParser) -> None:
     g.add_argument("--torsional-frequency", metavar="B", help='Eq. (33) B, e.g. "18 rad/s"')
     g.add_argument("--torsional-phase", metavar="C",
                    help='Eq. (33) C (default "0 deg"); critical: "worst" searches the phase '
-                        "too and reports the worst critical angle over it")
+                        "too and reports the worst critical angle over it, LO..HI (e.g. "
+                        '"0 deg..90 deg") the worst over that part of the cycle')
     g.add_argument("--axial-amplitude", metavar="E", help='Eq. (35) E, e.g. "10 mm"')
     g.add_argument("--axial-frequency", metavar="F", help='Eq. (35) F, e.g. "100 rad/s"')
     g.add_argument("--axial-phase", metavar="G", help='Eq. (35) G (default "0 deg")')
@@ -373,9 +374,9 @@ def vibration(args, search: bool = False):
         return cls.from_mapping(given)
 
     phase = getattr(args, "torsional_phase", None)
-    if isinstance(phase, str) and phase.strip().lower() == "worst":
-        raise CLIError("--torsional-phase worst is for mvds critical (the worst critical angle "
-                       "over the phase); give a phase here, e.g. \"90 deg\"")
+    if isinstance(phase, str) and (phase.strip().lower() == "worst" or ".." in phase):
+        raise CLIError(f"--torsional-phase {phase.strip()} is for mvds critical (the worst "
+                       "critical angle over the phase); give a phase here, e.g. \"90 deg\"")
     tors = group(TorsionalVibration, "torsional", ("amplitude", "frequency", "phase"))
     axial = group(AxialVibration, "axial", ("amplitude", "frequency", "phase"))
     contact = ContactModel(model=args.contact)

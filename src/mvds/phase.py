@@ -17,7 +17,7 @@ import numpy as np
 
 from .errors import ParameterError
 
-__all__ = ["at_phase", "phase_range"]
+__all__ = ["at_phase", "check_span", "phase_range"]
 
 #: Phases sampled over one cycle by default.
 DEFAULT_POINTS = 12
@@ -54,7 +54,8 @@ def at_phase(drive, c):
 
 
 def phase_range(design, drive, *, friction=None, contact=None, horizon=None,
-                tolerance=None, points: int = DEFAULT_POINTS, refine: bool = True) -> dict:
+                tolerance=None, points: int = DEFAULT_POINTS, refine: bool = True,
+                span: tuple[float, float] | None = None) -> dict:
     """Critical deviation angle over the phase C of the drive's torsional term.
 
     Parameters
@@ -74,6 +75,9 @@ def phase_range(design, drive, *, friction=None, contact=None, horizon=None,
         Phases over [0, 2 pi) (>= 4).
     refine : bool
         Refine the worst sampled phase by bounded maximisation between its neighbours.
+    span : (float, float), optional
+        The phases to search, [low, high] rad, ends included, high - low at most 2 pi
+        (default: one whole cycle, [0, 2 pi)); the refinement stays inside.
 
     Returns
     -------
@@ -81,7 +85,7 @@ def phase_range(design, drive, *, friction=None, contact=None, horizon=None,
         ``phases_rad`` and ``critical_rad`` (the samples, NaN where no critical angle),
         ``worst_phase_rad``, ``worst_critical_rad`` (the largest found, refined),
         ``best_phase_rad``, ``best_critical_rad`` (the smallest sampled), ``simulations``,
-        ``worst_drive`` (the drive at the worst phase).
+        ``worst_drive`` (the drive at the worst phase), ``span_rad`` (the phases searched).
     """
     from .batch import search_many
     from .parameters import TorsionalVibration
@@ -94,6 +98,7 @@ def phase_range(design, drive, *, friction=None, contact=None, horizon=None,
     if isinstance(points, bool) or not isinstance(points, int) or not 4 <= points <= 360:
         raise ParameterError(f"points = {points!r} is not allowed: an integer in 4..360")
     tol = DEFAULT_TOLERANCE if tolerance is None else tolerance
+    lo, hi, cycle = _span(span)
 
     def with_phase(c):
         return at_phase(drive, c)
@@ -106,7 +111,7 @@ def phase_range(design, drive, *, friction=None, contact=None, horizon=None,
         count[0] += int(np.sum(r["simulations"]))
         return np.asarray(r["critical"], dtype=float)
 
-    phases = np.linspace(0.0, 2 * math.pi, points, endpoint=False)
+    phases = np.linspace(lo, hi, points, endpoint=not cycle)
     crit = angles(phases)
     if np.all(np.isnan(crit)):
         raise ParameterError("no critical deviation angle at any torsional phase (the block "
@@ -116,7 +121,7 @@ def phase_range(design, drive, *, friction=None, contact=None, horizon=None,
     if refine:
         from scipy.optimize import minimize_scalar
 
-        step = 2 * math.pi / points
+        step = (hi - lo) / (points if cycle else points - 1)
         seen = {}
 
         def neg(c):
@@ -125,13 +130,48 @@ def phase_range(design, drive, *, friction=None, contact=None, horizon=None,
                 seen[c] = -v if math.isfinite(v) else math.inf
             return seen[c]
 
-        minimize_scalar(neg, bounds=(worst_c - step, worst_c + step), method="bounded",
-                        options={"xatol": PHASE_XTOL})
+        a, b = worst_c - step, worst_c + step
+        if not cycle:  # a part of the cycle: the refinement stays inside it
+            a, b = max(a, lo), min(b, hi)
+        minimize_scalar(neg, bounds=(a, b), method="bounded",
+                        options={"xatol": min(PHASE_XTOL, (b - a) / 4)})
         c, v = min(seen.items(), key=lambda kv: kv[1])
         if -v > worst_v:
-            worst_c, worst_v = float(c % (2 * math.pi)), float(-v)
+            worst_c, worst_v = float(c % (2 * math.pi) if cycle else c), float(-v)
     j = int(np.nanargmin(crit))
     return {"phases_rad": phases, "critical_rad": crit, "worst_phase_rad": worst_c,
             "worst_critical_rad": worst_v, "best_phase_rad": float(phases[j]),
             "best_critical_rad": float(crit[j]), "simulations": count[0],
-            "worst_drive": with_phase(worst_c)}
+            "worst_drive": with_phase(worst_c), "span_rad": np.array([lo, hi])}
+
+
+def check_span(span, name: str = "span") -> tuple[float, float]:
+    """A span of phases [low, high], rad, checked: finite, low < high, at most 2 pi apart.
+
+    Parameters
+    ----------
+    span : (float, float)
+        The phases, rad.
+    name : str
+        What it came from, for the message.
+
+    Returns
+    -------
+    (float, float)
+    """
+    lo, hi = (float(v) for v in span)
+    if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi
+            and hi - lo <= 2 * math.pi + 1e-12):
+        raise ParameterError(f"{name} = {math.degrees(lo):g}..{math.degrees(hi):g} deg is not "
+                             "allowed: need low < high, at most 360 deg apart")
+    return lo, hi
+
+
+def _span(span):
+    """(low, high, whole cycle) of ``phase_range``'s ``span``, checked."""
+    if span is None:
+        return 0.0, 2 * math.pi, True
+    lo, hi = check_span(span)
+    if hi - lo >= 2 * math.pi - 1e-12:
+        return lo, lo + 2 * math.pi, True
+    return lo, hi, False
