@@ -535,14 +535,31 @@ def max_workers() -> int:
 
 
 def _int_arg(text: str, lo: int, hi: int, rule: str) -> int:
-    """An integer option in ``lo`` .. ``hi``, else an argparse error naming ``rule``."""
-    try:
-        n = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+    """An integer option in ``lo`` .. ``hi``, else an argparse error naming ``rule``: plain
+    decimal digits with an optional sign (not ``1_0``, ``1e3`` or ``0x10``, which Python's
+    ``int`` would read or half-read), at most 30 of them."""
+    body = text.strip()
+    digits = body[1:] if body[:1] in "+-" else body
+    if not digits.isdecimal() or not digits.isascii() or len(digits) > 30:
+        shown = text if len(text) <= 40 else text[:40] + "..."
+        raise argparse.ArgumentTypeError(f"{shown!r} is not an integer (decimal digits, e.g. "
+                                         "16)")
+    n = int(body)
     if not lo <= n <= hi:
         raise argparse.ArgumentTypeError(f"{n} is not allowed: must be {rule}")
     return n
+
+
+def count_arg(text: str) -> int:
+    """argparse type of a count (``--samples``, ``--replicates``, ``--resamples``, ...): an
+    integer 1 .. 2^62 (each study checks its own rule, e.g. a power of two, before any work).
+
+    Parameters
+    ----------
+    text : str
+        The option's text.
+    """
+    return _int_arg(text, 1, 2**62, "1 .. 2^62")
 
 
 def workers_arg(text: str) -> int:

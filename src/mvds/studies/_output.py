@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..options import budget_arg, scheduler_arg, seed_arg, workers_arg
+from ..options import budget_arg, count_arg, scheduler_arg, seed_arg, workers_arg
 from ..parameters import Design, ParameterError, load_toml
 from . import spec as sp
 from .evaluate import QUANTITIES, Conditions
@@ -188,6 +188,28 @@ def base_design(config: str | None, sets) -> Design:
     return design
 
 
+def check_sets_not_varied(sets, varied, table: str) -> None:
+    """Refuse ``--set NAME=VALUE`` on a field the spec varies (``[ranges]``,
+    ``[distributions]``): the sampled values would replace it, so it would be ignored.
+
+    Parameters
+    ----------
+    sets : list of str
+        ``--set`` items.
+    varied : iterable of str
+        The canonical names of the varied fields.
+    table : str
+        Where they are varied, for the message (``"[ranges]"``).
+    """
+    varied = set(varied)
+    for item in sets or []:
+        key = item.split("=", 1)[0].strip()
+        if Design.knows(key) and Design.spec(key).name in varied:
+            name = Design.spec(key).name
+            raise ParameterError(f"--set {key}: {name} is varied by the spec's {table}, "
+                                 "which would replace the value; remove it from one of them")
+
+
 def base_design_and_ratio(config: str | None, sets) -> tuple[Design, float | None]:
     """:func:`base_design` and the ``valve_static_friction_ratio`` given (mu_s / mu_d, from
     the command line, else the config file; None), which a study applies to every sample
@@ -279,7 +301,7 @@ def add_common_arguments(p: argparse.ArgumentParser, samples_help: str) -> None:
     """Options shared by ``mvds sensitivity`` and ``mvds uncertainty``: those of
     :func:`add_spec_arguments`, the sample size and seed, and the fixed design."""
     add_spec_arguments(p)
-    p.add_argument("--samples", type=int, metavar="N", help=samples_help)
+    p.add_argument("--samples", type=count_arg, metavar="N", help=samples_help)
     p.add_argument("--seed", type=seed_arg, default=0, metavar="N",
                    help="seed of the sampler (default 0: reproducible)")
     p.add_argument("--max-evaluations", type=budget_arg, metavar="N",

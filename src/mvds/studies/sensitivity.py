@@ -620,7 +620,7 @@ def register(sub) -> argparse.ArgumentParser:
                    help="sobol (default) or morris")
     p.add_argument("--second-order", action="store_true",
                    help="Sobol: also second-order indices (N (2 D + 2) evaluations)")
-    p.add_argument("--resamples", type=int, default=100, metavar="N",
+    p.add_argument("--resamples", type=uo.count_arg, default=100, metavar="N",
                    help="bootstrap resamples of the confidence intervals (default 100)")
     p.add_argument("--nan-policy", choices=list(NAN_POLICIES),
                    help="designs without a critical angle: refuse (default; an error), extend "
@@ -657,9 +657,12 @@ def run(args) -> int:
 
         output_dir(args.out, "--out")
     store = SearchStore.for_output(args.out, args.resume, quantity)
+    uo.check_sets_not_varied(args.set, ranges, "[ranges]")
     base, ratio = uo.base_design_and_ratio(args.config, args.set)
     sp.check_corners(base, ranges, f"spec file {str(args.spec)!r} [ranges]", ratio)
     n = DEFAULT_SAMPLES[args.method] if args.samples is None else args.samples
+    if n < 2:  # before the announcement (sensitivity() says the same)
+        raise ParameterError(f"samples = {n} is not allowed: an integer >= 2")
     d = len(ranges) + uo.phase_varies(phase, quantity, cond)
     if args.method == "sobol":
         evals = n * ((2 * d + 2) if args.second_order else (d + 2))

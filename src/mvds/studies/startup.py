@@ -40,7 +40,7 @@ import numpy as np
 
 from .. import analytic
 from ..files import save_csv, save_figure
-from ..options import add_friction_option
+from ..options import add_friction_option, count_arg
 from ..parameters import (
     MAX_DURATION,
     ContactModel,
@@ -666,7 +666,7 @@ def register(subparsers):
                         "drive's, --speed the surface speed (docs/theory.md, section 22)")
     p.add_argument("--static-friction-range", nargs=2, metavar=("LO", "HI"),
                    help="worst case over mu_s in [LO, HI] (default: the design's mu_s only)")
-    p.add_argument("--static-friction-points", type=int, metavar="N",
+    p.add_argument("--static-friction-points", type=count_arg, metavar="N",
                    help="mu_s values in --static-friction-range, ends included (default 5)")
     add_friction_option(p)
     p.add_argument("--tolerance", metavar="ANGLE",

@@ -466,6 +466,49 @@ def _se(rep: np.ndarray) -> float:
     return float(np.std(rep, ddof=1) / math.sqrt(rep.size))
 
 
+def check_sizes(samples: int, replicates: int, sampler: str, quantity: str,
+                max_evaluations: int | None = None) -> tuple[int, int, int]:
+    """The sample sizes of an uncertainty study, checked before any work (the CLI calls it
+    before its announcement).
+
+    Parameters
+    ----------
+    samples, replicates : int
+        Total designs and independent replicates.
+    sampler : str
+        One of :data:`SAMPLERS`.
+    quantity : str
+        The output quantity (for the budget).
+    max_evaluations : int, optional
+        The budget (:func:`mvds.studies._output.check_work`).
+
+    Returns
+    -------
+    (int, int, int)
+        samples, replicates and the samples per replicate.
+    """
+    if sampler not in SAMPLERS:
+        raise ParameterError(f"sampler = {sampler!r} is not allowed: use one of "
+                             + ", ".join(SAMPLERS))
+    if int(replicates) != replicates or replicates < 2:
+        raise ParameterError(f"replicates = {replicates!r} is not allowed: an integer >= 2")
+    if int(samples) != samples or samples < 2 * replicates:
+        raise ParameterError(f"samples = {samples!r} is not allowed: an integer >= 2 x "
+                             f"replicates = {2 * replicates}")
+    samples, replicates = int(samples), int(replicates)
+    uo.check_work("uncertainty", samples, quantity, max_evaluations)
+    if samples % replicates:
+        raise ParameterError(f"samples = {samples} is not allowed: must be a multiple of "
+                             f"replicates = {replicates}")
+    m = samples // replicates
+    if sampler == "sobol" and not uo.is_power_of_two(m):
+        lo = 1 << (samples.bit_length() - 1)
+        raise ParameterError(f"samples = {samples} is not allowed for the Sobol sampler: use "
+                             f"a power of two (e.g. {lo} or {2 * lo}) with replicates = "
+                             f"{replicates} a power of two, or sampler 'lhs' / 'random'")
+    return samples, replicates, m
+
+
 def uncertainty(distributions: dict, quantity: str = "alpha_c", base: Design | None = None,
                 conditions: Conditions | None = None, *, samples: int = DEFAULT_SAMPLES,
                 seed: int | None = 0, sampler: str = "sobol",
@@ -535,25 +578,8 @@ def uncertainty(distributions: dict, quantity: str = "alpha_c", base: Design | N
     if quantity not in QUANTITIES:
         raise ParameterError(f"quantity = {quantity!r} is not allowed: use one of "
                              + ", ".join(QUANTITIES))
-    if sampler not in SAMPLERS:
-        raise ParameterError(f"sampler = {sampler!r} is not allowed: use one of "
-                             + ", ".join(SAMPLERS))
-    if int(replicates) != replicates or replicates < 2:
-        raise ParameterError(f"replicates = {replicates!r} is not allowed: an integer >= 2")
-    if int(samples) != samples or samples < 2 * replicates:
-        raise ParameterError(f"samples = {samples!r} is not allowed: an integer >= 2 x "
-                             f"replicates = {2 * replicates}")
-    samples, replicates = int(samples), int(replicates)
-    uo.check_work("uncertainty", samples, quantity, max_evaluations)
-    if samples % replicates:
-        raise ParameterError(f"samples = {samples} is not allowed: must be a multiple of "
-                             f"replicates = {replicates}")
-    m = samples // replicates
-    if sampler == "sobol" and not uo.is_power_of_two(m):
-        lo = 1 << (samples.bit_length() - 1)
-        raise ParameterError(f"samples = {samples} is not allowed for the Sobol sampler: use "
-                             f"a power of two (e.g. {lo} or {2 * lo}) with replicates = "
-                             f"{replicates} a power of two, or sampler 'lhs' / 'random'")
+    samples, replicates, m = check_sizes(samples, replicates, sampler, quantity,
+                                         max_evaluations)
     if threshold is not None and not (math.isfinite(threshold)
                                       and 0.0 < threshold <= math.pi / 2):
         raise ParameterError(f"threshold = {threshold!r} rad is not allowed: in (0, 90 deg]")
@@ -728,7 +754,7 @@ def register(sub) -> argparse.ArgumentParser:
                                "the Sobol sampler)")
     p.add_argument("--sampler", choices=SAMPLERS, default="sobol",
                    help="scrambled Sobol (default), Latin hypercube or plain Monte Carlo")
-    p.add_argument("--replicates", type=int, default=DEFAULT_REPLICATES, metavar="R",
+    p.add_argument("--replicates", type=uo.count_arg, default=DEFAULT_REPLICATES, metavar="R",
                    help=f"independent point sets for the standard errors (default "
                         f"{DEFAULT_REPLICATES})")
     p.set_defaults(func=run)
@@ -760,9 +786,11 @@ def run(args) -> int:
 
         output_dir(args.out, "--out")
     store = SearchStore.for_output(args.out, args.resume, quantity)
+    uo.check_sets_not_varied(args.set, dists, "[distributions]")
     base, ratio = uo.base_design_and_ratio(args.config, args.set)
     n = DEFAULT_SAMPLES if args.samples is None else args.samples
-    uo.check_work("uncertainty", n, quantity, args.max_evaluations)  # before anything starts
+    check_sizes(n, args.replicates, args.sampler, quantity, args.max_evaluations)  # before
+    # anything starts
     kind = "searches" if quantity == "critical_deviation" else "evaluations"
     show = quantity == "critical_deviation" and uo.progress_wanted(args)
     uo.announce(args, f"mvds uncertainty: {n} {kind} of {uo.DESCRIBE[quantity]} "
