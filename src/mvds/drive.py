@@ -29,7 +29,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from .errors import ParameterError
+from .errors import ParameterError, name_of
 from .parameters import AxialVibration, TorsionalVibration
 
 __all__ = ["TERMS", "ConstantSpeed", "Drive", "ShellParts", "ShellTerm", "SpeedProfile",
@@ -713,6 +713,7 @@ class Drive:
         for raw in data.get("shell", []):
             raw = dict(raw)
             kind = raw.pop("kind", None)
+            kind = name_of(kind)
             if kind not in TERMS and kind in PLUGIN_TERMS:
                 import importlib
 

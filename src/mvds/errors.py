@@ -7,7 +7,7 @@ status 2. Anything else that escapes is an internal bug and keeps its traceback.
 
 from __future__ import annotations
 
-__all__ = ["CLIError", "MvdsError", "ParameterError", "RunError"]
+__all__ = ["CLIError", "MvdsError", "ParameterError", "RunError", "name_of"]
 
 
 class MvdsError(Exception):
@@ -28,3 +28,20 @@ class ParameterError(MvdsError, ValueError):
 
 class CLIError(MvdsError):
     """Bad input at the command line (an option's form): printed as one line, exit status 2."""
+
+
+def name_of(value):
+    """``value`` when it is a string, else None: a name to look up in a table of allowed
+    names, so that a list or a table where a spec file wants a name (``quantity = []``) is
+    refused by the lookup's own message instead of a ``TypeError`` (unhashable).
+
+    Parameters
+    ----------
+    value : object
+        What the user gave.
+
+    Returns
+    -------
+    str or None
+    """
+    return value if isinstance(value, str) else None

@@ -28,7 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import ParameterError
+from .errors import ParameterError, name_of
 
 __all__ = ["QUANTITIES", "PointQuantity", "Variable", "get", "register"]
 
@@ -146,7 +146,7 @@ def get(name: str) -> PointQuantity:
     -------
     PointQuantity
     """
-    if name not in QUANTITIES:
+    if name_of(name) not in QUANTITIES:
         raise ParameterError(f"quantity = {name!r} is not allowed: use one of "
                              + ", ".join(repr(k) for k in QUANTITIES))
     return QUANTITIES[name]

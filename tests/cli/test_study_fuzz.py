@@ -44,7 +44,11 @@ SKELETONS = {
     "design": {"requirement": {"max_critical_deviation": '"6 deg"',
                                "speeds": '["120 rpm"]'},
                "bounds": {"block_radius": '["30 mm", "46 mm"]'},
-               "search": {"model": '"alpha_crit"', "population": "4"}},
+               "search": {"model": '"alpha_crit"', "population": "4"},
+               "uncertain": {"valve_friction": "[0.06, 0.10]"},
+               "fixed": {"valve_static_friction": "0.12"},
+               "constraints": {"max_block_mass": '"40 kg"'},
+               "objective": {"minimize": '"block_mass"'}},
 }
 #: Values that no key of the skeletons accepts.
 BAD_VALUES = ['"1/0 mm"', '"nan deg"', '"inf"', "[]", "{}", "true", '"1e400 deg"', "-1",
@@ -66,7 +70,7 @@ def bad_specs(draw, command):
     t = draw(st.sampled_from(sorted(tables)))
     k = draw(st.sampled_from(sorted(tables[t])))
     if kind == "value":
-        tables[t][k] = draw(st.sampled_from(BAD_VALUES))
+        tables[t][k] = draw(st.sampled_from(BAD_VALUES))  # also where a name is wanted
     elif kind == "key":
         tables[t][draw(st.sampled_from(["colour", "radius", "speeed", "max_critical"]))] = "1"
     elif kind == "table":

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import name_of
 from ..options import budget_arg, count_arg, scheduler_arg, seed_arg, workers_arg
 from ..parameters import Design, ParameterError, load_toml
 from . import spec as sp
@@ -80,7 +81,7 @@ def parse_output(data: dict, where: str, extra_keys=(), path=None) -> Output:
     w = f"{where} [output]"
     sp.check_keys(out, (*OUTPUT_KEYS, *extra_keys), w)
     quantity = out.get("quantity", "alpha_c")
-    if quantity not in QUANTITIES:
+    if name_of(quantity) not in QUANTITIES:
         raise ParameterError(f"{w}: quantity = {quantity!r} is not allowed: use one of "
                              + ", ".join(QUANTITIES))
     uses = {"alpha_c": set(),
@@ -347,7 +348,7 @@ def phase_varies(torsional_phase: str, quantity: str, cond: Conditions) -> bool:
     -------
     bool
     """
-    if torsional_phase not in PHASE_RULES:
+    if name_of(torsional_phase) not in PHASE_RULES:
         raise ParameterError(f"torsional_phase = {torsional_phase!r} is not allowed: use "
                              "'uniform' or 'fixed'")
     from ..phase import at_phase

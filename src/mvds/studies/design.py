@@ -45,6 +45,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .. import analytic
+from ..errors import name_of
 from ..files import save_csv, save_figure, save_netcdf, save_text
 from ..parameters import (
     Design,
@@ -361,7 +362,7 @@ class DesignSpec:
         otab = specmod.table(data, "objective", where)
         specmod.check_keys(otab, ("minimize",), f"{where} [objective]")
         objective = otab.get("minimize", "worst_critical_deviation")
-        if objective not in OBJECTIVES:
+        if name_of(objective) not in OBJECTIVES:
             raise ParameterError(f"{where} [objective]: minimize = {objective!r} is not "
                                  "allowed: use " + " or ".join(repr(o) for o in OBJECTIVES))
         search = _search_settings(specmod.table(data, "search", where), f"{where} [search]")
@@ -566,12 +567,12 @@ def _search_settings(tab: dict, where: str) -> SearchSettings:
     except (UnitError, ParameterError) as exc:
         raise ParameterError(f"{where}: {exc}") from None
     if "model" in tab:
-        if tab["model"] not in MODELS:
+        if name_of(tab["model"]) not in MODELS:
             raise ParameterError(f"{where}: model = {tab['model']!r} is not allowed: use "
                                  + ", ".join(repr(m) for m in MODELS))
         out["model"] = tab["model"]
     if "torsional_phase" in tab:
-        if tab["torsional_phase"] not in PHASE_RULES:
+        if name_of(tab["torsional_phase"]) not in PHASE_RULES:
             raise ParameterError(f"{where}: torsional_phase = {tab['torsional_phase']!r} is "
                                  "not allowed: use 'worst' (the worst phase C of each "
                                  "torsional case) or 'fixed' (the case's own)")

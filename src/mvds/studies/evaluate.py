@@ -33,6 +33,7 @@ import numpy as np
 
 from .. import analytic
 from ..drive import Drive
+from ..errors import name_of
 from ..parameters import (
     AxialVibration,
     ContactModel,
@@ -236,7 +237,7 @@ def evaluate(quantity: str, base: Design | None = None, changes: dict | None = N
     Evaluation
         The values (rad, NaN where no solution), counts and timing.
     """
-    if quantity not in QUANTITIES:
+    if name_of(quantity) not in QUANTITIES:
         raise ParameterError(f"quantity = {quantity!r} is not allowed: use one of "
                              + ", ".join(QUANTITIES))
     base = Design() if base is None else base

@@ -36,6 +36,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..errors import name_of
 from ..files import save_csv, save_figure, save_netcdf
 from ..parameters import Design, ParameterError, RangeWarning
 from . import _output as uo
@@ -430,12 +431,12 @@ def sensitivity(ranges: dict, quantity: str = "alpha_c", base: Design | None = N
     """
     from .. import analytic
 
-    if method not in METHODS:
+    if name_of(method) not in METHODS:
         raise ParameterError(f"method = {method!r} is not allowed: use sobol or morris")
-    if nan_policy not in NAN_POLICIES:
+    if name_of(nan_policy) not in NAN_POLICIES:
         raise ParameterError(f"nan_policy = {nan_policy!r} is not allowed: use one of "
                              + ", ".join(f"{k} ({v})" for k, v in NAN_POLICIES.items()))
-    if quantity not in QUANTITIES:
+    if name_of(quantity) not in QUANTITIES:
         raise ParameterError(f"quantity = {quantity!r} is not allowed: use one of "
                              + ", ".join(QUANTITIES))
     if nan_policy == "extend" and quantity != "alpha_c":
@@ -583,7 +584,7 @@ def load_spec(path) -> tuple[dict, str, Conditions, str | None, str]:
             raise ParameterError(f"{where} [ranges]: {name} given twice ({key!r})")
         ranges[name] = (lo, hi)
     policy = out.extra.get("nan_policy")
-    if policy is not None and policy not in NAN_POLICIES:
+    if policy is not None and name_of(policy) not in NAN_POLICIES:
         raise ParameterError(f"{where} [output]: nan_policy = {policy!r} is not allowed: use "
                              "one of " + ", ".join(NAN_POLICIES))
     phase = out.extra.get(uo.PHASE_NAME, "uniform")

@@ -30,6 +30,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..errors import name_of
 from ..files import save_csv, save_figure, save_netcdf
 from ..parameters import Design, ParameterError
 from . import _output as uo
@@ -74,7 +75,7 @@ class Distribution:
     params: dict
 
     def __post_init__(self):
-        if self.kind not in DISTRIBUTIONS:
+        if name_of(self.kind) not in DISTRIBUTIONS:
             raise ParameterError(f"distribution = {self.kind!r} is not allowed: use one of "
                                  + ", ".join(DISTRIBUTIONS))
         need = DISTRIBUTIONS[self.kind]
@@ -141,7 +142,7 @@ def _parse_distribution(key: str, raw, where: str) -> tuple[str, Distribution]:
         raise ParameterError(f"{where}: {key} = {raw!r} is not allowed: give a table, e.g. "
                              '{ distribution = "uniform", low = 0.06, high = 0.10 }')
     kind = raw.get("distribution")
-    if kind not in DISTRIBUTIONS:
+    if name_of(kind) not in DISTRIBUTIONS:
         raise ParameterError(f"{where}: {key}: distribution = {kind!r} is not allowed: use "
                              "one of " + ", ".join(f"{k} ({', '.join(v)})"
                                                    for k, v in DISTRIBUTIONS.items()))
@@ -487,7 +488,7 @@ def check_sizes(samples: int, replicates: int, sampler: str, quantity: str,
     (int, int, int)
         samples, replicates and the samples per replicate.
     """
-    if sampler not in SAMPLERS:
+    if name_of(sampler) not in SAMPLERS:
         raise ParameterError(f"sampler = {sampler!r} is not allowed: use one of "
                              + ", ".join(SAMPLERS))
     if int(replicates) != replicates or replicates < 2:
@@ -575,7 +576,7 @@ def uncertainty(distributions: dict, quantity: str = "alpha_c", base: Design | N
     """
     from scipy import stats
 
-    if quantity not in QUANTITIES:
+    if name_of(quantity) not in QUANTITIES:
         raise ParameterError(f"quantity = {quantity!r} is not allowed: use one of "
                              + ", ".join(QUANTITIES))
     samples, replicates, m = check_sizes(samples, replicates, sampler, quantity,
