@@ -513,14 +513,15 @@ def _cmd_plot(args) -> int:
 
 
 def _cmd_explore(args) -> int:
-    from .explore import serve
+    from .explore import check_options, serve
 
-    if not 1 <= args.port <= 65535:
-        raise CLIError(f"--port {args.port}: must be 1-65535")
-    if not args.host.strip():
-        raise CLIError("--host: empty; give an address to bind, e.g. 127.0.0.1")
+    opts = check_options(args.host, args.port, args.public, args.max_sessions,
+                         args.max_workers, args.idle_timeout, args.data_dir, cli=True)
     try:
-        serve(host=args.host, port=args.port, show=not args.no_browser)
+        serve(host=opts["host"], port=opts["port"], show=not args.no_browser,
+              public=opts["public"], max_sessions=opts["max_sessions"],
+              max_workers=opts["max_workers"], idle_timeout=opts["idle_timeout"],
+              data_dir=opts["data_dir"])
     except OSError as exc:  # address in use, cannot bind ...
         raise CLIError(f"cannot serve on {args.host}:{args.port}: {exc.strerror or exc}") from None
     return 0
@@ -657,11 +658,24 @@ def _add_explore_parser(sub) -> None:
                                     "critical-angle search, saved maps, TOML/PNG export) on "
                                     "this machine.")
     ex.add_argument("--host", default="127.0.0.1",
-                    help="address to bind (default 127.0.0.1: this machine only; another "
-                         "address lets other machines use it, including opening map files "
-                         "by path on this one)")
+                    help="address to bind (default 127.0.0.1: this machine only); one that "
+                         "other machines can reach (e.g. 0.0.0.0) needs --public")
+    ex.add_argument("--public", action="store_true",
+                    help="allow a --host reachable from the network (anyone who reaches it "
+                         "can use the explorer: there is no login); prints its addresses")
     ex.add_argument("--port", type=int, default=5006, help="TCP port (default 5006)")
     ex.add_argument("--no-browser", action="store_true", help="do not open a web browser")
+    ex.add_argument("--data-dir", metavar="DIR",
+                    help="folder the map tab may open NetCDF files from by name (default: "
+                         "none; maps are uploaded from the browser)")
+    ex.add_argument("--max-sessions", type=int, default=8, metavar="N",
+                    help="most browser sessions at once (default 8); past it a page says "
+                         "busy")
+    ex.add_argument("--max-workers", type=int, default=2, metavar="N",
+                    help="most worker processes at once, one per computing session, about "
+                         "200 MB each (default 2); past it a computation says busy")
+    ex.add_argument("--idle-timeout", default="30 min", metavar="TIME",
+                    help='a session unused this long ends with its worker (default "30 min")')
     ex.set_defaults(func=_cmd_explore)
 
 

@@ -201,6 +201,244 @@ def parse_run(texts: dict[str, str], speed_file: str | None = None,
             "solver": solver}
 
 
+# --------------------------------------------------------------------------- network settings
+
+#: Default caps of one server (``mvds explore --max-sessions/--max-workers/--idle-timeout``).
+MAX_SESSIONS = 8
+MAX_WORKERS = 2
+IDLE_TIMEOUT = 1800.0  # s
+
+#: The one message for every refused map path (no probing of the server's files).
+MAP_PATH_REFUSED = ("map path {text!r}: not a NetCDF map in the server's data folder "
+                    "(names are relative to the folder given by --data-dir)")
+MAP_PATH_OFF = ("map path: opening files by path is off (the server was started without "
+                "--data-dir); upload the file instead")
+
+
+class _Settings:
+    """The server's caps and data folder (set by :func:`serve`; the defaults elsewhere)."""
+
+    def __init__(self):
+        self.max_sessions = MAX_SESSIONS
+        self.max_workers = MAX_WORKERS
+        self.idle_timeout = IDLE_TIMEOUT
+        self.data_dir: pathlib.Path | None = None
+
+
+_SETTINGS = _Settings()
+
+
+def _refused(name: str, value, allowed: str) -> ParameterError:
+    """One-line refusal: ``--opt VALUE: allowed`` for an option, ``name = VALUE is not
+    allowed: allowed`` for a Python argument."""
+    if name.startswith("--"):
+        return ParameterError(f"{name} {value}: {allowed}")
+    return ParameterError(f"{name} = {value!r} is not allowed: {allowed}")
+
+
+def is_loopback(host: str) -> bool:
+    """True for an address of this machine only: 127.0.0.0/8, ::1 or ``localhost``.
+
+    Parameters
+    ----------
+    host : str
+        Address or name to bind.
+
+    Returns
+    -------
+    bool
+    """
+    import ipaddress
+
+    host = host.strip().lower()
+    if host == "localhost":
+        return True
+    try:
+        return ipaddress.ip_address(host.strip("[]")).is_loopback
+    except ValueError:
+        return False
+
+
+def check_options(host="127.0.0.1", port=5006, public=False, max_sessions=MAX_SESSIONS,
+                  max_workers=MAX_WORKERS, idle_timeout=IDLE_TIMEOUT, data_dir=None,
+                  cli=False) -> dict:
+    """Check the server options of :func:`serve` (``mvds explore``) before anything starts.
+
+    Parameters
+    ----------
+    host : str
+        Address to bind; one that is not a loopback address (:func:`is_loopback`) needs
+        ``public``.
+    port : int
+        TCP port, 1-65535.
+    public : bool
+        Allow a ``host`` other machines can reach.
+    max_sessions : int
+        Most browser sessions at once, 1-1000.
+    max_workers : int
+        Most worker processes at once (one per computing session), 1-64.
+    idle_timeout : float or str
+        Seconds (or a time, ``"30 min"``) without use after which a session ends, >= 1 s.
+    data_dir : str or path-like, optional
+        The folder the map tab may open files from by name; an existing folder.
+    cli : bool
+        Name the parameters as the command-line options (``--host``) in messages.
+
+    Returns
+    -------
+    dict
+        The checked values (``host`` stripped, ``idle_timeout`` in s, ``data_dir`` resolved
+        or None), keyed as the parameters.
+
+    Raises
+    ------
+    ParameterError
+        One line naming the parameter, the value and what is allowed.
+    """
+    def name(n):
+        return "--" + n.replace("_", "-") if cli else n
+
+    host = (host or "").strip()
+    if not host:
+        raise _refused(name("host"), host, "empty; give an address to bind, e.g. 127.0.0.1")
+    if not is_loopback(host) and not public:
+        raise _refused(name("host"), host, "not a loopback address (127.0.0.0/8, ::1, "
+                       f"localhost): other machines could use the explorer; add "
+                       f"{name('public')} to serve it on the network")
+    for key, value, top in (("port", port, 65535), ("max_sessions", max_sessions, 1000),
+                            ("max_workers", max_workers, 64)):
+        if isinstance(value, bool) or not isinstance(value, int) or not 1 <= value <= top:
+            whole = "" if isinstance(value, int) and not isinstance(value, bool) \
+                else "a whole number "
+            raise _refused(name(key), value, f"must be {whole}1-{top}")
+    if isinstance(idle_timeout, (int, float)) and not isinstance(idle_timeout, bool):
+        idle_timeout = f"{idle_timeout!r} s"
+    idle = units.parse(idle_timeout, "s", name("idle_timeout"))
+    if not idle >= 1.0:
+        raise _refused(name("idle_timeout"), idle_timeout, "must be at least 1 s")
+    folder = None
+    if data_dir is not None:
+        folder = pathlib.Path(data_dir).expanduser()
+        if not folder.is_dir():
+            raise _refused(name("data_dir"), data_dir, "not an existing folder")
+        folder = folder.resolve()
+    return {"host": host, "port": port, "public": bool(public), "max_sessions": max_sessions,
+            "max_workers": max_workers, "idle_timeout": idle, "data_dir": folder}
+
+
+def reachable_addresses(host: str) -> list[str]:
+    """The addresses a server bound to ``host`` answers on, as far as this machine knows
+    without asking the network (the addresses of its host name, the interface of its default
+    route, the loopback address).
+
+    Parameters
+    ----------
+    host : str
+        The bound address; ``0.0.0.0`` (every IPv4 interface) and ``::`` (every IPv6 one)
+        are expanded, any other is returned as given.
+
+    Returns
+    -------
+    list of str
+        The addresses, the loopback one last.
+    """
+    import socket
+
+    if host not in ("0.0.0.0", "::"):
+        return [host]
+    family, loop, probe = ((socket.AF_INET, "127.0.0.1", "192.0.2.1") if host == "0.0.0.0"
+                           else (socket.AF_INET6, "::1", "2001:db8::1"))
+    found = []
+    with contextlib.suppress(OSError, UnicodeError):
+        found += [i[4][0] for i in socket.getaddrinfo(socket.gethostname(), None, family)]
+    with contextlib.suppress(OSError), socket.socket(family, socket.SOCK_DGRAM) as s:
+        s.connect((probe, 9))  # UDP: no packet is sent; the kernel picks the interface
+        found.append(s.getsockname()[0])
+    found = [a.split("%")[0] for a in found]
+    out = [a for a in dict.fromkeys(found) if not is_loopback(a)]
+    return [*out, loop]
+
+
+def _netloc(host: str, port: int) -> str:
+    return f"[{host}]:{port}" if ":" in host else f"{host}:{port}"
+
+
+def allowed_hosts(host: str, port: int, addresses: list[str]) -> list[str]:
+    """The ``Host`` header values (and websocket origins) a server on ``host`` accepts.
+
+    Parameters
+    ----------
+    host : str
+        The bound address.
+    port : int
+        The port.
+    addresses : list of str
+        :func:`reachable_addresses` of ``host``.
+
+    Returns
+    -------
+    list of str
+        ``name:port`` (``[v6]:port``) in lower case: the addresses, ``localhost`` when the
+        server answers on a loopback address, and this machine's host name for ``0.0.0.0``
+        and ``::``; also without ``:80`` on port 80.
+    """
+    import socket
+
+    names = [a.lower() for a in addresses]
+    if host.lower() not in names:
+        names.append(host.lower())
+    if any(is_loopback(a) for a in names):
+        names.append("localhost")
+    if host in ("0.0.0.0", "::"):
+        with contextlib.suppress(OSError):
+            names.append(socket.gethostname().lower())
+    names = [n for n in dict.fromkeys(names) if n not in ("0.0.0.0", "::")]
+    out = [_netloc(n, port) for n in names]
+    if port == 80:
+        out += [f"[{n}]" if ":" in n else n for n in names]
+    return out
+
+
+def open_map_path(text: str, data_dir) -> pathlib.Path:
+    """The file a map path typed on the page names, if the server may open it.
+
+    Parameters
+    ----------
+    text : str
+        The typed path, relative to ``data_dir`` (an absolute path must lie inside it).
+    data_dir : path-like or None
+        The server's data folder (``--data-dir``); None: opening by path is off.
+
+    Returns
+    -------
+    pathlib.Path
+        The resolved path of an existing file inside ``data_dir`` (symbolic links resolved:
+        a link out of the folder is refused).
+
+    Raises
+    ------
+    ParameterError
+        :data:`MAP_PATH_OFF` without a data folder; otherwise the one message
+        :data:`MAP_PATH_REFUSED` for every refusal (empty, outside the folder, missing, not
+        a file), so that the page tells nothing about the server's other files.
+    """
+    text = (text or "").strip()
+    if data_dir is None:
+        raise ParameterError(MAP_PATH_OFF)
+    refused = ParameterError(MAP_PATH_REFUSED.format(text=text))
+    if not text or "\x00" in text:
+        raise refused
+    base = pathlib.Path(data_dir).resolve()
+    try:
+        path = (base / text).resolve()
+        inside = path.is_relative_to(base) and path != base and path.is_file()
+    except (OSError, ValueError, RuntimeError):
+        inside = False
+    if not inside:
+        raise refused
+    return path
+
+
 # ---------------------------------------------------------------------------- worker process
 
 
@@ -225,10 +463,7 @@ def _worker_main(requests, responses, parent_pid):  # pragma: no cover - worker 
             return
         job_id, kind, kw = msg
         try:
-            if kind == "warm":  # load the compiled kernels from numba's cache
-                simulate(Design(), Operation(), record=False)
-                out = None
-            elif kind == "simulate":
+            if kind == "simulate":
                 solver = dataclasses.replace(kw.pop("solver"), laps=3.0)
                 out = simulate(solver=solver, **kw)
             elif kind == "critical":
@@ -245,27 +480,64 @@ def _worker_main(requests, responses, parent_pid):  # pragma: no cover - worker 
             responses.put(("error", job_id, str(exc) or type(exc).__name__))
 
 
+class WorkersBusy(Exception):
+    """Every worker process the server allows (``--max-workers``) is computing."""
+
+
+#: The workers with a process (or one that had one): the cap of ``--max-workers``.
+_WORKERS: weakref.WeakSet = weakref.WeakSet()
+
+
+def _make_room(worker) -> None:
+    """Before ``worker`` starts a process: end the least recently used idle worker process
+    of another session if the server is at its cap, or raise :class:`WorkersBusy`."""
+    alive = [w for w in list(_WORKERS) if w is not worker and w.alive()]
+    cap = _SETTINGS.max_workers
+    if len(alive) < cap:
+        return
+    idle = sorted((w for w in alive if not w.pending), key=lambda w: w.last_used)
+    if len(alive) - len(idle) >= cap:
+        raise WorkersBusy(f"all {cap} worker process{'es' if cap > 1 else ''} of this "
+                          f"server {'are' if cap > 1 else 'is'} computing for other sessions "
+                          f"(--max-workers {cap}); try again when one has finished")
+    for w in idle[:len(alive) - cap + 1]:
+        w.stop()
+
+
 class _Worker:
-    """One worker process (spawned) with a request and a response queue."""
+    """One worker process (spawned at the first job, not before) with a request and a
+    response queue."""
 
     def __init__(self):
         self._ids = itertools.count(1)
         self.proc = None
+        self.pending: set[int] = set()  # submitted, not answered yet
+        self.last_used = time.monotonic()
+
+    def alive(self) -> bool:
+        return self.proc is not None and self.proc.is_alive()
 
     def _start(self):
+        _make_room(self)
         ctx = multiprocessing.get_context("spawn")
         self.requests, self.responses = ctx.Queue(), ctx.Queue()
         self.proc = ctx.Process(target=_worker_main,
                                 args=(self.requests, self.responses, os.getpid()),
                                 daemon=True, name="mvds-explore-worker")
         self.proc.start()
-        self.requests.put((0, "warm", {}))
+        _WORKERS.add(self)
 
     def submit(self, kind: str, **kw) -> int:
-        if self.proc is None or not self.proc.is_alive():
+        """Queue a job, starting the process first if there is none.
+
+        Raises :class:`WorkersBusy` when the server is at its worker cap."""
+        if not self.alive():
+            self.stop()
             self._start()
         job_id = next(self._ids)
         self.requests.put((job_id, kind, kw))
+        self.pending.add(job_id)
+        self.last_used = time.monotonic()
         return job_id
 
     def poll(self) -> list:
@@ -277,15 +549,16 @@ class _Worker:
                 out.append(self.responses.get_nowait())
             except (queue.Empty, OSError, ValueError):
                 break
+        for tag, job, _data in out:
+            if tag in ("done", "error"):
+                self.pending.discard(job)
+                self.last_used = time.monotonic()
         if not out and not self.proc.is_alive():
             out.append(("dead", None, f"the worker process ended (exit code "
                                       f"{self.proc.exitcode})"))
             self.proc = None
+            self.pending.clear()
         return out
-
-    def warm(self):
-        if self.proc is None:
-            self._start()
 
     def stop(self):
         """End the worker process now (cancel); the next job starts a fresh one."""
@@ -299,6 +572,7 @@ class _Worker:
                 q.close()
                 q.cancel_join_thread()
         self.proc = None
+        self.pending.clear()
 
 
 # ---------------------------------------------------------------------------------- the page
@@ -536,13 +810,18 @@ class Explorer:
     ----------
     design : Design, optional
         Starting design (default: the paper's Table 2 platform).
+    data_dir : path-like, optional
+        The folder the map tab opens files from by name (default: the server's
+        ``--data-dir``; without one, opening by path is off and uploads still work).
     """
 
-    def __init__(self, design: Design | None = None):
+    def __init__(self, design: Design | None = None, data_dir=None):
         import panel as pn
 
         self.pn = pn
         self.worker = _Worker()
+        self.data_dir = _SETTINGS.data_dir if data_dir is None else pathlib.Path(data_dir)
+        self.last_active = time.monotonic()
         #: the engine is not in numba's cache yet: the first simulation compiles it
         from ._notice import engine_cold
 
@@ -675,8 +954,10 @@ class Explorer:
 
         self.map_file = pn.widgets.FileInput(accept=".nc", width=300,
                                              css_classes=["mvds-in-map-file"])
-        self.map_path = self._input("map-path", "or a path on this machine", "",
-                                    placeholder="fig11/fig11_torsional.nc")
+        self.map_path = self._input(
+            "map-path", "or a file in the server's data folder (--data-dir)", "",
+            placeholder="fig11/fig11_torsional.nc" if self.data_dir is not None
+            else "(off: no --data-dir)")
         self.map_open = self._button("Open", "map-open")
         self.map_var = pn.widgets.Select(label="variable", options=["critical_deviation"],
                                          width=260, css_classes=["mvds-in-map-var"])
@@ -696,6 +977,14 @@ class Explorer:
             pn.pane.Markdown("## mvds explore: the mechanical stable platform "
                              "(Chai et al. 2024)", margin=(0, 10)),
             self.tabs, sizing_mode="stretch_width")
+        for w in (*self.fields.values(), *self.run_inputs.values(), self.friction,
+                  self.contact, self.speed_file, self.string_file, self.crit_tolerance,
+                  self.map_file, self.map_path, self.map_var):
+            w.param.watch(lambda _e: self._touch(), "value")
+
+    def _touch(self):
+        """The person used the page now (the idle timeout counts from here)."""
+        self.last_active = time.monotonic()
 
     # -- design ----------------------------------------------------------------------------
     def _operating_point(self):
@@ -764,7 +1053,15 @@ class Explorer:
         return spec
 
     def _start(self, kind, **kw):
-        job = self.worker.submit(kind, **kw)
+        """Submit a job; None (and the reason on the tab) when the server is at its worker
+        cap."""
+        self._touch()
+        try:
+            job = self.worker.submit(kind, **kw)
+        except WorkersBusy as exc:
+            status = self.sim_status if kind == "simulate" else self.crit_status
+            status.object = f'<span id="mvds-{_short(kind)}-busy">busy: {_esc(exc)}</span>'
+            return None
         self.jobs[job] = kind
         self.t0[kind] = time.monotonic()
         if not hasattr(self, "_poller") and self.pn.state.curdoc is not None:
@@ -790,9 +1087,11 @@ class Explorer:
         except self._errors() as exc:
             self.sim_status.object = f'<span id="mvds-sim-error">error: {_esc(exc)}</span>'
             return
-        self._start("simulate", design=self.design, operation=op,
-                    drive=Drive.of(op.speed, s["torsional"], s["profile"], s["axial"]),
-                    friction=s["friction"], contact=s["contact"], solver=s["solver"])
+        if self._start("simulate", design=self.design, operation=op,
+                       drive=Drive.of(op.speed, s["torsional"], s["profile"], s["axial"]),
+                       friction=s["friction"], contact=s["contact"],
+                       solver=s["solver"]) is None:
+            return
         self._sim_design = self.design
         self.sim_run.disabled, self.sim_cancel.disabled = True, False
         self.sim_progress.active, self.sim_progress.value = True, -1
@@ -812,10 +1111,11 @@ class Explorer:
         speed = 12.56 if s["speed"] is None else s["speed"]
         horizon = None if _blank(self.run_inputs["duration"].value) is None \
             else s["solver"].duration
-        self._start("critical", design=self.design,
-                    drive=Drive.of(speed, s["torsional"], s["profile"], s["axial"]),
-                    friction=s["friction"], contact=s["contact"], horizon=horizon,
-                    tolerance=tol)
+        if self._start("critical", design=self.design,
+                       drive=Drive.of(speed, s["torsional"], s["profile"], s["axial"]),
+                       friction=s["friction"], contact=s["contact"], horizon=horizon,
+                       tolerance=tol) is None:
+            return
         self._crit_args = (self.design, speed, tol)
         self._crit_w0 = math.nan
         self.crit_run.disabled, self.crit_cancel.disabled = True, False
@@ -850,6 +1150,8 @@ class Explorer:
 
     def poll(self):
         """Read the worker's messages; update progress and show finished results."""
+        if self.jobs:
+            self._touch()  # a computation that runs is use
         for kind in set(self.jobs.values()):
             if kind == "simulate":
                 note = _compiling_note() if self.cold else ""
@@ -863,7 +1165,7 @@ class Explorer:
                 self.jobs.clear()
                 continue
             kind = self.jobs.get(job)
-            if kind is None:  # the warm-up, or a cancelled job
+            if kind is None:  # a cancelled job
                 continue
             if tag == "progress":
                 self._progress(*data)
@@ -950,8 +1252,9 @@ class Explorer:
         Parameters
         ----------
         upload : bool
-            True: the file uploaded in the browser; False: the path typed in the path input
-            (a file on the machine that runs the server).
+            True: the file uploaded in the browser; False: the name typed in the path input
+            (a file in the server's data folder, :func:`open_map_path`; every refusal shows
+            the same message).
         """
         import xarray as xr
 
@@ -963,14 +1266,12 @@ class Explorer:
                 ds = xr.open_dataset(io.BytesIO(self.map_file.value), engine="scipy").load()
             else:
                 name = (self.map_path.value or "").strip()
-                if not name:
-                    raise ParameterError("map path: empty; give the path of a NetCDF file "
-                                         "written by `mvds map`")
-                p = pathlib.Path(name).expanduser()
-                if not p.is_file():
-                    raise ParameterError(f"map file {name!r} does not exist")
-                with xr.open_dataset(p) as f:
-                    ds = f.load()
+                path = open_map_path(name, self.data_dir)
+                try:
+                    with xr.open_dataset(path) as f:
+                        ds = f.load()
+                except Exception:  # unreadable, not NetCDF ...: the same one refusal
+                    raise ParameterError(MAP_PATH_REFUSED.format(text=name)) from None
         except ParameterError as exc:
             self.map_status.object = f'<span id="mvds-map-error">error: {_esc(exc)}</span>'
             return
@@ -1006,6 +1307,10 @@ class Explorer:
 
     def close(self):
         """End the worker process and remove the temporary files."""
+        poller = self.__dict__.pop("_poller", None)
+        if poller is not None:
+            with contextlib.suppress(Exception):
+                poller.stop()
         self.worker.stop()
         with contextlib.suppress(OSError):
             self._tmp.cleanup()
@@ -1021,45 +1326,191 @@ def _esc(text) -> str:
     return html.escape(str(text))
 
 
-def _session():
-    """Panel app factory: one Explorer per browser session."""
-    import panel as pn
-
-    ex = Explorer()
-    ex.worker.warm()
-    _LIVE.add(ex)
-    pn.state.on_session_destroyed(lambda _ctx: (ex.close(), _LIVE.discard(ex)))
-    return ex.page
+# ------------------------------------------------------------------------------- sessions
 
 
 #: The explorers of the open sessions (their worker processes end with the server).
 _LIVE: weakref.WeakSet = weakref.WeakSet()
 
+#: Bokeh ends a session this long after its last browser connection closed (or, for a
+#: page that never connected, after it was served), checking this often; ms.
+UNUSED_SESSION_MS = 15_000
+CHECK_UNUSED_MS = 5_000
 
-def serve(host: str = "127.0.0.1", port: int = 5006, show: bool = True):  # pragma: no cover
+
+def _note_page(text, key):
+    import panel as pn
+
+    return pn.pane.HTML(f'<div id="mvds-{key}" style="font-size:16px;margin:2em">'
+                        f"{_esc(text)}</div>", sizing_mode="stretch_width")
+
+
+def open_session():
+    """The explorer of a new browser session, or None when the server is at its session
+    cap (``--max-sessions``).
+
+    Returns
+    -------
+    Explorer or None
+    """
+    if len(_LIVE) >= _SETTINGS.max_sessions:
+        return None
+    ex = Explorer()
+    _LIVE.add(ex)
+    return ex
+
+
+def _release(ex):
+    """The session is over: end its worker, free its place under the cap."""
+    ex.close()
+    _LIVE.discard(ex)
+
+
+def reap_idle(ex, now: float | None = None) -> bool:
+    """End the session of ``ex`` when it has not been used for the idle timeout
+    (``--idle-timeout``) and runs no job: its worker process ends, its place under the
+    session cap is freed and the page says so.
+
+    Parameters
+    ----------
+    ex : Explorer
+        The explorer of an open session.
+    now : float, optional
+        ``time.monotonic()`` (default: now).
+
+    Returns
+    -------
+    bool
+        True if the session was ended.
+    """
+    now = time.monotonic() if now is None else now
+    if ex.jobs or now - ex.last_active < _SETTINGS.idle_timeout or ex not in _LIVE:
+        return False
+    _release(ex)
+    ex.page.objects = [_note_page(
+        f"This session ended after {_SETTINGS.idle_timeout / 60:g} min without use "
+        "(--idle-timeout); reload the page to start a new one.", "idle-ended")]
+    return True
+
+
+def _session():
+    """Panel app factory. A GET returns a placeholder: the explorer (and its place under the
+    session cap) is made once a browser has loaded the page and connected, so a plain GET
+    makes no explorer and never a worker process (that starts at the first computation)."""
+    import panel as pn
+
+    holder = pn.Column(pn.pane.HTML('<div id="mvds-loading">loading the explorer ...</div>'),
+                       sizing_mode="stretch_width")
+    pn.state.onload(lambda: _attach(holder))
+    return holder
+
+
+def _attach(holder):
+    import panel as pn
+
+    ex = open_session()
+    if ex is None:
+        n = _SETTINGS.max_sessions
+        holder.objects = [_note_page(f"mvds explore is busy: {n} sessions are open (the "
+                                     f"server allows --max-sessions {n}); try again later.",
+                                     "busy")]
+        return
+    holder.objects = [ex.page]
+    period = int(1000 * min(60.0, max(1.0, _SETTINGS.idle_timeout / 4)))
+    reaper = pn.state.add_periodic_callback(lambda: reap_idle(ex) and reaper.stop(),
+                                            period=period)
+    pn.state.on_session_destroyed(lambda _ctx: _release(ex))
+
+
+# --------------------------------------------------------------------------------- server
+
+
+def _guard_hosts(server, hosts):
+    """Refuse (403) every request whose ``Host`` header is not one of ``hosts`` (DNS
+    rebinding: a foreign page that resolves its own name to this server), before Bokeh
+    sees it; let the websocket accept the IPv6 origins Bokeh's option cannot spell."""
+    from tornado.routing import Matcher, Rule
+    from tornado.web import RequestHandler
+
+    allowed = frozenset(h.lower() for h in hosts)
+
+    class Foreign(Matcher):
+        def match(self, request):
+            return None if (request.host or "").lower() in allowed else {}
+
+    class Refuse(RequestHandler):
+        def prepare(self):
+            self.set_status(403)
+            self.set_header("Content-Type", "text/plain; charset=utf-8")
+            self.finish("mvds explore: refused: the Host header is not an address of this "
+                        "server\n")
+
+    app = server._tornado  # Bokeh's Tornado application (no public accessor)
+    router = app.default_router
+    rule = router.process_rule(Rule(Foreign(), Refuse))
+    router.rules.insert(0, rule)
+    app._websocket_origins |= {h for h in allowed if h.startswith("[")}
+    if router.rules[0] is not rule:  # pragma: no cover - Tornado changed: do not serve
+        raise RuntimeError("mvds explore: cannot install the Host header check")
+
+
+def _make_server(opts):
+    """The Bokeh server for the checked options, its URL and every URL it answers on."""
+    import panel as pn
+
+    host, port = opts["host"], opts["port"]
+    addresses = reachable_addresses(host)
+    hosts = allowed_hosts(host, port, addresses)
+    server = pn.serve({"/": _session}, port=port, address=host,
+                      websocket_origin=[h for h in hosts if not h.startswith("[")] or None,
+                      show=False, start=False, title="mvds explore", verbose=False,
+                      check_unused_sessions_milliseconds=CHECK_UNUSED_MS,
+                      unused_session_lifetime_milliseconds=UNUSED_SESSION_MS)
+    _guard_hosts(server, hosts)
+    return server, [f"http://{_netloc(a, port)}/" for a in addresses]
+
+
+def serve(host: str = "127.0.0.1", port: int = 5006, show: bool = True, public: bool = False,
+          max_sessions: int = MAX_SESSIONS, max_workers: int = MAX_WORKERS,
+          idle_timeout=IDLE_TIMEOUT, data_dir=None):  # pragma: no cover
     """Serve the explorer until interrupted (``mvds explore``).
 
     Parameters
     ----------
     host : str
-        Address to bind (default 127.0.0.1: this machine only).
+        Address to bind (default 127.0.0.1: this machine only); another one needs
+        ``public``.
     port : int
         TCP port, 1-65535.
     show : bool
         Open the page in the default web browser.
+    public : bool
+        Allow a ``host`` that other machines can reach (a warning names its addresses).
+    max_sessions : int
+        Most browser sessions at once (default 8); a page opened past it says "busy".
+    max_workers : int
+        Most worker processes at once (default 2); a computation past it says "busy".
+    idle_timeout : float or str
+        A session unused this long (s, or a time such as ``"30 min"``; default 30 min)
+        ends with its worker process.
+    data_dir : path-like, optional
+        The folder the map tab may open files from by name (default: none, uploads only).
     """
-    import panel as pn
+    opts = check_options(host, port, public, max_sessions, max_workers, idle_timeout,
+                         data_dir)
+    _SETTINGS.max_sessions, _SETTINGS.max_workers = opts["max_sessions"], opts["max_workers"]
+    _SETTINGS.idle_timeout, _SETTINGS.data_dir = opts["idle_timeout"], opts["data_dir"]
+    server, urls = _make_server(opts)
+    if not is_loopback(opts["host"]):
+        print(f"mvds: warning: serving on the network (--public): anyone who can reach "
+              f"{', '.join(urls)} can use the explorer and its worker processes (there is "
+              "no login)", file=sys.stderr, flush=True)
+    _run(server, urls[0], show)
 
-    if not 1 <= port <= 65535:
-        raise ParameterError(f"port = {port} is not allowed: must be 1-65535")
-    origins = [f"{host}:{port}"]
-    if host in ("127.0.0.1", "localhost"):
-        origins = [f"127.0.0.1:{port}", f"localhost:{port}"]
-    server = pn.serve({"/": _session}, port=port, address=host, websocket_origin=origins,
-                      show=False, start=False, title="mvds explore", verbose=False)
-    url = f"http://{'127.0.0.1' if host in ('', '0.0.0.0') else host}:{port}/"
+
+def _run(server, url, show):  # pragma: no cover - the served loop
+    s = _SETTINGS
     server.start()
-
     terminated = []
 
     def stop(*_args):  # SIGTERM: stop like Ctrl+C, so the worker processes are ended
@@ -1070,7 +1521,11 @@ def serve(host: str = "127.0.0.1", port: int = 5006, show: bool = True):  # prag
         server.io_loop.asyncio_loop.add_signal_handler(signal.SIGTERM, stop)
     except (AttributeError, NotImplementedError, RuntimeError):
         signal.signal(signal.SIGTERM, stop)
-    print(f"mvds explore: serving the design explorer at {url} (Ctrl+C to stop)", flush=True)
+    print(f"mvds explore: serving the design explorer at {url} (Ctrl+C to stop; at most "
+          f"{s.max_sessions} sessions and {s.max_workers} worker processes, sessions end "
+          f"after {s.idle_timeout / 60:g} min unused; maps by name from "
+          f"{s.data_dir if s.data_dir is not None else 'nowhere (no --data-dir)'})",
+          flush=True)
     if show:
         import webbrowser
 
@@ -1082,6 +1537,8 @@ def serve(host: str = "127.0.0.1", port: int = 5006, show: bool = True):  # prag
     finally:
         for ex in list(_LIVE):
             ex.close()
+        for w in list(_WORKERS):
+            w.stop()
         server.stop()
         if terminated:  # workers ended, files removed: skip the interpreter's slow teardown
             sys.stdout.flush()
