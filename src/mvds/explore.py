@@ -311,16 +311,16 @@ def check_options(host="127.0.0.1", port=5006, public=False, max_sessions=MAX_SE
             whole = "" if isinstance(value, int) and not isinstance(value, bool) \
                 else "a whole number "
             raise _refused(name(key), value, f"must be {whole}1-{top}")
-    if isinstance(idle_timeout, (int, float)) and not isinstance(idle_timeout, bool):
-        idle_timeout = f"{idle_timeout!r} s"
-    idle = units.parse(idle_timeout, "s", name("idle_timeout"))
+    seconds = isinstance(idle_timeout, (int, float)) and not isinstance(idle_timeout, bool)
+    idle = units.parse(f"{idle_timeout!r} s" if seconds else idle_timeout, "s",
+                       name("idle_timeout"))
     if not idle >= 1.0:
         raise _refused(name("idle_timeout"), idle_timeout, "must be at least 1 s")
     folder = None
     if data_dir is not None:
         folder = pathlib.Path(data_dir).expanduser()
         if not folder.is_dir():
-            raise _refused(name("data_dir"), data_dir, "not an existing folder")
+            raise _refused(name("data_dir"), str(data_dir), "not an existing folder")
         folder = folder.resolve()
     return {"host": host, "port": port, "public": bool(public), "max_sessions": max_sessions,
             "max_workers": max_workers, "idle_timeout": idle, "data_dir": folder}

@@ -140,10 +140,18 @@ def _map_file(tmp_path):
     return path, crit
 
 
-def test_saved_map_opens_with_hover_values(explorer, tmp_path):
+def test_saved_map_opens_with_hover_values(tmp_path):
+    path, crit = _map_file(tmp_path)
+    explorer = explore.Explorer(data_dir=tmp_path)  # opens files by name from this folder
+    try:
+        _open_and_check(explorer, path, crit, tmp_path)
+    finally:
+        explorer.close()
+
+
+def _open_and_check(explorer, path, crit, tmp_path):
     from bokeh.models import HoverTool
 
-    path, crit = _map_file(tmp_path)
     explorer.map_path.value = str(path)
     explorer.open_map(upload=False)
     fig = explorer.map_pane.object
@@ -159,9 +167,9 @@ def test_saved_map_opens_with_hover_values(explorer, tmp_path):
                                np.degrees(crit), rtol=1e-12)
     bad = tmp_path / "bad.nc"
     bad.write_text("not netcdf")
-    explorer.map_path.value = str(bad)
+    explorer.map_path.value = "bad.nc"  # a name relative to the data folder
     explorer.open_map(upload=False)
-    assert "is not a readable NetCDF map" in explorer.map_status.object
+    assert "not a NetCDF map in the server&#x27;s data folder" in explorer.map_status.object
 
 
 def _wait(explorer, done, timeout=180.0):
