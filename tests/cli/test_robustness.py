@@ -378,3 +378,99 @@ def test_fuzz_invalid_study_files(tmp_path_factory, body):
 @given(invalid_studies())
 def test_fuzz_invalid_study_files_many(tmp_path_factory, body):
     test_fuzz_invalid_study_files.hypothesis.inner_test(tmp_path_factory, body)
+
+
+# ------------------------------------------------------------------ the explorer's form fields
+# (issue 23): what is typed into the page goes through the CLI's parsers and is refused with
+# their errors, never a traceback; a map path opens only a file inside the data folder.
+
+field_text = st.one_of(st.text(max_size=30), num.map(lambda n: f"{n} mm"),
+                       st.sampled_from(["45", "1/0 mm", "nan deg", "1e400 rpm", "-3 deg",
+                                        "120 1/s", "  ", "7 deg 3", "\x00", "١٢ mm"]))
+
+
+def _explorer_errors():
+    from mvds.errors import CLIError, MvdsError
+    from mvds.units import UnitError
+
+    return (MvdsError, CLIError, UnitError)
+
+
+@FAST
+@given(st.sampled_from(["block_radius", "valve_pressure", "valve_friction", "damping",
+                        "valve_static_friction", "valve_static_friction_ratio",
+                        "block_density"]), field_text)
+def test_fuzz_explorer_design_fields(field, text):
+    from mvds import explore
+
+    design, error, _warns = explore.parse_design({field: text})
+    assert (design is None) == (error is not None)
+    assert error is None or error.strip()
+
+
+@FAST
+@given(st.sampled_from(["deviation", "speed", "torsional_amplitude", "torsional_frequency",
+                        "torsional_phase", "axial_amplitude", "axial_frequency",
+                        "axial_phase", "duration", "surface_speed"]), field_text,
+       st.sampled_from(["coulomb", "stribeck", "karnopp", "nonsense"]))
+def test_fuzz_explorer_run_fields(field, text, friction):
+    from mvds import explore
+
+    try:
+        explore.parse_run({field: text, "friction": friction})
+    except _explorer_errors() as exc:
+        assert str(exc).strip()
+
+
+_DATA = {}
+
+
+def _data_dir(tmp_path_factory):
+    if "dir" not in _DATA:
+        root = tmp_path_factory.mktemp("explorer_maps")
+        (root / "data" / "sub").mkdir(parents=True)
+        (root / "data" / "sub" / "m.nc").write_text("x")
+        (root / "outside.nc").write_text("x")
+        (root / "data" / "out.nc").symlink_to(root / "outside.nc")
+        _DATA["dir"] = root / "data"
+    return _DATA["dir"]
+
+
+@FAST
+@given(st.one_of(st.text(max_size=40), st.lists(st.sampled_from(
+    ["..", ".", "sub", "m.nc", "out.nc", "outside.nc", "", "/", "~", "etc", "passwd"]),
+    max_size=6).map("/".join)))
+def test_fuzz_explorer_map_path(tmp_path_factory, text):
+    from mvds import explore
+    from mvds.parameters import ParameterError
+
+    data = _data_dir(tmp_path_factory)
+    try:
+        path = explore.open_map_path(text, data)
+    except ParameterError as exc:
+        assert str(exc) == explore.MAP_PATH_REFUSED.format(text=text.strip())
+    else:
+        assert path.is_relative_to(data.resolve()) and path.is_file()
+        assert path == (data / "sub" / "m.nc").resolve()
+
+
+def _a_valid_timeout(text):
+    from mvds import units
+
+    try:
+        return units.parse(text, "s", "t") >= 1.0  # would start a server
+    except Exception:
+        return False
+
+
+@FAST
+@given(st.one_of(
+    st.ip_addresses(v=4).map(str).filter(lambda h: not h.startswith("127.")).map(
+        lambda h: ["--host", h]),
+    st.integers(-10**6, 0).map(lambda n: ["--max-sessions", str(n)]),
+    st.integers(65, 10**6).map(lambda n: ["--max-workers", str(n)]),
+    st.floats(-1e3, 0.999).map(lambda t: ["--idle-timeout", f"{t:.3g} s"]),
+    field_text.filter(lambda t: not _a_valid_timeout(t)).map(lambda t: ["--idle-timeout",
+                                                                         t])))
+def test_fuzz_explorer_server_options(argv):
+    assert_refused(["explore", "--no-browser", *argv])
