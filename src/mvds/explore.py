@@ -17,7 +17,33 @@ One page with four tabs:
 
 Long work (simulations, searches) runs in a worker process owned by the browser session: the
 server stays responsive (numba kernels hold the GIL, so a thread would not do), progress is
-polled, and *cancel* ends the worker process and starts a fresh one.
+polled, and *cancel* ends the worker process (the next computation starts a fresh one). The
+worker starts at the session's first computation, not when the page loads.
+
+On a network (:func:`serve`, ``mvds explore``):
+
+- **Bound to this machine by default** (127.0.0.1). A ``host`` that is not a loopback address
+  (127.0.0.0/8, ``::1``, ``localhost``) is refused unless ``public`` (``--public``) is given;
+  then a warning names the URLs it is reachable on (for ``0.0.0.0``/``::`` the addresses of
+  the host name and of the default route's interface, and the loopback one). There is no
+  login: anyone who reaches the address can use the explorer. The printed URL is one the
+  server answers on.
+- **Host and origin checks**: a request whose ``Host`` header is not one of those addresses
+  (with ``localhost`` for a loopback bind, and the host name for ``0.0.0.0``/``::``) gets
+  ``403`` before Bokeh makes a session (DNS rebinding); the websocket accepts only those
+  origins (Bokeh's ``allow_websocket_origin``).
+- **Caps** (documented defaults :data:`MAX_SESSIONS` = 8, :data:`MAX_WORKERS` = 2,
+  :data:`IDLE_TIMEOUT` = 30 min): a page is built once the browser has loaded it (a plain
+  GET makes no explorer and no process); past ``max_sessions`` open sessions a page shows
+  "busy". At most ``max_workers`` worker processes (about 200 MB each) run at once: a
+  session's first computation ends the least recently used *idle* worker of another session
+  when needed, and says "busy" when every one is computing. A session unused for
+  ``idle_timeout`` (no input, no running computation) ends with its worker, and its page
+  says so; Bokeh drops a session 15 s after its browser has gone.
+- **Map files by name** only from ``data_dir`` (``--data-dir``; names relative to it,
+  symbolic links resolved, nothing outside it); without it the path box is off and maps are
+  uploaded. Every refused name (outside, missing, unreadable, not NetCDF) shows the same
+  message, so the page tells nothing about the server's other files.
 
 Why Panel: it is a maintained HoloViz project that serves a Python-only app through Bokeh's
 Tornado server bound to one address, with text inputs, file upload/download, matplotlib and
@@ -292,7 +318,7 @@ def check_options(host="127.0.0.1", port=5006, public=False, max_sessions=MAX_SE
 
     Raises
     ------
-    ParameterError
+    ParameterError, mvds.units.UnitError
         One line naming the parameter, the value and what is allowed.
     """
     def name(n):
@@ -328,8 +354,8 @@ def check_options(host="127.0.0.1", port=5006, public=False, max_sessions=MAX_SE
 
 def reachable_addresses(host: str) -> list[str]:
     """The addresses a server bound to ``host`` answers on, as far as this machine knows
-    without asking the network (the addresses of its host name, the interface of its default
-    route, the loopback address).
+    without asking the network (its interfaces' addresses, those of its host name and of the
+    interface of its default route; link-local ones left out; the loopback address).
 
     Parameters
     ----------
@@ -342,6 +368,7 @@ def reachable_addresses(host: str) -> list[str]:
     list of str
         The addresses, the loopback one last.
     """
+    import ipaddress
     import socket
 
     if host not in ("0.0.0.0", "::"):
@@ -349,14 +376,23 @@ def reachable_addresses(host: str) -> list[str]:
     family, loop, probe = ((socket.AF_INET, "127.0.0.1", "192.0.2.1") if host == "0.0.0.0"
                            else (socket.AF_INET6, "::1", "2001:db8::1"))
     found = []
+    with contextlib.suppress(ImportError, OSError):  # psutil comes with dask.distributed
+        import psutil
+
+        found += [a.address for addrs in psutil.net_if_addrs().values() for a in addrs
+                  if a.family == family]
     with contextlib.suppress(OSError, UnicodeError):
         found += [i[4][0] for i in socket.getaddrinfo(socket.gethostname(), None, family)]
     with contextlib.suppress(OSError), socket.socket(family, socket.SOCK_DGRAM) as s:
         s.connect((probe, 9))  # UDP: no packet is sent; the kernel picks the interface
         found.append(s.getsockname()[0])
-    found = [a.split("%")[0] for a in found]
-    out = [a for a in dict.fromkeys(found) if not is_loopback(a)]
-    return [*out, loop]
+    def usable(a):
+        try:
+            return not is_loopback(a) and not ipaddress.ip_address(a).is_link_local
+        except ValueError:
+            return False
+
+    return [*filter(usable, dict.fromkeys(a.split("%")[0] for a in found)), loop]
 
 
 def _netloc(host: str, port: int) -> str:
@@ -387,6 +423,8 @@ def allowed_hosts(host: str, port: int, addresses: list[str]) -> list[str]:
     names = [a.lower() for a in addresses]
     if host.lower() not in names:
         names.append(host.lower())
+    if host.lower() == "localhost":  # bound to both loopback addresses
+        names += ["127.0.0.1", "::1"]
     if any(is_loopback(a) for a in names):
         names.append("localhost")
     if host in ("0.0.0.0", "::"):
@@ -1463,7 +1501,7 @@ def _make_server(opts):
     hosts = allowed_hosts(host, port, addresses)
     server = pn.serve({"/": _session}, port=port, address=host,
                       websocket_origin=[h for h in hosts if not h.startswith("[")] or None,
-                      show=False, start=False, title="mvds explore", verbose=False,
+                      show=False, start=False, title="mvds explore", verbose=False, location=False,
                       check_unused_sessions_milliseconds=CHECK_UNUSED_MS,
                       unused_session_lifetime_milliseconds=UNUSED_SESSION_MS)
     _guard_hosts(server, hosts)

@@ -110,6 +110,8 @@ def test_allowed_hosts_are_the_served_addresses_only():
     assert loop == ["127.0.0.1:5006", "localhost:5006"]
     six = explore.allowed_hosts("::1", 5006, ["::1"])
     assert six == ["[::1]:5006", "localhost:5006"]
+    assert explore.allowed_hosts("localhost", 5006, ["localhost"]) == [
+        "localhost:5006", "127.0.0.1:5006", "[::1]:5006"]
     lan = explore.allowed_hosts("10.1.2.3", 8080, ["10.1.2.3"])
     assert lan == ["10.1.2.3:8080"]  # no localhost: the server does not answer there
     every = explore.allowed_hosts("0.0.0.0", 5006, ["10.1.2.3", "127.0.0.1"])
