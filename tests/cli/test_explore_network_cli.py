@@ -24,6 +24,8 @@ from mvds.cli import main
 
 REPO = pathlib.Path(__file__).resolve().parents[2]
 WAIT = 90.0
+#: The running explorer's --idle-timeout, s: long enough for the page steps between inputs.
+IDLE = 30.0
 
 
 def _refused(argv, capsys) -> str:
@@ -112,7 +114,8 @@ def explorer_server(tmp_path_factory):
     env["PYTHONPATH"] = os.pathsep.join([str(REPO / "src"), env.get("PYTHONPATH", "")])
     proc = subprocess.Popen([sys.executable, "-m", "mvds.cli", "explore", "--no-browser",
                              "--port", str(port), "--max-sessions", "1", "--max-workers", "1",
-                             "--data-dir", str(data)], stdout=subprocess.PIPE,
+                             "--idle-timeout", f"{IDLE:g} s", "--data-dir", str(data)],
+                            stdout=subprocess.PIPE,
                             stderr=subprocess.STDOUT, text=True, env=env)
     host = {"Host": f"127.0.0.1:{port}"}
     deadline = time.monotonic() + WAIT
@@ -194,7 +197,8 @@ def _chromium():
 
 def _busy_page_in_a_browser(port):
     """With ``--max-sessions 1``: a second browser tab gets the busy page, the first the
-    explorer, whose map tab refuses a path out of the data folder with the one message."""
+    explorer, whose map tab refuses a path out of the data folder with the one message; once
+    unused for the idle timeout the first session ends and a new tab gets an explorer."""
     if not (os.path.exists("/usr/bin/chromium") and os.path.exists("/usr/bin/chromedriver")):
         return  # the browser test (tests/browser) says whether Chromium is required
     pytest.importorskip("selenium")
@@ -215,3 +219,8 @@ def _busy_page_in_a_browser(port):
             _click(d, ".mvds-map-open")
             _wait_text(d, "#mvds-map-error", lambda t, s=text: f"map path '{s}': not a NetCDF "
                        "map in the server's data folder" in t)
+        ended = _wait_text(d, "#mvds-idle-ended", lambda t: "reload" in t, timeout=WAIT + IDLE)
+        assert f"after {IDLE / 60:g} min without use" in ended
+        d.switch_to.new_window("tab")  # its place under the cap is free again
+        d.get(f"http://127.0.0.1:{port}/")
+        _wait_text(d, "#mvds-out-alpha_c", lambda t: "deg" in t)
