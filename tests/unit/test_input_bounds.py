@@ -143,3 +143,29 @@ def test_startup_plans_are_bounded(capsys):
     for i in range(150):
         argv += ["--ramp-time", f"{i + 1} s"]
     _refused(argv, capsys, "150 ramp times is not allowed: at most 100")
+
+
+def test_a_design_over_its_search_budget_is_refused_before_anything_starts(tmp_path, capsys):
+    """The upper estimate of the design's searches (population x generations x uncertain
+    points x speed/case/phase runs) against the budget, before --out is made."""
+    from mvds.studies.design import DesignSpec, work_estimate
+
+    f = tmp_path / "big.toml"
+    f.write_text('[requirement]\nmax_critical_deviation = "3 deg"\n[[torsional]]\n'
+                 'amplitude = "720 deg/s"\nfrequency = "18 rad/s"\n[uncertain]\n'
+                 'valve_friction = [0.06, 0.10]\nvalve_pressure = ["0.5 MPa", "1 MPa"]\n'
+                 'block_density = ["7000 kg/m^3", "8000 kg/m^3"]\n[bounds]\n'
+                 'block_radius = ["30 mm", "46 mm"]\n[search]\nuncertain_points = 17\n'
+                 'population = 10\ngenerations = 20\n')
+    n, how = work_estimate(DesignSpec.from_file(f))
+    # by hand: 10 x 1 candidates, 23 batches, 17^3 points, 1 + 4 phases (no vibration + the
+    # torsional case at 4 phases)
+    assert n == 10 * 23 * 17**3 * 5 and "uncertain points 4913" in how
+    out = tmp_path / "out"
+    assert main(["design", "--spec", str(f), "--out", str(out)]) == 2
+    cap = capsys.readouterr()
+    err = cap.err.strip().splitlines()
+    assert len(err) == 1 and "over the budget of 100,000" in err[0], err
+    assert cap.out == "" and not out.exists()
+    assert main(["design", "--spec", str(f), "--max-evaluations", "10"]) == 2
+    assert "over the budget of 10" in capsys.readouterr().err

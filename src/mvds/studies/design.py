@@ -1268,8 +1268,41 @@ def plot_uncertain(result: DesignResult, ax=None, points: int = 9):
 # ---------------------------------------------------------------------------------- solving
 
 
+def work_estimate(sp: DesignSpec) -> tuple[int, str]:
+    """Upper bound of the simulated searches of a design run, and how it comes about.
+
+    Every generation of the differential evolution (and the initial population) evaluates
+    ``max(5, population x variables)`` candidates at every uncertain point
+    (``uncertain_points`` ^ uncertain fields), speed and case, a case with a worst torsional
+    phase at ``phase_points`` phases; the polish and the worst-case confirmation add a few
+    batches (counted as three more generations). Candidates the analytic screen discards
+    cost nothing, so the run is usually smaller. Closed-form models: 0.
+
+    Parameters
+    ----------
+    sp : DesignSpec
+
+    Returns
+    -------
+    (int, str)
+    """
+    st = sp.search
+    if st.model != "simulation":
+        return 0, ""
+    npop = max(5, st.population * len(sp.bounds))
+    points = st.uncertain_points ** len(sp.uncertain)
+    prob = _Problem(sp)
+    phases = [prob.phases(sp.drive(j, c)) for j in range(len(sp.speeds))
+              for c in range(len(sp.cases))]
+    weight = sum(1 if cs is None else len(cs) for cs in phases)
+    n = npop * (st.generations + 3) * points * weight
+    return n, (f"population {npop} x (generations {st.generations} + 3) x uncertain points "
+               f"{points} x (speed, case, phase) runs {weight}")
+
+
 def solve(spec_or_path, *, workers: int | None = 0, scheduler=None,
-          verify: bool = True, store=None) -> DesignResult:
+          verify: bool = True, store=None, max_evaluations: int | None = None
+          ) -> DesignResult:
     """Find the design that best meets a requirement, robust to the uncertain ranges.
 
     Parameters
@@ -1289,6 +1322,10 @@ def solve(spec_or_path, *, workers: int | None = 0, scheduler=None,
         worst-case confirmation in the store's Zarr stores and reuse those a former run of
         the same spec finished (``mvds design --resume``); the final verification search and
         the well check are run again.
+    max_evaluations : int, optional
+        The budget of simulated searches instead of
+        :data:`mvds.studies._output.SEARCH_BUDGET`; a spec whose :func:`work_estimate`
+        exceeds it is refused before anything runs.
 
     Returns
     -------
@@ -1301,6 +1338,10 @@ def solve(spec_or_path, *, workers: int | None = 0, scheduler=None,
         sp = DesignSpec.from_mapping(spec_or_path)
     else:
         sp = DesignSpec.from_file(spec_or_path)
+    from ._output import check_work
+
+    n, how = work_estimate(sp)
+    check_work("design", n, "critical_deviation", max_evaluations, how)
     client, address = None, scheduler
     if isinstance(scheduler, str) and sp.search.model == "simulation":
         from distributed import Client
@@ -1715,6 +1756,12 @@ def add_arguments(p) -> None:
         workers_help="local worker processes for the simulations (default 0: in this "
                      "process on all numba threads, usually the fastest here since every "
                      "batched call starts its own pool)")
+    from ..options import budget_arg
+    from ._output import SEARCH_BUDGET
+
+    p.add_argument("--max-evaluations", type=budget_arg, metavar="N",
+                   help=f"budget of simulated searches, checked against an upper estimate "
+                        f"before the search starts (default {SEARCH_BUDGET:,})")
     p.add_argument("--quick", action="store_true",
                    help="a small search for a first look: population 2 per variable, 2 "
                         "generations, 2 points per uncertain range, tolerance 0.05 deg "
@@ -1738,6 +1785,15 @@ def run(args) -> int:
     if args.workers is not None and args.workers < 0:
         raise ParameterError(f"--workers {args.workers}: must be >= 0 (0: in this process)")
     spec = DesignSpec.from_file(args.spec)
+    if args.quick:
+        import dataclasses
+
+        spec = dataclasses.replace(spec, search=dataclasses.replace(
+            spec.search, **QUICK))
+    from ._output import check_work
+
+    n, how = work_estimate(spec)  # before --out is made or anything runs
+    check_work("design", n, "critical_deviation", args.max_evaluations, how)
     if args.out is not None:  # checked before the search, not after it
         from ..files import output_dir
 
@@ -1751,12 +1807,8 @@ def run(args) -> int:
     if args.workers and args.scheduler:
         raise ParameterError("--workers and --scheduler exclude each other (the scheduler's "
                              "workers do the work)")
-    if args.quick:
-        import dataclasses
-
-        spec = dataclasses.replace(spec, search=dataclasses.replace(
-            spec.search, **QUICK))
-    res = solve(spec, workers=args.workers, scheduler=args.scheduler, store=store)
+    res = solve(spec, workers=args.workers, scheduler=args.scheduler, store=store,
+                max_evaluations=args.max_evaluations)
     if args.out is not None:
         res.write(args.out, workers=args.workers, scheduler=args.scheduler)
     s = res.summary()
