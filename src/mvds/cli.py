@@ -231,14 +231,11 @@ def _print_simulation(res, d, design, operation, drive, friction, contact, solve
 def _search_options(args):
     """(horizon s or None, tolerance rad) from --duration and --tolerance, validated by the
     library rule (:func:`mvds.parameters.check_search_option`)."""
-    from .parameters import ParameterError, parse_search_option
+    from .parameters import parse_search_option
     from .search import DEFAULT_TOLERANCE
 
     def opt(flag, name, text):
-        try:
-            return parse_search_option(name, text)
-        except ParameterError as exc:
-            raise ParameterError(f"{flag}: {exc}") from None
+        return parse_search_option(name, text, label=flag)
 
     if args.duration is not None and args.duration.strip().lower() == "auto":
         horizon = "auto"

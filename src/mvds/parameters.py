@@ -205,7 +205,7 @@ def check_search_option(name: str, value) -> float:
     return float(_as_field(value, _SEARCH_SPECS[name], "search"))
 
 
-def parse_search_option(name: str, text) -> float:
+def parse_search_option(name: str, text, label: str | None = None) -> float:
     """Read a search setting typed by a person (``"20 s"``, ``"0.005 deg"``) and validate
     it as :func:`check_search_option`.
 
@@ -215,6 +215,8 @@ def parse_search_option(name: str, text) -> float:
         Which setting.
     text : str
         The value with its unit.
+    label : str, optional
+        What the messages name instead of ``name`` (the CLI's ``--tolerance``): once.
 
     Returns
     -------
@@ -225,10 +227,13 @@ def parse_search_option(name: str, text) -> float:
     if spec is None:
         return check_search_option(name, text)  # raises: unknown name
     try:
-        si = units.parse(text, spec.unit, name)
+        si = units.parse(text, spec.unit, label or name)
     except units.UnitError as exc:
         raise ParameterError(str(exc)) from None
-    return check_search_option(name, si)
+    try:
+        return check_search_option(name, si)
+    except ParameterError as exc:
+        raise ParameterError(f"{label}: {exc}" if label else str(exc)) from None
 
 
 def parse_initial_angle(text, name: str = "initial_angle") -> float:
@@ -1054,7 +1059,7 @@ def parse_static_ratio(raw, where: str = "valve_static_friction_ratio") -> float
     float
     """
     try:
-        r = units.parse(raw, "", where)
+        r = units.parse(raw, "", where, example="1.25")
     except units.UnitError as exc:
         raise ParameterError(str(exc)) from None
     if not (math.isfinite(r) and 1.0 <= r <= 100.0):

@@ -148,7 +148,7 @@ def _check_form(text: str, name: str, example: str) -> None:
         prev = tok
 
 
-def parse(value, unit: str, name: str = "value") -> float:
+def parse(value, unit: str, name: str = "value", example: str | None = None) -> float:
     """Convert a quantity typed by a person into a float in the SI unit ``unit``.
 
     Parameters
@@ -160,6 +160,8 @@ def parse(value, unit: str, name: str = "value") -> float:
         The SI unit wanted, e.g. ``"m"``, ``"rad/s"``, ``""`` for dimensionless.
     name : str
         Parameter name used in error messages.
+    example : str, optional
+        The example the messages show (default: one for ``unit``, e.g. ``"7.05 deg"``).
 
     Returns
     -------
@@ -171,7 +173,7 @@ def parse(value, unit: str, name: str = "value") -> float:
     UnitError
         Naming ``name``, the text given and an example of what is allowed.
     """
-    example = _EXAMPLES.get(unit, f"1 {unit}")
+    example = example or _EXAMPLES.get(unit, f"1 {unit}")
     if isinstance(value, bool):
         raise UnitError(f"{name}: {value!r} is not a quantity (e.g. {example!r})")
     if isinstance(value, int | float):

@@ -474,3 +474,19 @@ def _a_valid_timeout(text):
                                                                          t])))
 def test_fuzz_explorer_server_options(argv):
     assert_refused(["explore", "--no-browser", *argv])
+
+
+@pytest.mark.parametrize(("argv", "start"), [
+    (["critical", "--tolerance", "x deg"], "mvds: error: --tolerance: cannot read 'x deg'"),
+    (["critical", "--tolerance", "5 deg"], "mvds: error: --tolerance: tolerance = "),
+    (["map", "torsional", "--quick", "--tolerance", "5 mm"],
+     "mvds: error: --tolerance: '5 mm' has dimension"),
+])
+def test_a_search_option_is_named_once(argv, start):
+    line = assert_refused(argv)
+    assert line.startswith(start) and line.count("tolerance:") == 1, line
+
+
+def test_the_ratio_example_is_a_ratio():
+    line = assert_refused(["analyze", "--set", "mu_s/mu_d=1.2 mm"])
+    assert "e.g. '1.25'" in line
