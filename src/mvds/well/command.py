@@ -97,8 +97,11 @@ def run(args) -> int:
     drive = ro.drive
     grid = _grid(args)
     duration, window = _horizon(args, drive)
-    t0 = window_of(design, drive, float(grid[-1]), ro.friction, ro.contact, duration, window)
-    revolution_check(drive, duration - t0)
+    # the window refused before --out is made (steering_curve checks it again: no runs, a
+    # few microseconds)
+    start = window_of(design, drive, float(grid[-1]), ro.friction, ro.contact, duration,
+                      window)
+    revolution_check(drive, duration - start)
     out = None if args.out is None else output_dir(args.out, "--out")
     t0 = time.perf_counter()
     c = steering_curve(design, drive, grid, friction=ro.friction, contact=ro.contact,
