@@ -166,38 +166,67 @@ def _compare(resumed, full, out_a, out_b, ncs):
                 np.testing.assert_array_equal(a[name].values, b[name].values, err_msg=name)
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize("command", ["uncertainty", "sensitivity"])
-def test_kill_9_then_resume_equals_an_uninterrupted_study(tmp_path, command):
-    spec = str(ROOT / "examples" / "uncertainty_friction_torsional.toml")
+def _study_command(tmp_path, command):
+    """(argv, the NetCDF output, the reuse counter's path in the JSON, the total searches)
+    of a small simulated study of ``command`` under vibration (a run of 10-30 s)."""
     if command == "uncertainty":
-        cmd = [_mvds(), "uncertainty", "--spec", spec, "--samples", "64", "--replicates",
-               "2", "--json"]
-        nc = "uncertainty.nc"
-    else:
+        spec = str(ROOT / "examples" / "uncertainty_friction_torsional.toml")
+        return ([_mvds(), "uncertainty", "--spec", spec, "--samples", "64", "--replicates",
+                 "2", "--json"], "uncertainty.nc", ("searches_reused",), "samples")
+    if command == "sensitivity":
         spec = _spec(tmp_path, '[output]\nquantity = "critical_deviation"\nspeed = "120 rpm"'
                                '\n[[output.torsional]]\namplitude = "720 deg/s"\nfrequency = '
                                '"18 rad/s"\n[ranges]\nvalve_friction = ["0.06", "0.10"]\n'
                                'valve_pressure = ["0.5 MPa", "1.0 MPa"]\n')
-        cmd = [_mvds(), "sensitivity", "--spec", spec, "--samples", "16", "--json"]
-        nc = "sensitivity.nc"
-    resumed = _kill_then_resume(cmd, tmp_path / "killed", [nc])
-    total = resumed["samples" if command == "uncertainty" else "evaluations"]
-    assert 0 < resumed["searches_reused"] < total
-    full = subprocess.run([*cmd, "--out", str(tmp_path / "full")], capture_output=True,
-                          text=True, timeout=600)
-    assert full.returncode == 0, full.stderr
-    _compare(resumed, json.loads(full.stdout), tmp_path / "killed", tmp_path / "full", [nc])
+        return ([_mvds(), "sensitivity", "--spec", spec, "--samples", "16", "--json"],
+                "sensitivity.nc", ("searches_reused",), "evaluations")
+    return ([_mvds(), "design", "--spec", str(ROOT / "examples" / "design_spec.toml"),
+             "--quick", "--json"], "candidates.nc", ("optimizer", "searches_reused"), None)
+
+
+def _reused(summary, path):
+    for key in path:
+        summary = summary[key]
+    return summary
+
+
+def _kill_at(cmd, out: pathlib.Path, delay: float):
+    """Run ``cmd --out out``, kill -9 it after ``delay`` s (if still running), resume."""
+    proc = subprocess.Popen([*cmd, "--out", str(out)], stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL, start_new_session=True)
+    try:
+        proc.wait(timeout=delay)
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+    res = subprocess.run([*cmd, "--out", str(out), "--resume"], capture_output=True,
+                         text=True, timeout=600)
+    assert res.returncode == 0, res.stderr
+    return json.loads(res.stdout)
 
 
 @pytest.mark.slow
-def test_kill_9_then_resume_equals_an_uninterrupted_design(tmp_path):
-    cmd = [_mvds(), "design", "--spec", str(ROOT / "examples" / "design_spec.toml"),
-           "--quick", "--json"]
-    resumed = _kill_then_resume(cmd, tmp_path / "killed", ["candidates.csv"])
-    assert resumed["optimizer"]["searches_reused"] > 0
+@pytest.mark.parametrize("command", ["uncertainty", "sensitivity", "design"])
+def test_kill_9_then_resume_equals_an_uninterrupted_study(tmp_path, command):
+    """Killed once right after its first finished chunk (the reuse is counted) and twice at
+    random points of the run (any phase: the searches, the outputs' writing), each resumed
+    run equals an uninterrupted one."""
+    import random
+
+    cmd, nc, counter, total = _study_command(tmp_path, command)
+    t0 = time.perf_counter()
     full = subprocess.run([*cmd, "--out", str(tmp_path / "full")], capture_output=True,
                           text=True, timeout=600)
+    wall = time.perf_counter() - t0
     assert full.returncode == 0, full.stderr
-    _compare(resumed, json.loads(full.stdout), tmp_path / "killed", tmp_path / "full",
-             ["candidates.nc"])
+    ref = json.loads(full.stdout)
+    resumed = _kill_then_resume(cmd, tmp_path / "killed", [nc])
+    assert _reused(resumed, counter) > 0
+    if total is not None:
+        assert _reused(resumed, counter) < resumed[total]
+    _compare(resumed, ref, tmp_path / "killed", tmp_path / "full", [nc])
+    rng = random.Random(f"{command}-kill")
+    for k in range(2):
+        out = tmp_path / f"random{k}"
+        again = _kill_at(cmd, out, rng.uniform(0.1, 0.95) * wall)
+        _compare(again, ref, out, tmp_path / "full", [nc])
