@@ -1080,20 +1080,37 @@ def static_ratio_changes(changes: dict, base, ratio) -> dict:
     base : Design
         The fields not in ``changes``.
     ratio : float or None
-        mu_s / mu_d (None: ``changes`` unchanged).
+        mu_s / mu_d (None: ``changes`` unchanged). ``changes`` may hold the ratio itself
+        instead, under ``valve_static_friction_ratio`` (one value per design: a ranged or
+        sampled ratio); it is replaced by mu_s.
 
     Returns
     -------
     dict
+        Design fields only.
     """
+    key = STATIC_RATIO_KEYS[0]
+    if key in changes:  # the ratio varied per design (a study's range or distribution)
+        if ratio is not None:
+            raise ParameterError("valve_static_friction_ratio is both fixed and varied; keep "
+                                 "one")
+        changes = dict(changes)
+        ratio = np.asarray(changes.pop(key), dtype=float)
+        bad = ~((ratio >= 1.0) & (ratio <= 100.0))
+        if np.any(bad):
+            raise ParameterError(f"valve_static_friction_ratio = "
+                                 f"{float(np.ravel(ratio)[np.argmax(np.ravel(bad))])!r} is "
+                                 "not allowed: mu_s / mu_d must be within 1 .. 100")
+        if ratio.ndim == 0:
+            ratio = float(ratio)
     if ratio is None:
         return changes
     if "valve_static_friction" in changes:
         raise ParameterError("valve_static_friction and valve_static_friction_ratio both "
                              "given: mu_s is either a value or a ratio of mu_d; keep one")
     mu_d = changes.get("valve_friction", base.valve_friction)
-    return {**changes, "valve_static_friction": ratio * np.asarray(mu_d, dtype=float)
-            if np.ndim(mu_d) else ratio * float(mu_d)}
+    mu_s = ratio * np.asarray(mu_d, dtype=float)
+    return {**changes, "valve_static_friction": mu_s if np.ndim(mu_s) else float(mu_s)}
 
 
 def resolve_static_ratio(design_map: dict, ratio, where: str) -> dict:

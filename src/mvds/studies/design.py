@@ -312,6 +312,10 @@ class DesignSpec:
 
         bounds = ranges("bounds")
         uncertain = ranges("uncertain")
+        if specmod.RATIO in bounds:
+            raise ParameterError(f"{where} [bounds]: valve_static_friction_ratio belongs to "
+                                 "the valve's materials, not a free design variable: give it "
+                                 "in [uncertain] or [fixed]")
         if not bounds:
             raise ParameterError(f"{where} [bounds]: needs at least one free design variable, "
                                  "e.g. block_radius = [\"30 mm\", \"46 mm\"]")
@@ -1240,8 +1244,8 @@ def plot_uncertain(result: DesignResult, ax=None, points: int = 9):
     curves = result.uncertain_curves(points)
     labels = [c[0] for c in result.spec.cases]
     for i, (k, (grid, v)) in enumerate(curves.items()):
-        s = Design.spec(k)
-        f = factor(s.unit, s.display) if s.unit else 1.0
+        unit, display = specmod.units_of(k)
+        f = factor(unit, display) if unit else 1.0
         lo, hi = grid[0], grid[-1]
         t = (grid - lo) / (hi - lo)
         for c, lab in enumerate(labels):
@@ -1250,7 +1254,7 @@ def plot_uncertain(result: DesignResult, ax=None, points: int = 9):
         sec = ax.secondary_xaxis(-0.16 * i, functions=(
             lambda t_, lo=lo, hi=hi, f=f: (lo + t_ * (hi - lo)) * f,
             lambda x_, lo=lo, hi=hi, f=f: (x_ / f - lo) / (hi - lo)))
-        sec.set_xlabel(f"{k} ({s.display})" if s.display else k)
+        sec.set_xlabel(f"{k} ({display})" if display else k)
     if curves:
         ax.set_xticks([])
         ax.set_xlim(-0.02, 1.02)

@@ -38,7 +38,7 @@ import numpy as np
 
 from ..errors import name_of
 from ..files import save_csv, save_figure, save_netcdf
-from ..parameters import Design, ParameterError, RangeWarning
+from ..parameters import Design, ParameterError, RangeWarning, is_static_ratio
 from . import _output as uo
 from . import spec as sp
 from .evaluate import QUANTITIES, Conditions, evaluate
@@ -303,9 +303,12 @@ def _problem(ranges: dict, phase: bool = False) -> dict:
     torsional phase C over [0, 2 pi) rad."""
     names, bounds = [], []
     for key, rng in ranges.items():
-        if not Design.knows(key):
-            Design.spec(key)  # raises with the allowed list
-        name = Design.spec(key).name
+        if is_static_ratio(key):  # mu_s / mu_d varied: mu_s follows each design's mu_d
+            name = sp.RATIO
+        else:
+            if not Design.knows(key):
+                Design.spec(key)  # raises with the allowed list
+            name = Design.spec(key).name
         lo, hi = (float(v) for v in rng)
         if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
             raise ParameterError(f"ranges: {name} = [{lo!r}, {hi!r}] is not allowed: need "
@@ -508,7 +511,9 @@ def sensitivity(ranges: dict, quantity: str = "alpha_c", base: Design | None = N
         Y = np.degrees(values)
         analysed_name = f"{quantity} (deg)"
     elif nan_policy == "extend":
-        design = base.replace(**changes)
+        from ..parameters import static_ratio_changes
+
+        design = base.replace(**static_ratio_changes(changes, base, static_ratio))
         # sin(alpha_c) = k / sin(theta*) (Eq. 11 reduced, Eq. 6 for k): its log, finite for
         # every design, = ln sin(alpha_c) where alpha_c exists and > 0 where it does not
         Y = np.log(np.asarray(analytic.friction_ratio(design), dtype=float)

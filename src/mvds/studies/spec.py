@@ -120,6 +120,30 @@ def check_keys(mapping: dict, allowed, where: str) -> None:
         raise ParameterError(f"{where}: unknown key(s) {unknown}; allowed: {', '.join(allowed)}")
 
 
+#: The name of mu_s / mu_d where a study varies it (``[ranges]``, ``[distributions]``,
+#: ``[uncertain]``): mu_s of each design is the ratio times its mu_d
+#: (:func:`mvds.parameters.static_ratio_changes`).
+RATIO = "valve_static_friction_ratio"
+
+
+def units_of(name: str) -> tuple[str, str]:
+    """(SI unit, display unit) of a field a spec varies; the ratio :data:`RATIO` has none.
+
+    Parameters
+    ----------
+    name : str
+        A design field's name or :data:`RATIO`.
+
+    Returns
+    -------
+    (str, str)
+    """
+    if name == RATIO:
+        return "", ""
+    s = Design.spec(name)
+    return s.unit, s.display
+
+
 def _design_field(key: str, where: str) -> str:
     if not Design.knows(key):
         raise ParameterError(f"{where}: unknown design parameter {key!r}; allowed: "
@@ -148,8 +172,10 @@ def design_value(key: str, raw, where: str) -> tuple[str, float]:
         (mu_s >= mu_p, r_E < r_S) are checked once the spec's values are merged
         (:func:`check_corners`), not against Table 2's other fields.
     """
-    from ..parameters import _as_field
+    from ..parameters import _as_field, is_static_ratio, parse_static_ratio
 
+    if is_static_ratio(key):  # mu_s / mu_d: an input of its own, applied per design
+        return RATIO, parse_static_ratio(raw, where)
     name = _design_field(key, where)
     try:
         _, si = Design.parse_value(name, raw)

@@ -32,7 +32,7 @@ import numpy as np
 
 from ..errors import name_of
 from ..files import save_csv, save_figure, save_netcdf
-from ..parameters import Design, ParameterError
+from ..parameters import Design, ParameterError, is_static_ratio, static_ratio_changes
 from . import _output as uo
 from . import spec as sp
 from .evaluate import QUANTITIES, Conditions, evaluate
@@ -137,6 +137,16 @@ class Distribution:
         return {"distribution": self.kind, **self.params}
 
 
+def _ratio_spread(raw) -> float:
+    """A standard deviation of mu_s / mu_d: a dimensionless number."""
+    from ..units import UnitError, parse
+
+    try:
+        return parse(raw, "", "std", example="0.05")
+    except UnitError as exc:
+        raise ParameterError(str(exc)) from None
+
+
 def _parse_distribution(key: str, raw, where: str) -> tuple[str, Distribution]:
     if not isinstance(raw, dict):
         raise ParameterError(f"{where}: {key} = {raw!r} is not allowed: give a table, e.g. "
@@ -160,14 +170,15 @@ def _parse_distribution(key: str, raw, where: str) -> tuple[str, Distribution]:
                                      "number (the standard deviation of ln X)")
             params[k] = float(raw[k])
         elif k == "std":
-            name = sp._design_field(key, where)
+            name = sp.RATIO if is_static_ratio(key) else sp._design_field(key, where)
             try:
-                _, params[k] = Design.parse_value(name, raw[k])
+                params[k] = (_ratio_spread(raw[k]) if name == sp.RATIO
+                             else Design.parse_value(name, raw[k])[1])
             except ParameterError as exc:
                 raise ParameterError(f"{where}: {key}: std: {exc}") from None
         else:
             name, params[k] = sp.design_value(key, raw[k], f"{where}: {key}: {k}")
-    name = name or sp._design_field(key, where)
+    name = name or (sp.RATIO if is_static_ratio(key) else sp._design_field(key, where))
     try:
         dist = Distribution(kind, params)
     except ParameterError as exc:
@@ -593,9 +604,12 @@ def uncertainty(distributions: dict, quantity: str = "alpha_c", base: Design | N
         raise ParameterError("distributions: give at least one uncertain design field")
     dists = {}
     for key, dist in distributions.items():
-        if not Design.knows(key):
-            Design.spec(key)
-        name = Design.spec(key).name
+        if is_static_ratio(key):  # mu_s / mu_d sampled: mu_s follows each sample's mu_d
+            name = sp.RATIO
+        else:
+            if not Design.knows(key):
+                Design.spec(key)
+            name = Design.spec(key).name
         if not isinstance(dist, Distribution):
             raise ParameterError(f"distributions: {name}: expected a Distribution, got "
                                  f"{dist!r}")
@@ -614,7 +628,7 @@ def uncertainty(distributions: dict, quantity: str = "alpha_c", base: Design | N
     for n, v in inputs.items():  # a clear message if a tail leaves the physical range
         for extreme in (float(v.min()), float(v.max())):
             try:
-                base.replace(**{n: extreme})
+                base.replace(**static_ratio_changes({n: extreme}, base, static_ratio))
             except ParameterError as exc:
                 raise ParameterError(
                     f"distributions: {n} ({dists[n].kind}) sampled {extreme!r}, which the "
