@@ -55,3 +55,17 @@ def test_the_cli_prints_warnings_of_accepted_input_and_only_the_error_of_refused
     assert main(["sensitivity", "--spec", str(f), "--samples", "64", "--json"]) == 2
     err = capsys.readouterr().err.splitlines()
     assert len(err) == 1 and err[0].startswith("mvds: error:")
+
+
+def test_a_design_with_out_warns_of_its_ranges_once(tmp_path, capsys):
+    """The figures of --out (the verification curves over the uncertain range) run designs
+    past Table 1 again; the spec warned once when it was read (issue 22: 3-9 times)."""
+    from mvds.cli import main
+
+    f = tmp_path / "d.toml"
+    f.write_text('[requirement]\nmax_critical_deviation = "6 deg"\n[uncertain]\n'
+                 'valve_friction = [0.05, 0.12]\n[bounds]\nblock_radius = ["30 mm", "46 mm"]\n'
+                 '[fixed]\nvalve_static_friction_ratio = 1.25\n[search]\nmodel = "alpha_crit"\n')
+    assert main(["design", "--spec", str(f), "--out", str(tmp_path / "o")]) == 0
+    err = capsys.readouterr().err
+    assert err.count("warning:") == 1 and "valve_friction = 0.05 .. 0.12" in err, err

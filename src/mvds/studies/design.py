@@ -1100,6 +1100,12 @@ class DesignResult:
             ranges and the Fig. 11 map of the best design); with a ``[well]`` also
             ``well_survey.csv`` and ``well.png`` (the worst case of the well check).
         """
+        with warnings.catch_warnings():  # the spec warned of its ranges once, when read;
+            warnings.simplefilter("ignore", RangeWarning)  # the figures' runs do not again
+            return self._write(out, workers, scheduler, map_grid)
+
+    def _write(self, out, workers, scheduler, map_grid) -> list[pathlib.Path]:
+        """:meth:`write` with the range warnings already given."""
         import matplotlib
 
         matplotlib.use("Agg", force=False)
