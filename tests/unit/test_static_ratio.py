@@ -117,7 +117,7 @@ def test_a_varied_ratio_sets_each_designs_mu_s():
     with pytest.raises(ParameterError, match="both fixed and varied"):
         evaluate("alpha_crit", Design(), {"valve_static_friction_ratio": r}, cond,
                  static_ratio=1.2)
-    with pytest.raises(ParameterError, match="within 1 .. 100"):
+    with pytest.raises(ParameterError, match=r"within 1 \.\. 100"):
         evaluate("alpha_crit", Design(), {"valve_static_friction_ratio": [0.9, 1.2]}, cond)
 
 
@@ -138,7 +138,7 @@ def test_a_design_takes_an_uncertain_ratio_and_refuses_it_as_a_free_variable():
             "block_radius": ["30 mm", "46 mm"], "valve_static_friction_ratio": [1.1, 1.6]}})
     with pytest.raises(ParameterError, match="both fixed and varied"):
         D.DesignSpec.from_mapping({**mapping, "fixed": {"valve_static_friction_ratio": 1.2}})
-    with pytest.raises(ParameterError, match="within 1 .. 100"):
+    with pytest.raises(ParameterError, match=r"within 1 \.\. 100"):
         D.DesignSpec.from_mapping({**mapping, "uncertain": {
             "valve_static_friction_ratio": [0.8, 1.6]}})
 
