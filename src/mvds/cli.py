@@ -764,11 +764,14 @@ def _add_output_parsers(sub) -> None:
 
 #: Warnings held back until the command's input is accepted (:func:`_release_warnings`):
 #: a refused input prints its one error line alone.
-_HELD: dict = {"hold": True, "lines": []}
+_HELD: dict = {"hold": True, "lines": [], "seen": set()}
 
 
 def _one_line_warnings(message, category, filename, lineno, file=None, line=None):
     text = f"mvds: warning: {message}"
+    if text in _HELD["seen"]:  # one line per warning and command, however often it is
+        return  # raised (a study's every batch of designs past Table 1, say)
+    _HELD["seen"].add(text)
     if _HELD["hold"]:
         _HELD["lines"].append(text)
     else:
@@ -822,7 +825,7 @@ def main(argv=None) -> int:
     from .errors import MvdsError
 
     warnings.showwarning = _one_line_warnings
-    _HELD["hold"], _HELD["lines"] = True, []
+    _HELD["hold"], _HELD["lines"], _HELD["seen"] = True, [], set()
     try:
         parser = _parser()
         args = parser.parse_args(argv)

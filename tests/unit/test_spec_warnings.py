@@ -69,3 +69,17 @@ def test_a_design_with_out_warns_of_its_ranges_once(tmp_path, capsys):
     assert main(["design", "--spec", str(f), "--out", str(tmp_path / "o")]) == 0
     err = capsys.readouterr().err
     assert err.count("warning:") == 1 and "valve_friction = 0.05 .. 0.12" in err, err
+
+
+def test_startup_prints_each_warning_once(tmp_path, capsys):
+    """Every search of a start-up study builds the design again (issue 22: the same range
+    warning 4 times); the CLI prints each distinct warning once per command."""
+    from mvds.cli import main
+
+    cfg = tmp_path / "d.toml"
+    cfg.write_text("[design]\nvalve_friction = 0.12\nvalve_static_friction = 0.15\n")
+    assert main(["startup", "--config", str(cfg), "--ramp-time", "0 s", "--ramp-time", "2 s",
+                 "--static-friction-range", "0.12", "0.15", "--static-friction-points", "2",
+                 "--json"]) == 0
+    err = capsys.readouterr().err
+    assert err.count("valve_friction = 0.12 is outside") == 1, err
