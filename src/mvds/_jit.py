@@ -11,19 +11,32 @@ files of the compiled modules of mvds (:data:`JIT_MODULES`) it stamps every cach
 one hash of all of them, so a change to any one invalidates all their entries (they are
 recompiled once); other code keeps numba's usual locators. Every compiled module of mvds
 imports ``njit`` from here, so the locator is in place before the first decoration.
+
+Compile time (issue 22). :func:`njit` here compiles a function for its callers in compiled
+code only: without numba's CPython and C wrappers and without an on-disk cache entry of its
+own (the cached entry point holds the compiled code of everything it calls). Generating the
+wrappers of the hundred helpers of the engine, optimising and emitting them, and writing one
+cache entry each cost about a third of the cold compile. A call from Python goes to a *twin*
+(:func:`python_twin`): the same function compiled by numba's own ``njit`` with its wrapper,
+cached, made on the first such call. So every compiled function stays callable from Python
+(tests do it; a function compiled without its wrapper and called directly crashes the
+interpreter), and an entry point (:func:`mvds.engine.kernel.run_kernel`) is compiled once,
+by its twin.
 """
 
 from __future__ import annotations
 
 import functools
 import hashlib
+import threading
 from pathlib import Path
 
-from numba import njit
+import numba
 from numba.core import caching
+from numba.core.registry import CPUDispatcher
 
 __all__ = ["COMPILE_SECONDS", "JIT_MODULES", "cache_is_warm", "installed", "njit",
-           "source_stamp"]
+           "python_twin", "source_stamp"]
 
 _ROOT = Path(__file__).resolve().parent
 #: The modules with compiled (cached) functions, relative to the package.
@@ -91,6 +104,63 @@ def installed() -> bool:
                                     for c in impl._locator_classes)
 
 
+class _Compiled(CPUDispatcher):
+    """A dispatcher whose compiled versions have no CPython wrapper (see the module's
+    docstring): a call from Python runs its :func:`python_twin`."""
+
+    def __call__(self, *args, **kwargs):
+        return python_twin(self)(*args, **kwargs)
+
+
+_TWIN_LOCK = threading.Lock()
+
+
+def python_twin(disp):
+    """The Python-callable twin of a function compiled by :func:`njit`: numba's own ``njit``
+    of the same function and options, with its CPython wrapper and on-disk cache (made on
+    the first call, then kept).
+
+    Parameters
+    ----------
+    disp : dispatcher
+        A function decorated with :func:`njit`.
+
+    Returns
+    -------
+    numba dispatcher
+    """
+    with _TWIN_LOCK:
+        twin = disp.__dict__.get("_mvds_twin")
+        if twin is None:
+            twin = numba.njit(**disp.__dict__["_mvds_options"])(disp.py_func)
+            disp.__dict__["_mvds_twin"] = twin
+        return twin
+
+
+def njit(*, cache: bool = True, **options):
+    """numba's ``njit`` for functions called from compiled code: without CPython and C
+    wrappers and uncached; a call from Python goes to its cached twin
+    (:func:`python_twin`). Only the keyword form, ``@njit(cache=True, ...)``.
+
+    Parameters
+    ----------
+    cache : bool
+        Whether the twin is cached on disk.
+    **options
+        numba's compile options (``nogil``, ``forceinline``, ...).
+    """
+    options.setdefault("no_cfunc_wrapper", True)  # C wrappers: first-class functions only
+
+    def decorate(func):
+        targetoptions = {"nopython": True, "boundscheck": None, "no_cpython_wrapper": True,
+                         **options}
+        disp = _Compiled(py_func=func, locals={}, targetoptions=targetoptions)
+        disp.__dict__["_mvds_options"] = {"cache": cache, **options}
+        return disp
+
+    return decorate
+
+
 #: Compile time of the engine on a cold cache, as measured on the reference machine (2 cores;
 #: the first ``mvds critical`` after ``pip install``), s: what the notice announces.
 COMPILE_SECONDS = 30
@@ -104,16 +174,21 @@ def cache_is_warm(dispatchers) -> bool | None:
     Parameters
     ----------
     dispatchers : iterable
-        numba dispatchers (functions decorated with :func:`njit` ``cache=True``).
+        Functions decorated with :func:`njit` ``cache=True`` (their twins, which hold the
+        cache, are asked) or numba dispatchers.
 
     Returns
     -------
     bool or None
     """
     try:
-        return all(bool(d._cache._cache_file._load_index()) for d in dispatchers)
+        return all(bool(_cached(d)._cache._cache_file._load_index()) for d in dispatchers)
     except Exception:  # numba's private cache API changed: do not guess
         return None
+
+
+def _cached(disp):
+    return python_twin(disp) if isinstance(disp, _Compiled) else disp
 
 
 def _install():

@@ -27,8 +27,8 @@ def on_first_run(hook: Callable[[], None] | None) -> None:
 
 
 def engine_cold() -> bool:
-    """True when the engine's entry points (:func:`mvds.engine.kernel.run_kernel`, ``run_rows``)
-    are not in numba's cache: the next run compiles them (about
+    """True when the engine's entry point (:func:`mvds.engine.kernel.run_kernel`, which
+    ``run_rows`` runs row by row) is not in numba's cache: the next run compiles it (about
     :data:`mvds._jit.COMPILE_SECONDS`). What the CLI's notice, the explorer and
     ``mvds selftest`` ask (this imports numba).
 
@@ -40,7 +40,7 @@ def engine_cold() -> bool:
     from . import _jit
     from .engine import kernel
 
-    return _jit.cache_is_warm((kernel.run_kernel, kernel.run_rows)) is False
+    return _jit.cache_is_warm((kernel.run_kernel,)) is False
 
 
 def first_run() -> None:

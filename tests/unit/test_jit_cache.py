@@ -21,9 +21,10 @@ def test_every_compiled_module_is_stamped_with_the_package_hash():
     from mvds.engine import kernel, model, rules
 
     assert _jit.installed()
-    for disp in (kernel.run_kernel, kernel.run_rows, model.accel, rules.stick_phase,
-                 excitation.shell_speed):
-        locator = disp._cache._impl.locator
+    for disp in (kernel.run_kernel, model.accel, rules.stick_phase, excitation.shell_speed):
+        # compiled for compiled callers uncached; the Python-callable twin holds the cache
+        assert type(disp).__name__ == "_Compiled"
+        locator = _jit.python_twin(disp)._cache._impl.locator
         assert type(locator).__name__.startswith("Mvds")
         assert locator.get_source_stamp() == ("mvds", _jit.source_stamp())
     # a new compiled module must be listed (else its cache could go stale)
