@@ -39,9 +39,10 @@ a helper called from Python then crashes the interpreter; the tests call them.)
 from __future__ import annotations
 
 import math
+from concurrent.futures import ThreadPoolExecutor
 
+import numba
 import numpy as np
-from numba import prange
 
 from .._jit import njit
 from ..dynamics.excitation import shell_accel, shell_rates, shell_speed
@@ -130,7 +131,7 @@ def _dp_full(t, th, om, h, k1, sgn, m, sh, fn):
     return th7, om7, e_th, e_om, a7, (om3, om4, om5, om6, om7, a3, a4, a5, a6, a7)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def _event_of(ev, th, om, a, sgn, led, m, ws, wa):
     """Event function ``ev`` of :func:`_events` from the state, ``a`` = omega_E' there and the
     shell's speed ``ws`` and acceleration ``wa`` (read only by laws with modes: (0), (5))."""
@@ -160,12 +161,13 @@ def _events(t, th, om, a, sgn, led, m, sh):
     (:func:`mvds.dynamics.excitation.shell_rates`).
     """
     ws, wa = shell_rates(t, sh) if m.modes else (0.0, 0.0)
-    return (_event_of(EV_REL, th, om, a, sgn, led, m, ws, wa),
-            _event_of(EV_TURN, th, om, a, sgn, led, m, ws, wa),
-            _event_of(EV_UP, th, om, a, sgn, led, m, ws, wa),
-            _event_of(EV_DOWN, th, om, a, sgn, led, m, ws, wa),
-            _event_of(EV_TOP, th, om, a, sgn, led, m, ws, wa),
-            _event_of(EV_MIN, th, om, a, sgn, led, m, ws, wa))
+    k = led.n_steps * 0  # the event indices computed, not literals: see _first_event
+    return (_event_of(k + EV_REL, th, om, a, sgn, led, m, ws, wa),
+            _event_of(k + EV_TURN, th, om, a, sgn, led, m, ws, wa),
+            _event_of(k + EV_UP, th, om, a, sgn, led, m, ws, wa),
+            _event_of(k + EV_DOWN, th, om, a, sgn, led, m, ws, wa),
+            _event_of(k + EV_TOP, th, om, a, sgn, led, m, ws, wa),
+            _event_of(k + EV_MIN, th, om, a, sgn, led, m, ws, wa))
 
 
 @njit(cache=True)
@@ -441,7 +443,7 @@ def slip_step(t, th, om, k1, h, h_resume, at_min, sgn, led, m, cfg, sh, fn, buf,
     return t, th, om, k1, h, h_resume, False, stick, sgn, stop
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def run_kernel(p, s, sh, fn, buf):
     """Simulate one platform.
 
@@ -497,10 +499,9 @@ def run_kernel(p, s, sh, fn, buf):
     return pack_result(led, t, buf.shape[0])
 
 
-@njit(cache=True, parallel=True, nogil=True)
 def run_batch(P, S, sh, fn):
     """Run many parameter sets (rows of ``P``, settings rows ``S``) without recording, in
-    parallel over the rows (numba ``prange``); ``sh`` and ``fn`` are shared.
+    parallel over the rows (:func:`run_rows`); ``sh`` and ``fn`` are shared.
 
     Parameters
     ----------
@@ -516,19 +517,17 @@ def run_batch(P, S, sh, fn):
     ndarray, shape (n, N_R)
         Result rows.
     """
-    n = P.shape[0]
-    out = np.empty((n, N_R))
-    dummy = np.empty((0, 7))
-    for i in prange(n):
-        r = run_kernel(P[i], S[i], sh, fn, dummy)
-        for j in range(N_R):  # elementwise: a row assignment compiles numba's shape checks
-            out[i, j] = r[j]
-    return out
+    n = np.shape(P)[0]
+    return run_rows(P, S, np.repeat(np.asarray(sh, dtype=np.float64)[None, :], n, axis=0),
+                    np.repeat(np.asarray(fn, dtype=np.float64)[None, :], n, axis=0))
 
 
-@njit(cache=True, parallel=True, nogil=True)
 def run_rows(P, S, SH, FN):
-    """Like :func:`run_batch` but every row has its own shell input and contact force.
+    """Run many parameter sets, every row with its own shell input and contact force, in
+    parallel over the rows: :func:`run_kernel` (which releases the GIL) row by row on
+    ``numba.get_num_threads()`` Python threads. (A numba ``prange`` loop compiled the
+    integrator a second time inside the parallel function and its gufunc wrappers: 2 s to
+    8 s of the cold compile, issue 22.)
 
     Parameters
     ----------
@@ -543,11 +542,22 @@ def run_rows(P, S, SH, FN):
     ndarray, shape (n, N_R)
         Result rows.
     """
+    # C-contiguous writable float64: the rows have the type of simulate()'s arrays, one
+    # compiled version
+    P, S, SH, FN = (np.require(x, np.float64, ["C", "W"]) for x in (P, S, SH, FN))
     n = P.shape[0]
     out = np.empty((n, N_R))
     dummy = np.empty((0, 7))
-    for i in prange(n):
-        r = run_kernel(P[i], S[i], SH[i], FN[i], dummy)
-        for j in range(N_R):  # elementwise: a row assignment compiles numba's shape checks
-            out[i, j] = r[j]
+
+    def rows(chunk):
+        for i in chunk:
+            out[i] = run_kernel(P[i], S[i], SH[i], FN[i], dummy)
+
+    workers = min(n, numba.get_num_threads())
+    if workers <= 1:
+        rows(range(n))
+        return out
+    size = max(1, n // (8 * workers))  # small chunks: runs differ in length
+    with ThreadPoolExecutor(workers) as pool:
+        list(pool.map(rows, [range(i, min(i + size, n)) for i in range(0, n, size)]))
     return out

@@ -66,7 +66,7 @@ def friction_core(th, om, ws, fnv, sgn, m):
     return coulomb_torque(th, fnv, sgn, m)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def coulomb_torque(th, fnv, sgn, m):
     """The Coulomb slip torque s (mu_d r_f F_n + bearing), N*m (Eqs. 2, 3): the torque of
     every law whose registry entry has ``constant_slip`` (the hot path of every step, kept
@@ -117,7 +117,7 @@ def friction_torque(t, th, om, sgn, m, sh, fn):
     return friction_core(th, om, shell_speed(t, sh), fn_value(t, fn), sgn, m)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def accel(t, th, om, sgn, m, sh, fn):
     """omega_E', rad/s^2, in slip of direction ``sgn`` (or by the regularised law).
 
@@ -125,9 +125,10 @@ def accel(t, th, om, sgn, m, sh, fn):
     (Eqs. 1-4, 32). A new torque term goes here (and into the parameter layout).
 
     With a constant slip torque (Coulomb) and no mud torque the shell speed enters no torque
-    and is not evaluated. The function is inlined into its callers (numba ``inline="always"``): as a
-    call it cost about twice as much per integrator step (measured, docs/theory.md,
-    "Numerical method").
+    and is not evaluated. The function is inlined into its callers by LLVM (numba
+    ``forceinline=True``; numba's own IR inlining, ``inline="always"``, cost 5 s of the cold
+    compile, issue 22): as a call it cost about twice as much per integrator step
+    (measured, docs/theory.md, "Numerical method").
 
     Parameters
     ----------

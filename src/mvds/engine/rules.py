@@ -884,7 +884,7 @@ def _lap_passed(led, th):
     return led.th0 + TWO_PI - th <= 0.0 or th - (led.th0 - TWO_PI) <= 0.0
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def illinois_point(a, b, fa, fb):
     """Next Illinois (regula falsi) point in the bracket (a, b) with g(a) = fa > 0 >= g(b) =
     fb; bisection if it falls out (shared by every event location of both integrators).
@@ -900,7 +900,7 @@ def illinois_point(a, b, fa, fb):
     return c if a < c < b else 0.5 * (a + b)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True)
 def illinois_update(a, b, fa, fb, side, c, fc):
     """The bracket after evaluating g(c) = fc: (a, b, fa, fb, side). The end that stays
     twice in a row has its value halved (the Illinois modification).
