@@ -32,11 +32,12 @@ import threading
 from pathlib import Path
 
 import numba
-from numba.core import caching
+from numba.core import caching, compiler
+from numba.core import codegen as _codegen
 from numba.core.registry import CPUDispatcher
 
-__all__ = ["COMPILE_SECONDS", "JIT_MODULES", "cache_is_warm", "installed", "njit",
-           "python_twin", "source_stamp"]
+__all__ = ["COMPILE_SECONDS", "JIT_MODULES", "cache_is_warm", "installed", "link_only",
+           "njit", "python_twin", "source_stamp"]
 
 _ROOT = Path(__file__).resolve().parent
 #: The modules with compiled (cached) functions, relative to the package.
@@ -104,6 +105,68 @@ def installed() -> bool:
                                     for c in impl._locator_classes)
 
 
+def link_only() -> bool:
+    """True when helpers are compiled link-only (:class:`_LinkOnlyLibrary`; tests check it:
+    numba could rename what this relies on).
+
+    Returns
+    -------
+    bool
+    """
+    return _LINK_ONLY
+
+
+class _EnvlessCodegen:
+    """numba's codegen seen from a :class:`_LinkOnlyLibrary`: setting the environment of a
+    function that is never emitted on its own is skipped (its callers' code carries it)."""
+
+    def __init__(self, codegen):
+        self._codegen = codegen
+
+    def set_env(self, env_name, env):
+        pass
+
+    def __getattr__(self, name):
+        return getattr(self._codegen, name)
+
+
+class _LinkOnlyLibrary(_codegen.JITCodeLibrary):
+    """The code of a function compiled by :func:`njit`: optimised like any numba library and
+    linked into its callers' modules, but never emitted as machine code of its own (numba
+    emits every library, though a helper without CPython wrapper is only ever linked; the
+    emission of the engine's helpers cost 3 to 4 s of its cold compile). Its twin
+    (:func:`python_twin`) is a plain numba library."""
+
+    def _finalize_final_module(self):
+        self._finalize_dynamic_globals()
+        self._verify_declare_only_symbols()
+        self._finalized = True
+
+    def get_pointer_to_function(self, name):
+        self._ensure_finalized()
+        return 0  # no CPython wrapper to point to
+
+    @property
+    def codegen(self):
+        return _EnvlessCodegen(self._codegen)
+
+
+class _LinkOnlyCompiler(compiler.Compiler):
+    """numba's compiler with the function's code in a :class:`_LinkOnlyLibrary`."""
+
+    def compile_extra(self, func):
+        if self.state.library is None:
+            self.state.library = _LinkOnlyLibrary(self.state.targetctx.codegen(),
+                                                  func.__qualname__)
+        return super().compile_extra(func)
+
+
+#: numba internals the link-only compile relies on (without them: numba's usual libraries)
+_LINK_ONLY = all(hasattr(_codegen.JITCodeLibrary, a) for a in (
+    "_finalize_final_module", "_finalize_dynamic_globals", "_verify_declare_only_symbols",
+    "_ensure_finalized", "_get_module_for_linking"))
+
+
 class _Compiled(CPUDispatcher):
     """A dispatcher whose compiled versions have no CPython wrapper (see the module's
     docstring): a call from Python runs its :func:`python_twin`."""
@@ -154,7 +217,9 @@ def njit(*, cache: bool = True, **options):
     def decorate(func):
         targetoptions = {"nopython": True, "boundscheck": None, "no_cpython_wrapper": True,
                          **options}
-        disp = _Compiled(py_func=func, locals={}, targetoptions=targetoptions)
+        disp = _Compiled(py_func=func, locals={}, targetoptions=targetoptions,
+                         pipeline_class=_LinkOnlyCompiler if _LINK_ONLY
+                         else compiler.Compiler)
         disp.__dict__["_mvds_options"] = {"cache": cache, **options}
         return disp
 

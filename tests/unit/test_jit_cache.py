@@ -21,6 +21,7 @@ def test_every_compiled_module_is_stamped_with_the_package_hash():
     from mvds.engine import kernel, model, rules
 
     assert _jit.installed()
+    assert _jit.link_only()  # helpers emitted only inside their callers (compile time)
     for disp in (kernel.run_kernel, model.accel, rules.stick_phase, excitation.shell_speed):
         # compiled for compiled callers uncached; the Python-callable twin holds the cache
         assert type(disp).__name__ == "_Compiled"

@@ -104,8 +104,17 @@ def _pwl_index(t, sh):
     if n == 0:
         return 0, o + 1, 0
     base = o + 1
-    j = np.searchsorted(sh[base:base + n], t, side="right")
-    return n, base, j
+    # np.searchsorted(knots, t, side="right") by bisection (NaN sorts last, as there): numpy's
+    # compiles 1 s (issue 22)
+    lo = 0
+    hi = n
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if sh[base + mid] <= t or t != t:
+            lo = mid + 1
+        else:
+            hi = mid
+    return n, base, lo
 
 
 @njit(cache=True)

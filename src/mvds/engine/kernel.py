@@ -292,13 +292,17 @@ def _first_event(t, th, om, k1, h, g, relmin, st, end, sgn, led, m, sh, fn):
     first crossing is returned."""
     g0 = _events(t, th, om, k1, sgn, led, m, sh)
     fa = np.empty(6)  # start values, > 0 (1e-300: the step starts on the event surface)
-    xs = np.full(6, 2.0)
+    xs = np.empty(6)  # step fraction of each candidate, 2.0: none
+    first = 2.0
     for ev in range(6):
         fa[ev] = g0[ev] if g0[ev] > 0.0 else 1e-300
+        xs[ev] = 2.0
         if (ev < EV_MIN and g[ev] <= 0.0) or (ev == EV_MIN and relmin):
             xs[ev] = _dense_root(ev, t, th, om, k1, h, st, fa[ev], 1.0, g[ev], sgn, led, m,
                                  sh, fn)
-    first = xs.min()
+        # xs.min() by hand (NaN wins, as there): numpy's min and full compile 1 s (issue 22)
+        if xs[ev] < first or xs[ev] != xs[ev]:
+            first = xs[ev]
     h_ev = 2.0 * h
     which = -1
     state = end
