@@ -1,10 +1,11 @@
 """The batched critical-angle search: many grid points searched together (Sec. 4).
 
 Every grid point needs a search (:mod:`mvds.search`); here all points are searched
-*together*: each bisection round is one compiled, parallel call over all points still
-bracketing (numba ``prange``), so a 37 x 17 torsional map is a few dozen calls, not
-thousands of Python-level simulations. The map executor (:class:`mvds.sweep.MapRun`) runs it
-chunk by chunk as the ``critical_deviation`` quantity (:mod:`mvds.quantities`).
+*together*: each bisection round is one parallel call over all points still bracketing
+(:func:`mvds.engine.kernel.run_rows`: the compiled kernel on numba's thread count), so a
+37 x 17 torsional map is a few dozen calls, not thousands of Python-level simulations. The
+map executor (:class:`mvds.sweep.MapRun`) runs it chunk by chunk as the
+``critical_deviation`` quantity (:mod:`mvds.quantities`).
 """
 
 from __future__ import annotations

@@ -3,7 +3,7 @@
 ``simulate(design, operation, ...)`` builds the kernel inputs from validated parameter objects,
 runs the compiled engine (:mod:`mvds.engine.kernel`) or the scipy reference
 (:mod:`mvds.engine.reference`) and returns a :class:`mvds.results.SimulationResult`.
-``simulate_many`` runs a batch of deviations / designs in parallel inside one compiled call.
+``simulate_many`` runs a batch of deviations / designs in parallel in one call (threads).
 """
 
 from __future__ import annotations
@@ -698,8 +698,9 @@ def batch_inputs(design: Design, deviations, speed: float, torsional=None, axial
 def simulate_many(design: Design, deviations, speed: float, *, torsional=None, axial=None,
                   profile=None, friction=None, contact=None, solver=None) -> dict:
     """Outcomes for many deviations (array, rad) of one design at one shell input, in one
-    parallel compiled call. Returns arrays: ``outcome`` (0 oscillates, 1 rotates,
-    2 settles), ``settled_angle``, ``max_deflection``, ``decided_at``.
+    parallel call (:func:`mvds.engine.kernel.run_rows`). Returns arrays: ``outcome``
+    (0 oscillates, 1 rotates, 2 settles), ``settled_angle``, ``max_deflection``,
+    ``decided_at``.
 
     Parameters
     ----------

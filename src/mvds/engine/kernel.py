@@ -31,9 +31,14 @@ Compile time (the first run after installing, issue 22): no call passes a consta
 callee is also called with a variable (numba types a constant argument as a literal and
 compiles the callee once more for it; such constants are computed instead, with a comment),
 and result rows are copied element by element (a row assignment compiles numba's shape
-checks and their messages). Measured cold ``mvds critical`` on 2 cores: 44-46 s before, 31 s
-after. (Dropping the CPython wrappers of the integrator's helpers would save 1.7 s more, but
-a helper called from Python then crashes the interpreter; the tests call them.)
+checks and their messages): 44-46 s -> 31 s cold ``mvds critical`` on 2 cores. Then: the
+helpers are inlined by LLVM (``forceinline``), not by numba's IR inlining; batches run
+:func:`run_kernel` in Python threads instead of a ``prange`` loop (no parallel compile, and
+one compiled version for single runs and batches); small numpy calls (``min``, ``full``,
+``searchsorted``) are written out; and :func:`mvds._jit.njit` compiles helpers without
+CPython wrappers, uncached and without machine code of their own (they are only ever
+linked into their callers). Paired cold runs on the loaded 2-core machine: 38-42 s before,
+15-28 s (median 18 s) after, the same results and the same kernel speed within noise.
 """
 
 from __future__ import annotations

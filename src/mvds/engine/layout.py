@@ -1,8 +1,8 @@
 """The kernel's array interface: the one module that knows where each number sits.
 
 The compiled integrator takes plain float64 arrays (numba needs them, and batches of them
-are stacked into 2-D arrays and handed to ``prange``). Their layout is owned here, and only
-here:
+are stacked into 2-D arrays, run row by row in threads). Their layout is owned here, and
+only here:
 
 * the **parameter vector** ``p``: :class:`KernelParams` (``pack()`` / ``from_row()``), read in
   compiled code as the named tuple :data:`Model` (:func:`unpack_params`);
@@ -594,7 +594,7 @@ def new_ring():
     that decides later outcomes: the armed turn sign, the last turning point (rad) and
     whether there is one (1/0); see
     :func:`mvds.engine.rules.on_section`. (A separate array: nested arrays in the ledger
-    record are miscompiled under numba ``prange``.)"""
+    record were miscompiled under numba ``prange``, which batches used then.)"""
     return np.zeros((RING_ROWS, SECTION_RING))
 
 
