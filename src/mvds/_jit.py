@@ -11,19 +11,33 @@ files of the compiled modules of mvds (:data:`JIT_MODULES`) it stamps every cach
 one hash of all of them, so a change to any one invalidates all their entries (they are
 recompiled once); other code keeps numba's usual locators. Every compiled module of mvds
 imports ``njit`` from here, so the locator is in place before the first decoration.
+
+Compile time (issue 22). :func:`njit` here compiles a function for its callers in compiled
+code only: without numba's CPython and C wrappers and without an on-disk cache entry of its
+own (the cached entry point holds the compiled code of everything it calls). Generating the
+wrappers of the hundred helpers of the engine, optimising and emitting them, and writing one
+cache entry each cost about a third of the cold compile. A call from Python goes to a *twin*
+(:func:`python_twin`): the same function compiled by numba's own ``njit`` with its wrapper,
+cached, made on the first such call. So every compiled function stays callable from Python
+(tests do it; a function compiled without its wrapper and called directly crashes the
+interpreter), and an entry point (:func:`mvds.engine.kernel.run_kernel`) is compiled once,
+by its twin.
 """
 
 from __future__ import annotations
 
 import functools
 import hashlib
+import threading
 from pathlib import Path
 
-from numba import njit
-from numba.core import caching
+import numba
+from numba.core import caching, compiler
+from numba.core import codegen as _codegen
+from numba.core.registry import CPUDispatcher
 
-__all__ = ["COMPILE_SECONDS", "JIT_MODULES", "cache_is_warm", "installed", "njit",
-           "source_stamp"]
+__all__ = ["COMPILE_SECONDS", "JIT_MODULES", "cache_is_warm", "installed", "link_only",
+           "njit", "python_twin", "source_stamp"]
 
 _ROOT = Path(__file__).resolve().parent
 #: The modules with compiled (cached) functions, relative to the package.
@@ -91,9 +105,130 @@ def installed() -> bool:
                                     for c in impl._locator_classes)
 
 
+def link_only() -> bool:
+    """True when helpers are compiled link-only (:class:`_LinkOnlyLibrary`; tests check it:
+    numba could rename what this relies on).
+
+    Returns
+    -------
+    bool
+    """
+    return _LINK_ONLY
+
+
+class _EnvlessCodegen:
+    """numba's codegen seen from a :class:`_LinkOnlyLibrary`: setting the environment of a
+    function that is never emitted on its own is skipped (its callers' code carries it)."""
+
+    def __init__(self, codegen):
+        self._codegen = codegen
+
+    def set_env(self, env_name, env):
+        pass
+
+    def __getattr__(self, name):
+        return getattr(self._codegen, name)
+
+
+class _LinkOnlyLibrary(_codegen.JITCodeLibrary):
+    """The code of a function compiled by :func:`njit`: optimised like any numba library and
+    linked into its callers' modules, but never emitted as machine code of its own (numba
+    emits every library, though a helper without CPython wrapper is only ever linked; the
+    emission of the engine's helpers cost 3 to 4 s of its cold compile). Its twin
+    (:func:`python_twin`) is a plain numba library."""
+
+    def _finalize_final_module(self):
+        self._finalize_dynamic_globals()
+        self._verify_declare_only_symbols()
+        self._finalized = True
+
+    def get_pointer_to_function(self, name):
+        self._ensure_finalized()
+        return 0  # no CPython wrapper to point to
+
+    @property
+    def codegen(self):
+        return _EnvlessCodegen(self._codegen)
+
+
+class _LinkOnlyCompiler(compiler.Compiler):
+    """numba's compiler with the function's code in a :class:`_LinkOnlyLibrary`."""
+
+    def compile_extra(self, func):
+        if self.state.library is None:
+            self.state.library = _LinkOnlyLibrary(self.state.targetctx.codegen(),
+                                                  func.__qualname__)
+        return super().compile_extra(func)
+
+
+#: numba internals the link-only compile relies on (without them: numba's usual libraries)
+_LINK_ONLY = all(hasattr(_codegen.JITCodeLibrary, a) for a in (
+    "_finalize_final_module", "_finalize_dynamic_globals", "_verify_declare_only_symbols",
+    "_ensure_finalized", "_get_module_for_linking"))
+
+
+class _Compiled(CPUDispatcher):
+    """A dispatcher whose compiled versions have no CPython wrapper (see the module's
+    docstring): a call from Python runs its :func:`python_twin`."""
+
+    def __call__(self, *args, **kwargs):
+        return python_twin(self)(*args, **kwargs)
+
+
+_TWIN_LOCK = threading.Lock()
+
+
+def python_twin(disp):
+    """The Python-callable twin of a function compiled by :func:`njit`: numba's own ``njit``
+    of the same function and options, with its CPython wrapper and on-disk cache (made on
+    the first call, then kept).
+
+    Parameters
+    ----------
+    disp : dispatcher
+        A function decorated with :func:`njit`.
+
+    Returns
+    -------
+    numba dispatcher
+    """
+    with _TWIN_LOCK:
+        twin = disp.__dict__.get("_mvds_twin")
+        if twin is None:
+            twin = numba.njit(**disp.__dict__["_mvds_options"])(disp.py_func)
+            disp.__dict__["_mvds_twin"] = twin
+        return twin
+
+
+def njit(*, cache: bool = True, **options):
+    """numba's ``njit`` for functions called from compiled code: without CPython and C
+    wrappers and uncached; a call from Python goes to its cached twin
+    (:func:`python_twin`). Only the keyword form, ``@njit(cache=True, ...)``.
+
+    Parameters
+    ----------
+    cache : bool
+        Whether the twin is cached on disk.
+    **options
+        numba's compile options (``nogil``, ``forceinline``, ...).
+    """
+    options.setdefault("no_cfunc_wrapper", True)  # C wrappers: first-class functions only
+
+    def decorate(func):
+        targetoptions = {"nopython": True, "boundscheck": None, "no_cpython_wrapper": True,
+                         **options}
+        disp = _Compiled(py_func=func, locals={}, targetoptions=targetoptions,
+                         pipeline_class=_LinkOnlyCompiler if _LINK_ONLY
+                         else compiler.Compiler)
+        disp.__dict__["_mvds_options"] = {"cache": cache, **options}
+        return disp
+
+    return decorate
+
+
 #: Compile time of the engine on a cold cache, as measured on the reference machine (2 cores;
 #: the first ``mvds critical`` after ``pip install``), s: what the notice announces.
-COMPILE_SECONDS = 30
+COMPILE_SECONDS = 20
 
 
 def cache_is_warm(dispatchers) -> bool | None:
@@ -104,16 +239,21 @@ def cache_is_warm(dispatchers) -> bool | None:
     Parameters
     ----------
     dispatchers : iterable
-        numba dispatchers (functions decorated with :func:`njit` ``cache=True``).
+        Functions decorated with :func:`njit` ``cache=True`` (their twins, which hold the
+        cache, are asked) or numba dispatchers.
 
     Returns
     -------
     bool or None
     """
     try:
-        return all(bool(d._cache._cache_file._load_index()) for d in dispatchers)
+        return all(bool(_cached(d)._cache._cache_file._load_index()) for d in dispatchers)
     except Exception:  # numba's private cache API changed: do not guess
         return None
+
+
+def _cached(disp):
+    return python_twin(disp) if isinstance(disp, _Compiled) else disp
 
 
 def _install():
