@@ -32,24 +32,23 @@ callee is also called with a variable (numba types a constant argument as a lite
 compiles the callee once more for it; such constants are computed instead, with a comment),
 and result rows are copied element by element (a row assignment compiles numba's shape
 checks and their messages): 44-46 s -> 31 s cold ``mvds critical`` on 2 cores. Then: the
-helpers are inlined by LLVM (``forceinline``), not by numba's IR inlining; batches run
-:func:`run_kernel` in Python threads instead of a ``prange`` loop (no parallel compile, and
-one compiled version for single runs and batches); small numpy calls (``min``, ``full``,
+helpers are inlined by LLVM (``forceinline``), not by numba's IR inlining; the parallel
+loop of batches calls the kernel compiled for Python (one compiled version for single runs
+and batches; :func:`_rows_parallel`); small numpy calls (``min``, ``full``,
 ``searchsorted``) are written out; and :func:`mvds._jit.njit` compiles helpers without
 CPython wrappers, uncached and without machine code of their own (they are only ever
-linked into their callers). Paired cold runs on the loaded 2-core machine: 38-42 s before,
-15-28 s (median 18 s) after, the same results and the same kernel speed within noise.
+linked into their callers). Cold ``mvds critical`` on the 2-core machine: 38-42 s before,
+18-23 s after, the same results and the same kernel and map speed within noise.
 """
 
 from __future__ import annotations
 
 import math
-from concurrent.futures import ThreadPoolExecutor
 
 import numba
 import numpy as np
 
-from .._jit import njit
+from .._jit import njit, python_twin
 from ..dynamics.excitation import shell_accel, shell_rates, shell_speed
 from . import rules
 from .layout import N_R, new_ledger, new_ring, pack_result, unpack_params, unpack_settings
@@ -508,6 +507,12 @@ def run_kernel(p, s, sh, fn, buf):
     return pack_result(led, t, buf.shape[0])
 
 
+#: :func:`run_kernel` as compiled for calls from Python (its cached twin,
+#: :func:`mvds._jit.python_twin`): the parallel loop of :func:`run_rows` calls it, so a
+#: batch and a single run share one compiled kernel.
+_KERNEL = python_twin(run_kernel)
+
+
 def run_batch(P, S, sh, fn):
     """Run many parameter sets (rows of ``P``, settings rows ``S``) without recording, in
     parallel over the rows (:func:`run_rows`); ``sh`` and ``fn`` are shared.
@@ -533,10 +538,7 @@ def run_batch(P, S, sh, fn):
 
 def run_rows(P, S, SH, FN):
     """Run many parameter sets, every row with its own shell input and contact force, in
-    parallel over the rows: :func:`run_kernel` (which releases the GIL) row by row on
-    ``numba.get_num_threads()`` Python threads. (A numba ``prange`` loop compiled the
-    integrator a second time inside the parallel function and its gufunc wrappers: 2 s to
-    8 s of the cold compile, issue 22.)
+    parallel over the rows (numba ``prange`` on numba's threads; :func:`_rows_parallel`).
 
     Parameters
     ----------
@@ -557,16 +559,19 @@ def run_rows(P, S, SH, FN):
     n = P.shape[0]
     out = np.empty((n, N_R))
     dummy = np.empty((0, 7))
-
-    def rows(chunk):
-        for i in chunk:
-            out[i] = run_kernel(P[i], S[i], SH[i], FN[i], dummy)
-
-    workers = min(n, numba.get_num_threads())
-    if workers <= 1:
-        rows(range(n))
-        return out
-    size = max(1, n // (8 * workers))  # small chunks: runs differ in length
-    with ThreadPoolExecutor(workers) as pool:
-        list(pool.map(rows, [range(i, min(i + size, n)) for i in range(0, n, size)]))
+    _rows_parallel(P, S, SH, FN, dummy, out)
     return out
+
+
+@numba.njit(cache=True, nogil=True, parallel=True)
+def _rows_parallel(P, S, SH, FN, dummy, out):
+    """The rows of :func:`run_rows` over numba's threads. It calls :data:`_KERNEL`, the
+    kernel already compiled for Python, so the parallel loop links it instead of compiling
+    the integrator once more inside itself (which cost 2-8 s of the cold compile, issue
+    22). Python threads instead of ``prange`` saved 2 s more of the compile but ran a map
+    15-20 % slower (a map makes hundreds of calls of a few dozen short runs each)."""
+    for i in numba.prange(P.shape[0]):
+        r = _KERNEL(P[i], S[i], SH[i], FN[i], dummy)
+        for j in range(N_R):  # elementwise: a row assignment compiles numba's shape checks
+            out[i, j] = r[j]
+
