@@ -228,7 +228,7 @@ def njit(*, cache: bool = True, **options):
 
 #: Compile time of the engine on a cold cache, as measured on the reference machine (2 cores;
 #: the first ``mvds critical`` after ``pip install``), s: what the notice announces.
-COMPILE_SECONDS = 20
+COMPILE_SECONDS = 25
 
 
 def cache_is_warm(dispatchers) -> bool | None:
