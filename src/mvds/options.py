@@ -585,15 +585,8 @@ def seed_arg(text: str) -> int:
     return _int_arg(text, 0, 2**63 - 1, "0 .. 2^63 - 1")
 
 
-def budget_arg(text: str) -> int:
-    """argparse type of ``--max-evaluations``: an integer 1 .. 2^62.
-
-    Parameters
-    ----------
-    text : str
-        The option's text.
-    """
-    return _int_arg(text, 1, 2**62, "1 .. 2^62")
+#: argparse type of ``--max-evaluations``: a count, 1 .. 2^62 (:func:`count_arg`).
+budget_arg = count_arg
 
 
 def scheduler_arg(text: str) -> str:

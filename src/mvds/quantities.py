@@ -163,6 +163,11 @@ def _critical(design, speed, points, *, friction, contact, horizon, tolerance, s
                                                  "simulations")}}
 
 
+def _searched(data) -> bool:
+    """A chunk of searches is complete when every point ran at least one simulation."""
+    return bool(np.all(np.asarray(data["simulations"]) >= 1))
+
+
 CRITICAL = register(PointQuantity(
     "critical_deviation",
     "the critical deviation angle by simulation (bisection, the paper's Section 3.2)",
@@ -172,7 +177,7 @@ CRITICAL = register(PointQuantity(
      Variable("transitions", "i8", "1", "outcome changes in the coarse scan (1: monotonic)"),
      Variable("simulations", "i8", "1", "simulations of the search")),
     _critical,
-    lambda data: bool(np.all(np.asarray(data["simulations"]) >= 1)),
+    _searched,
 ))
 
 
@@ -425,5 +430,5 @@ WORST_PHASE = register(PointQuantity(
      Variable("transitions", "i8", "1", "largest outcome changes in a coarse scan"),
      Variable("simulations", "i8", "1", "simulations of the point")),
     _worst_phase,
-    lambda data: bool(np.all(np.asarray(data["simulations"]) >= 1)),
+    _searched,
 ))

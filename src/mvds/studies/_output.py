@@ -357,6 +357,56 @@ def phase_varies(torsional_phase: str, quantity: str, cond: Conditions) -> bool:
             and at_phase(cond.effective_drive(), 0.0) is not None)
 
 
+def phase_rule(out, where: str) -> str:
+    """``[output] torsional_phase`` of a sampling study's spec (default ``"uniform"``),
+    checked.
+
+    Parameters
+    ----------
+    out : Output
+        The parsed ``[output]`` table (:func:`parse_output`).
+    where : str
+        Message prefix (the file).
+
+    Returns
+    -------
+    str
+        One of :data:`PHASE_RULES`.
+    """
+    phase = out.extra.get(PHASE_NAME, "uniform")
+    if name_of(phase) not in PHASE_RULES:
+        raise ParameterError(f"{where} [output]: torsional_phase = {phase!r} is not allowed: "
+                             "use 'uniform' (the phase C one more uncertain input over "
+                             "[0, 360) deg) or 'fixed' (the term's own)")
+    return phase
+
+
+def phase_search_info(ev, cond: Conditions, quantity: str, varied: bool, how: str) -> dict:
+    """:func:`search_info`, and under one torsional term how its phase C was taken:
+    ``how`` when the study varied it, else fixed.
+
+    Parameters
+    ----------
+    ev : mvds.studies.evaluate.Evaluation
+    cond : Conditions
+    quantity : str
+    varied : bool
+        Whether the phase was an input (:func:`phase_varies`).
+    how : str
+        How it was varied, for the summary.
+
+    Returns
+    -------
+    dict
+    """
+    from ..phase import at_phase
+
+    search = search_info(ev, cond)
+    if quantity == "critical_deviation" and at_phase(cond.effective_drive(), 0.0):
+        search[PHASE_NAME] = how if varied else "fixed (the term's own)"
+    return search
+
+
 def announce(args, text: str) -> None:
     """Print the first line (``N searches ...``): stdout, or stderr with ``--json``."""
     print(text, file=sys.stderr if args.json else sys.stdout, flush=True)

@@ -633,33 +633,20 @@ class _Problem:
         return static_ratio_changes(ch, self.spec.base, self.spec.static_ratio)
 
     def phases(self, drive):
-        """The phases C (rad) at which a case is screened: ``phase_points`` over one cycle
-        when the search takes the worst phase of a simulated case with one torsional term
-        (Eq. 33); None when the phase is the case's own."""
-        st = self.spec.search
-        if st.torsional_phase != "worst" or st.model != "simulation":
-            return None
-        from ..phase import at_phase
-
-        if at_phase(drive, 0.0) is None:
-            return None
-        return np.linspace(0.0, 2 * math.pi, st.phase_points, endpoint=False)
+        """:func:`case_phases` of this spec."""
+        return case_phases(self.spec, drive)
 
     def _simulated(self, ch: dict, m: int, drive, cond) -> np.ndarray:
-        """Critical angles (rad, NaN where none) of the ``m`` designs ``ch`` under one case;
-        at its worst screening phase when :meth:`phases` gives phases."""
+        """Critical angles (rad, pi/2 where none) of the ``m`` designs ``ch`` under one case;
+        the worst over its screening phases when :meth:`phases` gives them."""
         cs = self.phases(drive)
-        if cs is None:
-            e = evaluate("critical_deviation", self.spec.base, ch, cond, workers=self.workers,
-                         scheduler=self.scheduler, store=self.store)
-            self.simulations += e.simulations
-            self.evaluations += m
-            return e.values
-        q = cs.size
-        chq = {k: np.repeat(np.broadcast_to(np.asarray(v, float), (m,)), q)
-               for k, v in ch.items()}
-        e = evaluate("critical_deviation", self.spec.base, chq, cond, workers=self.workers,
-                     scheduler=self.scheduler, store=self.store, phases=np.tile(cs, m))
+        q = 1 if cs is None else cs.size
+        if cs is not None:  # every design at every phase, design-major
+            ch = {k: np.repeat(np.broadcast_to(np.asarray(v, float), (m,)), q)
+                  for k, v in ch.items()}
+        e = evaluate("critical_deviation", self.spec.base, ch, cond, workers=self.workers,
+                     scheduler=self.scheduler, store=self.store,
+                     phases=None if cs is None else np.tile(cs, m))
         self.simulations += e.simulations
         self.evaluations += m * q
         # the worst phase of each design; no critical angle at a phase counts as pi / 2
@@ -974,9 +961,7 @@ class DesignResult:
                        f"{math.degrees(b['screening_worst']):.4f} deg at the screening points")
         out += [f"case {r}: check that the case is meant at that speed"
                 for r in self.spec.reversing_cases()]
-        if b["worst_case"].get("torsional_phase") or (self._problem is not None and any(
-                self._problem.phases(self.spec.drive(j, c)) is not None
-                for j in range(len(self.spec.speeds)) for c in range(len(self.spec.cases)))):
+        if any(case_phases(self.spec, drive) is not None for drive in _case_drives(self.spec)):
             out.append(f"the torsional phase C of each case is an uncertain input: every "
                        f"candidate is screened at {self.spec.search.phase_points} phases per "
                        "cycle and the best design's worst phase is refined; the worst case "
@@ -1278,6 +1263,52 @@ def plot_uncertain(result: DesignResult, ax=None, points: int = 9):
 # ---------------------------------------------------------------------------------- solving
 
 
+def case_phases(sp: DesignSpec, drive):
+    """The phases C (rad) at which every candidate is screened under one case:
+    ``phase_points`` over one cycle when the search takes the worst phase of a simulated case
+    with one torsional term (Eq. 33); None when the phase is the case's own.
+
+    Parameters
+    ----------
+    sp : DesignSpec
+    drive : Drive
+        The case.
+
+    Returns
+    -------
+    numpy.ndarray or None
+    """
+    st = sp.search
+    if st.torsional_phase != "worst" or st.model != "simulation":
+        return None
+    from ..phase import at_phase
+
+    if at_phase(drive, 0.0) is None:
+        return None
+    return np.linspace(0.0, 2 * math.pi, st.phase_points, endpoint=False)
+
+
+def _case_drives(sp: DesignSpec):
+    """The drive of every (speed, case) pair of a spec."""
+    return [sp.drive(j, c) for j in range(len(sp.speeds)) for c in range(len(sp.cases))]
+
+
+def check_size(sp: DesignSpec, max_evaluations: int | None = None) -> None:
+    """Refuse, before anything runs, a spec whose :func:`work_estimate` exceeds the search
+    budget (:func:`mvds.studies._output.check_work`).
+
+    Parameters
+    ----------
+    sp : DesignSpec
+    max_evaluations : int, optional
+        The budget instead of :data:`mvds.studies._output.SEARCH_BUDGET`.
+    """
+    from ._output import check_work
+
+    n, how = work_estimate(sp)
+    check_work("design", n, "critical_deviation", max_evaluations, how)
+
+
 def work_estimate(sp: DesignSpec) -> tuple[int, str]:
     """Upper bound of the simulated searches of a design run, and how it comes about.
 
@@ -1301,9 +1332,7 @@ def work_estimate(sp: DesignSpec) -> tuple[int, str]:
         return 0, ""
     npop = max(5, st.population * len(sp.bounds))
     points = st.uncertain_points ** len(sp.uncertain)
-    prob = _Problem(sp)
-    phases = [prob.phases(sp.drive(j, c)) for j in range(len(sp.speeds))
-              for c in range(len(sp.cases))]
+    phases = [case_phases(sp, drive) for drive in _case_drives(sp)]
     weight = sum(1 if cs is None else len(cs) for cs in phases)
     n = npop * (st.generations + 3) * points * weight
     return n, (f"population {npop} x (generations {st.generations} + 3) x uncertain points "
@@ -1348,10 +1377,7 @@ def solve(spec_or_path, *, workers: int | None = 0, scheduler=None,
         sp = DesignSpec.from_mapping(spec_or_path)
     else:
         sp = DesignSpec.from_file(spec_or_path)
-    from ._output import check_work
-
-    n, how = work_estimate(sp)
-    check_work("design", n, "critical_deviation", max_evaluations, how)
+    check_size(sp, max_evaluations)
     client, address = None, scheduler
     if isinstance(scheduler, str) and sp.search.model == "simulation":
         from distributed import Client
@@ -1800,10 +1826,7 @@ def run(args) -> int:
 
         spec = dataclasses.replace(spec, search=dataclasses.replace(
             spec.search, **QUICK))
-    from ._output import check_work
-
-    n, how = work_estimate(spec)  # before --out is made or anything runs
-    check_work("design", n, "critical_deviation", args.max_evaluations, how)
+    check_size(spec, args.max_evaluations)  # before --out is made (solve() checks again)
     if args.out is not None:  # checked before the search, not after it
         from ..files import output_dir
 

@@ -363,6 +363,53 @@ def _analyse(method, problem, X, Y, second_order, seed, conf_level, num_levels, 
         return _clean_indices(si, names, ("mu_star", "mu_star_conf", "sigma", "mu")), None
 
 
+def check_sizes(method: str, samples: int | None, d: int, second_order: bool,
+                resamples: int, quantity: str, max_evaluations: int | None = None
+                ) -> tuple[int, int]:
+    """The sizes of a sensitivity study, checked before any work (the CLI calls it before its
+    announcement, :func:`sensitivity` again).
+
+    Parameters
+    ----------
+    method : {"sobol", "morris"}
+    samples : int or None
+        Base sample size (None: :data:`DEFAULT_SAMPLES`).
+    d : int
+        Inputs of the study (the ranges, and the torsional phase when it is one).
+    second_order : bool
+        Sobol only.
+    resamples : int
+        Bootstrap resamples, 10 .. :data:`mvds.studies._output.RESAMPLE_BUDGET`.
+    quantity : str
+        The output quantity (for the budget).
+    max_evaluations : int, optional
+        The budget (:func:`mvds.studies._output.check_work`).
+
+    Returns
+    -------
+    (int, int)
+        The base sample size and the evaluations, N (D + 2), N (2 D + 2) or N (D + 1).
+    """
+    samples = DEFAULT_SAMPLES[method] if samples is None else samples
+    if int(samples) != samples or samples < 2:
+        raise ParameterError(f"samples = {samples!r} is not allowed: an integer >= 2")
+    samples = int(samples)
+    if method == "sobol" and not uo.is_power_of_two(samples):
+        lo = 1 << (samples.bit_length() - 1)
+        raise ParameterError(f"samples = {samples} is not allowed for Sobol: the base sample "
+                             f"size must be a power of two (e.g. {lo} or {2 * lo}), or the "
+                             "Sobol sequence loses its balance")
+    if second_order and method != "sobol":
+        raise ParameterError("second_order (--second-order) is for method sobol")
+    if int(resamples) != resamples or not 10 <= resamples <= uo.RESAMPLE_BUDGET:
+        raise ParameterError(f"resamples = {resamples!r} is not allowed: an integer in "
+                             f"10 .. {uo.RESAMPLE_BUDGET:,}")
+    per = (2 * d + 2 if second_order else d + 2) if method == "sobol" else d + 1
+    uo.check_work("sensitivity", samples * per, quantity, max_evaluations,
+                  f"N = {samples:,} x {per}")
+    return samples, samples * per
+
+
 def sensitivity(ranges: dict, quantity: str = "alpha_c", base: Design | None = None,
                 conditions: Conditions | None = None, *, method: str = "sobol",
                 samples: int | None = None, seed: int | None = 0, second_order: bool = False,
@@ -446,26 +493,12 @@ def sensitivity(ranges: dict, quantity: str = "alpha_c", base: Design | None = N
         raise ParameterError(f"nan_policy = 'extend' is defined for alpha_c only (ln(k / "
                              f"sin theta*), Eq. 11); for {quantity!r} use 'refuse' or "
                              "'indicator'")
-    samples = DEFAULT_SAMPLES[method] if samples is None else samples
-    if int(samples) != samples or samples < 2:
-        raise ParameterError(f"samples = {samples!r} is not allowed: an integer >= 2")
-    samples = int(samples)
-    if method == "sobol" and not uo.is_power_of_two(samples):
-        lo = 1 << (samples.bit_length() - 1)
-        raise ParameterError(f"samples = {samples} is not allowed for Sobol: the base sample "
-                             f"size must be a power of two (e.g. {lo} or {2 * lo}), or the "
-                             "Sobol sequence loses its balance")
     if not (0.0 < conf_level < 1.0):
         raise ParameterError(f"conf_level = {conf_level!r} is not allowed: in (0, 1)")
-    if int(resamples) != resamples or not 10 <= resamples <= uo.RESAMPLE_BUDGET:
-        raise ParameterError(f"resamples = {resamples!r} is not allowed: an integer in "
-                             f"10 .. {uo.RESAMPLE_BUDGET:,}")
     cond = Conditions() if conditions is None else conditions
     vary_phase = uo.phase_varies(torsional_phase, quantity, cond)
-    d = len(ranges) + vary_phase
-    per = (2 * d + 2 if second_order else d + 2) if method == "sobol" else d + 1
-    uo.check_work("sensitivity", samples * per, quantity, max_evaluations,
-                  f"N = {samples:,} x {per}")
+    samples, _evals = check_sizes(method, samples, len(ranges) + vary_phase, second_order,
+                                  resamples, quantity, max_evaluations)
     if method == "morris" and (int(num_levels) != num_levels or num_levels < 2
                                or num_levels % 2):
         raise ParameterError(f"num_levels = {num_levels!r} is not allowed: an even integer "
@@ -533,7 +566,8 @@ def sensitivity(ranges: dict, quantity: str = "alpha_c", base: Design | None = N
                              seed, nan_policy, cond, base, ev.simulations, t3 - t0,
                              conf_level, int(resamples),
                              {"sample": t1 - t0, "evaluate": t2 - t1, "analyse": t3 - t2},
-                             _search(ev, cond, quantity, vary_phase))
+                             uo.phase_search_info(ev, cond, quantity, vary_phase,
+                                                  "an input, uniform over [0, 360) deg"))
 
 
 
@@ -541,17 +575,6 @@ def sensitivity(ranges: dict, quantity: str = "alpha_c", base: Design | None = N
 
 SPEC_TABLES = {"output": "quantity, speed, vibration, nan_policy",
                "ranges": "design field -> [low, high]"}
-
-
-def _search(ev, cond, quantity, vary_phase) -> dict:
-    """:func:`mvds.studies._output.search_info`, and how the torsional phase was taken."""
-    from ..phase import at_phase
-
-    search = uo.search_info(ev, cond)
-    if quantity == "critical_deviation" and at_phase(cond.effective_drive(), 0.0):
-        search[uo.PHASE_NAME] = ("an input, uniform over [0, 360) deg" if vary_phase
-                                 else "fixed (the term's own)")
-    return search
 
 
 def load_spec(path) -> tuple[dict, str, Conditions, str | None, str]:
@@ -592,12 +615,7 @@ def load_spec(path) -> tuple[dict, str, Conditions, str | None, str]:
     if policy is not None and name_of(policy) not in NAN_POLICIES:
         raise ParameterError(f"{where} [output]: nan_policy = {policy!r} is not allowed: use "
                              "one of " + ", ".join(NAN_POLICIES))
-    phase = out.extra.get(uo.PHASE_NAME, "uniform")
-    if phase not in uo.PHASE_RULES:
-        raise ParameterError(f"{where} [output]: torsional_phase = {phase!r} is not allowed: "
-                             "use 'uniform' (the phase C an input over [0, 360) deg) or "
-                             "'fixed' (the term's own)")
-    return ranges, out.quantity, out.conditions, policy, phase
+    return ranges, out.quantity, out.conditions, policy, uo.phase_rule(out, where)
 
 
 def register(sub) -> argparse.ArgumentParser:
@@ -666,28 +684,15 @@ def run(args) -> int:
     uo.check_sets_not_varied(args.set, ranges, "[ranges]")
     base, ratio = uo.base_design_and_ratio(args.config, args.set)
     sp.check_corners(base, ranges, f"spec file {str(args.spec)!r} [ranges]", ratio)
-    n = DEFAULT_SAMPLES[args.method] if args.samples is None else args.samples
-    if n < 2:  # before the announcement (sensitivity() says the same)
-        raise ParameterError(f"samples = {n} is not allowed: an integer >= 2")
     d = len(ranges) + uo.phase_varies(phase, quantity, cond)
-    if args.method == "sobol":
-        evals = n * ((2 * d + 2) if args.second_order else (d + 2))
-    else:
-        if args.second_order:
-            raise ParameterError("--second-order is for --method sobol")
-        evals = n * (d + 1)
-    uo.check_work("sensitivity", evals, quantity, args.max_evaluations, f"N = {n:,} x "
-                  f"{evals // n}")  # before the announcement: nothing starts
-    if not 10 <= args.resamples <= uo.RESAMPLE_BUDGET:
-        raise ParameterError(f"--resamples {args.resamples} is not allowed: an integer in "
-                             f"10 .. {uo.RESAMPLE_BUDGET:,}")
+    n, evals = check_sizes(args.method, args.samples, d, args.second_order, args.resamples,
+                           quantity, args.max_evaluations)  # before the announcement
     kind = "searches" if quantity == "critical_deviation" else "evaluations"
     show = quantity == "critical_deviation" and uo.progress_wanted(args)
-    if args.method != "sobol" or uo.is_power_of_two(n):
-        uo.announce(args, f"mvds sensitivity: {evals} {kind} of {uo.DESCRIBE[quantity]} "
-                          f"({args.method}, {len(ranges)} parameters"
-                          + (" and the torsional phase" if d > len(ranges) else "")
-                          + f", N = {n})")
+    uo.announce(args, f"mvds sensitivity: {evals} {kind} of {uo.DESCRIBE[quantity]} "
+                      f"({args.method}, {len(ranges)} parameters"
+                      + (" and the torsional phase" if d > len(ranges) else "")
+                      + f", N = {n})")
     res = sensitivity(ranges, quantity, base, cond, method=args.method, samples=args.samples,
                       seed=args.seed, second_order=args.second_order, nan_policy=policy,
                       resamples=args.resamples, workers=args.workers, scheduler=args.scheduler,

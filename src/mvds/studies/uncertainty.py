@@ -616,8 +616,6 @@ def uncertainty(distributions: dict, quantity: str = "alpha_c", base: Design | N
         dists[name] = dist
     base = Design() if base is None else base
     cond = Conditions() if conditions is None else conditions
-    from ..phase import at_phase as _with_phase
-
     sample_phase = uo.phase_varies(torsional_phase, quantity, cond)
     t0 = time.perf_counter()
     d = len(dists) + (1 if sample_phase else 0)
@@ -680,10 +678,8 @@ def uncertainty(distributions: dict, quantity: str = "alpha_c", base: Design | N
             conv[f"q_{q:g}_se"].append(_se(e[f"q{q:g}"]))
         conv["probability_below_se"].append(_se(e["probability_below"]) if thr is not None
                                             else math.nan)
-    search = uo.search_info(ev, cond)
-    if quantity == "critical_deviation" and _with_phase(cond.effective_drive(), 0.0):
-        search["torsional_phase"] = ("uniform over [0, 360) deg, one per sample"
-                                     if sample_phase else "fixed (the term's own)")
+    search = uo.phase_search_info(ev, cond, quantity, sample_phase,
+                                  "uniform over [0, 360) deg, one per sample")
     return UncertaintyResult(quantity, dists, inputs, ev.values, replicates, sampler, seed,
                              threshold, st, conv, cond, base, ev.simulations,
                              time.perf_counter() - t0, conf_level, search, phases=phases)
@@ -719,7 +715,7 @@ def load_spec(path) -> tuple[dict, str, Conditions, float | None, str]:
     from ..units import parse
 
     data, where = sp.load(path, SPEC_TABLES)
-    out = uo.parse_output(data, where, extra_keys=("threshold", "torsional_phase"), path=path)
+    out = uo.parse_output(data, where, extra_keys=("threshold", uo.PHASE_NAME), path=path)
     raw = sp.table(data, "distributions", where, required=True)
     if not raw:
         raise ParameterError(f"{where} [distributions]: give at least one design field, e.g. "
@@ -737,12 +733,7 @@ def load_spec(path) -> tuple[dict, str, Conditions, float | None, str]:
         if not (math.isfinite(thr) and 0.0 < thr <= math.pi / 2):
             raise ParameterError(f"{where} [output]: threshold = {out.extra['threshold']!r} "
                                  "is not allowed: in (0, 90 deg]")
-    phase = out.extra.get("torsional_phase", "uniform")
-    if phase not in ("uniform", "fixed"):
-        raise ParameterError(f"{where} [output]: torsional_phase = {phase!r} is not allowed: "
-                             "use \"uniform\" (default: C is one more uncertain input) or "
-                             "\"fixed\" (the term's own phase)")
-    return dists, out.quantity, out.conditions, thr, phase
+    return dists, out.quantity, out.conditions, thr, uo.phase_rule(out, where)
 
 
 def register(sub) -> argparse.ArgumentParser:
