@@ -1031,6 +1031,8 @@ class SolverSettings(_Params):
 
 #: Input names of mu_s given as a ratio of mu_d (what users think in: "mu_s/mu_d = 1.25").
 STATIC_RATIO_KEYS = ("valve_static_friction_ratio", "mu_s/mu_d")
+#: The values mu_s / mu_d may take (Coulomb friction needs mu_s >= mu_d).
+STATIC_RATIO_RANGE = (1.0, 100.0)
 
 
 def is_static_ratio(key: str) -> bool:
@@ -1062,7 +1064,7 @@ def parse_static_ratio(raw, where: str = "valve_static_friction_ratio") -> float
         r = units.parse(raw, "", where, example="1.25")
     except units.UnitError as exc:
         raise ParameterError(str(exc)) from None
-    if not (math.isfinite(r) and 1.0 <= r <= 100.0):
+    if not (math.isfinite(r) and STATIC_RATIO_RANGE[0] <= r <= STATIC_RATIO_RANGE[1]):
         raise ParameterError(f"{where}: valve_static_friction_ratio = {raw!r} is not allowed: "
                              "mu_s / mu_d must be within 1 .. 100 (mu_s >= mu_d)")
     return r
@@ -1096,7 +1098,7 @@ def static_ratio_changes(changes: dict, base, ratio) -> dict:
                                  "one")
         changes = dict(changes)
         ratio = np.asarray(changes.pop(key), dtype=float)
-        bad = ~((ratio >= 1.0) & (ratio <= 100.0))
+        bad = ~((ratio >= STATIC_RATIO_RANGE[0]) & (ratio <= STATIC_RATIO_RANGE[1]))
         if np.any(bad):
             raise ParameterError(f"valve_static_friction_ratio = "
                                  f"{float(np.ravel(ratio)[np.argmax(np.ravel(bad))])!r} is "
