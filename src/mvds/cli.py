@@ -343,7 +343,8 @@ def _take_worst_phase(args):
             raise CLIError(f"--torsional-phase {text!r} is not allowed: a range is LO..HI, "
                            'e.g. "0 deg..90 deg"')
         try:
-            span = tuple(parse(v.strip(), "rad", "--torsional-phase") for v in parts)
+            span = tuple(parse(v.strip(), "rad", end)
+                         for v, end in zip(parts, ("LO", "HI"), strict=True))
         except UnitError as exc:
             raise CLIError(f"--torsional-phase {text!r}: {exc} (a range is LO..HI, each with "
                            'its unit, e.g. "0 deg..90 deg")') from None

@@ -81,6 +81,7 @@ def test_cli_phase_range(capsys):
                      "1.9 rad/s", "--torsional-phase", text]) == 2
         err = capsys.readouterr().err
         assert msg in err and err.count("\n") == 1, err
+        assert err.count("--torsional-phase") == 1, err  # the option named once
     assert main(["simulate", "--torsional-amplitude", "1 rpm", "--torsional-frequency",
                  "2 rad/s", "--torsional-phase", "0 deg..90 deg"]) == 2
     assert "is for mvds critical" in capsys.readouterr().err
