@@ -20,8 +20,8 @@ cache entry each cost about a third of the cold compile. A call from Python goes
 (:func:`python_twin`): the same function compiled by numba's own ``njit`` with its wrapper,
 cached, made on the first such call. So every compiled function stays callable from Python
 (tests do it; a function compiled without its wrapper and called directly crashes the
-interpreter), and an entry point (:func:`mvds.engine.kernel.run_kernel`) is compiled once,
-by its twin.
+interpreter). The engine's entry point (:func:`mvds.engine.kernel.run_range`) is numba's own
+cached ``njit``, compiled once with every helper linked in.
 """
 
 from __future__ import annotations
@@ -228,7 +228,7 @@ def njit(*, cache: bool = True, **options):
 
 #: Compile time of the engine on a cold cache, as measured on the reference machine (2 cores;
 #: the first ``mvds critical`` after ``pip install``), s: what the notice announces.
-COMPILE_SECONDS = 25
+COMPILE_SECONDS = 15
 
 
 def cache_is_warm(dispatchers) -> bool | None:

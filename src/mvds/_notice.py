@@ -27,10 +27,10 @@ def on_first_run(hook: Callable[[], None] | None) -> None:
 
 
 def engine_cold() -> bool:
-    """True when the engine's entry point (:func:`mvds.engine.kernel.run_kernel`, which
-    ``run_rows`` runs row by row) is not in numba's cache: the next run compiles it (about
-    :data:`mvds._jit.COMPILE_SECONDS`). What the CLI's notice, the explorer and
-    ``mvds selftest`` ask (this imports numba).
+    """True when the engine's entry point (:func:`mvds.engine.kernel.run_range`, which
+    runs single simulations and the shares of ``run_rows``) is not in numba's cache: the
+    next run compiles it (about :data:`mvds._jit.COMPILE_SECONDS`). What the CLI's notice,
+    the explorer and ``mvds selftest`` ask (this imports numba).
 
     Returns
     -------
@@ -40,7 +40,7 @@ def engine_cold() -> bool:
     from . import _jit
     from .engine import kernel
 
-    return _jit.cache_is_warm((kernel.run_kernel,)) is False
+    return _jit.cache_is_warm((kernel.run_range,)) is False
 
 
 def first_run() -> None:

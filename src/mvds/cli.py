@@ -20,7 +20,7 @@ import numpy as np
 
 from .errors import CLIError
 from .files import save_csv, save_netcdf, save_text
-from .options import DEFAULT_SPEED, check_executor, scheduler_arg, workers_arg
+from .options import DEFAULT_SPEED, check_executor, scheduler_arg, whole_arg, workers_arg
 from .options import add_design_options as _add_design_options
 from .options import add_friction_option as _add_friction_option
 from .options import add_vibration_options as _add_vibration_options
@@ -684,15 +684,15 @@ def _add_explore_parser(sub) -> None:
     ex.add_argument("--public", action="store_true",
                     help="allow a --host reachable from the network (anyone who reaches it "
                          "can use the explorer: there is no login); prints its addresses")
-    ex.add_argument("--port", type=int, default=5006, help="TCP port (default 5006)")
+    ex.add_argument("--port", type=whole_arg, default=5006, help="TCP port (default 5006)")
     ex.add_argument("--no-browser", action="store_true", help="do not open a web browser")
     ex.add_argument("--data-dir", metavar="DIR",
                     help="folder the map tab may open NetCDF files from by name (default: "
                          "none; maps are uploaded from the browser)")
-    ex.add_argument("--max-sessions", type=int, default=8, metavar="N",
+    ex.add_argument("--max-sessions", type=whole_arg, default=8, metavar="N",
                     help="most browser sessions at once (default 8); past it a page says "
                          "busy")
-    ex.add_argument("--max-workers", type=int, default=2, metavar="N",
+    ex.add_argument("--max-workers", type=whole_arg, default=2, metavar="N",
                     help="most worker processes at once, one per computing session, about "
                          "200 MB each (default 2); past it a computation says busy")
     ex.add_argument("--idle-timeout", default="30 min", metavar="TIME",
@@ -731,7 +731,7 @@ def _add_map_parser(sub) -> None:
                     "with numba threads)")
     mp.add_argument("--scheduler", metavar="ADDRESS", type=scheduler_arg,
                     help="run on an existing Dask distributed scheduler, e.g. tcp://host:8786")
-    mp.add_argument("--chunk", type=int, default=32, metavar="N",
+    mp.add_argument("--chunk", type=whole_arg, default=32, metavar="N",
                     help="grid points per task (default 32)")
     mp.add_argument("--resume", action="store_true",
                     help="continue an interrupted run in --out (finished chunks are kept)")
@@ -796,7 +796,7 @@ _ENGINE_COMMANDS = ("simulate", "critical", "map", "reproduce", "startup", "desi
 def _compile_notice() -> None:
     """Say on stderr, before the engine's first run, that it is compiled now (once per
     installation), when numba's cache does not hold it: the first run after ``pip install``
-    would otherwise be silent for about a minute (registered by :func:`main` through
+    would otherwise be silent for the compile (registered by :func:`main` through
     :func:`mvds._notice.on_first_run`, so that bad input is refused in one line first)."""
     from . import _jit, _notice
 

@@ -550,6 +550,19 @@ def _int_arg(text: str, lo: int, hi: int, rule: str) -> int:
     return n
 
 
+def whole_arg(text: str) -> int:
+    """argparse type of an integer option whose range its command checks
+    (``--port``, ``--max-sessions``, ``--max-workers``, ``--chunk``): plain decimal digits
+    with an optional sign, as every count of mvds (``1_0`` is not 10).
+
+    Parameters
+    ----------
+    text : str
+        The option's text.
+    """
+    return _int_arg(text, -2**62, 2**62, "an integer")
+
+
 def count_arg(text: str) -> int:
     """argparse type of a count (``--samples``, ``--replicates``, ``--resamples``, ...): an
     integer 1 .. 2^62 (each study checks its own rule, e.g. a power of two, before any work).

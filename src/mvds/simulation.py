@@ -19,6 +19,7 @@ from .dynamics import excitation as _exc
 from .dynamics import laws as _laws
 from .engine import kernel as _kernel
 from .engine.layout import (
+    N_R,
     EarlyRule,
     KernelParams,
     KernelResult,
@@ -514,7 +515,9 @@ def simulate(design: Design | None = None, operation: Operation | None = None, *
         cap = int(solver.max_points) if record else 0
         while True:
             buf = np.zeros((cap, 7))
-            r = _kernel.run_kernel(p, s, sh, fn, buf)
+            out = np.empty((1, N_R))
+            _kernel.run_range(*_kernel.rows_of(p, s, sh, fn), buf, out, 0, 1)
+            r = out[0]
             res = KernelResult.from_row(r)
             if not record or not res.overflow:
                 break

@@ -39,7 +39,7 @@ def test_the_cache_check_sees_a_warm_cache():
     from mvds.search import critical_deviation
 
     critical_deviation(horizon=1.0)  # compiled (or loaded) now, and so on disk
-    assert _jit.cache_is_warm((kernel.run_kernel,)) is True
+    assert _jit.cache_is_warm((kernel.run_range,)) is True
 
 
 def test_hook_runs_once():

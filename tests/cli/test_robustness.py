@@ -247,6 +247,7 @@ def test_output_folders(tmp_path):
     (["analyze", "--deviation", "5 deg", "--set", "alpha=6 deg"], "given twice"),
     (["map", "torsional", "--study", "x.toml"], "only for 'mvds map study'"),
     (["map", "torsional", "--chunk", "0"], "--chunk 0"),
+    (["map", "torsional", "--chunk", "3_2"], "--chunk: '3_2' is not an integer"),
     (["map", "torsional", "--workers", "-1"], "--workers: -1 is not allowed"),
     (["simulate", "--torsional-amplitude", "720 deg/s"], "--torsional-frequency is required"),
 ])

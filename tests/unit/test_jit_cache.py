@@ -28,6 +28,10 @@ def test_every_compiled_module_is_stamped_with_the_package_hash():
         locator = _jit.python_twin(disp)._cache._impl.locator
         assert type(locator).__name__.startswith("Mvds")
         assert locator.get_source_stamp() == ("mvds", _jit.source_stamp())
+    # the entry point is numba's own cached njit (its wrapper is what Python calls)
+    assert type(kernel.run_range).__name__ == "CPUDispatcher"
+    locator = kernel.run_range._cache._impl.locator
+    assert type(locator).__name__.startswith("Mvds")
     # a new compiled module must be listed (else its cache could go stale)
     compiled = sorted(p.relative_to(PACKAGE).as_posix() for p in PACKAGE.rglob("*.py")
                       if re.search(r"^@njit", p.read_text(), re.M))

@@ -32,23 +32,26 @@ callee is also called with a variable (numba types a constant argument as a lite
 compiles the callee once more for it; such constants are computed instead, with a comment),
 and result rows are copied element by element (a row assignment compiles numba's shape
 checks and their messages): 44-46 s -> 31 s cold ``mvds critical`` on 2 cores. Then: the
-helpers are inlined by LLVM (``forceinline``), not by numba's IR inlining; the parallel
-loop of batches calls the kernel compiled for Python (one compiled version for single runs
-and batches; :func:`_rows_parallel`); small numpy calls (``min``, ``full``,
-``searchsorted``) are written out; and :func:`mvds._jit.njit` compiles helpers without
-CPython wrappers, uncached and without machine code of their own (they are only ever
-linked into their callers). Cold ``mvds critical`` on the 2-core machine: 38-42 s before,
-18-23 s after, the same results and the same kernel and map speed within noise.
+helpers are inlined by LLVM (``forceinline``), not by numba's IR inlining; small numpy
+calls (``min``, ``full``, ``searchsorted``) are written out; :func:`mvds._jit.njit` compiles
+helpers without CPython wrappers, uncached and without machine code of their own (they are
+only ever linked into their callers): 38-42 s -> 18-23 s. Last, the engine has one compiled
+entry point, :func:`run_range`, for single runs and for the shares of a batch, which
+Python threads run (:func:`run_rows`); the numba ``prange`` loop batches used before
+optimised and emitted the whole integrator four times more (itself, its gufunc and their two
+wrappers): 18 s -> 12-13 s on the quiet machine, the same results, the map at the same speed.
 """
 
 from __future__ import annotations
 
 import math
+import threading
+from concurrent.futures import ThreadPoolExecutor
 
 import numba
 import numpy as np
 
-from .._jit import njit, python_twin
+from .._jit import njit
 from ..dynamics.excitation import shell_accel, shell_rates, shell_speed
 from . import rules
 from .layout import N_R, new_ledger, new_ring, pack_result, unpack_params, unpack_settings
@@ -66,7 +69,7 @@ from .rules import (
     record_state,
 )
 
-__all__ = ["run_batch", "run_kernel", "run_rows", "slip_step"]
+__all__ = ["rows_of", "run_batch", "run_kernel", "run_range", "run_rows", "slip_step"]
 
 #: First step after an event, s. The state then sits on the event surface (g = 0); a short
 #: step moves it clearly off (g grows like its derivative times 1e-7 s, far above rounding)
@@ -507,10 +510,47 @@ def run_kernel(p, s, sh, fn, buf):
     return pack_result(led, t, buf.shape[0])
 
 
-#: :func:`run_kernel` as compiled for calls from Python (its cached twin,
-#: :func:`mvds._jit.python_twin`): the parallel loop of :func:`run_rows` calls it, so a
-#: batch and a single run share one compiled kernel.
-_KERNEL = python_twin(run_kernel)
+@numba.njit(cache=True, nogil=True)
+def run_range(P, S, SH, FN, buf, out, lo, hi):
+    """Simulate the rows ``lo`` to ``hi - 1`` of ``P``, ``S``, ``SH``, ``FN`` into the same
+    rows of ``out``: the engine's one compiled entry point, for a single run
+    (:func:`mvds.simulation.simulate`, which records into ``buf``) and for the shares of a
+    batch (:func:`run_rows`; ``buf`` then has no rows). Everything the engine compiles is
+    compiled into it once (issue 22: a parallel ``prange`` loop, its gufunc and their two
+    wrappers each optimised and emitted the whole integrator again, about 4 s of the cold
+    compile).
+
+    Parameters
+    ----------
+    P, S, SH, FN : ndarray, 2-D, C-contiguous float64
+        Parameter, settings, shell-input and contact-force rows (as :func:`run_rows`).
+    buf : ndarray, shape (n, N_REC)
+        Recording buffer (see :func:`run_kernel`).
+    out : ndarray, shape (len(P), N_R)
+        Result rows, written in place.
+    lo, hi : int
+        The rows to run.
+    """
+    for i in range(lo, hi):
+        r = run_kernel(P[i], S[i], SH[i], FN[i], buf)
+        for j in range(N_R):  # elementwise: a row assignment compiles numba's shape checks
+            out[i, j] = r[j]
+
+
+def rows_of(*arrays):
+    """The arrays as :func:`run_range` takes them: C-contiguous, writable float64, so every
+    caller hits the one compiled version (a 1-D array becomes one row).
+
+    Parameters
+    ----------
+    *arrays : array_like
+
+    Returns
+    -------
+    tuple of ndarray
+    """
+    return tuple(np.require(np.atleast_2d(np.asarray(x, dtype=np.float64)), np.float64,
+                            ["C", "W"]) for x in arrays)
 
 
 def run_batch(P, S, sh, fn):
@@ -536,9 +576,28 @@ def run_batch(P, S, sh, fn):
                     np.repeat(np.asarray(fn, dtype=np.float64)[None, :], n, axis=0))
 
 
+#: Rows per share of a batch: about this many shares per thread, so that runs of unequal
+#: length still keep every thread busy to the end (shares are taken in turn).
+SHARES_PER_THREAD = 8
+
+_POOLS: dict[int, ThreadPoolExecutor] = {}
+_POOLS_LOCK = threading.Lock()
+
+
+def _pool(workers: int) -> ThreadPoolExecutor:
+    with _POOLS_LOCK:
+        pool = _POOLS.get(workers)
+        if pool is None:
+            pool = _POOLS[workers] = ThreadPoolExecutor(workers, "mvds-rows")
+        return pool
+
+
 def run_rows(P, S, SH, FN):
     """Run many parameter sets, every row with its own shell input and contact force, in
-    parallel over the rows (numba ``prange`` on numba's threads; :func:`_rows_parallel`).
+    parallel over the rows: ``numba.get_num_threads()`` threads (the caller and a kept pool)
+    take shares of the rows in turn and run each in :func:`run_range`, which releases the
+    GIL. (A numba ``prange`` loop compiled the integrator into itself once more, about 4 s
+    of the cold compile, issue 22; the shares keep the threads as busy as it did.)
 
     Parameters
     ----------
@@ -553,25 +612,23 @@ def run_rows(P, S, SH, FN):
     ndarray, shape (n, N_R)
         Result rows.
     """
-    # C-contiguous writable float64: the rows have the type of simulate()'s arrays, one
-    # compiled version
-    P, S, SH, FN = (np.require(x, np.float64, ["C", "W"]) for x in (P, S, SH, FN))
+    P, S, SH, FN = rows_of(P, S, SH, FN)
     n = P.shape[0]
     out = np.empty((n, N_R))
-    dummy = np.empty((0, 7))
-    _rows_parallel(P, S, SH, FN, dummy, out)
+    buf = np.empty((0, 7))
+    workers = min(n, numba.get_num_threads())
+    if workers <= 1:
+        run_range(P, S, SH, FN, buf, out, 0, n)
+        return out
+    size = max(1, n // (SHARES_PER_THREAD * workers))
+    starts = iter(range(0, n, size))  # next() on it is atomic under the GIL
+
+    def share():
+        for lo in starts:
+            run_range(P, S, SH, FN, buf, out, lo, min(lo + size, n))
+
+    helpers = [_pool(workers - 1).submit(share) for _ in range(workers - 1)]
+    share()
+    for h in helpers:
+        h.result()
     return out
-
-
-@numba.njit(cache=True, nogil=True, parallel=True)
-def _rows_parallel(P, S, SH, FN, dummy, out):
-    """The rows of :func:`run_rows` over numba's threads. It calls :data:`_KERNEL`, the
-    kernel already compiled for Python, so the parallel loop links it instead of compiling
-    the integrator once more inside itself (which cost 2-8 s of the cold compile, issue
-    22). Python threads instead of ``prange`` saved 2 s more of the compile but ran a map
-    15-20 % slower (a map makes hundreds of calls of a few dozen short runs each)."""
-    for i in numba.prange(P.shape[0]):
-        r = _KERNEL(P[i], S[i], SH[i], FN[i], dummy)
-        for j in range(N_R):  # elementwise: a row assignment compiles numba's shape checks
-            out[i, j] = r[j]
-

@@ -1,0 +1,74 @@
+"""The threads of a batch (:func:`mvds.engine.kernel.run_rows`): every row's result is the
+one a single run of the kernel gives, whatever the thread count, the shares, the order in
+which the threads take them, or other batches running at the same time."""
+
+import math
+import threading
+
+import numba
+import numpy as np
+import pytest
+
+import mvds
+from mvds.engine import kernel, layout
+from mvds.simulation import kernel_inputs
+
+
+@pytest.fixture(scope="module")
+def rows(paper_module):
+    """37 rows of very unequal length (deviations 1-13 deg under a torsional vibration):
+    the shares finish out of order."""
+    tors = mvds.TorsionalVibration(amplitude=math.radians(720), frequency=18.0)
+    solver = mvds.SolverSettings(duration=3.0, stop_when_decided=True)
+    ins = [kernel_inputs(paper_module, mvds.Operation(deviation=math.radians(a),
+                                                      speed=4 * math.pi),
+                         tors, solver=solver, record=False)
+           for a in np.linspace(1.0, 13.0, 37)]
+    P = np.array([i[0] for i in ins])
+    S = np.array([i[1] for i in ins])
+    SH = np.array([i[2] for i in ins])
+    FN = np.array([i[3] for i in ins])
+    one = np.array([kernel.run_kernel(*i[:4], np.empty((0, layout.N_REC))) for i in ins])
+    return P, S, SH, FN, one
+
+
+@pytest.fixture(scope="module")
+def paper_module():
+    return mvds.Design()
+
+
+def test_rows_differ_in_length(rows):
+    steps = layout.result_column(rows[4], "n_steps")
+    assert steps.max() > 3 * steps.min()
+
+
+@pytest.mark.parametrize("threads", [1, 2])
+def test_every_row_is_its_single_run(rows, threads):
+    P, S, SH, FN, one = rows
+    before = numba.get_num_threads()
+    numba.set_num_threads(threads)
+    try:
+        out = kernel.run_rows(P, S, SH, FN)
+        few = kernel.run_rows(P[:1], S[:1], SH[:1], FN[:1])  # fewer rows than threads
+    finally:
+        numba.set_num_threads(before)
+    np.testing.assert_array_equal(out, one)
+    np.testing.assert_array_equal(few, one[:1])
+
+
+def test_batches_at_the_same_time_do_not_mix(rows):
+    P, S, SH, FN, one = rows
+    order = [np.random.default_rng(k).permutation(len(P)) for k in range(4)]
+    got = [None] * 4
+
+    def batch(k):
+        i = order[k]
+        got[k] = kernel.run_rows(P[i], S[i], SH[i], FN[i])
+
+    threads = [threading.Thread(target=batch, args=(k,)) for k in range(4)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    for k in range(4):
+        np.testing.assert_array_equal(got[k], one[order[k]])
