@@ -10,6 +10,8 @@ map executor (:class:`mvds.sweep.MapRun`) runs it chunk by chunk as the
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from . import _notice
@@ -35,11 +37,13 @@ __all__ = ["search_many"]
 def _points_horizon(points, horizon):
     """(duration s, auto) of the runs of a search over ``points``: as
     :func:`mvds.search.resolve_horizon`, and by default under speed profiles the longest
-    profile plus :data:`mvds.search.DEFAULT_HORIZON` (the settling time after it)."""
+    profile plus :data:`mvds.search.DEFAULT_HORIZON` (the settling time after it), at most
+    the shortest drill-string run (:attr:`mvds.drive.Drive.run_limit`)."""
     drives = [point_drive(pt, 0.0) for pt in points]
     vibrating = any(d.vibrating for d in drives)
     profiles = [d.profile.duration for d in drives if d.profile is not None]
-    return resolve_horizon(horizon, vibrating, max(profiles) if profiles else None)
+    return resolve_horizon(horizon, vibrating, max(profiles) if profiles else None,
+                           min((d.run_limit for d in drives), default=math.inf))
 
 
 def _point_rows(design, speed, points, friction, contact, solver):

@@ -134,8 +134,8 @@ def _cmd_simulate(args) -> int:
     op["speed"] = drive.speed
     operation = Operation(**op)
     if profile is not None and args.duration is None:  # the default duration after the file
-        solver = dataclasses.replace(solver, duration=profile.duration
-                                     + SolverSettings().duration)
+        solver = dataclasses.replace(solver, duration=min(
+            profile.duration + SolverSettings().duration, drive.run_limit))
     if args.settle_tolerance is not None:
         solver = SolverSettings.from_mapping({"settle_tolerance": args.settle_tolerance},
                                              base=solver)
@@ -283,11 +283,13 @@ def _cmd_critical(args) -> int:
     print("mvds critical: critical deviation angle by simulation (bidirectional approximation)")
     if profile is not None:
         pr = d["speed_profile"]
+        offset = f" (offset {speed * 30 / math.pi:.4g} r/min)" if speed else ""
         print(f"  shell speed from {pr['source']}: {pr['points']} points over "
               f"{pr['duration_s']:g} s, {pr['min_rpm']:.4g}-{pr['max_rpm']:.4g} r/min"
-              f" (offset {speed:.4g} rad/s)")
-        print(f"  friction {friction.label()}, horizon {res.horizon:g} s (file + "
-              f"{res.horizon - profile.duration:g} s), tolerance "
+              f"{offset}")
+        held = (f"of the string's {drive.run_limit:g} s run" if math.isfinite(drive.run_limit)
+                else f"file + {res.horizon - profile.duration:g} s")
+        print(f"  friction {friction.label()}, horizon {res.horizon:g} s ({held}), tolerance "
               f"{math.degrees(res.tolerance):g} deg")
     else:
         hz = (f"horizon auto (until decided, at most {res.horizon:g} s)"
@@ -318,12 +320,29 @@ def _cmd_critical(args) -> int:
               "law feeds the swing about the slip equilibrium, which grows by itself "
               "(docs/theory.md, section 9)")
 
-    final = speed if profile is None else speed + float(profile.speeds[-1])
+    _print_closed_form(design, drive)
+    return 0
+
+
+def _print_closed_form(design, drive) -> None:
+    """The closed-form critical angles (Eqs. 11, 21) beside a search's, at the drive's
+    constant speed: under a speed file its final speed (held after the file), under a drill
+    string its mean, the surface speed (its last sample is a point of the stick-slip)."""
+    from . import analytic
+
+    speed, profile = drive.speed, drive.profile
+    string = next((t for t in drive.shell if t.kind == "drillstring"), None)
+    if string is not None:
+        final = speed + string.surface_speed
+        at = (f" at the string's mean speed, the surface speed {final * 30 / math.pi:.4g} "
+              "r/min, constant")
+    else:
+        final = speed if profile is None else speed + float(profile.speeds[-1])
+        at = "" if profile is None else (f" at the final {final * 30 / math.pi:.4g} r/min, "
+                                         "constant")
     a0 = math.degrees(analytic.alpha_crit(design, final))
     a1 = math.degrees(analytic.alpha_crit(design, final, stiction=True))
-    at = "" if profile is None else f" at the final {final:.4g} rad/s, constant"
     print(f"  analytic (no damping{at}): alpha_crit {a0:.4f} deg, with stiction {a1:.4f} deg")
-    return 0
 
 
 def _take_worst_phase(args):

@@ -126,6 +126,19 @@ class ShellTerm:
         """Time after which it is stationary (constant or periodic), s."""
         return 0.0
 
+    def cycle_period(self) -> float:
+        """The period of the cycle an average over time must span, s (a drill string's
+        stick-slip cycle, which is not periodic in the strict sense), 0 if none."""
+        return 0.0
+
+    @property
+    def run_limit(self) -> float:
+        """The longest run this term describes, s: inf for a term defined for all t >= 0
+        (a measured speed profile holds its last speed after its end, by definition); a
+        drill string's speed is known only over its simulated run (its last sample held
+        would be no model of the string)."""
+        return math.inf
+
     def to_dict(self) -> dict[str, Any]:
         """Plain data (SI), without the ``kind`` (:meth:`Drive.to_dict` adds it)."""
         raise NotImplementedError
@@ -162,8 +175,9 @@ def register_term(cls: type) -> type:
         The class; it needs ``kind``, ``add_to``, ``frequencies``, ``floor``,
         ``final_mean``, ``duration``, ``to_dict`` and ``from_dict``. What it lacks of the
         rest of the protocol (``profile_like``, ``as_profile``, ``sweepable``,
-        ``with_value``, ``label``) it gets from :class:`ShellTerm` (a term that cannot
-        subclass it, as :class:`mvds.TorsionalVibration`, then answers like one).
+        ``with_value``, ``label``, ``run_limit``, ``cycle_period``) it gets from
+        :class:`ShellTerm` (a term that cannot subclass it, as
+        :class:`mvds.TorsionalVibration`, then answers like one).
 
     Returns
     -------
@@ -175,7 +189,8 @@ def register_term(cls: type) -> type:
             raise TypeError(f"{cls.__name__} is not a shell-speed term: it has no {name}()")
     if not cls.kind or (cls.kind in TERMS and TERMS[cls.kind] is not cls):
         raise TypeError(f"{cls.__name__}: kind {cls.kind!r} is empty or taken")
-    for name in ("profile_like", "as_profile", "sweepable", "with_value", "label"):
+    for name in ("profile_like", "as_profile", "sweepable", "with_value", "label",
+                 "run_limit", "cycle_period"):
         if not hasattr(cls, name):
             setattr(cls, name, getattr(ShellTerm, name))
     TERMS[cls.kind] = cls
@@ -585,6 +600,41 @@ class Drive:
     def duration(self) -> float:
         """Time after which every shell term is stationary, s."""
         return max((t.duration for t in self.shell), default=0.0)
+
+    @property
+    def run_limit(self) -> float:
+        """The longest run the drive describes, s (:attr:`ShellTerm.run_limit`; inf for
+        most)."""
+        return min((t.run_limit for t in self.shell), default=math.inf)
+
+    def cycle_period(self) -> float:
+        """The longest cycle an average over time must span, s
+        (:meth:`ShellTerm.cycle_period`; 0 if none)."""
+        return max((t.cycle_period() for t in self.shell), default=0.0)
+
+    def check_run(self, duration: float, what: str = "duration") -> None:
+        """Refuse a run longer than :attr:`run_limit`.
+
+        Parameters
+        ----------
+        duration : float
+            The run's simulated time, s.
+        what : str
+            Its name in the message.
+
+        Raises
+        ------
+        ParameterError
+            Naming both times and how to reconcile them.
+        """
+        limit = self.run_limit
+        if duration > limit * (1 + 1e-12):
+            raise ParameterError(
+                f"{what} = {duration:g} s is not allowed: the drill string's speed is "
+                f"simulated for {limit:g} s only (holding its last sample after that would be "
+                f"no model of the string); give the string at least {duration:g} s "
+                "(--string-duration, string_duration) or a horizon of at most "
+                f"{limit:g} s")
 
     def floor(self) -> float:
         """A lower bound of the shell speed over all t >= 0, rad/s (sum of the terms')."""

@@ -68,8 +68,8 @@ _SEAL, _ROTATES = int(EarlyRule.SEAL), int(OutcomeKind.ROTATES)
 AUTO_HORIZON = 200.0
 
 
-def resolve_horizon(horizon, vibrating: bool,
-                    profile_duration: float | None = None) -> tuple[float, bool]:
+def resolve_horizon(horizon, vibrating: bool, profile_duration: float | None = None,
+                    limit: float = math.inf) -> tuple[float, bool]:
     """The simulated duration of each search run and whether it is ``"auto"``.
 
     Parameters
@@ -84,6 +84,11 @@ def resolve_horizon(horizon, vibrating: bool,
         Duration of the (longest) speed profile, s: the default horizon is then that plus
         :data:`DEFAULT_HORIZON`, the settling time after it (refused, not clipped, when it
         exceeds ``parameters.MAX_DURATION``).
+    limit : float
+        The longest run the input describes (:attr:`mvds.drive.Drive.run_limit`: a drill
+        string's simulated time), s: the default horizon is at most that (a drill string's
+        whole run, without a settling time on its last sample); a longer one is refused
+        where the runs are set up (:meth:`mvds.drive.Drive.check_run`).
 
     Returns
     -------
@@ -97,8 +102,8 @@ def resolve_horizon(horizon, vibrating: bool,
                                  f"{AUTO_HORIZON:g} s)")
         return AUTO_HORIZON, True
     if horizon is None:
-        horizon = (default_horizon(vibrating) if profile_duration is None
-                   else profile_duration + DEFAULT_HORIZON)
+        horizon = min(default_horizon(vibrating) if profile_duration is None
+                      else profile_duration + DEFAULT_HORIZON, limit)
     return check_search_option("horizon", horizon), False
 
 
@@ -329,7 +334,8 @@ def critical_deviation(design: Design | None = None, speed: float | None = None,
         raise ParameterError(f"initial_angle = {initial_angle!r} rad is not allowed: must be "
                              "finite")
     horizon, auto = resolve_horizon(horizon, vibrating,
-                                    None if profile is None else profile.duration)
+                                    None if profile is None else profile.duration,
+                                    drive.run_limit)
     if int(scan) != scan or scan < 3:
         raise ParameterError(f"scan = {scan!r} is not allowed: must be an integer >= 3")
     Operation(speed=speed)  # 0 <= speed <= MAX_SPEED, finite

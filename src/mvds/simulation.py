@@ -237,6 +237,7 @@ def kernel_inputs(design: Design, operation: Operation, torsional=None, axial=No
         if not math.isfinite(v):
             raise ParameterError(f"{name} = {v} is not allowed: must be finite")
     drive = resolve_drive(operation, torsional, axial, profile, drive)
+    drive.check_run(solver.duration)
     axial = drive.axial
     alpha = operation.deviation
 

@@ -185,8 +185,9 @@ def from_rows(R: np.ndarray, starts, duration: float) -> list[Steering]:
 
 def revolution_check(drive, window: float) -> None:
     """Refuse a steering window shorter than one revolution of the shell at the drive's mean
-    speed: shorter, the average cannot tell a block that holds from one that turns with the
-    shell.
+    speed (shorter, the average cannot tell a block that holds from one that turns with the
+    shell) or than one stick-slip cycle of a drill string (:meth:`Drive.cycle_period`: the
+    average would see part of a cycle).
 
     Parameters
     ----------
@@ -201,3 +202,8 @@ def revolution_check(drive, window: float) -> None:
         raise ParameterError(f"steering window = {window:.4g} s is not allowed: shorter than "
                              f"one revolution of the shell ({2 * math.pi / w:.4g} s at "
                              f"{w * 30 / math.pi:.4g} r/min); lengthen the duration")
+    cycle = drive.cycle_period()
+    if cycle > 0 and window < cycle * (1 - 1e-12):
+        raise ParameterError(f"steering window = {window:.4g} s is not allowed: shorter than "
+                             f"one stick-slip cycle of the drill string ({cycle:.4g} s); "
+                             "lengthen it (or the duration)")

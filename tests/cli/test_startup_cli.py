@@ -38,3 +38,10 @@ def test_startup_bad_input(argv, match, capsys):
     assert main(["startup", *argv]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and match in err
+
+
+def test_surface_speed_is_the_speed_as_in_the_other_commands():
+    from mvds.cli import _parser
+
+    for flag in ("--speed", "--surface-speed"):
+        assert _parser().parse_args(["startup", flag, "60 rpm"]).speed == "60 rpm"

@@ -33,6 +33,14 @@ def test_well_command_is_the_library(capsys, tmp_path):
                      "steering_curve.png", "summary.json"}
     head = (out / "survey.csv").read_text().splitlines()[0]
     assert head == "md_m,inclination_deg,azimuth_deg,tvd_m,north_m,east_m,dls_deg_per_30m"
+    import xarray as xr
+
+    with xr.open_dataset(out / "well.nc") as ds:
+        units = {v: ds[v].attrs.get("units") for v in [*ds.data_vars, *ds.coords]}
+    assert units["md_m"] == units["tvd_m"] == units["north_m"] == "m"
+    assert units["inclination_deg"] == units["azimuth_deg"] == "deg"
+    assert units["dls_deg_per_30m"] == "deg/(30 m)" and units["inclination"] == "rad"
+    assert d["balance_points_deg"][0] == pytest.approx(d["equilibrium_inclination_deg"])
 
 
 def test_well_text_report(capsys):

@@ -10,6 +10,7 @@ import pickle
 import numpy as np
 import pytest
 
+import mvds
 from mvds.drillstring import (
     Bit,
     DrillString,
@@ -222,9 +223,36 @@ def test_critical_angle_of_the_drill_string_equals_its_speed_file(tmp_path):
     term = DrillStringSpeed(DrillString(), 60 * RPM, 30.0)
     f = tmp_path / "bit_speed.csv"
     f.write_text(simulate(DrillString(), 60 * RPM, 30.0, frames=0).speed_csv())
-    a = critical_deviation(drive=Drive((term,)), horizon=40.0)
-    b = critical_deviation(drive=Drive.of(0.0, profile=SpeedProfile.from_csv(f)), horizon=40.0)
+    a = critical_deviation(drive=Drive((term,)), horizon=30.0)
+    b = critical_deviation(drive=Drive.of(0.0, profile=SpeedProfile.from_csv(f)), horizon=30.0)
     assert a.lower == b.lower and a.upper == b.upper
+
+
+def test_no_run_outlasts_its_drill_string(paper):
+    """The string's speed is known over its run only: the default horizon is that run (a
+    speed file's is the file plus the settling time, on its last sample held), and a longer
+    run is refused, not fed the string's last sample."""
+    from mvds.drillstring.term import DrillStringSpeed
+    from mvds.drive import Drive, SpeedProfile
+    from mvds.search import critical_deviation
+
+    term = DrillStringSpeed(DrillString(cell_length=100.0), 60 * RPM, 6.0)
+    drive = Drive((term,))
+    prof = term.as_profile()
+    assert drive.run_limit == prof.duration and 6.0 <= prof.duration < 6.01
+    assert critical_deviation(drive=drive, tolerance=0.005).horizon == prof.duration
+    held = Drive.of(0.0, profile=SpeedProfile(prof.times, prof.speeds, "file"))
+    assert held.run_limit == math.inf
+    assert critical_deviation(drive=held, tolerance=0.005).horizon == pytest.approx(
+        prof.duration + 20.0)
+    for run in (lambda: critical_deviation(drive=drive, horizon=6.5),
+                lambda: mvds.simulate(paper, mvds.Operation(deviation=0.1, speed=0.0),
+                                      drive=drive, solver=mvds.SolverSettings(duration=7.0))):
+        with pytest.raises(ParameterError, match=r"simulated for 6\.0\d* s only"):
+            run()
+    res = mvds.simulate(paper, mvds.Operation(deviation=0.1, speed=0.0), drive=drive,
+                        solver=mvds.SolverSettings(duration=6.0), record=False)
+    assert res.outcome.kind in ("rotates", "settles", "oscillates")
 
 
 # ------------------------------------------------------------------ input

@@ -68,8 +68,9 @@ def test_round_trips_are_exact(name):
 def test_a_drive_packs_as_the_classic_arguments(name, paper):
     d = _drives()[name]
     op = d.operation(math.radians(7.0))
-    a = kernel_inputs(paper, op, drive=d)
-    b = kernel_inputs(paper, op, d.torsional, d.axial, d.profile)
+    solver = SolverSettings(duration=min(300.0, d.run_limit))
+    a = kernel_inputs(paper, op, drive=d, solver=solver)
+    b = kernel_inputs(paper, op, d.torsional, d.axial, d.profile, solver=solver)
     for x, y in zip(a[:4], b[:4], strict=True):
         np.testing.assert_array_equal(x, y)
     assert a[4]["section_period_s"] == b[4]["section_period_s"]

@@ -126,3 +126,45 @@ def test_stick_phase_of_a_stopped_shell_settles_the_block():
     assert out[-1] == rules.STOP
     assert led["outcome"] == OutcomeKind.SETTLES and led["settled"] == pytest.approx(0.2)
     assert led["n_stick"] == 1
+
+
+# ------------------------------------------------- a lap decides; no settling while it varies
+
+
+def _run(profile, deviation_deg, method, duration, settle_deg=0.01):
+    import mvds
+
+    return mvds.simulate(Design(), mvds.Operation(deviation=math.radians(deviation_deg),
+                                                  speed=0.0),
+                         profile=profile, record=False, method=method,
+                         solver=mvds.SolverSettings(duration=duration,
+                                                    settle_tolerance=math.radians(settle_deg)))
+
+
+@pytest.mark.parametrize("method", ["compiled", "scipy"])
+def test_a_lap_decides_for_good_though_the_shell_then_stops(method):
+    """The shell turns at 120 r/min, the block laps (3 deg is below the critical 6.97 deg),
+    then the shell stops for good and holds it: the run rotated (before, the stop's
+    'settles' overwrote the lap)."""
+    import mvds
+
+    W = 4 * math.pi
+    prof = mvds.SpeedProfile(np.array([0.0, 0.5, 12.0, 12.5]), np.array([0.0, W, W, 0.0]))
+    res = _run(prof, 3.0, method, 30.0)
+    assert res.outcome.kind == "rotates"
+    assert res.outcome.theta_range[1] >= 2 * math.pi
+
+
+@pytest.mark.parametrize("method", ["compiled", pytest.param("scipy", marks=pytest.mark.slow)])
+def test_no_settling_while_the_shell_speed_still_changes(method):
+    """With a coarse settle tolerance (2 deg) the block at 20 deg and 120 r/min settles at
+    64 s; a profile that changes the speed by 1 % at 70 s postpones the rule to its last
+    knot (a calm before the input's end is no settled state)."""
+    import mvds
+
+    W = 4 * math.pi
+    flat = mvds.SpeedProfile(np.array([0.0, 1.0]), np.array([W, W]))
+    late = mvds.SpeedProfile(np.array([0.0, 69.9, 70.0]), np.array([W, W, 1.01 * W]))
+    a, b = _run(flat, 20.0, method, 120.0, 2.0), _run(late, 20.0, method, 120.0, 2.0)
+    assert a.outcome.kind == b.outcome.kind == "settles"
+    assert a.outcome.stable_time < 69.9 <= 70.0 <= b.outcome.stable_time

@@ -173,6 +173,24 @@ def test_the_well_parks_at_the_critical_angle(table2):
     assert 300.0 < s["lateral_drift_m"] < 400.0
 
 
+def test_every_stable_balance_point_against_a_direct_scan():
+    """A curve whose steering rises, falls and rises again (as under a drill string's
+    stick-slip) balances the push at two inclinations; the first is the equilibrium."""
+    inc = np.radians([0.0, 2.0, 4.0, 6.0, 8.0, 10.0])
+    e = np.array([0.1, 0.5, 0.1, 0.1, 0.9, 0.9])
+    curve = C.SteeringCurve(inc, e, np.zeros(6), np.zeros(6, int), (), 300.0, 150.0)
+    plan = M.WellPlan(PER30, 3 * PER30)  # balances where e(I) B = F cos I, e about 1/3
+    pts = M.balance_points(curve, plan)
+    fine = np.linspace(0.0, inc[-1], 400_001)
+    g = M.balance(fine, *curve.at(fine), plan)
+    ups = fine[1:][(g[1:] >= 0) & (g[:-1] < 0)]
+    assert len(pts) == len(ups) == 2
+    np.testing.assert_allclose(pts, ups, atol=1e-4)
+    assert M.equilibrium(curve, plan) == pts[0]
+    assert M.balance_points(curve, M.WellPlan(0.0, 3 * PER30)) == [0.0]
+    assert M.balance_points(curve, M.WellPlan(4 * PER30, 3 * PER30)) == []
+
+
 def test_a_push_beyond_the_tool_has_no_equilibrium(table2):
     res = M.drill(table2, M.WellPlan(4 * PER30, 3 * PER30, depth=1500.0))
     s = res.summary()

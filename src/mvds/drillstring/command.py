@@ -144,7 +144,14 @@ def _print(s: dict, string, written) -> None:
     print(f"  stick-slip: {'yes' if s['stick_slip'] else 'no'}; period {per}; bit stuck "
           f"{100 * s['stick_fraction']:.1f} % of the time")
     b, p = s["bit_speed_rpm"], s["platform_speed_rpm"]
-    print(f"  bit speed {b['min']:.4g} .. {b['max']:.4g} r/min (mean {b['mean']:.4g})")
+    print(f"  bit speed {b['min']:.4g} .. {b['max']:.4g} r/min (mean {b['mean']:.4g} over "
+          f"{s['averaged_over']})")
+    if b["max"] <= 0.0:
+        print("  note: the bit never turned in the window: the string is still winding up "
+              "(run longer, --duration)")
+    elif s["window_in_ramp"]:
+        print("  note: the window starts inside the top drive's ramp: the statistics mix the "
+              "start-up in (run longer, --duration)")
     if p["height_above_bit_m"] > 0:
         print(f"  platform ({p['height_above_bit_m']:g} m above the bit) {p['min']:.4g} .. "
               f"{p['max']:.4g} r/min")
@@ -155,7 +162,9 @@ def _print(s: dict, string, written) -> None:
     if "stick_slip_threshold" in s:
         th = s["stick_slip_threshold"]
         print(f"  stick-slip stops above {th['threshold_rpm']:.1f} r/min surface speed "
-              f"(sticks at {th['lower_rpm']:.1f}, not at {th['upper_rpm']:.1f}; {th['runs']} runs)")
+              f"(sticks at {th['lower_rpm']:.1f}, not at {th['upper_rpm']:.1f}; {th['runs']} runs)"
+              f", for the string started from rest with a {th['start_up']['ramp_time_s']:g} s "
+              "ramp: another start-up can keep stick-slip above it (docs/theory.md, 22.4)")
     print(f"  ran in {s['elapsed_s'] * 1e3:.1f} ms; energy balance residual "
           f"{s['energy_residual']:.1e}")
     for w in written:

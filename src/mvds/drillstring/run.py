@@ -380,6 +380,12 @@ def _summary(run: StringRun) -> dict[str, Any]:
     t, wb, stuck = run.time[w], run.bit_speed[w], run.stuck[w]
     onsets, period, how, stick_slip = _cycles(run)
     tq = run.surface_torque[w]
+    # means over whole stick-slip cycles (first to last onset in the window; the time step is
+    # uniform): over the window's part cycles they are biased (e.g. 58.6 for 60 r/min)
+    cyc = (slice(*np.searchsorted(t, [onsets[0], onsets[-1]])) if onsets.size >= 2
+           else slice(None))
+    wp = run.platform_speed[w]
+    ramp = s.top_drive.ramp_time  # the surface speed, or the PI controller's reference
     return {
         "string": s.name, "length_m": s.length,
         "surface_speed_rpm": run.surface_speed * _RPM,
@@ -389,13 +395,16 @@ def _summary(run: StringRun) -> dict[str, Any]:
         "stick_slip": stick_slip,
         "period_s": None if period is None else float(period), "period_method": how,
         "cycles_in_window": int(max(onsets.size - 1, 0)),
+        "averaged_over_s": [float(t[cyc][0]), float(t[cyc][-1])],
+        "averaged_over": (f"{onsets.size - 1} whole stick-slip cycles" if onsets.size >= 2
+                          else "the window"),
+        "window_in_ramp": bool(t[0] < ramp),
         "bit_speed_rpm": {"min": float(wb.min() * _RPM), "max": float(wb.max() * _RPM),
-                          "mean": float(wb.mean() * _RPM)},
-        "platform_speed_rpm": {"min": float(run.platform_speed[w].min() * _RPM),
-                               "max": float(run.platform_speed[w].max() * _RPM),
-                               "mean": float(run.platform_speed[w].mean() * _RPM),
+                          "mean": float(wb[cyc].mean() * _RPM)},
+        "platform_speed_rpm": {"min": float(wp.min() * _RPM), "max": float(wp.max() * _RPM),
+                               "mean": float(wp[cyc].mean() * _RPM),
                                "height_above_bit_m": s.platform_height},
-        "stick_fraction": float(np.mean(stuck)),
+        "stick_fraction": float(np.mean(stuck[cyc])),
         "surface_torque_kNm": {"min": float(tq.min() / 1e3), "max": float(tq.max() / 1e3)},
         "bit_torque_kNm": {"static": s.bit.static_torque / 1e3,
                            "dynamic": s.bit.dynamic_torque / 1e3},
@@ -431,7 +440,9 @@ def stick_slip_threshold(string: DrillString, low: float = 1.0, high: float = 30
     -------
     dict
         ``threshold_rpm`` (the bracket's middle), ``lower_rpm`` (stick-slip),
-        ``upper_rpm`` (none), ``runs``.
+        ``upper_rpm`` (none), ``runs``, ``start_up`` (the ramp and duration every run
+        used: the threshold is that of a string started from rest with that ramp; stick-slip
+        and steady rotation can coexist near it, docs/theory.md, section 22.4).
 
     Raises
     ------
@@ -460,4 +471,5 @@ def stick_slip_threshold(string: DrillString, low: float = 1.0, high: float = 30
         else:
             high = mid
     return {"threshold_rpm": 0.5 * (low + high) * _RPM, "lower_rpm": low * _RPM,
-            "upper_rpm": high * _RPM, "runs": runs}
+            "upper_rpm": high * _RPM, "runs": runs,
+            "start_up": {"ramp_time_s": string.top_drive.ramp_time, "duration_s": duration}}

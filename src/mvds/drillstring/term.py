@@ -54,8 +54,13 @@ def profile_of(string: DrillString, surface_speed: float, duration: float,
     ParameterError
         The shell would turn backward at the platform, or past MAX_SPEED.
     """
+    return _run_of(string, surface_speed, duration, source)[0]
+
+
+def _run_of(string, surface_speed, duration, source=None):
+    """(profile, stick-slip period s or 0) of a string run (cached)."""
     from ..parameters import MAX_SPEED
-    from .run import simulate
+    from .run import _cycles, simulate
 
     key = json.dumps([string.to_dict(), surface_speed, duration], sort_keys=True)
     hit = _CACHE.get(key)
@@ -74,10 +79,11 @@ def profile_of(string: DrillString, surface_speed: float, duration: float,
             f"{MAX_SPEED * 30 / math.pi:g} r/min")
     prof = SpeedProfile(t.copy(), w, source or f"drill string {string.name!r} at "
                         f"{surface_speed * 30 / math.pi:g} r/min")
+    _onsets, period, _how, stick_slip = _cycles(run)
     if len(_CACHE) >= _CACHE_SIZE:
         _CACHE.pop(next(iter(_CACHE)))
-    _CACHE[key] = prof
-    return prof
+    _CACHE[key] = (prof, float(period) if stick_slip and period else 0.0)
+    return _CACHE[key]
 
 
 @register_term
@@ -92,7 +98,8 @@ class DrillStringSpeed(ShellTerm):
     surface_speed : float
         rad/s, > 0.
     duration : float
-        Simulated time of the string, s (the profile holds its last value after it).
+        Simulated time of the string, s: the longest platform run it drives
+        (:attr:`run_limit`).
     """
 
     kind: ClassVar[str] = "drillstring"
@@ -143,6 +150,18 @@ class DrillStringSpeed(ShellTerm):
             return DrillStringSpeed(s.replace(bit=s.bit.replace(weight_on_bit=value)),
                                     self.surface_speed, self.duration)
         return super().with_value(name, value)
+
+    @property
+    def run_limit(self) -> float:
+        """The string's simulated time (its profile's last knot, s): a platform run may not
+        last longer (the profile would hold a sample of the stick-slip, e.g. the bit stuck
+        or mid-burst, for ever)."""
+        return float(self.as_profile().duration)
+
+    def cycle_period(self) -> float:
+        """The string's stick-slip period in the second half of its run, s (0 without
+        stick-slip): a steering window must span one cycle at least."""
+        return _run_of(self.string, self.surface_speed, self.duration)[1]
 
     def as_profile(self) -> SpeedProfile:
         """The platform's speed (computed once per setting)."""

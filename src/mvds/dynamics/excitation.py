@@ -205,6 +205,15 @@ def final_mean_speed(sh):
 
 
 @njit(cache=True)
+def last_knot_time(sh):
+    """Time of the last profile knot, s (0 without a profile): from then on the profile's
+    part of the shell speed is constant."""
+    o = _pwl_offset(sh)
+    n = int(sh[o])
+    return sh[o + n] if n > 0 else 0.0
+
+
+@njit(cache=True)
 def min_period(sh):
     """Shortest torsional period 2 pi / B among the cosine terms (inf if none)."""
     m = int(sh[1])

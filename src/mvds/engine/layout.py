@@ -584,6 +584,9 @@ LEDGER = np.dtype([
     ("sw_from", np.float64), ("sw_cos", np.float64), ("sw_sin", np.float64),
     ("sw_time", np.float64), ("sw_t", np.float64), ("sw_th", np.float64),
     ("sw_om", np.float64),
+    # the settle rule (rules.on_turn) holds from the last profile knot on: before it the
+    # shell speed still changes (a ramp, a drill string's stick-slip)
+    ("settle_from", np.float64),
 ])
 
 

@@ -38,6 +38,7 @@ from .._jit import njit
 from ..dynamics.contact import fn_value
 from ..dynamics.excitation import (
     final_mean_speed,
+    last_knot_time,
     next_breakpoint,
     shell_accel,
     shell_angle,
@@ -195,6 +196,7 @@ def arm_rules(led, t, th, om, m, cfg, sh, fn):
     fn : ndarray
         Packed contact force.
     """
+    led.settle_from = last_knot_time(sh)
     if cfg.early_decision:
         led.top_rule = True
         led.top_code = _BY_CONSTANT
@@ -660,7 +662,10 @@ def on_turn(led, t, th, cfg):
 
     The first forward turn is the maximum deflection (Eq. 28's theta_max); at constant input
     it decides early that the block cannot rotate (bounded). Two successive turning points
-    closer than ``2 settle_tolerance`` decide "settles" at their midpoint.
+    closer than ``2 settle_tolerance`` decide "settles" at their midpoint, once the shell
+    speed no longer changes (from the last profile knot on, ``led.settle_from``: during a
+    ramp or a drill string's stick-slip a short calm is no settled state) and unless the
+    block has rotated (a lap decides the outcome for good).
 
     Parameters
     ----------
@@ -683,7 +688,8 @@ def on_turn(led, t, th, cfg):
             led.early_flag = _BY_CONSTANT
     if led.have_ext:
         led.last_amp = 0.5 * abs(th - led.ext_prev)
-        if led.last_amp < cfg.settle_tolerance:
+        if (led.last_amp < cfg.settle_tolerance and t >= led.settle_from
+                and led.outcome != OutcomeKind.ROTATES):
             led.outcome = OutcomeKind.SETTLES
             led.settled = 0.5 * (th + led.ext_prev)
             led.stable = t
@@ -739,7 +745,8 @@ def on_top(led, t):
 
 @njit(cache=True)
 def on_rest(led, t, th):
-    """The shell is at rest for good and holds the block: "settles" at ``th`` (rad).
+    """The shell is at rest for good and holds the block: "settles" at ``th`` (rad), unless
+    the block has rotated (a lap decides the outcome for good).
 
     Parameters
     ----------
@@ -750,6 +757,8 @@ def on_rest(led, t, th):
     th : float
         Deflection angle theta, rad.
     """
+    if led.outcome == OutcomeKind.ROTATES:
+        return
     led.outcome = OutcomeKind.SETTLES
     led.settled = th
     led.stable = t

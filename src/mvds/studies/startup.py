@@ -652,8 +652,10 @@ def register(subparsers):
 
     p = subparsers.add_parser("startup", help=_HELP, description=_DESCRIPTION)
     _add_design_options(p)
-    p.add_argument("--speed", metavar="SPEED",
-                   help='final shell speed (default "120 rpm" = 4 pi rad/s)')
+    p.add_argument("--speed", "--surface-speed", dest="speed", metavar="SPEED",
+                   help='final shell speed (default "120 rpm" = 4 pi rad/s); with '
+                        "--drillstring the surface speed (--surface-speed, as for the other "
+                        "commands)")
     p.add_argument("--ramp-time", metavar="TIME", action="append",
                    help='linear ramp time from rest to --speed, e.g. "10 s" (repeatable; '
                         '"0 s": direct start; default 0 1 3 10 30 60 s)')
@@ -748,7 +750,8 @@ def run(args) -> int:
         print(json.dumps(summary, indent=2, allow_nan=False))
         return 0
     _print(plan, "from rest" if string is None else
-           f"of the top drive (shell in drill string {string.name!r}) from rest")
+           f"of the top drive (shell in drill string {string.name!r}) from rest",
+           shell_ramp=string is None)
     if dwell is not None:
         _print(dwell, f"after {dwell.dwell_speed * 30 / math.pi:.4g} r/min for "
                       f"{dwell.dwell_time:g} s")
@@ -757,13 +760,17 @@ def run(args) -> int:
     return 0
 
 
-def _print(plan: StartupPlan, how: str) -> None:
+def _print(plan: StartupPlan, how: str, shell_ramp: bool = True) -> None:
     s = plan.summary()
     print(f"mvds startup: linear ramps {how} to {plan.speed:.4g} rad/s "
           f"({plan.speed * 30 / math.pi:.4g} r/min), friction {plan.friction_law}, "
           f"tolerance {math.degrees(plan.tolerance):g} deg, settling {plan.settling_time:g} s")
+    # the ramp time that reaches T_s/J is the shell's; a top drive's ramp reaches the shell
+    # through the string's stick-slip, which sets the shell's acceleration by itself
+    hint = (f"a ramp shorter than {plan.breakaway_ramp_time:.3g} s slips at once"
+            if shell_ramp else "the shell's acceleration is the string's, not the ramp's")
     print(f"  break-away acceleration T_s/J {plan.breakaway_acceleration:.4g} rad/s^2 "
-          f"(a ramp shorter than {plan.breakaway_ramp_time:.3g} s slips at once)")
+          f"({hint})")
     mu, acc = plan.static_friction, plan.breakaway_by_friction
     if mu.size > 1 and acc is not None:
         dv = plan.speed - plan.dwell_speed

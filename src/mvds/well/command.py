@@ -150,6 +150,12 @@ def _print(s: dict, res, written) -> None:
           f"{s['east_at_td_m']:.1f})"
           + (f"; largest drift {s['max_lateral_drift_m']:.1f} m"
              if s["max_lateral_drift_m"] > s["lateral_drift_m"] + 0.05 else ""))
+    pts, td = s["balance_points_deg"], s["inclination_at_td_deg"]
+    if eq is not None and len(pts) > 1 and abs(td - eq) > 0.05:
+        near = min(pts, key=lambda x: abs(x - td))
+        print(f"  note: the well ends at {td:.3f} deg, not at the equilibrium: it passed it "
+              f"while its azimuth turned and came back to the balance point {near:.3f} deg "
+              f"(balance points of the curve: {', '.join(f'{x:.3f}' for x in pts)} deg)")
     print(f"  largest inclination {s['max_inclination_deg']:.3f} deg; largest dogleg "
           f"{s['max_dls_deg_per_30m']:.3f} deg/30 m")
     if s["beyond_curve"]:

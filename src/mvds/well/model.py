@@ -35,8 +35,8 @@ import numpy as np
 
 from ..errors import ParameterError
 
-__all__ = ["MAX_DEPTH", "MAX_STEPS", "WellPlan", "WellResult", "equilibrium", "integrate",
-           "minimum_curvature"]
+__all__ = ["MAX_DEPTH", "MAX_STEPS", "WellPlan", "WellResult", "balance_points", "equilibrium",
+           "integrate", "minimum_curvature"]
 
 #: Deepest well accepted, m (the deepest wells drilled are about 12 km).
 MAX_DEPTH = 20_000.0
@@ -169,21 +169,44 @@ def equilibrium(curve, plan: WellPlan):
     """
     if plan.formation_tendency == 0.0:
         return 0.0
+    points = balance_points(curve, plan)
+    return points[0] if points else None
+
+
+def balance_points(curve, plan: WellPlan) -> list[float]:
+    """Every stable balance point of Eq. (W4) on the curve, rad, ascending: where g(I) turns
+    from < 0 (the push builds the well) to >= 0 (the tool drops it), located as in
+    :func:`equilibrium` (whose I* is the first). Under a drill string's stick-slip the curve
+    can have several; a well that overshoots the first one while its azimuth turns comes
+    back to the nearest one above it.
+
+    Parameters
+    ----------
+    curve : mvds.well.curve.SteeringCurve
+    plan : WellPlan
+
+    Returns
+    -------
+    list of float
+        Empty when g < 0 over the whole curve; [0] when F = 0.
+    """
+    if plan.formation_tendency == 0.0:
+        return [0.0]
     g = balance(curve.inclination, curve.efficiency, curve.walk, plan)
-    ok = np.flatnonzero(g >= 0.0)
-    if ok.size == 0:
-        return None
-    k = int(ok[0])
-    if k == 0:
-        return float(curve.inclination[0])
+    up = [k for k in range(g.size) if g[k] >= 0.0 and (k == 0 or g[k - 1] < 0.0)]
+    if not up:
+        return []
     from scipy.optimize import brentq
 
     def g_at(inc):
         e, w = curve.at(inc)
         return float(balance(inc, e, w, plan))
 
-    a, b = float(curve.inclination[k - 1]), float(curve.inclination[k])
-    return float(brentq(g_at, a, b, xtol=1e-12)) if g[k] > 0 else b
+    out = []
+    for k in up:
+        a, b = float(curve.inclination[max(k - 1, 0)]), float(curve.inclination[k])
+        out.append(b if k == 0 or g[k] == 0 else float(brentq(g_at, a, b, xtol=1e-12)))
+    return out
 
 
 def balance(inc, e, w, plan: WellPlan):
@@ -338,6 +361,8 @@ class WellResult:
                             if self.plan.formation_tendency == 0 else
                             "none: the tool cannot hold the well" if eq is None else
                             "the correction balances the push (Eq. W4)"),
+            "balance_points_deg": [math.degrees(x) for x in balance_points(self.curve,
+                                                                            self.plan)],
             "inclination_at_td_deg": float(last["inclination_deg"]),
             "azimuth_at_td_deg": float(last["azimuth_deg"]),
             "max_inclination_deg": inc_max,
@@ -356,8 +381,10 @@ class WellResult:
         import xarray as xr
 
         sv = self.survey
-        ds = xr.Dataset({c: ("station", sv[c].to_numpy()) for c in sv.columns if c != "md_m"},
-                        coords={"md_m": ("station", sv["md_m"].to_numpy())})
+        ds = xr.Dataset({c: ("station", sv[c].to_numpy(), {"units": _unit_of(c)})
+                         for c in sv.columns if c != "md_m"},
+                        coords={"md_m": ("station", sv["md_m"].to_numpy(),
+                                         {"units": "m", "long_name": "measured depth"})})
         cds = self.curve.to_dataset()
         ds = ds.merge(cds.rename({v: f"steering_{v}" for v in cds.data_vars}))
         ds.attrs.update({k: (v if not isinstance(v, bool) else int(v))
@@ -369,6 +396,15 @@ class WellResult:
         if self.equilibrium is not None:
             ds.attrs["equilibrium_inclination_deg"] = math.degrees(self.equilibrium)
         return ds
+
+
+def _unit_of(column: str) -> str:
+    """The unit of a survey column, from its name's suffix (``dls_deg_per_30m``,
+    ``inclination_deg``, ``tvd_m``)."""
+    for suffix, unit in (("_deg_per_30m", "deg/(30 m)"), ("_deg", "deg"), ("_m", "m")):
+        if column.endswith(suffix):
+            return unit
+    return "1"
 
 
 def _tidy(v) -> float:
