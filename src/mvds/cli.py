@@ -220,8 +220,11 @@ def _print_simulation(res, d, design, operation, drive, friction, contact, solve
         print(f"  steering over the last {st['window_s']:.4g} s: efficiency "
               f"{st['efficiency']:.3f}, walk {st['walk']:.3f}, |s| {st['magnitude']:.3f}, "
               f"tool-face offset {st['toolface_offset_deg']:.1f} deg")
-    if math.isfinite(o.max_deflection):
+    if math.isfinite(o.max_deflection) and abs(o.max_deflection) < 2 * math.pi:
         print(f"  maximum deflection of the first swing {math.degrees(o.max_deflection):.3f} deg")
+    elif math.isfinite(o.max_deflection):  # it lapped before it first turned back
+        print(f"  first forward turning point at {math.degrees(o.max_deflection):.3f} deg, "
+              "after laps (theta is not wrapped)")
     print(f"  simulated {o.simulated_time:.3g} s in {o.n_steps} steps, {o.n_events} events, "
           f"{o.n_stick_phases} stick phases")
     for w in written:
@@ -454,13 +457,17 @@ def _cmd_map(args) -> int:
 
 def _write_map(ds, out, pm, kind: str, speed: float) -> list:
     """NetCDF, CSV and the figures of one map; returns the paths written."""
-    from . import plotting
+    from . import plotting, units
 
     save_netcdf(ds, out / f"{pm.stem}.nc")
     df = ds.to_dataframe()
     for var in ds.data_vars:  # every angle also in degrees
         if ds[var].attrs.get("units") == "rad" and var in df:
             df[f"{var}_deg"] = np.degrees(df[var])
+    for axis, unit in plotting.display_units(ds).items():  # a study's axes as they were given
+        df[f"{axis}_{unit.replace('/', '_per_')}"] = (
+            df.index.get_level_values(axis).to_numpy() * units.factor(ds[axis].attrs["units"],
+                                                                      unit))
     save_csv(df, out / f"{pm.stem}.csv")
     return [out / f"{pm.stem}.nc", out / f"{pm.stem}.csv",
             *plotting.map_outputs(kind, ds, out, pm.stem, pm.title, severity=pm.severity,

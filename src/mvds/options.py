@@ -321,8 +321,9 @@ def add_vibration_options(p: argparse.ArgumentParser) -> None:
     g.add_argument("--surface-speed", metavar="SPEED",
                    help='surface (top-drive) speed of --drillstring, e.g. "60 rpm"')
     g.add_argument("--string-duration", metavar="TIME",
-                   help='simulated time of the --drillstring run (default "80 s"); the '
-                        "platform's default horizon is that plus the settling time")
+                   help='simulated time of the --drillstring run (default "80 s"): the '
+                        "platform's default horizon, and its longest (after its run the "
+                        "string's speed is unknown)")
     m = p.add_argument_group("model")
     add_friction_option(m)
     m.add_argument("--contact", choices=["compliant", "rigid"], default="compliant",
@@ -332,7 +333,8 @@ def add_vibration_options(p: argparse.ArgumentParser) -> None:
     m.add_argument("--duration", metavar="TIME",
                    help='simulated time, the whole horizon from t = 0 (default: simulate '
                         '"300 s"; critical 300 s at constant input, 20 s under vibration; '
-                        'under --speed-file the file\'s duration plus those; critical/map: '
+                        'under --speed-file the file\'s duration plus those; under '
+                        '--drillstring the string\'s run, at most; critical/map: '
                         '"auto" = until decided, at most 200 s, periodic inputs)')
 
 
@@ -414,10 +416,13 @@ def _drillstring_term(args):
     from .drillstring.config import DrillString
     from .drillstring.run import parse_duration
     from .drillstring.term import DrillStringSpeed
-    from .parameters import Operation
 
     string = DrillString.from_toml(args.drillstring)
-    speed = Operation.parse_value("speed", args.surface_speed)[1]
+    from . import units
+    from .drillstring.config import check_surface_speed
+
+    speed = check_surface_speed(units.parse(args.surface_speed, "rad/s", "--surface-speed"),
+                                "--surface-speed")
     duration = parse_duration(args.string_duration, "--string-duration")
     try:
         return DrillStringSpeed(string, speed, duration)

@@ -773,6 +773,14 @@ def speed_map_figure(ds, path) -> list[pathlib.Path]:
     return [path]
 
 
+def display_units(ds) -> dict:
+    """{axis: unit shown to people} of a study map (its ``display_units`` attr; the axes
+    whose display unit differs from the stored SI one), {} for other maps."""
+    import json
+
+    return json.loads(ds.attrs.get("display_units", "{}") or "{}")
+
+
 def study_figure(ds, path) -> list[pathlib.Path]:
     """A study grid: line plot over one swept parameter, heat map over two (first two dims
     otherwise, the rest at their first value) of the quantity's figure variable (the map's
@@ -795,19 +803,28 @@ def study_figure(ds, path) -> list[pathlib.Path]:
     da = np.degrees(da) if da.attrs.get("units") == "rad" else da
     extra = {d: 0 for d in da.dims[2:]}
     da = da.isel(extra) if extra else da
+    shown = display_units(ds)
+
+    def axis(name):  # values and label in the unit the study gave them
+        unit = ds[name].attrs.get("units", "")
+        if name in shown:
+            from .units import factor
+
+            return ds[name].values * factor(unit, shown[name]), f"{name} ({shown[name]})"
+        return ds[name].values, f"{name} ({unit})"
+
     ax = _axes(None)
     if da.ndim == 1:
-        x = da.dims[0]
-        ax.plot(ds[x].values, da.values, "ko-")
-        ax.set_xlabel(f"{x} ({ds[x].attrs.get('units', '')})")
+        (xv, xl) = axis(da.dims[0])
+        ax.plot(xv, da.values, "ko-")
+        ax.set_xlabel(xl)
         ax.set_ylabel(label)
     else:
-        x, y = da.dims[:2]
-        m = ax.pcolormesh(ds[x].values, ds[y].values, da.values.T, shading="nearest",
-                          cmap="RdBu")
+        (xv, xl), (yv, yl) = axis(da.dims[0]), axis(da.dims[1])
+        m = ax.pcolormesh(xv, yv, da.values.T, shading="nearest", cmap="RdBu")
         ax.figure.colorbar(m, ax=ax, label=label)
-        ax.set_xlabel(f"{x} ({ds[x].attrs.get('units', '')})")
-        ax.set_ylabel(f"{y} ({ds[y].attrs.get('units', '')})")
+        ax.set_xlabel(xl)
+        ax.set_ylabel(yl)
     ax.set_title(f"study: {ds.attrs.get('study_file', '')}")
     ax.grid(alpha=0.3)
     path = pathlib.Path(path)

@@ -129,7 +129,18 @@ def study_run(path, design=None, **kw) -> MapRun:
     return MapRun(f"study:{path.stem}", tuple(names),
                   [(a[1], a[2], a[3].unit or "1", a[3].description) for a in axes],
                   _study_points(axes, common, base), base, speed,
-                  attrs={"study_file": str(path)}, quantity=quantity, **kw)
+                  attrs={"study_file": str(path), "display_units": _display_units(axes)},
+                  quantity=quantity, **kw)
+
+
+def _display_units(axes) -> str:
+    """JSON {axis: unit shown to people} of the axes whose display unit is not the SI one
+    (a surface speed swept in r/min is stored in rad/s): the study's CSV and figure show
+    them so."""
+    import json
+
+    return json.dumps({a[1]: a[3].display for a in axes
+                       if a[3].display and a[3].unit and a[3].display != a[3].unit})
 
 
 def _study_drive_table(data: dict, where: str, path):

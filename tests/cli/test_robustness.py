@@ -11,6 +11,7 @@ import io
 import json
 import math
 import os
+import pathlib
 import string
 
 import pytest
@@ -18,6 +19,9 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from mvds.cli import main
+
+#: The example drill string (absolute: the tests may run from anywhere).
+STRING = str(pathlib.Path(__file__).resolve().parents[2] / "examples" / "drillstring.toml")
 
 FAST = settings(max_examples=25, deadline=None, derandomize=True,
                 suppress_health_check=[HealthCheck.too_slow])
@@ -248,6 +252,16 @@ def test_output_folders(tmp_path):
     (["map", "torsional", "--study", "x.toml"], "only for 'mvds map study'"),
     (["map", "torsional", "--chunk", "0"], "--chunk 0"),
     (["map", "torsional", "--chunk", "3_2"], "--chunk: '3_2' is not an integer"),
+    (["drillstring", "--surface-speed=-60 rpm"],
+     "--surface-speed = -60 r/min is not allowed: must be > 0"),
+    (["critical", "--drillstring", STRING, "--surface-speed", "60"],
+     "--surface-speed: '60' has no unit"),
+    (["critical", "--drillstring", STRING, "--surface-speed", "60 rpm",
+      "--duration", "100 s"], "duration = 100 s is not allowed: the drill string's speed is "
+                              "simulated for 80"),
+    (["well", "--formation-tendency", "1 deg/30 m", "--tool-build", "3 deg/30 m",
+      "--drillstring", STRING, "--surface-speed", "60 rpm",
+      "--steering-window", "2 s"], "shorter than one stick-slip cycle of the drill string"),
     (["map", "torsional", "--workers", "-1"], "--workers: -1 is not allowed"),
     (["simulate", "--torsional-amplitude", "720 deg/s"], "--torsional-frequency is required"),
 ])

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import math
+import pathlib
 import pickle
 
 import numpy as np
@@ -500,3 +501,32 @@ def test_startup_of_a_platform_in_a_drill_string():
     assert (r.lower, r.upper) == (ref.lower, ref.upper)
     with pytest.raises(ParameterError, match="no dwell"):
         critical_startup(Design(), 60 * RPM, 5.0, dwell_speed=1.0, dwell_time=2.0, string=s)
+
+
+def test_a_study_shows_its_axes_in_the_units_it_gave(tmp_path, capsys):
+    """NetCDF in SI; the CSV adds the axes in the study's own units (r/min, kN) and the
+    figure's axes are labelled in them."""
+    import shutil
+
+    from mvds.cli import main
+    from mvds.plotting import display_units
+
+    shutil.copy(pathlib.Path(__file__).resolve().parents[2] / "examples" / "drillstring.toml",
+                tmp_path / "string.toml")
+    f = tmp_path / "study.toml"
+    f.write_text('[drive]\ndrillstring = "string.toml"\nsurface_speed = "60 rpm"\n'
+                 'string_duration = "10 s"\n[grid]\nsurface_speed = ["40 rpm", "90 rpm"]\n'
+                 'wob = ["80 kN"]\n')
+    out = tmp_path / "o"
+    assert main(["map", "study", "--study", str(f), "--out", str(out), "--json"]) == 0
+    capsys.readouterr()
+    import pandas as pd
+    import xarray as xr
+
+    df = pd.read_csv(out / "study_study.csv")
+    assert df["surface_speed_rpm"].tolist() == pytest.approx([40.0, 90.0])
+    assert df["weight_on_bit_kN"].tolist() == pytest.approx([80.0, 80.0])
+    assert df["surface_speed"].tolist() == pytest.approx([40 * RPM, 90 * RPM])
+    with xr.open_dataset(out / "study_study.nc") as ds:
+        assert display_units(ds) == {"surface_speed": "rpm", "weight_on_bit": "kN"}
+        assert ds["surface_speed"].attrs["units"] == "rad/s"

@@ -73,16 +73,14 @@ def string_settings(string, items):
 def load(args):
     """(DrillString, surface speed rad/s, duration s) of the ``--config``, ``--set``,
     ``--surface-speed`` and ``--duration`` options."""
-    from ..parameters import Operation
-    from .config import DrillString
+    from .. import units
+    from .config import DrillString, check_surface_speed
     from .run import parse_duration
 
     string = DrillString() if args.config is None else DrillString.from_toml(args.config)
     string = string_settings(string, args.set)
-    speed = Operation.parse_value("speed", args.surface_speed or "60 rpm")[1]
-    from .config import check_surface_speed
-
-    check_surface_speed(speed, "--surface-speed")
+    speed = check_surface_speed(units.parse(args.surface_speed or "60 rpm", "rad/s",
+                                            "--surface-speed"), "--surface-speed")
     return string, speed, parse_duration(args.duration, "--duration")
 
 

@@ -632,6 +632,8 @@ def check_surface_speed(speed: float, name: str = "surface speed") -> float:
     """
     if isinstance(speed, bool) or not isinstance(speed, int | float) \
             or not (math.isfinite(speed) and 0.0 < speed <= MAX_SPEED):
-        raise ParameterError(f"{name} = {speed!r} rad/s is not allowed: must be > 0 and <= "
+        shown = (f"{speed * 30 / math.pi:.6g} r/min" if isinstance(speed, int | float)
+                 and not isinstance(speed, bool) and math.isfinite(speed) else f"{speed!r}")
+        raise ParameterError(f"{name} = {shown} is not allowed: must be > 0 and <= "
                              f"{MAX_SPEED * 30 / math.pi:g} r/min")
     return float(speed)

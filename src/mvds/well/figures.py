@@ -86,9 +86,12 @@ def plot_steering(curve, ax=None):
                    cmap="viridis")
     ax.figure.colorbar(m, ax=ax, label="inclination (deg)", shrink=0.8)
     ax.set_rmax(1.0)
-    ax.set_theta_zero_location("N")
-    ax.set_theta_direction(-1)  # positive offsets toward the shell's (clockwise) sense
-    ax.set_title("steering curve s(I): angle = tool-face offset, radius = |s|")
+    # as simulate's steering.png: looking down the hole, the low side (theta = 0) at the
+    # bottom, positive offsets in the shell's (clockwise) sense
+    ax.set_theta_zero_location("S")
+    ax.set_theta_direction(-1)
+    ax.set_title("steering curve s(I), looking down the hole (low side at the bottom):\n"
+                 "angle = tool-face offset, radius = |s|", fontsize=10)
     return ax
 
 
