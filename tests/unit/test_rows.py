@@ -72,3 +72,32 @@ def test_batches_at_the_same_time_do_not_mix(rows):
         t.join()
     for k in range(4):
         np.testing.assert_array_equal(got[k], one[order[k]])
+
+
+def test_an_interrupted_batch_stops_its_helpers(rows, monkeypatch):
+    """Ctrl-C in the caller's share: the pool's threads finish the share they are in and take
+    no more (else the interpreter's exit would wait for the whole batch)."""
+    import time
+
+    P, S, SH, FN, _one = rows
+    main = threading.get_ident()
+    calls = []
+
+    def fake(P, S, SH, FN, buf, out, lo, hi):
+        if threading.get_ident() == main:
+            time.sleep(0.05)  # the helper has begun by now
+            raise KeyboardInterrupt
+        calls.append(lo)
+        time.sleep(0.2)
+
+    monkeypatch.setattr(kernel, "run_range", fake)
+    before = numba.get_num_threads()
+    numba.set_num_threads(2)
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            kernel.run_rows(P, S, SH, FN)
+        time.sleep(1.0)  # without the stop the helper would take 5 more shares by now
+    finally:
+        numba.set_num_threads(before)
+    shares = -(-len(P) // max(1, len(P) // (kernel.SHARES_PER_THREAD * 2)))
+    assert len(calls) <= 1 and shares > 6

@@ -628,7 +628,12 @@ def run_rows(P, S, SH, FN):
             run_range(P, S, SH, FN, buf, out, lo, min(lo + size, n))
 
     helpers = [_pool(workers - 1).submit(share) for _ in range(workers - 1)]
-    share()
+    try:
+        share()
+    except BaseException:  # Ctrl-C: the helpers stop after the share they are in
+        for _ in starts:
+            pass
+        raise
     for h in helpers:
         h.result()
     return out
