@@ -631,10 +631,9 @@ class Drive:
         if duration > limit * (1 + 1e-12):
             raise ParameterError(
                 f"{what} = {duration:g} s is not allowed: the drill string's speed is "
-                f"simulated for {limit:g} s only (holding its last sample after that would be "
-                f"no model of the string); give the string at least {duration:g} s "
-                "(--string-duration, string_duration) or a horizon of at most "
-                f"{limit:g} s")
+                f"simulated for {limit:g} s of it only (holding its last sample after that "
+                "would be no model of the string); lengthen the string's run "
+                f"(--string-duration, string_duration) or give a horizon of at most {limit:g} s")
 
     def floor(self) -> float:
         """A lower bound of the shell speed over all t >= 0, rad/s (sum of the terms')."""

@@ -324,6 +324,11 @@ def add_vibration_options(p: argparse.ArgumentParser) -> None:
                    help='simulated time of the --drillstring run (default "80 s"): the '
                         "platform's default horizon, and its longest (after its run the "
                         "string's speed is unknown)")
+    g.add_argument("--string-start", metavar="TIME",
+                   help="time of the --drillstring run at which the platform starts "
+                        '(default "0 s": both from rest; e.g. "40 s" for the steady '
+                        "stick-slip cycle without the start-up); the platform runs at most "
+                        "the rest of the string's run")
     m = p.add_argument_group("model")
     add_friction_option(m)
     m.add_argument("--contact", choices=["compliant", "rigid"], default="compliant",
@@ -406,7 +411,7 @@ def _drillstring_term(args):
     """The :class:`mvds.drillstring.term.DrillStringSpeed` of ``--drillstring``,
     ``--surface-speed`` and ``--string-duration``, or None."""
     if getattr(args, "drillstring", None) is None:
-        for flag in ("surface_speed", "string_duration"):
+        for flag in ("surface_speed", "string_duration", "string_start"):
             if getattr(args, flag, None) is not None:
                 raise CLIError(f"--{flag.replace('_', '-')} is only for --drillstring")
         return None
@@ -424,8 +429,10 @@ def _drillstring_term(args):
     speed = check_surface_speed(units.parse(args.surface_speed, "rad/s", "--surface-speed"),
                                 "--surface-speed")
     duration = parse_duration(args.string_duration, "--string-duration")
+    start = (0.0 if getattr(args, "string_start", None) is None
+             else units.parse(args.string_start, "s", "--string-start"))
     try:
-        return DrillStringSpeed(string, speed, duration)
+        return DrillStringSpeed(string, speed, duration, start)
     except ParameterError as exc:
         raise ParameterError(f"--drillstring: {exc}") from None
 

@@ -249,7 +249,7 @@ def test_no_run_outlasts_its_drill_string(paper):
     for run in (lambda: critical_deviation(drive=drive, horizon=6.5),
                 lambda: mvds.simulate(paper, mvds.Operation(deviation=0.1, speed=0.0),
                                       drive=drive, solver=mvds.SolverSettings(duration=7.0))):
-        with pytest.raises(ParameterError, match=r"simulated for 6\.0\d* s only"):
+        with pytest.raises(ParameterError, match=r"simulated for 6\.0\d* s of it only"):
             run()
     res = mvds.simulate(paper, mvds.Operation(deviation=0.1, speed=0.0), drive=drive,
                         solver=mvds.SolverSettings(duration=6.0), record=False)
@@ -530,3 +530,38 @@ def test_a_study_shows_its_axes_in_the_units_it_gave(tmp_path, capsys):
     with xr.open_dataset(out / "study_study.nc") as ds:
         assert display_units(ds) == {"surface_speed": "rpm", "weight_on_bit": "kN"}
         assert ds["surface_speed"].attrs["units"] == "rad/s"
+
+
+def test_the_platform_can_start_later_in_the_strings_run():
+    """``start``: the string's speed from then on, shifted to t = 0 (interpolated at the
+    start); the platform runs at most the rest of the string's run; plain data keep their
+    old form when it is 0."""
+    from mvds.drillstring.term import DrillStringSpeed
+    from mvds.drive import Drive
+
+    string = DrillString(cell_length=100.0)
+    base = DrillStringSpeed(string, 60 * RPM, 8.0)
+    late = DrillStringSpeed(string, 60 * RPM, 8.0, start=3.3)
+    full, shifted = base.as_profile(), late.as_profile()
+    tau = np.linspace(0.0, shifted.duration, 1001)
+    np.testing.assert_allclose(np.interp(tau, shifted.times, shifted.speeds),
+                               np.interp(tau + 3.3, full.times, full.speeds), atol=1e-9)
+    assert late.run_limit == pytest.approx(full.duration - 3.3)
+    assert "start" not in base.to_dict() and late.to_dict()["start"] == 3.3
+    assert Drive.from_dict(Drive((late,)).to_dict()) == Drive((late,))
+    assert late.with_value("surface_speed", 70 * RPM).start == 3.3
+    for bad in (-1.0, 8.0, math.nan):
+        with pytest.raises(ParameterError, match="string start"):
+            DrillStringSpeed(string, 60 * RPM, 8.0, start=bad)
+
+
+def test_a_drive_table_takes_the_string_start():
+    from mvds.studies.spec import drive_table
+
+    root = pathlib.Path(__file__).resolve().parents[2] / "examples"
+    d = drive_table({"drillstring": "drillstring.toml", "surface_speed": "60 rpm",
+                     "string_duration": "20 s", "string_start": "5 s"}, "[drive]", root)
+    assert d.shell[-1].start == 5.0 and d.run_limit == pytest.approx(15.0, abs=0.01)
+    with pytest.raises(ParameterError, match=r"\[drive\].*string start"):
+        drive_table({"drillstring": "drillstring.toml", "surface_speed": "60 rpm",
+                     "string_duration": "20 s", "string_start": "20 s"}, "[drive]", root)

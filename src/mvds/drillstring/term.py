@@ -24,7 +24,8 @@ from .run import DEFAULT_DURATION, check_duration
 
 __all__ = ["DrillStringSpeed", "profile_of"]
 
-_CACHE: dict[str, SpeedProfile] = {}
+_CACHE: dict[str, tuple] = {}
+_SHIFTED: dict[str, SpeedProfile] = {}
 _CACHE_SIZE = 32
 
 
@@ -98,7 +99,11 @@ class DrillStringSpeed(ShellTerm):
     surface_speed : float
         rad/s, > 0.
     duration : float
-        Simulated time of the string, s: the longest platform run it drives
+        Simulated time of the string, s.
+    start : float
+        Time of the string's run at which the platform's run starts, s (default 0: both
+        from rest; e.g. the second half of the run to see the steady stick-slip cycle
+        without the start-up). The platform runs at most ``duration - start``
         (:attr:`run_limit`).
     """
 
@@ -107,6 +112,7 @@ class DrillStringSpeed(ShellTerm):
     string: DrillString
     surface_speed: float
     duration: float = DEFAULT_DURATION
+    start: float = 0.0
 
     def __post_init__(self):
         if not isinstance(self.string, DrillString):
@@ -115,6 +121,12 @@ class DrillStringSpeed(ShellTerm):
         object.__setattr__(self, "duration", check_duration(self.duration,
                                                             "drill-string duration"))
         self.string.check_run(self.duration)
+        s = self.start
+        if isinstance(s, bool) or not isinstance(s, int | float) or not (
+                math.isfinite(s) and 0.0 <= s < self.duration):
+            raise ParameterError(f"string start = {s!r} s is not allowed: must be >= 0 and "
+                                 f"below the string's duration ({self.duration:g} s)")
+        object.__setattr__(self, "start", float(s))
 
     def __eq__(self, other):
         if type(other) is not type(self):
@@ -144,11 +156,11 @@ class DrillStringSpeed(ShellTerm):
             rad/s or N.
         """
         if name == "surface_speed":
-            return DrillStringSpeed(self.string, value, self.duration)
+            return DrillStringSpeed(self.string, value, self.duration, self.start)
         if name == "weight_on_bit":
             s = self.string
             return DrillStringSpeed(s.replace(bit=s.bit.replace(weight_on_bit=value)),
-                                    self.surface_speed, self.duration)
+                                    self.surface_speed, self.duration, self.start)
         return super().with_value(name, value)
 
     @property
@@ -164,8 +176,24 @@ class DrillStringSpeed(ShellTerm):
         return _run_of(self.string, self.surface_speed, self.duration)[1]
 
     def as_profile(self) -> SpeedProfile:
-        """The platform's speed (computed once per setting)."""
-        return profile_of(self.string, self.surface_speed, self.duration)
+        """The platform's speed (computed once per setting); from :attr:`start` on, shifted
+        to t = 0 (the first knot at the speed there, linearly interpolated)."""
+        prof = profile_of(self.string, self.surface_speed, self.duration)
+        if self.start == 0.0:
+            return prof
+        key = json.dumps([self.string.to_dict(), self.surface_speed, self.duration,
+                          self.start], sort_keys=True)
+        hit = _SHIFTED.get(key)
+        if hit is None:
+            t, w = prof.times, prof.speeds
+            keep = t > self.start
+            hit = SpeedProfile(np.concatenate([[0.0], t[keep] - self.start]),
+                               np.concatenate([[np.interp(self.start, t, w)], w[keep]]),
+                               f"{prof.source} from t = {self.start:g} s")
+            if len(_SHIFTED) >= _CACHE_SIZE:
+                _SHIFTED.pop(next(iter(_SHIFTED)))
+            _SHIFTED[key] = hit
+        return hit
 
     def add_to(self, parts) -> None:
         """Set the piecewise-linear part to the string's speed at the platform.
@@ -188,11 +216,14 @@ class DrillStringSpeed(ShellTerm):
 
     def label(self) -> str:
         return (f"drill string {self.string.name!r} at "
-                f"{self.surface_speed * 30 / math.pi:.4g} r/min")
+                f"{self.surface_speed * 30 / math.pi:.4g} r/min"
+                + (f" from t = {self.start:g} s of its run" if self.start else ""))
 
     def to_dict(self) -> dict[str, Any]:
+        # start only when set: the plain data (and the fingerprints of stores) of a drive
+        # from rest are those of before it existed
         return {"string": self.string.to_dict(), "surface_speed": self.surface_speed,
-                "duration": self.duration}
+                "duration": self.duration, **({"start": self.start} if self.start else {})}
 
     @classmethod
     def from_dict(cls, data):

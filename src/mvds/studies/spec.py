@@ -344,7 +344,7 @@ def speed_value(raw, where: str, key: str = "speed") -> float:
 
 #: Keys of a ``[drive]`` table (:func:`drive_table`).
 DRIVE_KEYS = ("speed", "speed_file", "drillstring", "surface_speed", "string_duration",
-              "torsional", "axial")
+              "string_start", "torsional", "axial")
 
 
 def drive_table(raw, where: str, base_dir=None):
@@ -352,7 +352,8 @@ def drive_table(raw, where: str, base_dir=None):
     in every spec file: ``speed`` (the constant term; default 0 with a ``speed_file``, else
     120 r/min), ``speed_file`` (a speed profile, ``time_s,rpm``, relative to the spec file),
     ``drillstring`` (a drill-string file, relative to the spec file, with ``surface_speed``
-    and optionally ``string_duration``: the string's speed at the platform,
+    and optionally ``string_duration`` and ``string_start`` (the time of the string's run
+    at which the platform starts): the string's speed at the platform,
     :class:`mvds.drillstring.term.DrillStringSpeed`, instead of a speed or a speed file),
     ``[[drive.torsional]]`` tables (any number of Eq. (33) terms: ``amplitude``,
     ``frequency``, ``phase``) and one ``[drive.axial]`` table (Eq. 35). The user guide shows
@@ -388,7 +389,8 @@ def drive_table(raw, where: str, base_dir=None):
             profile = SpeedProfile.from_csv(f)
         except ParameterError as exc:
             raise ParameterError(f"{where}: {exc}") from None
-    if "drillstring" in raw or "surface_speed" in raw or "string_duration" in raw:
+    if any(k in raw for k in ("drillstring", "surface_speed", "string_duration",
+                              "string_start")):
         profile = _drillstring(raw, where, base_dir, profile)
     default = 0.0 if profile is not None else SPEED_120_RPM
     speed = speed_value(raw["speed"], where) if "speed" in raw else default
@@ -428,8 +430,12 @@ def _drillstring(raw: dict, where: str, base_dir, profile):
     try:
         string = DrillString.from_toml(f)
         dur = parse_duration(raw.get("string_duration"), "string_duration")
+        from .. import units
+
+        start = (0.0 if raw.get("string_start") is None
+                 else units.parse(raw["string_start"], "s", "string_start"))
         return DrillStringSpeed(string, speed_value(raw["surface_speed"], where,
-                                                    "surface_speed"), dur)
+                                                    "surface_speed"), dur, start)
     except ParameterError as exc:
         raise ParameterError(f"{where}: {exc}") from None
 
