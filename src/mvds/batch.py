@@ -38,12 +38,16 @@ def _points_horizon(points, horizon):
     """(duration s, auto) of the runs of a search over ``points``: as
     :func:`mvds.search.resolve_horizon`, and by default under speed profiles the longest
     profile plus :data:`mvds.search.DEFAULT_HORIZON` (the settling time after it), at most
-    the shortest drill-string run (:attr:`mvds.drive.Drive.run_limit`)."""
+    the shortest drill-string run (:attr:`mvds.drive.Drive.run_limit`); a longer horizon is
+    refused here, before any work (:meth:`mvds.drive.Drive.check_run`)."""
     drives = [point_drive(pt, 0.0) for pt in points]
     vibrating = any(d.vibrating for d in drives)
     profiles = [d.profile.duration for d in drives if d.profile is not None]
-    return resolve_horizon(horizon, vibrating, max(profiles) if profiles else None,
-                           min((d.run_limit for d in drives), default=math.inf))
+    out = resolve_horizon(horizon, vibrating, max(profiles) if profiles else None,
+                          min((d.run_limit for d in drives), default=math.inf))
+    for d in drives:  # before any work: a map, a study or a design refuses it in one line
+        d.check_run(out[0], "horizon")
+    return out
 
 
 def _point_rows(design, speed, points, friction, contact, solver):

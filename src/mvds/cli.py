@@ -412,6 +412,11 @@ def _cmd_map(args) -> int:
         if args.study is None:
             raise CLIError("map study needs --study FILE (a TOML study file)")
         read_text(args.study, "study file")  # exists, is a file, readable, UTF-8
+        for flag, given in (("--speed", args.speed is not None), ("--quick", args.quick)):
+            if given:  # the study file holds its speed and its grid
+                raise CLIError(f"{flag} does not apply to 'mvds map study': the study file "
+                               "sets the speed ([operation] speed, or a [drive] table) and "
+                               "the grid ([grid])")
     elif args.study is not None:
         raise CLIError("--study is only for 'mvds map study'")
     if args.worst_phase and args.kind not in ("torsional", "coupled"):
@@ -745,7 +750,9 @@ def _add_map_parser(sub) -> None:
     _add_design_options(mp)
     mp.add_argument("--speed", metavar="SPEED", help='mean shell speed (default "120 rpm")')
     _add_friction_option(mp)
-    mp.add_argument("--duration", metavar="TIME", help='horizon per simulation (default 20 s)')
+    mp.add_argument("--duration", metavar="TIME",
+                    help="horizon per simulation (default 20 s; a study's speed file: its "
+                         "duration + 20 s; its drill string: the string's run, at most)")
     mp.add_argument("--tolerance", metavar="ANGLE", help='bracket width (default "0.005 deg")')
     mp.add_argument("--quick", action="store_true", help="coarse grid (same figures)")
     mp.add_argument("--worst-phase", action="store_true",

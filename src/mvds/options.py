@@ -467,9 +467,9 @@ def shell_speed(args, op, profile):
         return op.get("speed", DEFAULT_SPEED)
     what = "--speed-file" if getattr(profile, "kind", "") == "profile" else "--drillstring"
     if "speed" in op:
-        raise CLIError(f"{what} defines the shell speed by itself: drop --speed (or the "
-                       "operation speed of --config/--set), or add a constant with "
-                       "--speed-offset")
+        raise CLIError(f"{what} defines the shell speed by itself: drop --speed, the "
+                       "[operation] speed of --config or --set speed (a constant added to it "
+                       "is --speed-offset, given instead of them)")
     if args.speed_offset is None:
         return 0.0
     from .parameters import Operation

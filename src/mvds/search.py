@@ -381,7 +381,9 @@ def critical_deviation(design: Design | None = None, speed: float | None = None,
             lo = 1e-6
             if not rotates_many([lo])[0]:
                 raise ParameterError("the block does not rotate even in a vertical well "
-                                     "(is the shell turning?): no critical deviation angle")
+                                     f"within the {horizon:g} s horizon (is the shell turning? "
+                                     "is the horizon long enough to see it?): no critical "
+                                     "deviation angle")
     else:
         lo, hi = (float(b) for b in bracket)
         if not 0 <= lo < hi <= math.pi / 2:

@@ -643,6 +643,8 @@ class MapRun:
                 write(fn())
                 failures.pop(i, None)
                 return
+            except ParameterError:  # bad input fails the same way every time: say so at once
+                raise
             except Exception as exc:  # reported below, never dropped
                 failures[i] = f"{type(exc).__name__}: {exc}"
                 if k == retries:

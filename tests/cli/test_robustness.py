@@ -22,6 +22,7 @@ from mvds.cli import main
 
 #: The example drill string (absolute: the tests may run from anywhere).
 STRING = str(pathlib.Path(__file__).resolve().parents[2] / "examples" / "drillstring.toml")
+STUDY = pathlib.Path(STRING).with_name("drillstring_study.toml")
 
 FAST = settings(max_examples=25, deadline=None, derandomize=True,
                 suppress_health_check=[HealthCheck.too_slow])
@@ -252,6 +253,12 @@ def test_output_folders(tmp_path):
     (["map", "torsional", "--study", "x.toml"], "only for 'mvds map study'"),
     (["map", "torsional", "--chunk", "0"], "--chunk 0"),
     (["map", "torsional", "--chunk", "3_2"], "--chunk: '3_2' is not an integer"),
+    (["map", "study", "--study", str(STUDY), "--speed", "80 rpm"],
+     "--speed does not apply to 'mvds map study'"),
+    (["map", "study", "--study", str(STUDY), "--quick"],
+     "--quick does not apply to 'mvds map study'"),
+    (["map", "study", "--study", str(STUDY), "--duration", "70 s"],
+     "horizon = 70 s is not allowed: the drill string's speed is simulated for 60"),
     (["drillstring", "--surface-speed=-60 rpm"],
      "--surface-speed = -60 r/min is not allowed: must be > 0"),
     (["critical", "--drillstring", STRING, "--surface-speed", "60"],
@@ -505,3 +512,14 @@ def test_a_search_option_is_named_once(argv, start):
 def test_the_ratio_example_is_a_ratio():
     line = assert_refused(["analyze", "--set", "mu_s/mu_d=1.2 mm"])
     assert "e.g. '1.25'" in line
+
+
+def test_a_design_horizon_past_its_drill_string_is_refused_before_any_work(tmp_path):
+    import shutil
+
+    shutil.copy(STRING, tmp_path / "drillstring.toml")
+    spec = pathlib.Path(STRING).with_name("design_drives.toml").read_text()
+    f = tmp_path / "d.toml"
+    f.write_text(spec + '\n[search]\nhorizon = "60 s"\n')
+    line = assert_refused(["design", "--spec", str(f), "--quick"])
+    assert "[search] / [[drive]] 2: horizon = 60 s is not allowed" in line

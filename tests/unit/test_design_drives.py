@@ -77,3 +77,22 @@ def test_design_over_a_vibration_case_and_a_drill_string(tmp_path):
                              horizon=res.spec.search.horizon if d.vibrating else None)
     assert res.best["worst_critical_deviation"] == pytest.approx(ref.critical_deviation,
                                                                  abs=1e-12)
+    # a drill-string worst case: best_design.toml names the drive instead of a constant
+    # speed (which would clash with --drillstring), and the analytic speed is its mean
+    if d.profile is not None:
+        text = res.design_toml()
+        assert "\n[operation]" not in text and "drill string" in text
+        assert res.worst_speed() == pytest.approx(d.shell[-1].surface_speed)
+
+
+def test_a_drill_strings_mean_is_its_surface_speed():
+    """Not its last sample, a point of the stick-slip (18 r/min at the end of a 40 s run at
+    60 r/min): the analytic checks, the warm start and the verification map's speed."""
+    from mvds.drillstring import DrillString
+    from mvds.drillstring.term import DrillStringSpeed
+    from mvds.drive import Drive
+
+    rpm = math.pi / 30
+    term = DrillStringSpeed(DrillString(cell_length=100.0), 60 * rpm, 12.0)
+    assert Drive((term,)).final_mean() == pytest.approx(60 * rpm)
+    assert term.as_profile().final_mean() != pytest.approx(60 * rpm, rel=1e-3)

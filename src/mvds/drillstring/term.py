@@ -212,7 +212,10 @@ class DrillStringSpeed(ShellTerm):
         return self.as_profile().floor()
 
     def final_mean(self) -> float:
-        return self.as_profile().final_mean()
+        """The string's mean speed, rad/s: the surface speed (what the bit turns at on
+        average in steady state; no run goes past the string's, and its last sample is a
+        point of the stick-slip, e.g. 18 r/min mid-cycle at 60 r/min)."""
+        return float(self.surface_speed)
 
     def label(self) -> str:
         return (f"drill string {self.string.name!r} at "

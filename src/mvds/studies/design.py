@@ -370,6 +370,12 @@ class DesignSpec:
             raise ParameterError(f"{where} [objective]: minimize = {objective!r} is not "
                                  "allowed: use " + " or ".join(repr(o) for o in OBJECTIVES))
         search = _search_settings(specmod.table(data, "search", where), f"{where} [search]")
+        if search.horizon is not None:  # a drill string's run bounds every run it drives
+            for k, d in enumerate(drives):
+                try:
+                    d.check_run(search.horizon, "horizon")
+                except ParameterError as exc:
+                    raise ParameterError(f"{where} [search] / [[drive]] {k + 1}: {exc}") from None
         if search.model != "simulation" and any(d.vibrating for d in drives):
             raise ParameterError(f"{where} [search]: model = {search.model!r} has no vibration "
                                  "or speed profile; a [[drive]] with them needs "
@@ -420,8 +426,9 @@ class DesignSpec:
     @property
     def analytic_speeds(self) -> tuple:
         """Speeds of the analytic checks and warm start, rad/s: :attr:`speeds`, or with
-        ``[[drive]]`` cases each drive's mean speed after its end (its constant speed
-        plus the profile's last value; 120 r/min where that is not > 0)."""
+        ``[[drive]]`` cases each drive's mean speed (:meth:`mvds.Drive.final_mean`: its
+        constant speed plus a speed file's last value or a drill string's surface speed;
+        120 r/min where that is not > 0)."""
         if not self.drives:
             return self.speeds
         from ..presets import SPEED_120_RPM
@@ -984,8 +991,10 @@ class DesignResult:
                     f"{r['value']:.4g} {r['unit']} ({w.get('worst_case')})"
                     for r in w.get("requirements", []) if not r["met"]]
         if b["worst_critical_deviation"] >= math.pi / 2:
-            out.append("the best design has no critical deviation angle at its worst case (it "
-                       "rotates at every deviation up to 90 deg): counted as 90 deg")
+            out.append("the best design has no critical deviation angle at its worst case "
+                       "(no change from rotating to holding in the searched range: it rotates "
+                       "at every deviation up to 90 deg, or at none, e.g. within a horizon too "
+                       "short for a lap; mvds critical says which): counted as 90 deg")
         return out
 
     def plot(self, ax=None):
@@ -1009,7 +1018,8 @@ class DesignResult:
         -------
         str
             TOML: ``[design]`` with every field in display units (uncertain fields at their
-            worst-case values) and ``[operation]`` with the worst-case speed.
+            worst-case values) and ``[operation]`` with the worst-case speed (not when the
+            worst case is a speed file or a drill string: a comment names it instead).
         """
         from ..units import factor
 
@@ -1023,15 +1033,24 @@ class DesignResult:
                 lines.append(f"{s.name} = {v!r}")
             else:
                 lines.append(f'{s.name} = "{v * factor(s.unit, s.display):.12g} {s.display}"')
+        wc = self.best["worst_case"]
+        if self.spec.drives and not wc["speed_rad_s"] > 0:  # a speed file or drill string
+            drive = self.spec.drives[wc["case_index"]]
+            lines += ["", "# The worst case is a drive without a constant speed "
+                      f"({drive.label()}):",
+                      "# give it to the next command again (--speed-file, or --drillstring with",
+                      "# --surface-speed); a constant [operation] speed would clash with it.",
+                      ""]
+            return "\n".join(lines)
         w = self.worst_speed()
         lines += ["", "[operation]", f'speed = "{w:.12g} rad/s"', ""]
         return "\n".join(lines)
 
     def worst_speed(self) -> float:
         """The constant speed of the worst case, rad/s; for a ``[[drive]]`` case without one
-        (a speed file, a drill string) its mean speed after its end
-        (:attr:`DesignSpec.analytic_speeds`): the speed of best_design.toml and of the
-        verification map."""
+        its mean (:attr:`DesignSpec.analytic_speeds`: a speed file's last speed, a drill
+        string's surface speed): the speed of best_design.toml and of the verification
+        map."""
         wc = self.best["worst_case"]
         if wc["speed_rad_s"] > 0 or not self.spec.drives:
             return wc["speed_rad_s"]
