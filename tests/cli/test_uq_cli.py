@@ -203,6 +203,7 @@ def test_simulated_uncertainty_under_vibration(capsys):
     assert cap.err.startswith("mvds uncertainty: 16 searches of critical_deviation")
     s = _strict_json(cap.out)
     assert s["simulations"] > 16 and s["conditions"]["torsional"] is not None
+    assert s["drive"] == "120 r/min + torsional 720 deg/s, 18 rad/s"  # the condition in words
     # vibration lowers the critical angle (Fig. 11) below the analytic 5.4 .. 8.6 deg band
     assert s["mean_deg"] < 7.0 and math.isfinite(s["quantiles_deg"]["0.5"])
 

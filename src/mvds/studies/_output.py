@@ -439,12 +439,13 @@ def search_info(ev, cond: Conditions) -> dict:
     Returns
     -------
     dict
+        ``drive`` (the operating condition in words, :meth:`mvds.Drive.label`),
         ``horizon_s``, ``search_tolerance_deg``, ``nonmonotonic``, ``searches_reused``
         (taken from the store of an earlier run by ``--resume``).
     """
     if ev.quantity != "critical_deviation":
         return {}
-    return {"horizon_s": ev.extra.get("horizon_s"),
+    return {"drive": cond.effective_drive().label(), "horizon_s": ev.extra.get("horizon_s"),
             "search_tolerance_deg": math.degrees(cond.tolerance),
             "nonmonotonic": int(np.count_nonzero(ev.nonmonotonic)),
             "searches_reused": int(ev.extra.get("points_reused", 0))}
@@ -453,6 +454,8 @@ def search_info(ev, cond: Conditions) -> dict:
 def print_search(summary: dict) -> None:
     """The text line of :func:`search_info` (nothing for analytic quantities)."""
     if "horizon_s" in summary:
+        if summary.get("drive"):
+            print(f"  operating condition: {summary['drive']}")
         print(f"  simulated: horizon {summary['horizon_s']:g} s per run, bisection tolerance "
               f"{summary['search_tolerance_deg']:g} deg, {summary['nonmonotonic']} searches "
               "not monotonic in the deviation")
