@@ -969,11 +969,14 @@ class DesignResult:
         out += [f"case {r}: check that the case is meant at that speed"
                 for r in self.spec.reversing_cases()]
         if any(case_phases(self.spec, drive) is not None for drive in _case_drives(self.spec)):
+            phased = self.best["worst_case"].get("torsional_phase") is not None
             out.append(f"the torsional phase C of each case is an uncertain input: every "
                        f"candidate is screened at {self.spec.search.phase_points} phases per "
-                       "cycle and the best design's worst phase is refined; the worst case "
-                       "is at that phase ([search] torsional_phase = \"fixed\": the case's "
-                       "own)")
+                       "cycle and "
+                       + ("the best design's worst phase is refined; the worst case is at "
+                          "that phase" if phased else "the worst case has no torsional term "
+                          "(no phase to refine)")
+                       + " ([search] torsional_phase = \"fixed\": the case's own)")
         reused = self.optimizer.get("searches_reused", 0)
         if reused:
             out.append(f"resumed: {reused} searches were taken from the store of the earlier "
