@@ -167,3 +167,27 @@ def test_breakaway_acceleration_over_the_static_friction_range():
     rows = plan.summary()["breakaway_by_static_friction"]
     assert [r["static_friction"] for r in rows] == pytest.approx([0.09, 0.105, 0.12])
     assert rows[0]["ramp_time_s"] == pytest.approx(W / acc[0])
+
+
+def test_the_break_away_ramp_is_drawn_only_for_the_shells_own_ramp():
+    """Under a drill string the ramps are the top drive's; the shell's acceleration is the
+    string's, so T_s/J's ramp time is not drawn (and the title names the string)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from mvds.studies.startup import StartupPlan, plot_startup
+
+    def plan(name):
+        t = np.array([0.0, 5.0])
+        c = np.radians([6.0, 6.5])
+        return StartupPlan(4 * np.pi, 7.9, t, c, c[:, None], np.array([0.12]), 5.0, c[1],
+                           "listed", ((0.0, c[0]), (5.0, c[1])), drill_string=name)
+
+    for name, drawn in (("", True), ("3000 m string", False)):
+        ax = plot_startup(plan(name))
+        labels = [ln.get_label() for ln in ax.lines]
+        assert any(lb.startswith("break-away ramp") for lb in labels) == drawn
+        assert ("3000 m string" in ax.get_title()) == (not drawn)
+        plt.close(ax.figure)

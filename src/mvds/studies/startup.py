@@ -288,6 +288,9 @@ class StartupPlan:
         Remarks for the reader (printed by the CLI).
     breakaway_by_friction : numpy.ndarray, optional
         T_s / J for each mu_s of ``static_friction``, rad/s^2.
+    drill_string : str
+        The drill string's name when the ramps are its top drive's ("" otherwise: the
+        shell's own; only then is the break-away ramp drawn).
     """
 
     speed: float
@@ -309,6 +312,7 @@ class StartupPlan:
     nonmonotonic: np.ndarray | None = None
     notes: tuple = field(default_factory=tuple)
     breakaway_by_friction: np.ndarray | None = None
+    drill_string: str = ""
 
     @property
     def no_solution(self) -> np.ndarray:
@@ -462,10 +466,14 @@ def plot_startup(plan: StartupPlan, ax=None):
         ax.plot([plan.recommended_ramp_time], [math.degrees(plan.recommended_critical)], "*",
                 ms=14, color="C3", label=f"recommended {plan.recommended_ramp_time:.2f} s: "
                 f"{math.degrees(plan.recommended_critical):.3f} deg")
-    ax.axvline(plan.breakaway_ramp_time, ls="--", color="0.4", lw=1,
-               label=f"break-away ramp (T_s/J = {plan.breakaway_acceleration:.3g} rad/s$^2$)")
+    if not plan.drill_string:  # a top drive's ramp reaches the shell through the string
+        ax.axvline(plan.breakaway_ramp_time, ls="--", color="0.4", lw=1,
+                   label=f"break-away ramp (T_s/J = {plan.breakaway_acceleration:.3g} "
+                         "rad/s$^2$)")
     dwell = (f", after {plan.dwell_speed * 30 / math.pi:.3g} r/min for {plan.dwell_time:g} s"
              if plan.dwell_time > 0 else " from rest")
+    if plan.drill_string:
+        dwell += f" (top drive of drill string {plan.drill_string!r})"
     worst = (f", worst case mu_s {plan.static_friction.min():.3g}-"
              f"{plan.static_friction.max():.3g}" if plan.static_friction.size > 1 else
              f", mu_s {plan.static_friction[0]:.3g}")
@@ -620,7 +628,7 @@ def plan_startup(design: Design | None = None, speed: float = SPEED_120_RPM,
                        float(dwell_time), float(tolerance), float(settling_time), friction.law,
                        count[0], nonmono, tuple(notes),
                        np.array([breakaway_acceleration(design.replace(valve_static_friction=m))
-                                 for m in mus]))
+                                 for m in mus]), "" if string is None else string.name)
 
 
 # ----------------------------------------------------------------------------- command line
