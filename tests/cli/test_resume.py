@@ -230,3 +230,24 @@ def test_kill_9_then_resume_equals_an_uninterrupted_study(tmp_path, command):
         out = tmp_path / f"random{k}"
         again = _kill_at(cmd, out, rng.uniform(0.1, 0.95) * wall)
         _compare(again, ref, out, tmp_path / "full", [nc])
+
+
+def test_resume_into_another_studys_searches_is_refused(tmp_path, capsys):
+    """The same command continues (the batches are reused); another spec, or another
+    option, is refused in one line before any work, naming what differs."""
+    spec = _spec(tmp_path, SIMULATED)
+    out = str(tmp_path / "o")
+    args = ["uncertainty", "--spec", spec, "--samples", "8", "--replicates", "2",
+            "--out", out, "--json"]
+    assert main(args) == 0
+    capsys.readouterr()
+    assert (pathlib.Path(out) / "searches" / "study.json").is_file()
+    assert main([*args, "--resume", "--workers", "0"]) == 0  # how it runs is not the study
+    assert json.loads(capsys.readouterr().out)["searches_reused"] == 8
+    other = _spec(tmp_path, SIMULATED.replace("0.10", "0.11"), "other.toml")
+    assert main([*args[:2], other, *args[3:], "--resume"]) == 2
+    cap = capsys.readouterr()
+    _one_error(cap, "holds the searches of another study (spec differ)")
+    assert cap.out == ""
+    assert main([*args[:4], "16", *args[5:], "--resume"]) == 2
+    _one_error(capsys.readouterr(), "(samples differ)")

@@ -57,7 +57,7 @@ from ..parameters import (
 )
 from . import spec as specmod
 from .evaluate import Conditions, evaluate
-from .store import SearchStore
+from .store import SearchStore, study_identity
 
 __all__ = [
     "OBJECTIVES",
@@ -1854,7 +1854,8 @@ def run(args) -> int:
 
         output_dir(args.out, "--out")
     store = SearchStore.for_output(args.out, args.resume, "critical_deviation"
-                                   if spec.search.model == "simulation" else spec.search.model)
+                                   if spec.search.model == "simulation" else spec.search.model,
+                                   study_identity(args))
     if spec.search.model != "simulation" and (args.workers or args.scheduler) \
             and spec.well is None:
         raise ParameterError(f"--workers/--scheduler run simulations; [search] model = "

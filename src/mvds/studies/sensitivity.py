@@ -42,7 +42,7 @@ from ..parameters import Design, ParameterError, RangeWarning, is_static_ratio
 from . import _output as uo
 from . import spec as sp
 from .evaluate import QUANTITIES, Conditions, evaluate
-from .store import SearchStore
+from .store import SearchStore, study_identity
 
 __all__ = ["METHODS", "NAN_POLICIES", "SensitivityResult", "add_parser", "load_spec",
            "plot_indices", "run", "sensitivity"]
@@ -680,7 +680,7 @@ def run(args) -> int:
         from ..files import output_dir
 
         output_dir(args.out, "--out")
-    store = SearchStore.for_output(args.out, args.resume, quantity)
+    store = SearchStore.for_output(args.out, args.resume, quantity, study_identity(args))
     uo.check_sets_not_varied(args.set, ranges, "[ranges]")
     base, ratio = uo.base_design_and_ratio(args.config, args.set)
     sp.check_corners(base, ranges, f"spec file {str(args.spec)!r} [ranges]", ratio)

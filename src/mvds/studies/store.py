@@ -21,6 +21,7 @@ nothing); remove the folder to reclaim the space.
 
 from __future__ import annotations
 
+import json
 import os
 import pathlib
 import shutil
@@ -28,10 +29,50 @@ import shutil
 from ..errors import RunError
 from ..parameters import ParameterError
 
-__all__ = ["FOLDER", "SearchStore"]
+__all__ = ["FOLDER", "STUDY_FILE", "SearchStore", "study_identity"]
 
 #: The sub-folder of ``--out`` that holds a study's search stores.
 FOLDER = "searches"
+#: The study a folder of searches belongs to (:func:`study_identity`).
+STUDY_FILE = "study.json"
+#: Options that do not change a study's results (where and how it runs, how it reports).
+_NOT_THE_STUDY = frozenset({"out", "resume", "workers", "scheduler", "json", "func", "chunk",
+                            "progress", "max_evaluations"})
+
+
+def study_identity(args) -> dict:
+    """What identifies a study command's run: the command, the SHA-256 of its spec file and
+    of its --config file, and its other options (not where or how it runs).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command line.
+
+    Returns
+    -------
+    dict
+        JSON-ready.
+    """
+    import hashlib
+
+    out = {"command": getattr(args, "command", None)}
+    for key in ("spec", "config"):
+        f = getattr(args, key, None)
+        if f is not None:
+            try:
+                out[key] = hashlib.sha256(pathlib.Path(f).read_bytes()).hexdigest()
+            except OSError:
+                out[key] = str(f)
+    for key, value in sorted(vars(args).items()):
+        if key in _NOT_THE_STUDY or key in out or key == "command":
+            continue
+        try:
+            json.dumps(value)
+        except (TypeError, ValueError):
+            continue
+        out[key] = value
+    return out
 
 
 class SearchStore:
@@ -54,12 +95,14 @@ class SearchStore:
 
     def __init__(self, root):
         self.root = pathlib.Path(os.fspath(root))
+        self.study = None
         self.reused = 0
         self.computed = 0
         self.batches = 0
 
     @classmethod
-    def for_output(cls, out, resume: bool, quantity: str = "critical_deviation"):
+    def for_output(cls, out, resume: bool, quantity: str = "critical_deviation",
+                   study: dict | None = None):
         """The store of a study command's ``--out DIR`` (``DIR/searches``), checked before
         any work.
 
@@ -72,6 +115,11 @@ class SearchStore:
         quantity : str
             The study's output quantity; only the simulated ``critical_deviation`` stores
             its searches.
+        study : dict, optional
+            What identifies the study (:func:`study_identity`: the command, its spec file's
+            digest and its options), kept in ``DIR/searches/study.json``: ``--resume`` into
+            the searches of another study is refused (its batch stores could not mix up the
+            numbers, but its outputs would be overwritten).
 
         Returns
         -------
@@ -103,7 +151,29 @@ class SearchStore:
             raise ParameterError(f"--out {str(out)!r} holds the searches of an earlier run "
                                  f"({str(root)!r}): use --resume to continue it, or choose "
                                  "another folder")
-        return cls(root)
+        store = cls(root)
+        store.study = study
+        if resume and study is not None:
+            store._check_study(out)
+        return store
+
+    def _check_study(self, out) -> None:
+        """Refuse ``--resume`` into the searches of another study (``study.json``)."""
+        f = self.root / STUDY_FILE
+        if not f.is_file():
+            return  # an earlier run killed before its first batch, or an older mvds
+        try:
+            kept = json.loads(f.read_text())
+        except (OSError, ValueError):
+            return
+        if not isinstance(kept, dict):
+            return
+        diff = sorted(k for k in set(kept) | set(self.study)
+                      if kept.get(k) != self.study.get(k))
+        if diff:
+            raise ParameterError(f"--resume: --out {str(out)!r} holds the searches of another "
+                                 f"study ({', '.join(diff)} differ); run the same command to "
+                                 "continue it, or choose another --out")
 
     def path(self, run) -> pathlib.Path:
         """The store of one batch.
@@ -138,6 +208,10 @@ class SearchStore:
         path = self.path(run)
         self._clear_unfinished(path, run)
         self.root.mkdir(parents=True, exist_ok=True)
+        if getattr(self, "study", None) is not None and not (self.root / STUDY_FILE).exists():
+            from ..files import save_text
+
+            save_text(self.root / STUDY_FILE, json.dumps(self.study, indent=1, sort_keys=True))
         ds = run.run(store=path, resume=True, **kw)
         reused = int(ds.attrs.get("points_reused", 0))
         self.reused += reused

@@ -36,7 +36,7 @@ from ..parameters import Design, ParameterError, is_static_ratio, static_ratio_c
 from . import _output as uo
 from . import spec as sp
 from .evaluate import QUANTITIES, Conditions, evaluate
-from .store import SearchStore
+from .store import SearchStore, study_identity
 
 __all__ = ["DISTRIBUTIONS", "SAMPLERS", "Distribution", "UncertaintyResult", "add_parser",
            "load_spec", "plot_convergence", "plot_distribution", "run", "uncertainty"]
@@ -791,7 +791,7 @@ def run(args) -> int:
         from ..files import output_dir
 
         output_dir(args.out, "--out")
-    store = SearchStore.for_output(args.out, args.resume, quantity)
+    store = SearchStore.for_output(args.out, args.resume, quantity, study_identity(args))
     uo.check_sets_not_varied(args.set, dists, "[distributions]")
     base, ratio = uo.base_design_and_ratio(args.config, args.set)
     n = DEFAULT_SAMPLES if args.samples is None else args.samples
