@@ -401,7 +401,9 @@ class MapRun:
                         return f"{key}.{k} = {old.get(k)!r} there, {val[k]!r} in this run"
             elif old != val:
                 if key == "grid":
-                    return "the grid points differ (same number of points)"
+                    return ("the grid points differ (same number of points: a value of the "
+                            "grid, or a point's design or drive, e.g. an edited drill-string "
+                            "file)")
                 return f"{key} = {old!r} there, {val!r} in this run"
         return "the settings differ"
 
