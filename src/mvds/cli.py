@@ -274,6 +274,7 @@ def _cmd_critical(args) -> int:
     d["friction"] = friction.law
     d["friction_parameters"] = friction.law_parameters()
     d["speed_profile"] = None if profile is None else profile.describe(speed)
+    d["drive"] = drive.label()  # the operating condition in words (speed_rad_s is its constant)
     from . import analytic
 
     slip_c = (float(analytic.slip_damping(design, speed, friction))

@@ -34,6 +34,7 @@ def test_speed_file_alone_equals_the_profile_object(ramp_file, capsys):
                                                         abs=1e-9)
     assert d["horizon_s"] == pytest.approx(10.0 + DEFAULT_HORIZON)
     assert d["speed_rad_s"] == 0.0
+    assert d["drive"] == f"speed profile {ramp_file}"  # what drives the shell, in words
     pr = d["speed_profile"]
     assert pr["source"] == str(ramp_file) and pr["points"] == 2
     assert pr["duration_s"] == 10.0
