@@ -334,16 +334,13 @@ def _print_closed_form(design, drive) -> None:
     string its mean, the surface speed (its last sample is a point of the stick-slip)."""
     from . import analytic
 
-    speed, profile = drive.speed, drive.profile
-    string = next((t for t in drive.shell if t.kind == "drillstring"), None)
-    if string is not None:
-        final = speed + string.surface_speed
+    final = drive.final_mean()  # a drill string's: its surface speed (ShellTerm.final_mean)
+    if any(t.kind == "drillstring" for t in drive.shell):
         at = (f" at the string's mean speed, the surface speed {final * 30 / math.pi:.4g} "
               "r/min, constant")
     else:
-        final = speed if profile is None else speed + float(profile.speeds[-1])
-        at = "" if profile is None else (f" at the final {final * 30 / math.pi:.4g} r/min, "
-                                         "constant")
+        at = "" if drive.profile is None else (f" at the final {final * 30 / math.pi:.4g} "
+                                               "r/min, constant")
     a0 = math.degrees(analytic.alpha_crit(design, final))
     a1 = math.degrees(analytic.alpha_crit(design, final, stiction=True))
     print(f"  analytic (no damping{at}): alpha_crit {a0:.4f} deg, with stiction {a1:.4f} deg")

@@ -640,7 +640,8 @@ class Drive:
         return float(sum(t.floor() for t in self.shell))
 
     def final_mean(self) -> float:
-        """Mean shell speed after :attr:`duration`, rad/s."""
+        """Mean shell speed after :attr:`duration`, rad/s (a drill string's: its surface
+        speed, as no run goes past it)."""
         return float(sum(t.final_mean() for t in self.shell))
 
     def shell_frequencies(self) -> tuple[float, ...] | None:

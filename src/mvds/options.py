@@ -418,19 +418,16 @@ def _drillstring_term(args):
     if args.surface_speed is None:
         raise CLIError("--drillstring needs --surface-speed (the top drive's speed, e.g. "
                        '"60 rpm")')
-    from .drillstring.config import DrillString
-    from .drillstring.run import parse_duration
+    from . import units
+    from .drillstring.config import DrillString, check_surface_speed
+    from .drillstring.run import parse_duration, parse_start
     from .drillstring.term import DrillStringSpeed
 
     string = DrillString.from_toml(args.drillstring)
-    from . import units
-    from .drillstring.config import check_surface_speed
-
     speed = check_surface_speed(units.parse(args.surface_speed, "rad/s", "--surface-speed"),
                                 "--surface-speed")
     duration = parse_duration(args.string_duration, "--string-duration")
-    start = (0.0 if getattr(args, "string_start", None) is None
-             else units.parse(args.string_start, "s", "--string-start"))
+    start = parse_start(getattr(args, "string_start", None), "--string-start")
     try:
         return DrillStringSpeed(string, speed, duration, start)
     except ParameterError as exc:

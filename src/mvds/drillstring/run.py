@@ -17,8 +17,8 @@ import numpy as np
 from ..errors import ParameterError
 from .config import DrillString, check_surface_speed
 
-__all__ = ["StringRun", "dominant_period", "parse_duration", "simulate", "stick_onsets",
-           "stick_slip_threshold"]
+__all__ = ["StringRun", "dominant_period", "parse_duration", "parse_start", "simulate",
+           "stick_onsets", "stick_slip_threshold"]
 
 #: Longest simulated time of a string run, s.
 MAX_STRING_DURATION = 3600.0
@@ -45,6 +45,28 @@ def check_duration(duration, name: str = "duration") -> float:
         raise ParameterError(f"{name} = {duration!r} s is not allowed: must be > 0 and <= "
                              f"{MAX_STRING_DURATION:g} s")
     return float(duration)
+
+
+def parse_start(text, name: str = "string start") -> float:
+    """The time of a string's run at which the platform starts, typed with its unit
+    (``"40 s"``); None gives 0 (from rest). Its range is the term's to check
+    (:class:`mvds.drillstring.term.DrillStringSpeed`: below the string's duration).
+
+    Parameters
+    ----------
+    text : str or None
+        The time.
+    name : str
+        The option or key it came from, for the message.
+    """
+    from .. import units
+
+    if text is None:
+        return 0.0
+    try:
+        return units.parse(text, "s", name)
+    except units.UnitError as exc:
+        raise ParameterError(str(exc)) from None
 
 
 def parse_duration(text, name: str = "duration") -> float:

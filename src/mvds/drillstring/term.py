@@ -25,7 +25,6 @@ from .run import DEFAULT_DURATION, check_duration
 __all__ = ["DrillStringSpeed", "profile_of"]
 
 _CACHE: dict[str, tuple] = {}
-_SHIFTED: dict[str, SpeedProfile] = {}
 _CACHE_SIZE = 32
 
 
@@ -58,32 +57,42 @@ def profile_of(string: DrillString, surface_speed: float, duration: float,
     return _run_of(string, surface_speed, duration, source)[0]
 
 
-def _run_of(string, surface_speed, duration, source=None):
-    """(profile, stick-slip period s or 0) of a string run (cached)."""
+def _run_of(string, surface_speed, duration, source=None, start=0.0):
+    """(profile, stick-slip period s or 0) of a string run, the profile from ``start`` on
+    shifted to t = 0 (its first knot the speed there, linearly interpolated); cached."""
     from ..parameters import MAX_SPEED
     from .run import _cycles, simulate
 
-    key = json.dumps([string.to_dict(), surface_speed, duration], sort_keys=True)
+    key = json.dumps([string.to_dict(), surface_speed, duration, start], sort_keys=True)
     hit = _CACHE.get(key)
     if hit is not None:
         return hit
-    run = simulate(string, surface_speed, duration, frames=0)
-    t, rpm = run.profile_data()
-    # r/min as bit_speed.csv holds them (repr round-trips), times the reader's factor
-    w = rpm * rpm_factor()
-    if w.min() < 0 or w.max() > MAX_SPEED:
-        k = int(np.argmin(w)) if w.min() < 0 else int(np.argmax(w))
-        raise ParameterError(
-            f"drill string {string.name!r} at {surface_speed * 30 / math.pi:g} r/min: the "
-            f"speed at the platform reaches {rpm[k]:.4g} r/min at t = {t[k]:.3f} s; the "
-            "platform model needs a shell that turns clockwise (>= 0) and <= "
-            f"{MAX_SPEED * 30 / math.pi:g} r/min")
-    prof = SpeedProfile(t.copy(), w, source or f"drill string {string.name!r} at "
-                        f"{surface_speed * 30 / math.pi:g} r/min")
-    _onsets, period, _how, stick_slip = _cycles(run)
+    if start:
+        full, period = _run_of(string, surface_speed, duration, source)
+        t, w = full.times, full.speeds
+        keep = t > start
+        prof = SpeedProfile(np.concatenate([[0.0], t[keep] - start]),
+                            np.concatenate([[np.interp(start, t, w)], w[keep]]),
+                            f"{full.source} from t = {start:g} s")
+    else:
+        run = simulate(string, surface_speed, duration, frames=0)
+        t, rpm = run.profile_data()
+        # r/min as bit_speed.csv holds them (repr round-trips), times the reader's factor
+        w = rpm * rpm_factor()
+        if w.min() < 0 or w.max() > MAX_SPEED:
+            k = int(np.argmin(w)) if w.min() < 0 else int(np.argmax(w))
+            raise ParameterError(
+                f"drill string {string.name!r} at {surface_speed * 30 / math.pi:g} r/min: the "
+                f"speed at the platform reaches {rpm[k]:.4g} r/min at t = {t[k]:.3f} s; the "
+                "platform model needs a shell that turns clockwise (>= 0) and <= "
+                f"{MAX_SPEED * 30 / math.pi:g} r/min")
+        prof = SpeedProfile(t.copy(), w, source or f"drill string {string.name!r} at "
+                            f"{surface_speed * 30 / math.pi:g} r/min")
+        _onsets, period, _how, stick_slip = _cycles(run)
+        period = float(period) if stick_slip and period else 0.0
     if len(_CACHE) >= _CACHE_SIZE:
         _CACHE.pop(next(iter(_CACHE)))
-    _CACHE[key] = (prof, float(period) if stick_slip and period else 0.0)
+    _CACHE[key] = (prof, period)
     return _CACHE[key]
 
 
@@ -178,22 +187,7 @@ class DrillStringSpeed(ShellTerm):
     def as_profile(self) -> SpeedProfile:
         """The platform's speed (computed once per setting); from :attr:`start` on, shifted
         to t = 0 (the first knot at the speed there, linearly interpolated)."""
-        prof = profile_of(self.string, self.surface_speed, self.duration)
-        if self.start == 0.0:
-            return prof
-        key = json.dumps([self.string.to_dict(), self.surface_speed, self.duration,
-                          self.start], sort_keys=True)
-        hit = _SHIFTED.get(key)
-        if hit is None:
-            t, w = prof.times, prof.speeds
-            keep = t > self.start
-            hit = SpeedProfile(np.concatenate([[0.0], t[keep] - self.start]),
-                               np.concatenate([[np.interp(self.start, t, w)], w[keep]]),
-                               f"{prof.source} from t = {self.start:g} s")
-            if len(_SHIFTED) >= _CACHE_SIZE:
-                _SHIFTED.pop(next(iter(_SHIFTED)))
-            _SHIFTED[key] = hit
-        return hit
+        return _run_of(self.string, self.surface_speed, self.duration, start=self.start)[0]
 
     def add_to(self, parts) -> None:
         """Set the piecewise-linear part to the string's speed at the platform.

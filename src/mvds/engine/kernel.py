@@ -54,7 +54,7 @@ import numpy as np
 from .._jit import njit
 from ..dynamics.excitation import shell_accel, shell_rates, shell_speed
 from . import rules
-from .layout import N_R, new_ledger, new_ring, pack_result, unpack_params, unpack_settings
+from .layout import N_R, N_REC, new_ledger, new_ring, pack_result, unpack_params, unpack_settings
 from .model import accel
 from .rules import (
     EV_DOWN,
@@ -576,8 +576,8 @@ def run_batch(P, S, sh, fn):
                     np.repeat(np.asarray(fn, dtype=np.float64)[None, :], n, axis=0))
 
 
-#: Rows per share of a batch: about this many shares per thread, so that runs of unequal
-#: length still keep every thread busy to the end (shares are taken in turn).
+#: Shares of a batch per thread: that many, so that runs of unequal length still keep every
+#: thread busy to the end (shares are taken in turn).
 SHARES_PER_THREAD = 8
 
 _POOLS: dict[int, ThreadPoolExecutor] = {}
@@ -585,6 +585,7 @@ _POOLS_LOCK = threading.Lock()
 
 
 def _pool(workers: int) -> ThreadPoolExecutor:
+    """The kept pool of ``workers`` threads (one per thread count)."""
     with _POOLS_LOCK:
         pool = _POOLS.get(workers)
         if pool is None:
@@ -615,8 +616,9 @@ def run_rows(P, S, SH, FN):
     P, S, SH, FN = rows_of(P, S, SH, FN)
     n = P.shape[0]
     out = np.empty((n, N_R))
-    buf = np.empty((0, 7))
-    workers = min(n, numba.get_num_threads())
+    buf = np.empty((0, N_REC))
+    threads = numba.get_num_threads()
+    workers = min(n, threads)
     if workers <= 1:
         run_range(P, S, SH, FN, buf, out, 0, n)
         return out
@@ -627,7 +629,7 @@ def run_rows(P, S, SH, FN):
         for lo in starts:
             run_range(P, S, SH, FN, buf, out, lo, min(lo + size, n))
 
-    helpers = [_pool(workers - 1).submit(share) for _ in range(workers - 1)]
+    helpers = [_pool(threads - 1).submit(share) for _ in range(workers - 1)]
     try:
         share()
     except BaseException:  # Ctrl-C: the helpers stop after the share they are in

@@ -414,7 +414,7 @@ def _drillstring(raw: dict, where: str, base_dir, profile):
     import pathlib
 
     from ..drillstring.config import DrillString
-    from ..drillstring.run import parse_duration
+    from ..drillstring.run import parse_duration, parse_start
     from ..drillstring.term import DrillStringSpeed
 
     if "drillstring" not in raw or "surface_speed" not in raw:
@@ -430,10 +430,7 @@ def _drillstring(raw: dict, where: str, base_dir, profile):
     try:
         string = DrillString.from_toml(f)
         dur = parse_duration(raw.get("string_duration"), "string_duration")
-        from .. import units
-
-        start = (0.0 if raw.get("string_start") is None
-                 else units.parse(raw["string_start"], "s", "string_start"))
+        start = parse_start(raw.get("string_start"), "string_start")
         return DrillStringSpeed(string, speed_value(raw["surface_speed"], where,
                                                     "surface_speed"), dur, start)
     except ParameterError as exc:

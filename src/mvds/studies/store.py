@@ -65,7 +65,7 @@ def study_identity(args) -> dict:
             except OSError:
                 out[key] = str(f)
     for key, value in sorted(vars(args).items()):
-        if key in _NOT_THE_STUDY or key in out or key == "command":
+        if key in _NOT_THE_STUDY or key in out:
             continue
         try:
             json.dumps(value)
@@ -82,6 +82,9 @@ class SearchStore:
     ----------
     root : str or os.PathLike
         The folder (created at the first batch).
+    study : dict, optional
+        What identifies the study (:func:`study_identity`), written to ``study.json`` with
+        the first batch.
 
     Attributes
     ----------
@@ -93,9 +96,9 @@ class SearchStore:
         Batches run through the store.
     """
 
-    def __init__(self, root):
+    def __init__(self, root, study: dict | None = None):
         self.root = pathlib.Path(os.fspath(root))
-        self.study = None
+        self.study = study
         self.reused = 0
         self.computed = 0
         self.batches = 0
@@ -151,8 +154,7 @@ class SearchStore:
             raise ParameterError(f"--out {str(out)!r} holds the searches of an earlier run "
                                  f"({str(root)!r}): use --resume to continue it, or choose "
                                  "another folder")
-        store = cls(root)
-        store.study = study
+        store = cls(root, study)
         if resume and study is not None:
             store._check_study(out)
         return store
@@ -208,7 +210,7 @@ class SearchStore:
         path = self.path(run)
         self._clear_unfinished(path, run)
         self.root.mkdir(parents=True, exist_ok=True)
-        if getattr(self, "study", None) is not None and not (self.root / STUDY_FILE).exists():
+        if self.study is not None and not (self.root / STUDY_FILE).exists():
             from ..files import save_text
 
             save_text(self.root / STUDY_FILE, json.dumps(self.study, indent=1, sort_keys=True))
