@@ -139,18 +139,27 @@ def _cmd_simulate(args) -> int:
     if args.settle_tolerance is not None:
         solver = SolverSettings.from_mapping({"settle_tolerance": args.settle_tolerance},
                                              base=solver)
-    out = None if args.out is None else output_dir(args.out, "--out")
+    from .steering import revolution_check
     from .units import parse
 
+    # the input's checks before --out is made (simulate checks them again)
+    drive.check_run(solver.duration)
     window = ("auto" if args.steering_window is None
               else parse(args.steering_window, "s", "--steering-window"))
+    if window != "auto":  # as simulate checks it: a forcing period, then a revolution
+        from .well.curve import window_of
+
+        start = window_of(design, drive, operation.deviation, friction, contact,
+                          solver.duration, window)
+        revolution_check(drive, solver.duration - start)
+    band = math.radians(1.0) if args.band is None else parse(args.band, "rad", "--band")
+    if not band > 0:
+        raise CLIError(f"--band {args.band}: must be > 0")
+    out = None if args.out is None else output_dir(args.out, "--out")
     res = simulate(design, operation, drive=drive, friction=friction, contact=contact,
                    solver=solver, steering=window)
     d = res.to_dict()
     d["speed_profile"] = None if profile is None else profile.describe(operation.speed)
-    band = math.radians(1.0) if args.band is None else parse(args.band, "rad", "--band")
-    if not band > 0:
-        raise CLIError(f"--band {args.band}: must be > 0")
     d["steering"] = res.steering(band)
     if res.steering_vector is None:
         d["steering"]["note"] = ("no steering average: the run is too short for a window of "

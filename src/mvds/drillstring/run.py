@@ -47,6 +47,16 @@ def check_duration(duration, name: str = "duration") -> float:
     return float(duration)
 
 
+def _seconds(text, name: str) -> float:
+    """A time typed with its unit (``"40 s"``), s; a unit error as a ParameterError."""
+    from .. import units
+
+    try:
+        return units.parse(text, "s", name)
+    except units.UnitError as exc:
+        raise ParameterError(str(exc)) from None
+
+
 def parse_start(text, name: str = "string start") -> float:
     """The time of a string's run at which the platform starts, typed with its unit
     (``"40 s"``); None gives 0 (from rest). Its range is the term's to check
@@ -59,14 +69,7 @@ def parse_start(text, name: str = "string start") -> float:
     name : str
         The option or key it came from, for the message.
     """
-    from .. import units
-
-    if text is None:
-        return 0.0
-    try:
-        return units.parse(text, "s", name)
-    except units.UnitError as exc:
-        raise ParameterError(str(exc)) from None
+    return 0.0 if text is None else _seconds(text, name)
 
 
 def parse_duration(text, name: str = "duration") -> float:
@@ -80,14 +83,7 @@ def parse_duration(text, name: str = "duration") -> float:
     name : str
         The option or key it came from, for the message.
     """
-    from .. import units
-
-    if text is None:
-        return DEFAULT_DURATION
-    try:
-        return check_duration(units.parse(text, "s", name), name)
-    except units.UnitError as exc:
-        raise ParameterError(str(exc)) from None
+    return DEFAULT_DURATION if text is None else check_duration(_seconds(text, name), name)
 
 
 def _layout(string: DrillString):
